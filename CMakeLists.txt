@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.16)
+project(uav_indoor_nav)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra)
+
+set(UAV_CATKIN_DEPS
+  camera_calibration_parsers cv_bridge diagnostic_msgs diagnostic_updater dynamic_reconfigure
+  geometry_msgs image_transport nav_msgs nodelet pcl_conversions pluginlib rosbag roscpp
+  rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_geometry_msgs tf2_ros
+  visualization_msgs)
+find_package(catkin REQUIRED COMPONENTS message_generation ${UAV_CATKIN_DEPS})
+find_package(Eigen3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d features2d)
+find_package(PCL REQUIRED COMPONENTS common sample_consensus)
+find_package(Ceres REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(mrpt-maps REQUIRED)
+find_package(mrpt-opengl REQUIRED)
+find_package(mrpt-obs REQUIRED)
+find_package(mrpt-slam REQUIRED)
+find_package(mrpt-ros1bridge REQUIRED)
+
+add_message_files(FILES ControlInput.msg FlowStatus.msg Reference.msg)
+generate_messages(DEPENDENCIES geometry_msgs std_msgs)
+
+# Each area adds its .cfg to cfg/; they are all generated here (before catkin_package).
+file(GLOB UAV_CFG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} cfg/*.cfg)
+if(UAV_CFG_FILES)
+  generate_dynamic_reconfigure_options(${UAV_CFG_FILES})
+endif()
+
+catkin_package(CATKIN_DEPENDS ${UAV_CATKIN_DEPS} message_runtime)
+
+include_directories(include ${catkin_INCLUDE_DIRS})
+include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  find_package(roslaunch REQUIRED)
+endif()
+
+# Targets generated code depends on (messages, dynamic_reconfigure headers).
+set(UAV_GENERATED_DEPS ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
+
+# A ROS-free gtest: uav_add_gtest(name sources... [LIBS libs...]). Debian's catkin links
+# GTest::gtest only, so the main comes from gtest_main.
+function(uav_add_gtest name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  catkin_add_gtest(${name} ${ARG_UNPARSED_ARGUMENTS})
+  if(TARGET ${name})
+    target_link_libraries(${name} ${ARG_LIBS} GTest::gtest_main)
+  endif()
+endfunction()
+
+# One file per area: a ROS-free library under src/<area>/, its nodelet, its tests.
+# Paths inside are relative to this directory (include(), not add_subdirectory()).
+include(src/common/area.cmake)
+include(src/model/area.cmake)
+include(src/controller/area.cmake)
+include(src/simulator/area.cmake)
+include(src/flow/area.cmake)
+include(src/estimator/area.cmake)
+include(src/planner/area.cmake)
+include(src/system/area.cmake)
+
+if(CATKIN_ENABLE_TESTING)
+  roslaunch_add_file_check(launch)
+endif()
+
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})

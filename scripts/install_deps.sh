@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Installs every system dependency of uav_indoor_nav from Debian 12's own packages.
+# Idempotent: packages already present are skipped; apt runs only when one is missing.
+set -euo pipefail
+
+PKGS=(
+  # build tools
+  build-essential cmake pkg-config catkin catkin-lint googletest libgtest-dev
+  # ROS 1 (Debian's own packaging)
+  ros-core-dev ros-message-generation ros-message-runtime rosbash rosout
+  libroscpp-dev librosconsole-dev libnodeletlib-dev libnodelet-dev libnodeletlib-tools
+  pluginlib-dev libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev libtf2-msgs-dev
+  librosbag-dev librosbag-storage-dev python3-rosbag librostest-dev python3-rostest python3-rosunit
+  python3-roslaunch python3-rospy python3-rostopic python3-rosnode python3-rosparam python3-rosservice
+  python3-rosgraph-msgs libros-rosgraph-msgs-dev libstd-msgs-dev libstd-srvs-dev
+  libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libvisualization-msgs-dev libdiagnostic-msgs-dev
+  libdiagnostic-updater-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
+  libcv-bridge-dev libimage-transport-dev libcamera-calibration-parsers-dev libpcl-conversions-dev
+  libmessage-filters-dev python3-tf2-ros python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
+  # algorithm libraries
+  libeigen3-dev libyaml-cpp-dev libopencv-dev libpcl-dev libceres-dev libmrpt-dev libmrpt-ros1bridge-dev
+  # headless rendering (EGL on Mesa's software renderer)
+  libegl1 libgl1-mesa-dri
+  # plots, rviz under Xvfb, screenshots
+  python3-numpy python3-yaml python3-matplotlib python3-pil rviz xvfb xauth imagemagick
+)
+
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PKGS[@]} packages present"
+  exit 0
+fi
+echo "install_deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/tmp/uav_indoor_nav_apt.log 2>&1 || {
+  echo "install_deps: apt-get install failed; last lines of /tmp/uav_indoor_nav_apt.log:" >&2
+  tail -n 30 /tmp/uav_indoor_nav_apt.log >&2
+  exit 1
+}
+echo "install_deps: done"

@@ -1,0 +1,1 @@
+# planner: targets of this area (ROS-free library, nodelet, tests); paths relative to the package root.

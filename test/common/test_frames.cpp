@@ -1,0 +1,58 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "uav_indoor_nav/common/frames.h"
+
+using namespace uav_indoor_nav::frames;
+
+TEST(Frames, VectorsRoundTrip) {
+  const Eigen::Vector3d east_north_up(1.0, 2.0, 3.0);
+  const Eigen::Vector3d ned = enuToNed(east_north_up);
+  EXPECT_DOUBLE_EQ(ned.x(), 2.0);  // north
+  EXPECT_DOUBLE_EQ(ned.y(), 1.0);  // east
+  EXPECT_DOUBLE_EQ(ned.z(), -3.0); // down
+  EXPECT_TRUE(nedToEnu(ned).isApprox(east_north_up));
+  EXPECT_TRUE((enuToNed() * east_north_up).isApprox(ned));
+  const Eigen::Vector3d flu(1.0, 2.0, 3.0);
+  EXPECT_TRUE(fluToFrd(flu).isApprox(Eigen::Vector3d(1.0, -2.0, -3.0)));
+  EXPECT_TRUE(frdToFlu(fluToFrd(flu)).isApprox(flu));
+}
+
+TEST(Frames, YawConventions) {
+  EXPECT_NEAR(yawEnuToNed(0.0), M_PI_2, 1e-12);       // facing east
+  EXPECT_NEAR(yawEnuToNed(M_PI_2), 0.0, 1e-12);       // facing north
+  EXPECT_NEAR(yawNedToEnu(yawEnuToNed(2.5)), 2.5, 1e-12);
+  EXPECT_NEAR(wrapAngle(3 * M_PI), M_PI, 1e-12);
+  EXPECT_NEAR(wrapAngle(-M_PI), M_PI, 1e-12);
+  EXPECT_NEAR(wrapAngle(0.3 - 4 * M_PI), 0.3, 1e-12);
+}
+
+TEST(Frames, AttitudeMatchesEulerRule) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> ang(-1.2, 1.2), yaw(-M_PI, M_PI);
+  for (int i = 0; i < 200; ++i) {
+    const Euler e_enu{ang(rng), ang(rng), yaw(rng)};
+    const Eigen::Quaterniond q_enu(eulerToMatrix(e_enu));
+    const Eigen::Quaterniond q_ned = enuFluToNedFrd(q_enu);
+    const Euler e_ned = matrixToEuler(q_ned.toRotationMatrix());
+    const Euler expect = eulerEnuFluToNedFrd(e_enu);
+    EXPECT_NEAR(e_ned.roll, expect.roll, 1e-9);
+    EXPECT_NEAR(e_ned.pitch, expect.pitch, 1e-9);
+    EXPECT_NEAR(wrapAngle(e_ned.yaw - expect.yaw), 0.0, 1e-9);
+    EXPECT_TRUE(nedFrdToEnuFlu(q_ned).toRotationMatrix().isApprox(q_enu.toRotationMatrix(), 1e-12));
+    // A body vector maps to the same physical world vector in both conventions.
+    const Eigen::Vector3d v_flu(0.3, -0.7, 1.1);
+    const Eigen::Vector3d w_enu = q_enu * v_flu;
+    const Eigen::Vector3d w_ned = q_ned * fluToFrd(v_flu);
+    EXPECT_TRUE(enuToNed(w_enu).isApprox(w_ned, 1e-12));
+  }
+}
+
+TEST(Frames, PositivePitchNedIsNoseUp) {
+  // FLU pitch +0.2 about +y(left) is nose DOWN; in FRD that is pitch -0.2 (nose down).
+  const Euler e_enu{0.0, 0.2, 0.0};
+  const Eigen::Vector3d nose_enu = eulerToMatrix(e_enu) * Eigen::Vector3d::UnitX();
+  EXPECT_LT(nose_enu.z(), 0.0);
+  EXPECT_NEAR(eulerEnuFluToNedFrd(e_enu).pitch, -0.2, 1e-12);
+}
