@@ -1,0 +1,156 @@
+// Simulated sensors on a World: Hokuyo UTM-30LX class laser (MRPT ray tracing), a downward
+// camera rendered headless (MRPT CFBORender over EGL), an AHRS/IMU and a barometer, with the
+// noise floors of DESIGN.md "Simulated sensor noise". ROS-free; every noise source is seeded
+// (std::mt19937) and can be switched off (noise = false) for geometry tests.
+#pragma once
+
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "uav_indoor_nav/model/quadrotor_model.h"
+#include "uav_indoor_nav/simulator/world.h"
+
+namespace uav_indoor_nav {
+namespace simulator {
+
+// ---------------------------------------------------------------- laser
+struct LaserConfig {
+  double fov = 270.0 * M_PI / 180.0;  // [rad], centred on the laser's x axis
+  int beams = 1081;                   // 0.25 deg step
+  double range_min = 0.1, range_max = 30.0;  // [m]
+  double range_sigma = 0.01;          // [m] white range noise
+  bool noise = true;
+  unsigned seed = 1;
+};
+
+/// 2D laser at the laser frame's planar pose in the map (walls are vertical, so height and
+/// tilt do not matter). Beam i points at angleMin() + i * angleIncrement(), counter-clockwise.
+class LaserSimulator {
+ public:
+  LaserSimulator(const World& world, const LaserConfig& cfg);
+  /// Fills ranges (resized to beams) [m]: no return within range_max -> +inf,
+  /// closer than range_min -> -inf (REP-117).
+  void scan(const Pose2D& laser_pose_map, std::vector<float>& ranges);
+  double angleMin() const { return -0.5 * cfg_.fov; }
+  double angleIncrement() const { return cfg_.fov / (cfg_.beams - 1); }
+  const LaserConfig& config() const { return cfg_; }
+
+ private:
+  double refineHit(const Pose2D& pose, double beam_angle, double coarse) const;
+  const World& world_;
+  LaserConfig cfg_;
+  std::mt19937 rng_;
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+};
+
+// ---------------------------------------------------------------- camera
+/// Pinhole intrinsics (no distortion is simulated).
+struct CameraIntrinsics {
+  int width = 640, height = 480;
+  double fx = 457.0, fy = 457.0, cx = 319.5, cy = 239.5;
+  std::string camera_name = "camera_down";
+};
+/// Reads a camera_calibration_parsers YAML (image_width, image_height, camera_matrix, ...).
+/// Throws std::runtime_error with one line naming the file and the problem.
+CameraIntrinsics readCameraIntrinsics(const std::string& yaml_path);
+
+struct CameraConfig {
+  double pixel_sigma = 2.0;  // [grey levels] white pixel noise
+  bool noise = true;
+  unsigned seed = 2;
+  double near_clip = 0.05, far_clip = 100.0;  // [m]
+};
+
+/// Renders the world seen from a camera optical frame (x right, y down, z out of the lens)
+/// into an 8-bit grey image: the floor with one texture tiled at floor_texture_size metres,
+/// the occupied cells extruded to wall_height. Not thread-safe; keep it on one thread.
+class CameraSimulator {
+ public:
+  /// Throws std::runtime_error if the EGL context cannot be created.
+  CameraSimulator(const World& world, const CameraIntrinsics& intrinsics, const CameraConfig& cfg);
+  ~CameraSimulator();
+  /// pose: camera optical frame in the map (T_map_optical). out: CV_8UC1 of width x height,
+  /// written in place (it may wrap a message buffer).
+  void render(const Eigen::Isometry3d& T_map_optical, cv::Mat& out);
+  const CameraIntrinsics& intrinsics() const { return K_; }
+
+ private:
+  CameraIntrinsics K_;
+  CameraConfig cfg_;
+  std::mt19937 rng_;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// ---------------------------------------------------------------- IMU / AHRS
+struct ImuConfig {
+  double accel_sigma = 0.03;          // [m/s^2] white, per 100 Hz sample
+  double accel_bias_max = 0.05;       // [m/s^2] constant bias per axis, uniform in +-max
+  double accel_bias_walk = 0.002;     // [m/s^2/sqrt(s)] slow random walk of the bias
+  double gyro_sigma = 0.003;          // [rad/s] white
+  double roll_pitch_sigma = 0.1 * M_PI / 180.0;     // [rad] white
+  double roll_pitch_bias_max = 0.2 * M_PI / 180.0;  // [rad] constant, uniform in +-max
+  double yaw_sigma = 0.2 * M_PI / 180.0;            // [rad] white
+  double yaw_drift_rate = 0.5 * M_PI / 180.0 / 60.0;  // [rad/s] magnitude, seeded sign
+  bool noise = true;
+  unsigned seed = 3;
+};
+
+/// One AHRS sample, ROS conventions (docs/CONTRACT.md): orientation of base_link (FLU) in the
+/// odom frame (ENU, x axis = start heading), specific force and angular velocity in FLU.
+struct ImuSample {
+  Eigen::Quaterniond orientation_odom_flu = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d linear_acceleration_flu = Eigen::Vector3d::Zero();  // [m/s^2]
+  Eigen::Vector3d angular_velocity_flu = Eigen::Vector3d::Zero();     // [rad/s]
+};
+
+class ImuSimulator {
+ public:
+  /// start_yaw_map: ENU yaw of the odom frame's x axis in the map [rad].
+  ImuSimulator(const ImuConfig& cfg, double start_yaw_map);
+  /// dt: time since the previous sample [s] (drives the bias walk and yaw drift).
+  ImuSample sample(const model::QuadrotorModel& m, double dt);
+
+ private:
+  ImuConfig cfg_;
+  double start_yaw_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> n01_{0.0, 1.0};
+  Eigen::Vector3d accel_bias_ = Eigen::Vector3d::Zero();
+  double roll_bias_ = 0.0, pitch_bias_ = 0.0, yaw_drift_rate_ = 0.0, yaw_drift_ = 0.0;
+};
+
+// ---------------------------------------------------------------- barometer
+struct BaroConfig {
+  double p0 = 101325.0;       // [Pa] at floor level (height 0)
+  double sigma = 1.0;         // [Pa] white, per 50 Hz sample
+  double drift_walk = 0.05;   // [Pa/sqrt(s)] random walk
+  bool noise = true;
+  unsigned seed = 4;
+};
+
+/// Paper eq. 13, z = -44307 [1 - (P/P0)^0.1902] (z down), and its inverse.
+double baroHeightFromPressure(double pressure, double p0);  // height up [m]
+double pressureFromBaroHeight(double height_up, double p0);  // [Pa]
+
+class BaroSimulator {
+ public:
+  explicit BaroSimulator(const BaroConfig& cfg);
+  /// height_up: height above the floor [m]; dt since the previous sample [s]. Returns Pa.
+  double sample(double height_up, double dt);
+
+ private:
+  BaroConfig cfg_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> n01_{0.0, 1.0};
+  double drift_ = 0.0;
+};
+
+}  // namespace simulator
+}  // namespace uav_indoor_nav

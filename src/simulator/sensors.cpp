@@ -1,0 +1,345 @@
+#include "uav_indoor_nav/simulator/sensors.h"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+#include <mrpt/img/CImage.h>
+#include <mrpt/img/TCamera.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/math/CMatrixFixed.h>
+#include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/opengl/CFBORender.h>
+#include <mrpt/opengl/COpenGLScene.h>
+#include <mrpt/opengl/CSetOfTexturedTriangles.h>
+#include <mrpt/opengl/CSetOfTriangles.h>
+#include <mrpt/poses/CPose2D.h>
+#include <mrpt/poses/CPose3D.h>
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "uav_indoor_nav/common/frames.h"
+
+namespace uav_indoor_nav {
+namespace simulator {
+
+// ================================================================ laser
+struct LaserSimulator::Impl {
+  mrpt::obs::CObservation2DRangeScan scan;
+};
+
+LaserSimulator::LaserSimulator(const World& world, const LaserConfig& cfg)
+    : world_(world), cfg_(cfg), rng_(cfg.seed), impl_(std::make_shared<Impl>()) {
+  if (cfg_.beams < 2 || !(cfg_.fov > 0.0) || !(cfg_.range_max > cfg_.range_min))
+    throw std::invalid_argument("LaserSimulator: needs beams >= 2, fov > 0, range_max > range_min");
+  impl_->scan.aperture = static_cast<float>(cfg_.fov);
+  impl_->scan.rightToLeft = true;
+  impl_->scan.maxRange = static_cast<float>(cfg_.range_max);
+  impl_->scan.sensorPose = mrpt::poses::CPose3D();
+}
+
+void LaserSimulator::scan(const Pose2D& pose, std::vector<float>& ranges) {
+  auto& s = impl_->scan;
+  // The MRPT grid's frame is the map shifted by the map origin (see World::gridMap()).
+  const mrpt::poses::CPose2D p(pose.x - world_.originX(), pose.y - world_.originY(), pose.yaw);
+  world_.gridMap().laserScanSimulator(s, p, 0.6f, static_cast<size_t>(cfg_.beams), 0.0f);
+  ranges.resize(static_cast<size_t>(cfg_.beams));
+  std::normal_distribution<float> noise(0.0f, static_cast<float>(cfg_.range_sigma));
+  const float inf = std::numeric_limits<float>::infinity();
+  for (size_t i = 0; i < ranges.size(); ++i) {
+    float r = s.getScanRange(i);
+    if (!s.getScanRangeValidity(i)) {
+      ranges[i] = inf;
+      continue;
+    }
+    r = static_cast<float>(refineHit(pose, angleMin() + i * angleIncrement(), r));
+    if (cfg_.noise) r += noise(rng_);
+    ranges[i] = r > cfg_.range_max ? inf : (r < cfg_.range_min ? -inf : r);
+  }
+}
+
+double LaserSimulator::refineHit(const Pose2D& pose, double beam_angle, double coarse) const {
+  // MRPT marches the ray in steps of 0.8 cell, so its range overshoots the cell boundary by up
+  // to a step (~4 cm at 5 cm cells, more than the 1 cm noise). Walk the cells exactly
+  // (Amanatides-Woo) from a few cells before its hit to the first non-free cell boundary.
+  const double res = world_.resolution();
+  const double a = pose.yaw + beam_angle, dx = std::cos(a), dy = std::sin(a);
+  double t = std::max(0.0, coarse - 4.0 * res);
+  const double t_end = coarse + 2.0 * res;
+  // Grid coordinates in cells, x right, y up (row = rows - 1 - cy).
+  const double gx = (pose.x - world_.originX()) / res, gy = (pose.y - world_.originY()) / res;
+  const cv::Mat& cells = world_.cells();
+  auto blocked = [&](int cx, int cy) {
+    if (cx < 0 || cy < 0 || cx >= cells.cols || cy >= cells.rows) return true;
+    return cells.at<unsigned char>(cells.rows - 1 - cy, cx) != static_cast<unsigned char>(Cell::Free);
+  };
+  const double px = gx + dx * t / res, py = gy + dy * t / res;
+  int cx = static_cast<int>(std::floor(px)), cy = static_cast<int>(std::floor(py));
+  if (blocked(cx, cy)) return t;
+  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double tdx = std::abs(dx) > 1e-12 ? res / std::abs(dx) : inf;  // t per cell along x
+  const double tdy = std::abs(dy) > 1e-12 ? res / std::abs(dy) : inf;
+  double tx = std::abs(dx) > 1e-12 ? t + ((sx > 0 ? (cx + 1 - px) : (px - cx)) * res) / std::abs(dx) : inf;
+  double ty = std::abs(dy) > 1e-12 ? t + ((sy > 0 ? (cy + 1 - py) : (py - cy)) * res) / std::abs(dy) : inf;
+  while (true) {
+    if (tx < ty) {
+      t = tx;
+      tx += tdx;
+      cx += sx;
+    } else {
+      t = ty;
+      ty += tdy;
+      cy += sy;
+    }
+    if (t > t_end) return coarse;
+    if (blocked(cx, cy)) return t;
+  }
+}
+
+// ================================================================ camera
+CameraIntrinsics readCameraIntrinsics(const std::string& path) {
+  auto fail = [&](const std::string& what) -> void {
+    throw std::runtime_error("camera intrinsics " + path + ": " + what);
+  };
+  if (!std::ifstream(path).good()) fail("cannot be opened (missing or unreadable)");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    std::string m = e.what();
+    for (char& c : m)
+      if (c == '\n') c = ' ';
+    fail("is not valid YAML (" + m + ")");
+  }
+  CameraIntrinsics K;
+  try {
+    if (!root["image_width"] || !root["image_height"]) fail("missing image_width / image_height");
+    K.width = root["image_width"].as<int>();
+    K.height = root["image_height"].as<int>();
+    const YAML::Node data = root["camera_matrix"]["data"];
+    if (!data || !data.IsSequence() || data.size() != 9) fail("camera_matrix.data must be a list of 9 numbers");
+    K.fx = data[0].as<double>();
+    K.cx = data[2].as<double>();
+    K.fy = data[4].as<double>();
+    K.cy = data[5].as<double>();
+    if (root["camera_name"]) K.camera_name = root["camera_name"].as<std::string>();
+    if (root["distortion_coefficients"] && root["distortion_coefficients"]["data"]) {
+      for (const auto& d : root["distortion_coefficients"]["data"])
+        if (std::abs(d.as<double>()) > 1e-12) fail("non-zero distortion is not simulated (use a pinhole calibration)");
+    }
+  } catch (const YAML::Exception& e) {
+    fail(std::string("a key has the wrong type (") + e.what() + ")");
+  }
+  if (K.width < 16 || K.height < 16 || K.width > 4096 || K.height > 4096) fail("image size out of range 16..4096");
+  if (!(K.fx > 0.0 && K.fy > 0.0) || !std::isfinite(K.cx) || !std::isfinite(K.cy)) fail("fx, fy must be > 0");
+  return K;
+}
+
+struct CameraSimulator::Impl {
+  mrpt::opengl::COpenGLScene scene;
+  std::unique_ptr<mrpt::opengl::CFBORender> fbo;
+  mrpt::img::CImage rgb;
+  std::vector<int16_t> noise_table;  // seeded Gaussian pixel noise, sampled at random offsets
+};
+
+namespace {
+
+// Floor: one texture shared by every tile (MRPT holds at most 192 textures), tiles of
+// floor_texture_size metres aligned to the map frame's origin, so the pattern is fixed in the map.
+mrpt::opengl::CSetOfTexturedTriangles::Ptr makeFloor(const World& w) {
+  auto floor = mrpt::opengl::CSetOfTexturedTriangles::Create();
+  floor->enableLight(false);
+  floor->enableTextureLinearInterpolation(true);
+  cv::Mat tex = w.floor_texture;
+  if (tex.empty()) tex = cv::Mat(8, 8, CV_8UC3, cv::Scalar(128, 128, 128));
+  floor->assignImage(mrpt::img::CImage(tex, mrpt::img::DEEP_COPY));
+  const double s = w.floor_texture_size;
+  const int i0 = static_cast<int>(std::floor(w.originX() / s)), i1 = static_cast<int>(std::ceil((w.originX() + w.widthM()) / s));
+  const int j0 = static_cast<int>(std::floor(w.originY() / s)), j1 = static_cast<int>(std::ceil((w.originY() + w.heightM()) / s));
+  using V = mrpt::opengl::TTriangle::Vertex;
+  auto vtx = [](double x, double y, float u, float v) {
+    V p;
+    p.xyzrgba.pt = {static_cast<float>(x), static_cast<float>(y), 0.0f};
+    p.xyzrgba.r = p.xyzrgba.g = p.xyzrgba.b = p.xyzrgba.a = 255;
+    p.normal = {0.0f, 0.0f, 1.0f};
+    p.uv = {u, v};
+    return p;
+  };
+  for (int i = i0; i < i1; ++i)
+    for (int j = j0; j < j1; ++j) {
+      const double x0 = i * s, x1 = x0 + s, y0 = j * s, y1 = y0 + s;
+      // Texture column along +x, texture row along -y (upright seen from above).
+      const V a = vtx(x0, y0, 0.f, 1.f), b = vtx(x1, y0, 1.f, 1.f), c = vtx(x1, y1, 1.f, 0.f), d = vtx(x0, y1, 0.f, 0.f);
+      mrpt::opengl::TTriangle t1, t2;
+      t1.vertices = {a, b, c};
+      t2.vertices = {a, c, d};
+      floor->insertTriangle(t1);
+      floor->insertTriangle(t2);
+    }
+  return floor;
+}
+
+// Walls: the vertical faces between occupied and other cells, extruded from 0 to wall_height,
+// merged along runs. Grey level depends on the face direction so corners stay visible.
+mrpt::opengl::CSetOfTriangles::Ptr makeWalls(const World& w) {
+  auto walls = mrpt::opengl::CSetOfTriangles::Create();
+  walls->enableLight(false);
+  const cv::Mat& c = w.cells();
+  const double res = w.resolution(), h = w.wall_height;
+  auto occ = [&](int row, int col) {
+    if (row < 0 || col < 0 || row >= c.rows || col >= c.cols) return false;
+    return c.at<unsigned char>(row, col) == static_cast<unsigned char>(Cell::Occupied);
+  };
+  // Map coordinates of cell corner (col, row): x = ox + col res, y = oy + (rows - row) res.
+  auto X = [&](int col) { return w.originX() + col * res; };
+  auto Y = [&](int row) { return w.originY() + (c.rows - row) * res; };
+  auto quad = [&](double xa, double ya, double xb, double yb, unsigned char grey) {
+    const mrpt::math::TPoint3Df p0(xa, ya, 0), p1(xb, yb, 0), p2(xb, yb, h), p3(xa, ya, h);
+    mrpt::opengl::TTriangle t1(p0, p1, p2), t2(p0, p2, p3);
+    t1.setColor(mrpt::img::TColor(grey, grey, grey));
+    t2.setColor(mrpt::img::TColor(grey, grey, grey));
+    walls->insertTriangle(t1);
+    walls->insertTriangle(t2);
+  };
+  // Horizontal faces (between rows): top side of occupied cell (row) with free (row-1) above.
+  for (int dir = -1; dir <= 1; dir += 2)
+    for (int row = 0; row < c.rows; ++row) {
+      int start = -1;
+      for (int col = 0; col <= c.cols; ++col) {
+        const bool edge = col < c.cols && occ(row, col) && !occ(row + dir, col);
+        if (edge && start < 0) start = col;
+        if (!edge && start >= 0) {
+          const double y = dir < 0 ? Y(row) : Y(row + 1);
+          quad(X(start), y, X(col), y, dir < 0 ? 150 : 110);
+          start = -1;
+        }
+      }
+    }
+  for (int dir = -1; dir <= 1; dir += 2)
+    for (int col = 0; col < c.cols; ++col) {
+      int start = -1;
+      for (int row = 0; row <= c.rows; ++row) {
+        const bool edge = row < c.rows && occ(row, col) && !occ(row, col + dir);
+        if (edge && start < 0) start = row;
+        if (!edge && start >= 0) {
+          const double x = dir < 0 ? X(col) : X(col + 1);
+          quad(x, Y(start), x, Y(row), dir < 0 ? 180 : 90);
+          start = -1;
+        }
+      }
+    }
+  return walls;
+}
+
+}  // namespace
+
+CameraSimulator::CameraSimulator(const World& world, const CameraIntrinsics& K, const CameraConfig& cfg)
+    : K_(K), cfg_(cfg), rng_(cfg.seed), impl_(std::make_unique<Impl>()) {
+  try {
+    impl_->fbo = std::make_unique<mrpt::opengl::CFBORender>(static_cast<unsigned>(K.width), static_cast<unsigned>(K.height));
+  } catch (const std::exception& e) {
+    std::string m = e.what();
+    const auto nl = m.find('\n');
+    if (nl != std::string::npos) m = m.substr(0, nl);
+    throw std::runtime_error("camera simulator: cannot create the headless EGL renderer (" + m +
+                             "); needs libegl1 and libgl1-mesa-dri");
+  }
+  auto vp = impl_->scene.getViewport("main");
+  vp->setCustomBackgroundColor(mrpt::img::TColorf(0.3f, 0.3f, 0.3f));
+  vp->setViewportClipDistances(static_cast<float>(cfg.near_clip), static_cast<float>(cfg.far_clip));
+  impl_->scene.insert(makeFloor(world));
+  impl_->scene.insert(makeWalls(world));
+
+  auto& cam = impl_->fbo->getCamera(impl_->scene);
+  mrpt::img::TCamera tc;
+  tc.ncols = static_cast<uint32_t>(K.width);
+  tc.nrows = static_cast<uint32_t>(K.height);
+  tc.setIntrinsicParamsFromValues(K.fx, K.fy, K.cx, K.cy);
+  cam.set6DOFMode(true);
+  cam.setProjectiveFromPinhole(tc);
+
+  if (cfg_.noise) {
+    const size_t n = static_cast<size_t>(K.width) * K.height;
+    impl_->noise_table.resize(4 * n);
+    std::normal_distribution<double> g(0.0, cfg_.pixel_sigma);
+    for (auto& v : impl_->noise_table) v = static_cast<int16_t>(std::lround(g(rng_)));
+  }
+}
+
+CameraSimulator::~CameraSimulator() = default;
+
+void CameraSimulator::render(const Eigen::Isometry3d& T, cv::Mat& out) {
+  mrpt::math::CMatrixDouble44 m;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m(r, c) = T.matrix()(r, c);
+  impl_->fbo->getCamera(impl_->scene).setPose(mrpt::poses::CPose3D(m));
+  impl_->fbo->render_RGB(impl_->scene, impl_->rgb);
+  const cv::Mat& bgr = impl_->rgb.asCvMatRef();
+  out.create(K_.height, K_.width, CV_8UC1);
+  if (bgr.channels() == 3)
+    cv::cvtColor(bgr, out, cv::COLOR_BGR2GRAY);
+  else
+    bgr.copyTo(out);
+  if (cfg_.noise && !impl_->noise_table.empty()) {
+    const size_t n = static_cast<size_t>(K_.width) * K_.height;
+    const size_t offset = std::uniform_int_distribution<size_t>(0, impl_->noise_table.size() - n)(rng_);
+    const cv::Mat noise(K_.height, K_.width, CV_16SC1, impl_->noise_table.data() + offset);
+    cv::add(out, noise, out, cv::noArray(), CV_8U);  // saturating
+  }
+}
+
+// ================================================================ IMU / AHRS
+ImuSimulator::ImuSimulator(const ImuConfig& cfg, double start_yaw_map)
+    : cfg_(cfg), start_yaw_(start_yaw_map), rng_(cfg.seed) {
+  if (cfg_.noise) {
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    accel_bias_ = cfg_.accel_bias_max * Eigen::Vector3d(u(rng_), u(rng_), u(rng_));
+    roll_bias_ = cfg_.roll_pitch_bias_max * u(rng_);
+    pitch_bias_ = cfg_.roll_pitch_bias_max * u(rng_);
+    yaw_drift_rate_ = u(rng_) < 0.0 ? -cfg_.yaw_drift_rate : cfg_.yaw_drift_rate;
+  }
+}
+
+ImuSample ImuSimulator::sample(const model::QuadrotorModel& m, double dt) {
+  ImuSample s;
+  frames::Euler e = frames::eulerNedFrdToEnuFlu({m.roll(), m.pitch(), m.yaw()});
+  e.yaw = frames::wrapAngle(e.yaw - start_yaw_);  // odom frame: x axis = start heading
+  s.linear_acceleration_flu = frames::frdToFlu(m.specificForceFrd());
+  s.angular_velocity_flu = frames::frdToFlu(m.angularVelocityFrd());
+  if (cfg_.noise) {
+    const double sdt = std::sqrt(std::max(dt, 0.0));
+    accel_bias_ += cfg_.accel_bias_walk * sdt * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
+    yaw_drift_ += yaw_drift_rate_ * dt;
+    s.linear_acceleration_flu += accel_bias_ + cfg_.accel_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
+    s.angular_velocity_flu += cfg_.gyro_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
+    e.roll += roll_bias_ + cfg_.roll_pitch_sigma * n01_(rng_);
+    e.pitch += pitch_bias_ + cfg_.roll_pitch_sigma * n01_(rng_);
+    e.yaw = frames::wrapAngle(e.yaw + yaw_drift_ + cfg_.yaw_sigma * n01_(rng_));
+  }
+  s.orientation_odom_flu = Eigen::Quaterniond(frames::eulerToMatrix(e)).normalized();
+  return s;
+}
+
+// ================================================================ barometer
+double baroHeightFromPressure(double pressure, double p0) {
+  return 44307.0 * (1.0 - std::pow(pressure / p0, 0.1902));  // -z of eq. 13
+}
+double pressureFromBaroHeight(double height_up, double p0) {
+  return p0 * std::pow(1.0 - height_up / 44307.0, 1.0 / 0.1902);
+}
+
+BaroSimulator::BaroSimulator(const BaroConfig& cfg) : cfg_(cfg), rng_(cfg.seed) {}
+
+double BaroSimulator::sample(double height_up, double dt) {
+  double p = pressureFromBaroHeight(height_up, cfg_.p0);
+  if (cfg_.noise) {
+    drift_ += cfg_.drift_walk * std::sqrt(std::max(dt, 0.0)) * n01_(rng_);
+    p += drift_ + cfg_.sigma * n01_(rng_);
+  }
+  return p;
+}
+
+}  // namespace simulator
+}  // namespace uav_indoor_nav
