@@ -4,6 +4,11 @@
   <!-- controller -->
 
   <!-- simulator -->
+  <library path="lib/libuav_simulator_nodelet">
+    <class name="uav_indoor_nav/SimulatorNodelet" type="uav_indoor_nav::SimulatorNodelet" base_class_type="nodelet::Nodelet">
+      <description>MRPT hall simulator: identified quadrotor model at 1 ms on /clock, laser, camera, IMU, baro, ground truth; lock-stepped.</description>
+    </class>
+  </library>
 
   <!-- flow -->
 

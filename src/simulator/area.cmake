@@ -11,3 +11,30 @@ if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_sim_world test/simulator/test_world.cpp LIBS uav_world)
   uav_add_gtest(test_sim_sensors test/simulator/test_sensors.cpp LIBS uav_sim_sensors)
 endif()
+
+# Core simulation (model + world + sensor schedule), ROS-free; shared by the nodelet and the bench.
+add_library(uav_sim_core src/simulator/simulation.cpp)
+target_link_libraries(uav_sim_core uav_sim_sensors uav_world uav_model)
+
+# SimulatorNodelet (thin ROS shell).
+add_library(uav_simulator_nodelet src/simulator/simulator_nodelet.cpp)
+# (not UAV_GENERATED_DEPS: its _gencfg target exists only once some area has a cfg/*.cfg)
+add_dependencies(uav_simulator_nodelet ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+target_link_libraries(uav_simulator_nodelet uav_sim_core ${catkin_LIBRARIES})
+
+add_executable(bench_simulator src/simulator/bench_simulator.cpp)
+target_link_libraries(bench_simulator uav_sim_core)
+target_compile_definitions(bench_simulator PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+install(TARGETS uav_world uav_sim_sensors uav_sim_core uav_simulator_nodelet
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS bench_simulator RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  uav_add_gtest(test_sim_simulation test/simulator/test_simulation.cpp LIBS uav_sim_core)
+  if(TARGET test_sim_simulation)
+    target_compile_definitions(test_sim_simulation PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endif()
+endif()

@@ -1,0 +1,42 @@
+<!-- SimulatorNodelet in the nodelet manager $(arg manager) (start it with manager.launch, or
+     standalone:=true to start one here). Needs /use_sim_time = true (set here). -->
+<launch>
+  <arg name="manager" default="uav_manager" doc="nodelet manager to load into"/>
+  <arg name="standalone" default="false" doc="true: start a nodelet manager named $(arg manager) here"/>
+  <arg name="world" default="$(find uav_indoor_nav)/worlds/hall.yaml" doc="map_server YAML of the world"/>
+  <arg name="floor_texture" default="" doc="image that overrides the world's floor_texture (empty: the world's)"/>
+  <arg name="seed" default="1" doc="seed of every sensor noise"/>
+  <arg name="push_at" default="-1" doc="sim time [s] of a 1 m/s horizontal velocity kick; negative: none"/>
+  <arg name="push_speed" default="1.0" doc="[m/s]"/>
+  <arg name="push_direction" default="1.5707963" doc="map-frame (ENU) direction of the kick [rad]"/>
+  <arg name="camera_info_url" default="file://$(find uav_indoor_nav)/config/camera_down.yaml" doc="camera_calibration_parsers YAML (file:// or a path)"/>
+  <arg name="lockstep" default="true" doc="wait for flow/status, reference, control/input while they have publishers"/>
+  <arg name="lockstep_timeout" default="2.0" doc="wall-clock seconds before a lockstep wait gives up with a warning"/>
+  <arg name="flight_height" default="1.5" doc="start height [m], hovering"/>
+  <arg name="noise" default="true" doc="false: every sensor noise off (geometry tests only)"/>
+  <arg name="duration" default="0" doc="sim seconds after which stepping stops (0: never)"/>
+  <arg name="real_time_factor_limit" default="0" doc="cap on sim/wall speed (0: as fast as the CPU allows)"/>
+  <arg name="start_after_publishers" default="[]" doc="YAML list of topics that must have a publisher before stepping starts, e.g. [control/input, flow/status, reference]"/>
+  <arg name="start_timeout" default="10.0" doc="wall seconds to wait for start_after_publishers"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
+  <node pkg="nodelet" type="nodelet" name="simulator" args="load uav_indoor_nav/SimulatorNodelet $(arg manager)"
+        output="screen" required="true">
+    <param name="world" value="$(arg world)"/>
+    <param name="floor_texture" value="$(arg floor_texture)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="push_at" value="$(arg push_at)"/>
+    <param name="push_speed" value="$(arg push_speed)"/>
+    <param name="push_direction" value="$(arg push_direction)"/>
+    <param name="camera_info_url" value="$(arg camera_info_url)"/>
+    <param name="lockstep" value="$(arg lockstep)"/>
+    <param name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
+    <param name="flight_height" value="$(arg flight_height)"/>
+    <param name="noise" value="$(arg noise)"/>
+    <param name="duration" value="$(arg duration)"/>
+    <param name="real_time_factor_limit" value="$(arg real_time_factor_limit)"/>
+    <rosparam param="start_after_publishers" subst_value="true">$(arg start_after_publishers)</rosparam>
+    <param name="start_timeout" value="$(arg start_timeout)"/>
+  </node>
+</launch>

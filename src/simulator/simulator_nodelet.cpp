@@ -1,0 +1,403 @@
+// SimulatorNodelet: steps the ROS-free Simulation at 1 ms of sim time as fast as the CPU allows,
+// publishes /clock, the sensors and the ground truth, lock-stepped with the data-driven
+// nodelets as docs/CONTRACT.md says. All ROS I/O lives here; the physics and sensors do not.
+#include <atomic>
+#include <condition_variable>
+#include <chrono>
+#include <future>
+#include <mutex>
+#include <thread>
+
+#include <camera_calibration_parsers/parse.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/FluidPressure.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/image_encodings.h>
+#include <std_msgs/Float64.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include "uav_indoor_nav/ControlInput.h"
+#include "uav_indoor_nav/FlowStatus.h"
+#include "uav_indoor_nav/Reference.h"
+#include "uav_indoor_nav/simulator/simulation.h"
+
+namespace uav_indoor_nav {
+
+namespace {
+
+geometry_msgs::TransformStamped toTf(const Eigen::Isometry3d& T, const std::string& parent, const std::string& child,
+                                     const ros::Time& stamp) {
+  geometry_msgs::TransformStamped m;
+  m.header.stamp = stamp;
+  m.header.frame_id = parent;
+  m.child_frame_id = child;
+  m.transform.translation.x = T.translation().x();
+  m.transform.translation.y = T.translation().y();
+  m.transform.translation.z = T.translation().z();
+  const Eigen::Quaterniond q(T.linear());
+  m.transform.rotation.x = q.x();
+  m.transform.rotation.y = q.y();
+  m.transform.rotation.z = q.z();
+  m.transform.rotation.w = q.w();
+  return m;
+}
+
+std::string stripFileUrl(const std::string& url) {
+  const std::string file = "file://";
+  return url.compare(0, file.size(), file) == 0 ? url.substr(file.size()) : url;
+}
+
+// The latest stamp a lock-stepped topic answered with; the stepping thread waits on it.
+struct StampLatch {
+  std::mutex m;
+  std::condition_variable cv;
+  ros::Time latest;
+  void set(const ros::Time& t) {
+    {
+      std::lock_guard<std::mutex> l(m);
+      if (t > latest) latest = t;
+    }
+    cv.notify_all();
+  }
+};
+
+}  // namespace
+
+class SimulatorNodelet : public nodelet::Nodelet {
+ public:
+  ~SimulatorNodelet() override {
+    stop_ = true;
+    for (StampLatch* l : {&flow_latch_, &reference_latch_, &control_latch_}) l->cv.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    bool use_sim_time = false;
+    ros::param::get("/use_sim_time", use_sim_time);
+    if (!use_sim_time) NODELET_WARN("simulator: /use_sim_time is not true; other nodes will not follow /clock");
+
+    std::string world_path, texture_override, camera_info_url;
+    pnh.param<std::string>("world", world_path, "");
+    pnh.param<std::string>("floor_texture", texture_override, "");
+    pnh.param<std::string>("camera_info_url", camera_info_url, "");
+    int seed = 1;
+    pnh.param("seed", seed, 1);
+    simulator::SimulationConfig cfg;
+    cfg.seed = static_cast<unsigned>(seed);
+    pnh.param("flight_height", cfg.flight_height, cfg.flight_height);
+    pnh.param("push_at", cfg.push_at, cfg.push_at);
+    pnh.param("push_speed", cfg.push_speed, cfg.push_speed);
+    pnh.param("push_direction", cfg.push_direction, cfg.push_direction);
+    pnh.param("noise", cfg.noise, cfg.noise);
+    pnh.param("camera", cfg.camera, cfg.camera);
+    pnh.param("lockstep", lockstep_, true);
+    pnh.param("lockstep_timeout", lockstep_timeout_, 2.0);
+    pnh.param("duration", duration_, 0.0);
+    pnh.param("real_time_factor_limit", rtf_limit_, 0.0);
+    pnh.param("start_timeout", start_timeout_, 10.0);
+    pnh.getParam("start_after_publishers", start_after_publishers_);
+
+    // Bad world / texture / intrinsics: one clear line, and the simulator does not start.
+    auto fatal = [&](const std::string& what) {
+      NODELET_FATAL_STREAM("simulator: " << what);
+      throw std::runtime_error("simulator: " + what);
+    };
+    if (world_path.empty()) fatal("parameter ~world (map_server YAML) is not set");
+    std::unique_ptr<simulator::World> world;
+    try {
+      world = std::make_unique<simulator::World>(simulator::World::load(world_path, texture_override));
+    } catch (const simulator::WorldError& e) {
+      fatal(e.what());
+    }
+    simulator::CameraIntrinsics K;
+    if (cfg.camera) {
+      if (camera_info_url.empty()) fatal("parameter ~camera_info_url is not set");
+      const std::string cam_path = stripFileUrl(camera_info_url);
+      try {
+        K = simulator::readCameraIntrinsics(cam_path);
+      } catch (const std::runtime_error& e) {
+        fatal(e.what());
+      }
+      std::string name;
+      if (!camera_calibration_parsers::readCalibration(cam_path, name, camera_info_))
+        fatal("camera intrinsics " + cam_path + ": camera_calibration_parsers cannot read it");
+      camera_info_.header.frame_id = "camera_optical";
+    }
+
+    clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    imu_pub_ = nh.advertise<sensor_msgs::Imu>("imu/data", 10);
+    baro_pub_ = nh.advertise<sensor_msgs::FluidPressure>("baro/pressure", 10);
+    image_pub_ = nh.advertise<sensor_msgs::Image>("camera/image_raw", 2);
+    info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("camera/camera_info", 2);
+    scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan", 5);
+    truth_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth/odom", 10);
+    clearance_pub_ = nh.advertise<std_msgs::Float64>("ground_truth/clearance", 10);
+    control_sub_ = nh.subscribe("control/input", 10, &SimulatorNodelet::onControl, this);
+    flow_sub_ = nh.subscribe("flow/status", 10, &SimulatorNodelet::onFlowStatus, this);
+    reference_sub_ = nh.subscribe("reference", 10, &SimulatorNodelet::onReference, this);
+    tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+    static_tf_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
+
+    // The EGL context belongs to the thread that renders: build the simulation there and wait
+    // here for the outcome, so a renderer failure is reported from onInit too.
+    std::promise<std::string> started;
+    std::future<std::string> result = started.get_future();
+    thread_ = std::thread([this, cfg, K, w = std::move(world), p = std::move(started)]() mutable {
+      try {
+        sim_ = std::make_unique<simulator::Simulation>(std::move(*w), K, cfg);
+      } catch (const std::exception& e) {
+        p.set_value(e.what());
+        return;
+      }
+      p.set_value("");
+      run();
+    });
+    const std::string err = result.get();
+    if (!err.empty()) {
+      thread_.join();
+      fatal(err);
+    }
+    const simulator::Pose2D& s = sim_->world().start_pose;
+    NODELET_INFO("simulator: world %s (%.1f x %.1f m), start (%.2f, %.2f, %.1f deg) at %.2f m, seed %d, lockstep %s%s",
+                 world_path.c_str(), sim_->world().widthM(), sim_->world().heightM(), s.x, s.y, s.yaw * 180.0 / M_PI,
+                 cfg.flight_height, seed, lockstep_ ? "on" : "off", cfg.noise ? "" : ", NOISE OFF");
+  }
+
+  void onFlowStatus(const FlowStatus::ConstPtr& m) { flow_latch_.set(m->header.stamp); }
+  void onReference(const Reference::ConstPtr& m) { reference_latch_.set(m->header.stamp); }
+
+  void onControl(const ControlInput::ConstPtr& m) {
+    model::StickInput u{m->lat, m->lon, m->col, m->ped};
+    if (u.valid()) {
+      std::lock_guard<std::mutex> l(input_mutex_);
+      input_ = u;
+    } else {
+      const uint64_t n = ++rejected_inputs_;
+      NODELET_WARN_THROTTLE(1.0,
+                            "simulator: rejected control/input (lat %g, lon %g, col %g, ped %g): each must be finite "
+                            "and in [-1, 1]; keeping the last valid input (%lu rejected so far)",
+                            m->lat, m->lon, m->col, m->ped, static_cast<unsigned long>(n));
+    }
+    control_latch_.set(m->header.stamp);  // answered, even if rejected
+  }
+
+  // Waits (wall clock, bounded) for a lock-stepped topic to answer stamp t, only while it has
+  // a publisher connected.
+  void await(StampLatch& latch, const ros::Subscriber& sub, const ros::Time& t, const char* topic) {
+    if (!lockstep_ || sub.getNumPublishers() == 0) return;
+    std::unique_lock<std::mutex> l(latch.m);
+    const bool ok = latch.cv.wait_for(l, std::chrono::duration<double>(lockstep_timeout_),
+                                      [&] { return stop_ || latch.latest >= t; });
+    if (!ok)
+      NODELET_WARN("simulator: lockstep: no %s with stamp %.3f within %.1f s (wall); continuing without it",
+                   topic, t.toSec(), lockstep_timeout_);
+  }
+
+  // Waits (wall clock, bounded by ~start_timeout) until every topic of ~start_after_publishers
+  // has a publisher registered, so that a flight starts with every nodelet listening.
+  void waitForStartPublishers() {
+    if (start_after_publishers_.empty()) return;
+    ros::NodeHandle& nh = getNodeHandle();
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!stop_ && ros::ok()) {
+      ros::master::V_TopicInfo topics;
+      ros::master::getTopics(topics);
+      std::string missing;
+      for (const auto& want : start_after_publishers_) {
+        const std::string name = nh.resolveName(want);
+        bool found = false;
+        for (const auto& ti : topics) found = found || ti.name == name;
+        if (!found) missing += (missing.empty() ? "" : ", ") + name;
+      }
+      if (missing.empty()) return;
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > start_timeout_) {
+        NODELET_WARN("simulator: no publisher of %s after %.1f s (wall); starting anyway", missing.c_str(),
+                     start_timeout_);
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+
+  void publishStatic() {
+    const ros::Time t0(0, 1000000);
+    const simulator::Pose2D& s = sim_->world().start_pose;
+    Eigen::Isometry3d map_odom = Eigen::Isometry3d::Identity();
+    map_odom.translation() = Eigen::Vector3d(s.x, s.y, 0.0);
+    map_odom.linear() = Eigen::AngleAxisd(s.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    std::vector<geometry_msgs::TransformStamped> st{
+        toTf(map_odom, "map", "odom", t0), toTf(sim_->config().base_to_laser, "base_link", "laser", t0),
+        toTf(sim_->config().base_to_camera, "base_link", "camera_optical", t0)};
+    static_tf_->sendTransform(st);
+  }
+
+  void run() {
+    waitForStartPublishers();
+    publishStatic();
+    {
+      rosgraph_msgs::ClockPtr c(new rosgraph_msgs::Clock);
+      clock_pub_.publish(c);  // time 0
+    }
+    const auto wall0 = std::chrono::steady_clock::now();
+    double last_report = 0.0;
+    std::vector<float> ranges;
+    const simulator::ImuConfig& ic = sim_->config().imu;
+    while (!stop_ && ros::ok()) {
+      model::StickInput u;
+      {
+        std::lock_guard<std::mutex> l(input_mutex_);
+        u = input_;
+      }
+      const simulator::Due due = sim_->step(u);
+      ros::Time t;
+      t.fromNSec(sim_->timeNs());
+      {
+        rosgraph_msgs::ClockPtr c(new rosgraph_msgs::Clock);
+        c->clock = t;
+        clock_pub_.publish(c);
+      }
+      if (due.push) NODELET_INFO("simulator: push of %.2f m/s at t = %.3f s", sim_->config().push_speed, t.toSec());
+
+      // 1) exteroceptive data, answered by the planner and the flow nodelet.
+      if (due.scan) {
+        sim_->scan(ranges);
+        sensor_msgs::LaserScanPtr m(new sensor_msgs::LaserScan);
+        m->header.stamp = t;
+        m->header.frame_id = "laser";
+        const simulator::LaserConfig& lc = sim_->laser().config();
+        m->angle_min = static_cast<float>(sim_->laser().angleMin());
+        m->angle_increment = static_cast<float>(sim_->laser().angleIncrement());
+        m->angle_max = static_cast<float>(sim_->laser().angleMin() + (lc.beams - 1) * sim_->laser().angleIncrement());
+        m->scan_time = static_cast<float>(sim_->config().scan_every * sim_->config().dt);
+        m->time_increment = 0.0f;  // all beams at the stamp
+        m->range_min = static_cast<float>(lc.range_min);
+        m->range_max = static_cast<float>(lc.range_max);
+        m->ranges = ranges;
+        scan_pub_.publish(m);
+      }
+      if (due.image) {
+        const simulator::CameraIntrinsics& K = sim_->intrinsics();
+        sensor_msgs::ImagePtr img(new sensor_msgs::Image);
+        img->header.stamp = t;
+        img->header.frame_id = "camera_optical";
+        img->width = static_cast<uint32_t>(K.width);
+        img->height = static_cast<uint32_t>(K.height);
+        img->encoding = sensor_msgs::image_encodings::MONO8;
+        img->step = img->width;
+        img->data.resize(static_cast<size_t>(K.width) * K.height);
+        cv::Mat view(K.height, K.width, CV_8UC1, img->data.data());  // rendered in place
+        sim_->render(view);
+        sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo(camera_info_));
+        info->header = img->header;
+        image_pub_.publish(img);
+        info_pub_.publish(info);
+      }
+      if (due.scan) await(reference_latch_, reference_sub_, t, "reference");
+      if (due.image) await(flow_latch_, flow_sub_, t, "flow/status");
+
+      // 2) proprioceptive data and ground truth; the estimator's tick, then the controller's.
+      if (due.imu) {
+        const simulator::ImuSample s = sim_->imu();
+        sensor_msgs::ImuPtr m(new sensor_msgs::Imu);
+        m->header.stamp = t;
+        m->header.frame_id = "base_link";
+        m->orientation.x = s.orientation_odom_flu.x();
+        m->orientation.y = s.orientation_odom_flu.y();
+        m->orientation.z = s.orientation_odom_flu.z();
+        m->orientation.w = s.orientation_odom_flu.w();
+        m->angular_velocity.x = s.angular_velocity_flu.x();
+        m->angular_velocity.y = s.angular_velocity_flu.y();
+        m->angular_velocity.z = s.angular_velocity_flu.z();
+        m->linear_acceleration.x = s.linear_acceleration_flu.x();
+        m->linear_acceleration.y = s.linear_acceleration_flu.y();
+        m->linear_acceleration.z = s.linear_acceleration_flu.z();
+        const double rp = std::pow(ic.roll_pitch_sigma + ic.roll_pitch_bias_max, 2), yw = std::pow(ic.yaw_sigma, 2);
+        const double a = std::pow(ic.accel_sigma, 2) + std::pow(ic.accel_bias_max, 2), g = std::pow(ic.gyro_sigma, 2);
+        m->orientation_covariance = {rp, 0, 0, 0, rp, 0, 0, 0, yw};
+        m->angular_velocity_covariance = {g, 0, 0, 0, g, 0, 0, 0, g};
+        m->linear_acceleration_covariance = {a, 0, 0, 0, a, 0, 0, 0, a};
+        imu_pub_.publish(m);
+      }
+      if (due.baro) {
+        sensor_msgs::FluidPressurePtr m(new sensor_msgs::FluidPressure);
+        m->header.stamp = t;
+        m->header.frame_id = "base_link";
+        m->fluid_pressure = sim_->pressure();
+        m->variance = std::pow(sim_->config().baro.sigma, 2);
+        baro_pub_.publish(m);
+      }
+      if (due.truth) {
+        const simulator::Truth tr = sim_->truth();
+        nav_msgs::OdometryPtr m(new nav_msgs::Odometry);
+        m->header.stamp = t;
+        m->header.frame_id = "map";
+        m->child_frame_id = "base_link_truth";
+        m->pose.pose.position.x = tr.position.x();
+        m->pose.pose.position.y = tr.position.y();
+        m->pose.pose.position.z = tr.position.z();
+        m->pose.pose.orientation.x = tr.orientation.x();
+        m->pose.pose.orientation.y = tr.orientation.y();
+        m->pose.pose.orientation.z = tr.orientation.z();
+        m->pose.pose.orientation.w = tr.orientation.w();
+        m->twist.twist.linear.x = tr.linear_velocity_body.x();
+        m->twist.twist.linear.y = tr.linear_velocity_body.y();
+        m->twist.twist.linear.z = tr.linear_velocity_body.z();
+        m->twist.twist.angular.x = tr.angular_velocity_body.x();
+        m->twist.twist.angular.y = tr.angular_velocity_body.y();
+        m->twist.twist.angular.z = tr.angular_velocity_body.z();
+        truth_pub_.publish(m);
+        std_msgs::Float64Ptr c(new std_msgs::Float64);
+        c->data = tr.clearance;
+        clearance_pub_.publish(c);
+        tf_->sendTransform(toTf(sim_->bodyPose(), "map", "base_link_truth", t));
+        await(control_latch_, control_sub_, t, "control/input");
+      }
+
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      const double sim_s = sim_->time();
+      if (rtf_limit_ > 0.0 && sim_s / rtf_limit_ > wall)
+        std::this_thread::sleep_for(std::chrono::duration<double>(sim_s / rtf_limit_ - wall));
+      if (sim_s - last_report >= 10.0 - 1e-9) {
+        last_report = sim_s;
+        NODELET_INFO("simulator: t = %.0f s (sim), real-time factor %.2f, %lu rejected inputs", sim_s,
+                     sim_s / std::max(wall, 1e-9), static_cast<unsigned long>(rejected_inputs_.load()));
+      }
+      if (duration_ > 0.0 && sim_s >= duration_ - 1e-9) {
+        NODELET_INFO("simulator: reached duration %.3f s (sim); stepping stopped", duration_);
+        break;
+      }
+    }
+  }
+
+  std::unique_ptr<simulator::Simulation> sim_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  bool lockstep_ = true;
+  double lockstep_timeout_ = 2.0, duration_ = 0.0, rtf_limit_ = 0.0, start_timeout_ = 10.0;
+  std::vector<std::string> start_after_publishers_;
+  sensor_msgs::CameraInfo camera_info_;
+  ros::Publisher clock_pub_, imu_pub_, baro_pub_, image_pub_, info_pub_, scan_pub_, truth_pub_, clearance_pub_;
+  ros::Subscriber control_sub_, flow_sub_, reference_sub_;
+  std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
+  std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_tf_;
+  std::mutex input_mutex_;
+  model::StickInput input_;  // zero sticks: hover
+  std::atomic<uint64_t> rejected_inputs_{0};
+  StampLatch flow_latch_, reference_latch_, control_latch_;
+};
+
+}  // namespace uav_indoor_nav
+
+PLUGINLIB_EXPORT_CLASS(uav_indoor_nav::SimulatorNodelet, nodelet::Nodelet)
