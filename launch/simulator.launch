@@ -18,6 +18,7 @@
   <arg name="real_time_factor_limit" default="0" doc="cap on sim/wall speed (0: as fast as the CPU allows)"/>
   <arg name="start_after_publishers" default="[]" doc="YAML list of topics that must have a publisher before stepping starts, e.g. [control/input, flow/status, reference]"/>
   <arg name="start_timeout" default="10.0" doc="wall seconds to wait for start_after_publishers"/>
+  <arg name="start_delay" default="1.0" doc="wall seconds to wait after they appeared (connections settle)"/>
 
   <param name="/use_sim_time" value="true"/>
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
@@ -38,5 +39,6 @@
     <param name="real_time_factor_limit" value="$(arg real_time_factor_limit)"/>
     <rosparam param="start_after_publishers" subst_value="true">$(arg start_after_publishers)</rosparam>
     <param name="start_timeout" value="$(arg start_timeout)"/>
+    <param name="start_delay" value="$(arg start_delay)"/>
   </node>
 </launch>

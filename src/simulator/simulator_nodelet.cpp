@@ -107,6 +107,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
     pnh.param("duration", duration_, 0.0);
     pnh.param("real_time_factor_limit", rtf_limit_, 0.0);
     pnh.param("start_timeout", start_timeout_, 10.0);
+    pnh.param("start_delay", start_delay_, 1.0);
     pnh.getParam("start_after_publishers", start_after_publishers_);
 
     // Bad world / texture / intrinsics: one clear line, and the simulator does not start.
@@ -185,10 +186,15 @@ class SimulatorNodelet : public nodelet::Nodelet {
       input_ = u;
     } else {
       const uint64_t n = ++rejected_inputs_;
-      NODELET_WARN_THROTTLE(1.0,
-                            "simulator: rejected control/input (lat %g, lon %g, col %g, ped %g): each must be finite "
-                            "and in [-1, 1]; keeping the last valid input (%lu rejected so far)",
-                            m->lat, m->lon, m->col, m->ped, static_cast<unsigned long>(n));
+      // Throttled on the wall clock (the first one at once; ROS throttling would use sim time).
+      const auto now = std::chrono::steady_clock::now();
+      std::lock_guard<std::mutex> l(warn_mutex_);
+      if (n == 1 || now - last_reject_warning_ > std::chrono::seconds(1)) {
+        last_reject_warning_ = now;
+        NODELET_WARN("simulator: rejected control/input (lat %g, lon %g, col %g, ped %g): each must be finite "
+                     "and in [-1, 1]; keeping the last valid input (%lu rejected so far)",
+                     m->lat, m->lon, m->col, m->ped, static_cast<unsigned long>(n));
+      }
     }
     control_latch_.set(m->header.stamp);  // answered, even if rejected
   }
@@ -221,10 +227,24 @@ class SimulatorNodelet : public nodelet::Nodelet {
         for (const auto& ti : topics) found = found || ti.name == name;
         if (!found) missing += (missing.empty() ? "" : ", ") + name;
       }
-      if (missing.empty()) return;
+      if (missing.empty()) {
+        // Our own lock-stepped subscriptions connected too, then a settling delay so that the
+        // other nodes' subscriptions to our outputs are connected before the first tick.
+        bool connected = true;
+        for (const auto& want : start_after_publishers_) {
+          if (want == "control/input") connected = connected && control_sub_.getNumPublishers() > 0;
+          if (want == "flow/status") connected = connected && flow_sub_.getNumPublishers() > 0;
+          if (want == "reference") connected = connected && reference_sub_.getNumPublishers() > 0;
+        }
+        if (connected) {
+          std::this_thread::sleep_for(std::chrono::duration<double>(start_delay_));
+          NODELET_INFO("simulator: every topic of ~start_after_publishers has a publisher; starting");
+          return;
+        }
+      }
       if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > start_timeout_) {
-        NODELET_WARN("simulator: no publisher of %s after %.1f s (wall); starting anyway", missing.c_str(),
-                     start_timeout_);
+        NODELET_WARN("simulator: %s not connected after %.1f s (wall); starting anyway",
+                     missing.empty() ? "a lock-stepped topic is" : (missing + " has no publisher,").c_str(), start_timeout_);
         return;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -385,7 +405,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   bool lockstep_ = true;
-  double lockstep_timeout_ = 2.0, duration_ = 0.0, rtf_limit_ = 0.0, start_timeout_ = 10.0;
+  double lockstep_timeout_ = 2.0, duration_ = 0.0, rtf_limit_ = 0.0, start_timeout_ = 10.0, start_delay_ = 1.0;
   std::vector<std::string> start_after_publishers_;
   sensor_msgs::CameraInfo camera_info_;
   ros::Publisher clock_pub_, imu_pub_, baro_pub_, image_pub_, info_pub_, scan_pub_, truth_pub_, clearance_pub_;
@@ -395,6 +415,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::mutex input_mutex_;
   model::StickInput input_;  // zero sticks: hover
   std::atomic<uint64_t> rejected_inputs_{0};
+  std::mutex warn_mutex_;
+  std::chrono::steady_clock::time_point last_reject_warning_;
   StampLatch flow_latch_, reference_latch_, control_latch_;
 };
 

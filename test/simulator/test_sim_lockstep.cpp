@@ -27,7 +27,8 @@ struct Probe {
   double start_x = NAN, last_x = NAN, last_y = NAN, last_z = NAN, clearance = NAN;
   std::string frame, child;
   double stick_lon = NAN;        // what we answer with (NaN: an invalid input)
-  ros::Time last_tick;
+  ros::Time last_tick, first_tick;
+  int gaps = 0;  // ticks that did not follow the previous one by 20 ms
 };
 
 }  // namespace
@@ -55,6 +56,8 @@ TEST(SimulatorLockstep, WaitsForAnswersRejectsBadInputsAndFlies) {
       p.last_z = o->pose.pose.position.z;
       p.frame = o->header.frame_id;
       p.child = o->child_frame_id;
+      if (p.first_tick.isZero()) p.first_tick = o->header.stamp;
+      else if (o->header.stamp - p.last_tick != ros::Duration(0.02)) ++p.gaps;
       p.last_tick = o->header.stamp;
       lon = p.stick_lon;
     }
@@ -124,6 +127,10 @@ TEST(SimulatorLockstep, WaitsForAnswersRejectsBadInputsAndFlies) {
     EXPECT_EQ(p.late_ticks, 0) << "of " << p.ticks;
     EXPECT_EQ(p.late_frames, 0) << "of " << p.frames;
     EXPECT_GT(p.frames, 20);
+    // The simulator started only once we were connected (~start_after_publishers): we saw the
+    // very first tick and every one after it.
+    EXPECT_EQ(p.first_tick, ros::Time(0.02));
+    EXPECT_EQ(p.gaps, 0);
   }
 }
 
