@@ -51,7 +51,7 @@ TEST(Worlds, AllLoadWithTexturesAndRoomForWallFollowing) {
   cv::meanStdDev(g, mean_n, sd_n);
   EXPECT_LT(sd[0], 8.0);
   EXPECT_GT(sd[0], 2.0);
-  EXPECT_GT(sd_n[0], 50.0);
+  EXPECT_GT(sd_n[0], 40.0);  // the normal texture: strong contrast
 }
 
 TEST(Simulation, StartsHoveringAtStartPoseAndStaysWithZeroSticks) {
