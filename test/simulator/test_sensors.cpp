@@ -283,6 +283,28 @@ TEST(Imu, NoiseFloorsAndSeed) {
   EXPECT_LT(std::sqrt(var / az.size()), 0.03 * 1.5);
 }
 
+TEST(Imu, AttitudeNoiseBiasAndYawDrift) {
+  model::QuadrotorModel m(model::ModelParams{}, 0.001);
+  m.reset(Eigen::Vector3d(0, 0, -1.5), frames::yawEnuToNed(0.0));
+  ImuSimulator imu(ImuConfig{}, 0.0);
+  const double deg = M_PI / 180.0;
+  std::vector<double> roll, yaw_first, yaw_last;
+  for (int k = 0; k < 6000; ++k) {  // 60 s at 100 Hz, at rest
+    const frames::Euler e = frames::matrixToEuler(imu.sample(m, 0.01).orientation_odom_flu.toRotationMatrix());
+    roll.push_back(e.roll);
+    if (k < 100) yaw_first.push_back(e.yaw);
+    if (k >= 5900) yaw_last.push_back(e.yaw);
+  }
+  auto mean = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / v.size(); };
+  const double mr = mean(roll);
+  double var = 0;
+  for (double r : roll) var += (r - mr) * (r - mr);
+  EXPECT_LE(std::abs(mr), 0.2 * deg + 0.01 * deg);                 // bias within 0.2 deg
+  EXPECT_NEAR(std::sqrt(var / roll.size()), 0.1 * deg, 0.01 * deg);  // white 0.1 deg
+  // Yaw drifts 0.5 deg/min (seeded sign): after a minute the mean moved by 0.5 deg.
+  EXPECT_NEAR(std::abs(mean(yaw_last) - mean(yaw_first)), 0.5 * deg * 59.0 / 60.0, 0.06 * deg);
+}
+
 // ---------------------------------------------------------------- barometer
 TEST(Baro, Eq13RoundTrip) {
   const double p0 = 101325.0;
