@@ -26,7 +26,7 @@ add_executable(bench_simulator src/simulator/bench_simulator.cpp)
 target_link_libraries(bench_simulator uav_sim_core)
 target_compile_definitions(bench_simulator PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
-install(TARGETS uav_world uav_sim_sensors uav_sim_core uav_simulator_nodelet
+install(TARGETS uav_sim_core uav_sim_sensors uav_simulator_nodelet uav_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
