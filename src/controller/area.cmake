@@ -1,1 +1,8 @@
-# controller: targets of this area (ROS-free library, nodelet, tests); paths relative to the package root.
+# controller: outer-loop controller on the identified models (ROS-free library), its nodelet,
+# tests; and the flight harness's metrics node. Paths relative to the package root.
+add_library(uav_controller src/controller/outer_loop_controller.cpp)
+target_link_libraries(uav_controller uav_model)
+
+if(CATKIN_ENABLE_TESTING)
+  uav_add_gtest(test_controller test/controller/test_controller.cpp LIBS uav_controller)
+endif()
