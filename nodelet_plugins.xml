@@ -2,6 +2,13 @@
 <class_libraries>
 
   <!-- controller -->
+  <library path="lib/libuav_controller_nodelet">
+    <class name="uav_indoor_nav/ControllerNodelet" type="uav_indoor_nav::ControllerNodelet"
+           base_class_type="nodelet::Nodelet">
+      <description>Outer-loop controller (Table I gains, feed-forward through the design models):
+        odom + reference -> control/input, one per state message.</description>
+    </class>
+  </library>
 
   <!-- simulator -->
 

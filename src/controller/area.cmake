@@ -6,3 +6,7 @@ target_link_libraries(uav_controller uav_model)
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_controller test/controller/test_controller.cpp LIBS uav_controller)
 endif()
+
+add_library(uav_controller_nodelet src/controller/controller_ros.cpp src/controller/controller_nodelet.cpp)
+target_link_libraries(uav_controller_nodelet uav_controller ${catkin_LIBRARIES})
+add_dependencies(uav_controller_nodelet ${UAV_GENERATED_DEPS})

@@ -1,0 +1,12 @@
+<!-- Outer-loop controller: loads uav_indoor_nav/ControllerNodelet into the manager.
+     Subscribes the state (nav_msgs/Odometry) and reference; publishes control/input. -->
+<launch>
+  <arg name="manager" default="uav_manager" doc="nodelet manager to load into"/>
+  <arg name="state" default="odom" doc="state topic: odom (estimate) or ground_truth/odom (truth)"/>
+  <arg name="reference" default="reference" doc="reference topic (uav_indoor_nav/Reference)"/>
+  <node pkg="nodelet" type="nodelet" name="controller" output="screen"
+        args="load uav_indoor_nav/ControllerNodelet $(arg manager)">
+    <remap from="odom" to="$(arg state)"/>
+    <remap from="reference" to="$(arg reference)"/>
+  </node>
+</launch>

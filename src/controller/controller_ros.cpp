@@ -1,0 +1,127 @@
+#include "uav_indoor_nav/controller/controller_ros.h"
+
+#include <nodelet/nodelet.h>  // NODELET_* logging macros (use getName())
+
+#include <boost/make_shared.hpp>
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "uav_indoor_nav/ControlInput.h"
+
+namespace uav_indoor_nav {
+namespace controller {
+
+VehicleState toVehicleState(const nav_msgs::Odometry& msg) {
+  const auto& p = msg.pose.pose.position;
+  const auto& o = msg.pose.pose.orientation;
+  const auto& v = msg.twist.twist.linear;
+  const Eigen::Quaterniond q(o.w, o.x, o.y, o.z);
+  VehicleState s;
+  s.position = {p.x, p.y, p.z};
+  // nav_msgs/Odometry: twist in the child (body FLU) frame -> world (the state's frame).
+  const double n = q.norm();
+  s.velocity = (n > 0.0 ? q.normalized() : q).toRotationMatrix() * Eigen::Vector3d(v.x, v.y, v.z);
+  s.yaw = std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
+  if (!(n > 0.0)) s.velocity.setConstant(std::nan(""));
+  return s;
+}
+
+ReferenceState toReferenceState(const uav_indoor_nav::Reference& msg) {
+  ReferenceState r;
+  r.position = {msg.position.x, msg.position.y, msg.position.z};
+  r.velocity = {msg.velocity.x, msg.velocity.y, msg.velocity.z};
+  r.acceleration = {msg.acceleration.x, msg.acceleration.y, msg.acceleration.z};
+  r.yaw = msg.yaw;
+  r.yaw_rate = msg.yaw_rate;
+  return r;
+}
+
+ControllerRos::ControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
+    : nh_(nh), pnh_(pnh), name_(name) {
+  input_pub_ = nh_.advertise<uav_indoor_nav::ControlInput>("control/input", 10);
+  reconfigure_server_.reset(
+      new dynamic_reconfigure::Server<uav_indoor_nav::ControllerConfig>(reconfigure_mutex_, pnh_));
+  reconfigure_server_->setCallback([this](uav_indoor_nav::ControllerConfig& c, uint32_t level) { reconfigure(c, level); });
+  // Lockstep: no message may be dropped, and nothing is copied inside the manager.
+  state_sub_ = nh_.subscribe("odom", 10, &ControllerRos::stateCallback, this, ros::TransportHints().tcpNoDelay());
+  reference_sub_ =
+      nh_.subscribe("reference", 10, &ControllerRos::referenceCallback, this, ros::TransportHints().tcpNoDelay());
+  NODELET_INFO_STREAM("controller: state " << state_sub_.getTopic() << ", reference " << reference_sub_.getTopic()
+                                       << " -> " << input_pub_.getTopic());
+}
+
+void ControllerRos::reconfigure(uav_indoor_nav::ControllerConfig& config, uint32_t) {
+  ControllerParams p;
+  p.gains.f1 = config.f1;
+  p.gains.f2 = config.f2;
+  p.gains.f3 = config.f3;
+  p.gains.f4 = config.f4;
+  p.gains.f5 = config.f5;
+  p.feed_forward = config.feed_forward;
+  p.limit_lat = config.limit_lat;
+  p.limit_lon = config.limit_lon;
+  p.limit_col = config.limit_col;
+  p.limit_ped = config.limit_ped;
+  std::lock_guard<std::mutex> lock(mutex_);
+  controller_.setParams(p);
+  stale_reference_s_ = config.stale_reference_s;
+}
+
+void ControllerRos::referenceCallback(const uav_indoor_nav::Reference::ConstPtr& msg) {
+  const ReferenceState r = toReferenceState(*msg);
+  if (!(r.position.allFinite() && r.velocity.allFinite() && r.acceleration.allFinite() &&
+        std::isfinite(r.yaw) && std::isfinite(r.yaw_rate))) {
+    NODELET_WARN_THROTTLE(1.0, "controller: non-finite reference (stamp %.3f) ignored; keeping the previous one",
+                      msg->header.stamp.toSec());
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  reference_ = r;
+  reference_stamp_ = msg->header.stamp;
+  reference_frame_ = msg->header.frame_id;
+  have_reference_ = true;
+}
+
+void ControllerRos::stateCallback(const nav_msgs::Odometry::ConstPtr& msg) {
+  const VehicleState s = toVehicleState(*msg);
+  ControlOutput out;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const bool state_ok = s.position.allFinite() && s.velocity.allFinite() && std::isfinite(s.yaw);
+    if (!have_reference_ && !holding_ && state_ok) {
+      reference_ = ReferenceState::holdAt(s);  // no planner yet: hover where we are
+      reference_stamp_ = msg->header.stamp;
+      reference_frame_ = msg->header.frame_id;
+      holding_ = true;
+      NODELET_INFO("controller: no reference yet; holding the first state (%.2f, %.2f, %.2f) m, yaw %.1f deg in '%s'",
+               s.position.x(), s.position.y(), s.position.z(), s.yaw * 180.0 / M_PI, msg->header.frame_id.c_str());
+    }
+    if (have_reference_ || holding_) {
+      out = controller_.compute(s, reference_);
+      if (reference_frame_ != msg->header.frame_id) {
+        NODELET_WARN_THROTTLE(2.0, "controller: reference frame '%s' differs from the state frame '%s'",
+                          reference_frame_.c_str(), msg->header.frame_id.c_str());
+      }
+      if (have_reference_ && (msg->header.stamp - reference_stamp_).toSec() > stale_reference_s_) {
+        NODELET_WARN_THROTTLE(2.0, "controller: reference is stale (%.2f s behind the state); still tracking it",
+                          (msg->header.stamp - reference_stamp_).toSec());
+      }
+    }
+    // else: a non-finite first state; neutral sticks until a usable one arrives.
+    if (!out.state_finite || !state_ok) {
+      NODELET_WARN_THROTTLE(1.0, "controller: non-finite state (stamp %.3f); affected channels get neutral sticks",
+                        msg->header.stamp.toSec());
+    }
+  }
+  uav_indoor_nav::ControlInputPtr input = boost::make_shared<uav_indoor_nav::ControlInput>();
+  input->header.stamp = msg->header.stamp;
+  input->header.frame_id = msg->child_frame_id;
+  input->lat = out.u.lat;
+  input->lon = out.u.lon;
+  input->col = out.u.col;
+  input->ped = out.u.ped;
+  input_pub_.publish(input);
+}
+
+}  // namespace controller
+}  // namespace uav_indoor_nav
