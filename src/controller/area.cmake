@@ -8,5 +8,5 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 add_library(uav_controller_nodelet src/controller/controller_ros.cpp src/controller/controller_nodelet.cpp)
-target_link_libraries(uav_controller_nodelet uav_controller ${catkin_LIBRARIES})
+target_link_libraries(uav_controller_nodelet uav_controller uav_common ${catkin_LIBRARIES})
 add_dependencies(uav_controller_nodelet ${UAV_GENERATED_DEPS})

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "uav_indoor_nav/ControlInput.h"
+#include "uav_indoor_nav/common/zero_copy_ledger.h"
 
 namespace uav_indoor_nav {
 namespace controller {
@@ -68,6 +69,7 @@ void ControllerRos::reconfigure(uav_indoor_nav::ControllerConfig& config, uint32
 }
 
 void ControllerRos::referenceCallback(const uav_indoor_nav::Reference::ConstPtr& msg) {
+  ZeroCopyLedger::instance().noteReceived(reference_sub_.getTopic(), name_, msg.get());
   const ReferenceState r = toReferenceState(*msg);
   if (!(r.position.allFinite() && r.velocity.allFinite() && r.acceleration.allFinite() &&
         std::isfinite(r.yaw) && std::isfinite(r.yaw_rate))) {
@@ -83,6 +85,7 @@ void ControllerRos::referenceCallback(const uav_indoor_nav::Reference::ConstPtr&
 }
 
 void ControllerRos::stateCallback(const nav_msgs::Odometry::ConstPtr& msg) {
+  ZeroCopyLedger::instance().noteReceived(state_sub_.getTopic(), name_, msg.get());
   const VehicleState s = toVehicleState(*msg);
   ControlOutput out;
   {
@@ -120,7 +123,8 @@ void ControllerRos::stateCallback(const nav_msgs::Odometry::ConstPtr& msg) {
   input->lon = out.u.lon;
   input->col = out.u.col;
   input->ped = out.u.ped;
-  input_pub_.publish(input);
+  ZeroCopyLedger::instance().notePublished(input_pub_.getTopic(), input.get());
+  input_pub_.publish(input);  // never touched after this
 }
 
 }  // namespace controller
