@@ -10,3 +10,13 @@ endif()
 add_library(uav_controller_nodelet src/controller/controller_ros.cpp src/controller/controller_nodelet.cpp)
 target_link_libraries(uav_controller_nodelet uav_controller uav_common ${catkin_LIBRARIES})
 add_dependencies(uav_controller_nodelet ${UAV_GENERATED_DEPS})
+
+# Flight harness: metrics.json + trajectory.png writer for launch/sim.launch.
+catkin_install_python(PROGRAMS scripts/metrics_node.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  add_rostest_gtest(test_controller_nodelet test/controller/controller_nodelet.test
+                    test/controller/test_controller_nodelet.cpp)
+  target_link_libraries(test_controller_nodelet ${catkin_LIBRARIES} GTest::gtest)
+  add_dependencies(test_controller_nodelet ${UAV_GENERATED_DEPS} uav_controller_nodelet)
+endif()

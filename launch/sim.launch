@@ -1,0 +1,81 @@
+<!-- One simulated flight (DESIGN.md "Running a flight"): ONE nodelet manager with the simulator
+     and the onboard nodelets, a metrics node that ends the flight after `duration` sim seconds
+     and writes <results_dir>/metrics.json and trajectory.png, and optionally a bag.
+     roslaunch uav_indoor_nav sim.launch world:=... mode:=hover state_source:=truth duration:=20 -->
+<launch>
+  <arg name="world" default="$(find uav_indoor_nav)/worlds/hall.yaml" doc="map_server YAML of the world"/>
+  <arg name="floor_texture" default="" doc="floor image; overrides the world's floor_texture"/>
+  <arg name="mode" default="wall_follow" doc="wall_follow | hover"/>
+  <arg name="side" default="left" doc="wall to follow: left | right"/>
+  <arg name="state_source" default="estimate"
+       doc="what the planner and controller are fed: estimate (odom) | truth (ground_truth/odom)"/>
+  <arg name="duration" default="300" doc="flight length [sim s]; the launch exits after it"/>
+  <arg name="seed" default="1" doc="seed of every random source"/>
+  <arg name="push_at" default="-1" doc="sim time of a 1 m/s horizontal push [s]; negative = none"/>
+  <arg name="headless" default="true" doc="no display: rviz (if asked) runs under xvfb-run"/>
+  <arg name="rviz" default="false" doc="start rviz"/>
+  <arg name="results_dir" default="$(env HOME)/.ros/uav_indoor_nav/results" doc="where metrics.json etc. go"/>
+  <arg name="record" default="true" doc="rosbag record the flight to results_dir/flight.bag"/>
+  <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim s)"/>
+  <arg name="manager" default="uav_manager"/>
+
+  <arg if="$(eval state_source == 'truth')" name="state_topic" value="ground_truth/odom"/>
+  <arg if="$(eval state_source == 'estimate')" name="state_topic" value="odom"/>
+
+  <param name="use_sim_time" value="true"/>
+
+  <include file="$(find uav_indoor_nav)/launch/manager.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+
+  <include file="$(find uav_indoor_nav)/launch/simulator.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="floor_texture" value="$(arg floor_texture)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="push_at" value="$(arg push_at)"/>
+  </include>
+
+  <!-- The flow, estimator and planner launches are written in other branches. The lead
+       enables each include here when its launch file is in main (flow and estimator run and
+       are scored whatever state_source is; the planner holds position when mode:=hover).
+       Until the planner is in, the controller's hold-the-first-state behaviour gives hover.
+  <include file="$(find uav_indoor_nav)/launch/flow.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+  <include file="$(find uav_indoor_nav)/launch/estimator.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+  <include file="$(find uav_indoor_nav)/launch/planner.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="state" value="$(arg state_topic)"/>
+    <arg name="mode" value="$(arg mode)"/>
+    <arg name="side" value="$(arg side)"/>
+  </include>
+  -->
+
+  <include file="$(find uav_indoor_nav)/launch/controller.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="state" value="$(arg state_topic)"/>
+  </include>
+
+  <node pkg="uav_indoor_nav" type="metrics_node.py" name="metrics" output="screen" required="true">
+    <param name="duration" value="$(arg duration)"/>
+    <param name="results_dir" value="$(arg results_dir)"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="mode" value="$(arg mode)"/>
+    <param name="state_source" value="$(arg state_source)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="push_at" value="$(arg push_at)"/>
+  </node>
+
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
+        args="-O $(arg results_dir)/flight.bag --lz4 /clock /tf /tf_static imu/data baro/pressure scan
+              camera/camera_info ground_truth/odom ground_truth/clearance odom flow/twist flow/status
+              reference control/input planner/markers $(eval 'camera/image_raw' if record_images else '')"/>
+
+  <group if="$(arg rviz)">
+    <node pkg="rviz" type="rviz" name="rviz" output="log" args="-d $(find uav_indoor_nav)/config/uav_indoor_nav.rviz"
+          launch-prefix="$(eval 'xvfb-run -a -s \'-screen 0 1280x1024x24\'' if headless else '')"/>
+  </group>
+</launch>

@@ -1,0 +1,389 @@
+#!/usr/bin/python3
+"""Flight metrics for sim.launch (DESIGN.md "Running a flight").
+
+Records ground truth, the estimate, the flow sensor and the clearance for `~duration` sim
+seconds, prints a progress line every `~progress_period` sim seconds, then writes
+<results_dir>/metrics.json and <results_dir>/trajectory.png and shuts itself down (the launch
+marks it required, so the whole flight ends with it).
+
+Inputs (all optional but ground truth; a metric whose inputs never arrived is null):
+  ground_truth/odom       nav_msgs/Odometry, frame map, child base_link_truth, twist in body FLU
+  ground_truth/clearance  std_msgs/Float64 [m], distance body centre -> nearest obstacle
+  odom                    nav_msgs/Odometry, frame odom (static TF map -> odom = start pose)
+  flow/twist              geometry_msgs/TwistWithCovarianceStamped, body FLU, stamp = middle
+                          of the frame interval
+  flow/status             uav_indoor_nav/FlowStatus, one per camera frame
+  /clock                  via use_sim_time
+
+Definitions (keys of metrics.json):
+  sim_time_s            sim seconds from the first sim-clock reading to the end
+  wall_time_s           wall seconds over the same span; real_time_factor = sim / wall
+  distance_flown_m      sum of the horizontal (x, y) ground-truth position increments
+  collisions            contact events: times the clearance went from >= body_radius (0.43 m)
+                        to < body_radius (a contact lasting many samples counts once)
+  min_clearance_m       smallest ground_truth/clearance value
+  loop_closed           true if the truth got > 5 m (horizontal) from the start and afterwards
+                        came back within 1.5 m of it
+  flow_velocity_rmse_mps  RMS over flow/twist messages of the horizontal (body x, y) velocity
+                        error against the truth's body twist linearly interpolated at the flow
+                        stamp (both body FLU)
+  flow_valid_fraction   flow/status messages with quality > 0 over all flow/status messages
+  est_velocity_rmse_mps RMS of the horizontal world-velocity error: estimate (odom twist
+                        rotated into map through odom -> base_link and map -> odom) vs truth
+                        (its body twist rotated into map), truth interpolated at the estimate
+                        stamp
+  est_height_rmse_m     RMS of (estimate z in map) - (truth z)
+  position_drift_m      horizontal distance estimate (in map) - truth at the last estimate
+  drift_percent         100 * max over estimate samples with distance_flown(t) >= 10 m of
+                        horizontal error(t) / distance_flown(t); null if < 10 m were flown
+  ate_rmse_m            RMS over all estimate samples of the horizontal position error, with
+                        the same origin (map -> odom from TF) and no alignment
+  hover_rms_m           hover mode: RMS horizontal truth distance from the hold point (the
+                        first ground-truth position), over samples after start + 2 s and not
+                        within [push, push + 8 s]
+  push_recovery_s       hover mode with a push: seconds from the push (sim time push_at) until
+                        the truth is back within 0.2 m of the hold point and stays within it
+                        to the end; null if no push, or if it never got back (see
+                        push_recovered)
+Extra keys: mode, state_source, seed, world, push_at, push_recovered, counts of each input.
+"""
+
+import json
+import math
+import os
+import threading
+import time
+
+import numpy as np
+import rospy
+import tf2_ros
+import yaml
+from geometry_msgs.msg import TwistWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from std_msgs.msg import Float64
+from uav_indoor_nav.msg import FlowStatus
+
+
+def quat_to_matrix(q):
+    """Rotation matrix of a (normalised) quaternion message (x, y, z, w)."""
+    x, y, z, w = q.x, q.y, q.z, q.w
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if not n > 0.0:
+        return np.full((3, 3), np.nan)
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def rms(values):
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    return float(np.sqrt(np.mean(values ** 2))) if values.size else None
+
+
+def interp_rows(t_query, t, rows):
+    """Linear interpolation of each column of rows (N x k) at t_query; NaN outside [t0, tN]."""
+    out = np.empty((len(t_query), rows.shape[1]))
+    for k in range(rows.shape[1]):
+        out[:, k] = np.interp(t_query, t, rows[:, k], left=np.nan, right=np.nan)
+    return out
+
+
+class Metrics:
+    def __init__(self):
+        self.duration = float(rospy.get_param("~duration", 60.0))
+        self.results_dir = os.path.expanduser(rospy.get_param("~results_dir", "results"))
+        self.world = rospy.get_param("~world", "")
+        self.mode = rospy.get_param("~mode", "wall_follow")
+        self.state_source = rospy.get_param("~state_source", "estimate")
+        self.seed = rospy.get_param("~seed", 0)
+        push_at = rospy.get_param("~push_at", -1.0)
+        self.push_at = float(push_at) if str(push_at).strip() not in ("", "none", "None") else -1.0
+        self.progress_period = float(rospy.get_param("~progress_period", 5.0))
+        self.body_radius = float(rospy.get_param("~body_radius", 0.43))
+        self.loop_leave_m = float(rospy.get_param("~loop_leave_m", 5.0))
+        self.loop_return_m = float(rospy.get_param("~loop_return_m", 1.5))
+        self.drift_min_distance_m = float(rospy.get_param("~drift_min_distance_m", 10.0))
+        self.hover_skip_s = float(rospy.get_param("~hover_skip_s", 2.0))
+        self.push_skip_s = float(rospy.get_param("~push_skip_s", 8.0))
+        self.push_radius_m = float(rospy.get_param("~push_radius_m", 0.2))
+        self.map_frame = rospy.get_param("~map_frame", "map")
+
+        self.lock = threading.Lock()
+        self.truth = []      # (t, x, y, z, vx, vy, vz world, vbx, vby body)
+        self.estimate = []   # (t, x, y, z, vx, vy, vz) in the estimate's frame, world velocity
+        self.estimate_frame = None
+        self.clearance = []  # (t, clearance)
+        self.flow = []       # (t, vx, vy) body
+        self.flow_frames = 0
+        self.flow_valid = 0
+        self.map_T_odom = None  # (R 3x3, p 3) from TF, looked up once (static)
+        self.finished = False
+
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.subs = [
+            rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=200),
+            rospy.Subscriber("ground_truth/clearance", Float64, self.on_clearance, queue_size=200),
+            rospy.Subscriber("odom", Odometry, self.on_estimate, queue_size=200),
+            rospy.Subscriber("flow/twist", TwistWithCovarianceStamped, self.on_flow, queue_size=200),
+            rospy.Subscriber("flow/status", FlowStatus, self.on_flow_status, queue_size=200),
+        ]
+
+    # ---- callbacks (rospy threads) ----
+    def on_truth(self, msg):
+        p, v = msg.pose.pose.position, msg.twist.twist.linear
+        r = quat_to_matrix(msg.pose.pose.orientation)
+        vw = r.dot([v.x, v.y, v.z])
+        with self.lock:
+            self.truth.append((msg.header.stamp.to_sec(), p.x, p.y, p.z, vw[0], vw[1], vw[2], v.x, v.y))
+
+    def on_clearance(self, msg):
+        with self.lock:
+            self.clearance.append((rospy.get_time(), msg.data))
+
+    def on_estimate(self, msg):
+        p, v = msg.pose.pose.position, msg.twist.twist.linear
+        vw = quat_to_matrix(msg.pose.pose.orientation).dot([v.x, v.y, v.z])
+        with self.lock:
+            self.estimate_frame = msg.header.frame_id
+            self.estimate.append((msg.header.stamp.to_sec(), p.x, p.y, p.z, vw[0], vw[1], vw[2]))
+
+    def on_flow(self, msg):
+        v = msg.twist.twist.linear
+        with self.lock:
+            self.flow.append((msg.header.stamp.to_sec(), v.x, v.y))
+
+    def on_flow_status(self, msg):
+        with self.lock:
+            self.flow_frames += 1
+            self.flow_valid += 1 if msg.quality > 0.0 else 0
+
+    # ---- helpers ----
+    def lookup_map_T_odom(self):
+        """Static map -> estimate frame; identity when the estimate is already in map."""
+        if self.map_T_odom is not None or self.estimate_frame is None:
+            return self.map_T_odom
+        if self.estimate_frame == self.map_frame:
+            self.map_T_odom = (np.eye(3), np.zeros(3))
+            return self.map_T_odom
+        try:
+            tf = self.tf_buffer.lookup_transform(self.map_frame, self.estimate_frame, rospy.Time(0))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+            return None
+        t = tf.transform.translation
+        self.map_T_odom = (quat_to_matrix(tf.transform.rotation), np.array([t.x, t.y, t.z]))
+        return self.map_T_odom
+
+    def snapshot(self):
+        with self.lock:
+            return (np.array(self.truth, dtype=float).reshape(-1, 9),
+                    np.array(self.estimate, dtype=float).reshape(-1, 7),
+                    np.array(self.clearance, dtype=float).reshape(-1, 2),
+                    np.array(self.flow, dtype=float).reshape(-1, 3),
+                    self.flow_frames, self.flow_valid)
+
+    def estimate_in_map(self, est):
+        """Estimate positions and velocities in map, or None without the map -> odom TF."""
+        if est.shape[0] == 0:
+            return None
+        tf = self.lookup_map_T_odom()
+        if tf is None:
+            return None
+        r, p = tf
+        pos = est[:, 1:4].dot(r.T) + p
+        vel = est[:, 4:7].dot(r.T)
+        return np.column_stack([est[:, 0], pos, vel])
+
+    @staticmethod
+    def path_length(truth):
+        if truth.shape[0] < 2:
+            return np.zeros(truth.shape[0])
+        steps = np.linalg.norm(np.diff(truth[:, 1:3], axis=0), axis=1)
+        return np.concatenate([[0.0], np.cumsum(steps)])
+
+    # ---- progress and final metrics ----
+    def progress(self, now):
+        truth, est, clr, _, _, _ = self.snapshot()
+        dist = self.path_length(truth)[-1] if truth.shape[0] else float("nan")
+        c = clr[-1, 1] if clr.shape[0] else float("nan")
+        err = float("nan")
+        em = self.estimate_in_map(est)
+        if em is not None and truth.shape[0] >= 2:
+            tp = interp_rows(em[-1:, 0], truth[:, 0], truth[:, 1:3])
+            err = float(np.linalg.norm(em[-1, 1:3] - tp[0]))
+        print("[metrics] t %7.1f s  distance %7.2f m  clearance %5.2f m  estimate error %6.3f m"
+              % (now - self.t_start, dist, c, err), flush=True)
+
+    def compute(self, sim_time, wall_time):
+        truth, est, clr, flow, frames, valid = self.snapshot()
+        m = {
+            "sim_time_s": round(sim_time, 3),
+            "wall_time_s": round(wall_time, 3),
+            "real_time_factor": round(sim_time / wall_time, 3) if wall_time > 0 else None,
+            "distance_flown_m": None, "collisions": None, "min_clearance_m": None,
+            "loop_closed": None, "flow_velocity_rmse_mps": None, "flow_valid_fraction": None,
+            "est_velocity_rmse_mps": None, "est_height_rmse_m": None, "position_drift_m": None,
+            "drift_percent": None, "ate_rmse_m": None, "hover_rms_m": None, "push_recovery_s": None,
+        }
+        extra = {"mode": self.mode, "state_source": self.state_source, "seed": self.seed,
+                 "world": self.world, "push_at": self.push_at if self.push_at >= 0 else None,
+                 "push_recovered": None,
+                 "samples": {"ground_truth": int(truth.shape[0]), "estimate": int(est.shape[0]),
+                             "clearance": int(clr.shape[0]), "flow_twist": int(flow.shape[0]),
+                             "flow_status": int(frames)}}
+        if clr.shape[0]:
+            inside = clr[:, 1] < self.body_radius
+            # Contact events: entries into contact (the first sample counts if already inside).
+            m["collisions"] = int(inside[0]) + int(np.count_nonzero(inside[1:] & ~inside[:-1]))
+            m["min_clearance_m"] = round(float(np.min(clr[:, 1])), 4)
+        if frames:
+            m["flow_valid_fraction"] = round(valid / frames, 4)
+        if truth.shape[0] >= 2:
+            truth = truth[np.argsort(truth[:, 0], kind="stable")]
+            dist = self.path_length(truth)
+            m["distance_flown_m"] = round(float(dist[-1]), 3)
+            start = truth[0, 1:3]
+            r = np.linalg.norm(truth[:, 1:3] - start, axis=1)
+            left = np.nonzero(r > self.loop_leave_m)[0]
+            m["loop_closed"] = bool(left.size and np.any(r[left[0]:] < self.loop_return_m))
+            if flow.shape[0]:
+                tb = interp_rows(flow[:, 0], truth[:, 0], truth[:, 7:9])
+                m["flow_velocity_rmse_mps"] = rms(np.linalg.norm(flow[:, 1:3] - tb, axis=1))
+            em = self.estimate_in_map(est)
+            if em is not None:
+                tp = interp_rows(em[:, 0], truth[:, 0], truth[:, 1:7])
+                ok = np.all(np.isfinite(tp), axis=1)
+                if np.any(ok):
+                    e_xy = np.linalg.norm(em[ok, 1:3] - tp[ok, 0:2], axis=1)
+                    m["ate_rmse_m"] = rms(e_xy)
+                    m["position_drift_m"] = round(float(e_xy[-1]), 4)
+                    m["est_height_rmse_m"] = rms(em[ok, 3] - tp[ok, 2])
+                    m["est_velocity_rmse_mps"] = rms(np.linalg.norm(em[ok, 4:6] - tp[ok, 3:5], axis=1))
+                    d_at = np.interp(em[ok, 0], truth[:, 0], dist)
+                    far = d_at >= self.drift_min_distance_m
+                    if np.any(far):
+                        m["drift_percent"] = round(float(100.0 * np.max(e_xy[far] / d_at[far])), 3)
+            if self.mode == "hover":
+                t0 = truth[0, 0]
+                keep = truth[:, 0] >= t0 + self.hover_skip_s
+                if self.push_at >= 0:
+                    keep &= ~((truth[:, 0] >= self.push_at) & (truth[:, 0] <= self.push_at + self.push_skip_s))
+                if np.any(keep):
+                    m["hover_rms_m"] = rms(r[keep])
+                if self.push_at >= 0 and truth[-1, 0] > self.push_at:
+                    after = truth[:, 0] >= self.push_at
+                    out = np.nonzero(after & (r > self.push_radius_m))[0]
+                    if out.size == 0:
+                        m["push_recovery_s"], extra["push_recovered"] = 0.0, True
+                    elif out[-1] + 1 < truth.shape[0]:
+                        m["push_recovery_s"] = round(float(truth[out[-1] + 1, 0] - self.push_at), 3)
+                        extra["push_recovered"] = True
+                    else:
+                        extra["push_recovered"] = False
+        for k in ("flow_velocity_rmse_mps", "est_velocity_rmse_mps", "est_height_rmse_m", "ate_rmse_m",
+                  "hover_rms_m"):
+            if m[k] is not None:
+                m[k] = round(m[k], 4)
+        m.update(extra)
+        return m, truth, est
+
+    def plot(self, path, truth, est):
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(8, 8), dpi=100)
+        if self.world:
+            try:
+                with open(self.world) as f:
+                    w = yaml.safe_load(f)
+                img_path = os.path.join(os.path.dirname(os.path.abspath(self.world)), w["image"])
+                img = plt.imread(img_path)
+                if img.ndim == 3:
+                    img = img[..., :3].mean(axis=2)
+                img = img.astype(float)
+                if img.max() > 1.0:
+                    img = img / 255.0
+                if int(w.get("negate", 0)):
+                    img = 1.0 - img
+                res, origin = float(w["resolution"]), w["origin"]
+                h, wd = img.shape
+                ax.imshow(img, cmap="gray", vmin=0, vmax=1, origin="upper",
+                          extent=[origin[0], origin[0] + wd * res, origin[1], origin[1] + h * res])
+            except Exception as e:  # noqa: BLE001 (a missing map must not lose the metrics)
+                rospy.logwarn("metrics: could not draw the map of %s: %s", self.world, e)
+        if truth.shape[0]:
+            ax.plot(truth[:, 1], truth[:, 2], "-", color="tab:blue", lw=1.2, label="ground truth")
+            ax.plot(truth[0, 1], truth[0, 2], "o", color="tab:green", ms=8, label="start")
+            ax.plot(truth[-1, 1], truth[-1, 2], "s", color="tab:red", ms=8, label="end (truth)")
+        em = self.estimate_in_map(est)
+        if em is not None:
+            ax.plot(em[:, 1], em[:, 2], "-", color="tab:orange", lw=1.0, label="estimate")
+            ax.plot(em[-1, 1], em[-1, 2], "x", color="tab:orange", ms=9, mew=2, label="end (estimate)")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m] (map)")
+        ax.set_ylabel("y [m] (map)")
+        ax.set_title("%s, %s, state %s, seed %s" % (os.path.basename(self.world) or "no map", self.mode,
+                                                   self.state_source, self.seed))
+        ax.legend(loc="best", fontsize=8)
+        if truth.shape[0] and not self.world:
+            ax.margins(0.2)
+        fig.tight_layout()
+        fig.savefig(path)
+        plt.close(fig)
+
+    def finish(self, sim_time, wall_time):
+        if self.finished:
+            return
+        self.finished = True
+        for s in self.subs:
+            s.unregister()
+        m, truth, est = self.compute(sim_time, wall_time)
+        os.makedirs(self.results_dir, exist_ok=True)
+        path = os.path.join(self.results_dir, "metrics.json")
+        with open(path, "w") as f:
+            json.dump(m, f, indent=2)
+        try:
+            self.plot(os.path.join(self.results_dir, "trajectory.png"), truth, est)
+        except Exception as e:  # noqa: BLE001
+            rospy.logerr("metrics: trajectory.png failed: %s", e)
+        print("[metrics] ---- %s ----" % path, flush=True)
+        for k, v in m.items():
+            if k != "samples":
+                print("[metrics] %-24s %s" % (k, v), flush=True)
+        print("[metrics] samples %s" % m["samples"], flush=True)
+
+    def run(self):
+        # Wait for the sim clock to start (use_sim_time: 0 until the first /clock).
+        while not rospy.is_shutdown() and rospy.get_time() == 0.0:
+            time.sleep(0.01)
+        if rospy.is_shutdown():
+            return
+        self.t_start = rospy.get_time()
+        wall_start = time.time()
+        next_progress = self.t_start + self.progress_period
+        end = self.t_start + self.duration
+        rospy.loginfo("metrics: flight from sim %.3f s for %.1f sim s; results in %s",
+                      self.t_start, self.duration, self.results_dir)
+        while not rospy.is_shutdown():
+            now = rospy.get_time()
+            if now >= next_progress:
+                self.progress(now)
+                next_progress += self.progress_period
+            if now >= end:
+                break
+            time.sleep(0.02)  # wall; polling the sim clock, publishes nothing
+        self.finish(rospy.get_time() - self.t_start, time.time() - wall_start)
+        rospy.signal_shutdown("flight of %.1f sim s done" % self.duration)
+
+
+def main():
+    rospy.init_node("metrics", disable_signals=False)
+    Metrics().run()
+
+
+if __name__ == "__main__":
+    main()
