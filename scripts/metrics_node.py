@@ -15,6 +15,9 @@ Inputs (all optional but ground truth; a metric whose inputs never arrived is nu
   flow/status             uav_indoor_nav/FlowStatus, one per camera frame
   /clock                  via use_sim_time
 
+The flight spans sim time [t_start, t_start + duration], t_start = the first sim-clock reading
+this node sees; samples stamped before t_start are left out.
+
 Definitions (keys of metrics.json):
   sim_time_s            sim seconds from the first sim-clock reading to the end
   wall_time_s           wall seconds over the same span; real_time_factor = sim / wall
@@ -22,8 +25,9 @@ Definitions (keys of metrics.json):
   collisions            contact events: times the clearance went from >= body_radius (0.43 m)
                         to < body_radius (a contact lasting many samples counts once)
   min_clearance_m       smallest ground_truth/clearance value
-  loop_closed           true if the truth got > 5 m (horizontal) from the start and afterwards
-                        came back within 1.5 m of it
+  loop_closed           true if the truth got > 5 m (horizontal) from the start (start_pose,
+                        read from the static TF map -> odom) and afterwards came back within
+                        1.5 m of it
   flow_velocity_rmse_mps  RMS over flow/twist messages of the horizontal (body x, y) velocity
                         error against the truth's body twist linearly interpolated at the flow
                         stamp (both body FLU)
@@ -39,7 +43,7 @@ Definitions (keys of metrics.json):
   ate_rmse_m            RMS over all estimate samples of the horizontal position error, with
                         the same origin (map -> odom from TF) and no alignment
   hover_rms_m           hover mode: RMS horizontal truth distance from the hold point (the
-                        first ground-truth position), over samples after start + 2 s and not
+                        start, as above), over samples after start + 2 s and not
                         within [push, push + 8 s]
   push_recovery_s       hover mode with a push: seconds from the push (sim time push_at) until
                         the truth is back within 0.2 m of the hold point and stays within it
@@ -111,6 +115,9 @@ class Metrics:
         self.push_skip_s = float(rospy.get_param("~push_skip_s", 8.0))
         self.push_radius_m = float(rospy.get_param("~push_radius_m", 0.2))
         self.map_frame = rospy.get_param("~map_frame", "map")
+        self.odom_frame = rospy.get_param("~odom_frame", "odom")
+        self.start = None
+        self.t_start = 0.0
 
         self.lock = threading.Lock()
         self.truth = []      # (t, x, y, z, vx, vy, vz world, vbx, vby body)
@@ -179,12 +186,30 @@ class Metrics:
         return self.map_T_odom
 
     def snapshot(self):
+        """Copies of the records, limited to the flight span [t_start, ...)."""
         with self.lock:
-            return (np.array(self.truth, dtype=float).reshape(-1, 9),
-                    np.array(self.estimate, dtype=float).reshape(-1, 7),
-                    np.array(self.clearance, dtype=float).reshape(-1, 2),
-                    np.array(self.flow, dtype=float).reshape(-1, 3),
-                    self.flow_frames, self.flow_valid)
+            arrays = (np.array(self.truth, dtype=float).reshape(-1, 9),
+                      np.array(self.estimate, dtype=float).reshape(-1, 7),
+                      np.array(self.clearance, dtype=float).reshape(-1, 2),
+                      np.array(self.flow, dtype=float).reshape(-1, 3))
+            frames, valid = self.flow_frames, self.flow_valid
+        arrays = tuple(a[a[:, 0] >= self.t_start] for a in arrays)
+        return arrays + (frames, valid)
+
+    def start_xy(self, truth):
+        """The start (= hover hold) point: the static map -> odom origin (= start_pose), which
+        the simulator publishes; the first ground-truth sample if that TF never came."""
+        if self.start is None:
+            try:
+                tf = self.tf_buffer.lookup_transform(self.map_frame, self.odom_frame, rospy.Time(0))
+                self.start = np.array([tf.transform.translation.x, tf.transform.translation.y])
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+                if truth.shape[0]:
+                    rospy.logwarn("metrics: no TF %s -> %s; the start is the first ground-truth sample",
+                                  self.map_frame, self.odom_frame)
+                    return truth[0, 1:3]
+                return None
+        return self.start
 
     def estimate_in_map(self, est):
         """Estimate positions and velocities in map, or None without the map -> odom TF."""
@@ -246,7 +271,7 @@ class Metrics:
             truth = truth[np.argsort(truth[:, 0], kind="stable")]
             dist = self.path_length(truth)
             m["distance_flown_m"] = round(float(dist[-1]), 3)
-            start = truth[0, 1:3]
+            start = self.start_xy(truth)
             r = np.linalg.norm(truth[:, 1:3] - start, axis=1)
             left = np.nonzero(r > self.loop_leave_m)[0]
             m["loop_closed"] = bool(left.size and np.any(r[left[0]:] < self.loop_return_m))
@@ -268,7 +293,7 @@ class Metrics:
                     if np.any(far):
                         m["drift_percent"] = round(float(100.0 * np.max(e_xy[far] / d_at[far])), 3)
             if self.mode == "hover":
-                t0 = truth[0, 0]
+                t0 = self.t_start
                 keep = truth[:, 0] >= t0 + self.hover_skip_s
                 if self.push_at >= 0:
                     keep &= ~((truth[:, 0] >= self.push_at) & (truth[:, 0] <= self.push_at + self.push_skip_s))
@@ -317,7 +342,8 @@ class Metrics:
                 rospy.logwarn("metrics: could not draw the map of %s: %s", self.world, e)
         if truth.shape[0]:
             ax.plot(truth[:, 1], truth[:, 2], "-", color="tab:blue", lw=1.2, label="ground truth")
-            ax.plot(truth[0, 1], truth[0, 2], "o", color="tab:green", ms=8, label="start")
+            start = self.start_xy(truth)
+            ax.plot(start[0], start[1], "o", color="tab:green", ms=8, label="start")
             ax.plot(truth[-1, 1], truth[-1, 2], "s", color="tab:red", ms=8, label="end (truth)")
         em = self.estimate_in_map(est)
         if em is not None:
