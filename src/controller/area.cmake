@@ -1,7 +1,11 @@
 # controller: outer-loop controller on the identified models (ROS-free library), its nodelet,
 # tests; and the flight harness's metrics node. Paths relative to the package root.
-add_library(uav_controller src/controller/outer_loop_controller.cpp)
+add_library(uav_controller src/controller/outer_loop_controller.cpp src/controller/closed_loop.cpp)
 target_link_libraries(uav_controller uav_model)
+
+add_executable(bench_controller src/controller/bench_controller.cpp)
+target_link_libraries(bench_controller uav_controller)
+set_target_properties(bench_controller PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_controller test/controller/test_controller.cpp LIBS uav_controller)

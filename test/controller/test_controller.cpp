@@ -4,11 +4,11 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
-#include <functional>
 #include <limits>
 #include <vector>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/controller/closed_loop.h"
 #include "uav_indoor_nav/controller/outer_loop_controller.h"
 
 using namespace uav_indoor_nav;
@@ -35,14 +35,6 @@ void expectPoles(const Eigen::MatrixXd& a, std::vector<std::complex<double>> wan
   }
 }
 
-VehicleState stateOf(const model::QuadrotorModel& m) {
-  VehicleState s;
-  s.position = frames::nedToEnu(m.positionNed());
-  s.velocity = frames::nedToEnu(m.velocityNed());
-  s.yaw = frames::yawNedToEnu(m.yaw());
-  return s;
-}
-
 struct Trace {
   std::vector<double> t;
   std::vector<VehicleState> s;
@@ -50,24 +42,12 @@ struct Trace {
 
 /// Closes the loop on the full model (1 ms physics, controller at 50 Hz with ZOH, as the
 /// simulator does), the reference a function of time.
-Trace fly(const OuterLoopController& c, const VehicleState& start, double duration,
-          const std::function<ReferenceState(double)>& ref) {
-  model::QuadrotorModel m(model::ModelParams{}, 0.001);
-  m.reset(frames::enuToNed(start.position), frames::yawEnuToNed(start.yaw));
+Trace fly(const OuterLoopController& c, const VehicleState& start, double duration, const ReferenceFunction& ref) {
   Trace tr;
-  model::StickInput u;
-  const int steps = static_cast<int>(std::lround(duration / m.dt()));
-  for (int k = 0; k <= steps; ++k) {
-    if (k % 20 == 0) {
-      const double t = k * m.dt();
-      const VehicleState s = stateOf(m);
-      const ControlOutput out = c.compute(s, ref(t));
-      EXPECT_TRUE(out.u.valid());
-      u = out.u;
-      tr.t.push_back(t);
-      tr.s.push_back(s);
-    }
-    m.step(u);
+  for (const ClosedLoopSample& k : simulateClosedLoop(c, start, duration, ref)) {
+    EXPECT_TRUE(k.input_valid) << k.t;
+    tr.t.push_back(k.t);
+    tr.s.push_back(k.state);
   }
   return tr;
 }
