@@ -18,6 +18,8 @@
   <arg name="record" default="true" doc="rosbag record the flight to results_dir/flight.bag"/>
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim s)"/>
   <arg name="manager" default="uav_manager"/>
+  <arg name="exit_when_done" default="true"
+       doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
 
   <arg if="$(eval state_source == 'truth')" name="state_topic" value="ground_truth/odom"/>
   <arg if="$(eval state_source == 'estimate')" name="state_topic" value="odom"/>
@@ -59,7 +61,7 @@
     <arg name="state" value="$(arg state_topic)"/>
   </include>
 
-  <node pkg="uav_indoor_nav" type="metrics_node.py" name="metrics" output="screen" required="true">
+  <node pkg="uav_indoor_nav" type="metrics_node.py" name="metrics" output="screen" required="$(arg exit_when_done)">
     <param name="duration" value="$(arg duration)"/>
     <param name="results_dir" value="$(arg results_dir)"/>
     <param name="world" value="$(arg world)"/>
