@@ -36,6 +36,11 @@
     <arg name="floor_texture" value="$(arg floor_texture)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="push_at" value="$(arg push_at)"/>
+    <!-- Start stepping once the controller and the metrics node are up (add flow/status and
+         reference here when the flow and planner launches are enabled). -->
+    <arg name="start_after_publishers" value="[control/input, metrics/progress]"/>
+    <!-- Stop stepping a little after the metrics node ends the flight (exit_when_done:=false). -->
+    <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>
   </include>
 
   <!-- The flow, estimator and planner launches are written in other branches. The lead

@@ -49,6 +49,7 @@ Definitions (keys of metrics.json):
                         the truth is back within 0.2 m of the hold point and stays within it
                         to the end; null if no push, or if it never got back (see
                         push_recovered)
+Publishes its progress lines on metrics/progress (std_msgs/String).
 Extra keys: mode, state_source, seed, world, push_at, push_recovered, counts of each input.
 """
 
@@ -64,7 +65,7 @@ import tf2_ros
 import yaml
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 from uav_indoor_nav.msg import FlowStatus
 
 
@@ -139,6 +140,9 @@ class Metrics:
             rospy.Subscriber("flow/twist", TwistWithCovarianceStamped, self.on_flow, queue_size=200),
             rospy.Subscriber("flow/status", FlowStatus, self.on_flow_status, queue_size=200),
         ]
+        # Advertised after subscribing: the simulator can wait for this publisher
+        # (start_after_publishers) so that the flight starts with this node listening.
+        self.progress_pub = rospy.Publisher("metrics/progress", String, queue_size=10, latch=True)
 
     # ---- callbacks (rospy threads) ----
     def on_truth(self, msg):
@@ -240,8 +244,10 @@ class Metrics:
         if em is not None and truth.shape[0] >= 2:
             tp = interp_rows(em[-1:, 0], truth[:, 0], truth[:, 1:3])
             err = float(np.linalg.norm(em[-1, 1:3] - tp[0]))
-        print("[metrics] t %7.1f s  distance %7.2f m  clearance %5.2f m  estimate error %6.3f m"
-              % (now - self.t_start, dist, c, err), flush=True)
+        line = ("[metrics] t %7.1f s  distance %7.2f m  clearance %5.2f m  estimate error %6.3f m"
+                % (now - self.t_start, dist, c, err))
+        print(line, flush=True)
+        self.progress_pub.publish(String(line))
 
     def compute(self, sim_time, wall_time):
         truth, est, clr, flow, frames, valid = self.snapshot()
