@@ -349,8 +349,8 @@ class Metrics:
         if truth.shape[0]:
             ax.plot(truth[:, 1], truth[:, 2], "-", color="tab:blue", lw=1.2, label="ground truth")
             start = self.start_xy(truth)
-            ax.plot(start[0], start[1], "o", color="tab:green", ms=8, label="start")
-            ax.plot(truth[-1, 1], truth[-1, 2], "s", color="tab:red", ms=8, label="end (truth)")
+            ax.plot(truth[-1, 1], truth[-1, 2], "s", color="tab:red", ms=6, label="end (truth)")
+            ax.plot(start[0], start[1], "o", color="tab:green", ms=12, mfc="none", mew=2, label="start", zorder=5)
         em = self.estimate_in_map(est)
         if em is not None:
             ax.plot(em[:, 1], em[:, 2], "-", color="tab:orange", lw=1.0, label="estimate")

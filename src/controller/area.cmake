@@ -24,3 +24,9 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_controller_nodelet ${catkin_LIBRARIES} GTest::gtest)
   add_dependencies(test_controller_nodelet ${UAV_GENERATED_DEPS} uav_controller_nodelet)
 endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # Need the simulator (launch/simulator.launch, worlds/hall.yaml).
+  add_rostest(test/controller/controller_rate.test)
+  add_rostest(test/controller/hover_truth.test)
+endif()
