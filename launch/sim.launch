@@ -76,10 +76,11 @@
     <param name="push_at" value="$(arg push_at)"/>
   </node>
 
+  <arg name="record_image_topic" value="$(eval 'camera/image_raw' if record_images else '')"/>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
         args="-O $(arg results_dir)/flight.bag --lz4 /clock /tf /tf_static imu/data baro/pressure scan
               camera/camera_info ground_truth/odom ground_truth/clearance odom flow/twist flow/status
-              reference control/input planner/markers $(eval 'camera/image_raw' if record_images else '')"/>
+              reference control/input planner/markers $(arg record_image_topic)"/>
 
   <group if="$(arg rviz)">
     <node pkg="rviz" type="rviz" name="rviz" output="log" args="-d $(find uav_indoor_nav)/config/uav_indoor_nav.rviz"
