@@ -15,7 +15,8 @@
   <arg name="headless" default="true" doc="no display: rviz (if asked) runs under xvfb-run"/>
   <arg name="rviz" default="false" doc="start rviz"/>
   <arg name="results_dir" default="$(env HOME)/.ros/uav_indoor_nav/results" doc="where metrics.json etc. go"/>
-  <arg name="record" default="true" doc="rosbag record the flight to results_dir/flight.bag"/>
+  <arg name="record" default="true"
+       doc="rosbag record the flight to results_dir/flight.bag (lz4; about 0.2 MB per sim s without images; replay with rosbag play --clock)"/>
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim s)"/>
   <arg name="manager" default="uav_manager"/>
   <arg name="exit_when_done" default="true"
@@ -77,8 +78,10 @@
   </node>
 
   <arg name="record_image_topic" value="$(eval 'camera/image_raw' if record_images else '')"/>
+  <!-- (the prefix creates results_dir before rosbag opens its file there) -->
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
-        args="-O $(arg results_dir)/flight.bag --lz4 /clock /tf /tf_static imu/data baro/pressure scan
+        launch-prefix="bash -c 'mkdir -p &quot;$(arg results_dir)&quot; &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"
+        args="-O $(arg results_dir)/flight.bag --lz4 /tf /tf_static imu/data baro/pressure scan
               camera/camera_info ground_truth/odom ground_truth/clearance odom flow/twist flow/status
               reference control/input planner/markers $(arg record_image_topic)"/>
 
