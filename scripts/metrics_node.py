@@ -15,12 +15,13 @@ Inputs (all optional but ground truth; a metric whose inputs never arrived is nu
   flow/status             uav_indoor_nav/FlowStatus, one per camera frame
   /clock                  via use_sim_time
 
-The flight spans sim time [t_start, t_start + duration], t_start = the first sim-clock reading
-this node sees; samples stamped before t_start are left out.
+The flight spans sim time [t_start, t_start + duration], t_start = ~t_start (default 0, where the
+simulator's clock starts); samples stamped before t_start are left out.
 
 Definitions (keys of metrics.json):
-  sim_time_s            sim seconds from the first sim-clock reading to the end
-  wall_time_s           wall seconds over the same span; real_time_factor = sim / wall
+  sim_time_s            sim seconds from t_start to the end
+  wall_time_s           wall seconds from the first sim clock to the end; real_time_factor =
+                        sim / wall
   distance_flown_m      sum of the horizontal (x, y) ground-truth position increments
   collisions            contact events: times the clearance went from >= body_radius (0.43 m)
                         to < body_radius (a contact lasting many samples counts once)
@@ -118,7 +119,8 @@ class Metrics:
         self.map_frame = rospy.get_param("~map_frame", "map")
         self.odom_frame = rospy.get_param("~odom_frame", "odom")
         self.start = None
-        self.t_start = 0.0
+        # The flight is sim time [t_start, t_start + duration]; the simulator starts its clock at 0.
+        self.t_start = float(rospy.get_param("~t_start", 0.0))
 
         self.lock = threading.Lock()
         self.truth = []      # (t, x, y, z, vx, vy, vz world, vbx, vby body)
@@ -394,8 +396,11 @@ class Metrics:
             time.sleep(0.01)
         if rospy.is_shutdown():
             return
-        self.t_start = rospy.get_time()
+        first_clock = rospy.get_time()
         wall_start = time.time()
+        if first_clock > self.t_start + 1.0:
+            rospy.logwarn("metrics: first sim clock %.3f s is past the flight start %.3f s; the samples "
+                          "before it are missing", first_clock, self.t_start)
         next_progress = self.t_start + self.progress_period
         end = self.t_start + self.duration
         rospy.loginfo("metrics: flight from sim %.3f s for %.1f sim s; results in %s",
@@ -407,7 +412,9 @@ class Metrics:
                 next_progress += self.progress_period
             if now >= end:
                 break
-            time.sleep(0.02)  # wall; polling the sim clock, publishes nothing
+            time.sleep(0.02)  # wall; polling the sim clock, publishes nothing the flight uses
+        # wall_time_s is measured from the first clock seen (the simulator's start, as it waits
+        # for this node's publisher before stepping).
         self.finish(rospy.get_time() - self.t_start, time.time() - wall_start)
         rospy.signal_shutdown("flight of %.1f sim s done" % self.duration)
 
