@@ -1,4 +1,5 @@
 // rostest: drives uav_indoor_nav/ControllerNodelet (loaded in a real manager) through its topics.
+#include <dynamic_reconfigure/Reconfigure.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
@@ -135,6 +136,38 @@ TEST_F(ControllerNodeletTest, NonFiniteStateGivesFiniteInput) {
     EXPECT_TRUE(std::isfinite(v));
     EXPECT_LE(std::abs(v), 1.0);
   }
+}
+
+TEST_F(ControllerNodeletTest, ReconfigureChangesGainsAndLimits) {
+  dynamic_reconfigure::Reconfigure srv;
+  dynamic_reconfigure::DoubleParameter d;
+  d.name = "f1";
+  d.value = -0.6;
+  srv.request.config.doubles.push_back(d);
+  d.name = "limit_lat";
+  d.value = 0.1;
+  srv.request.config.doubles.push_back(d);
+  ASSERT_TRUE(ros::service::waitForService("controller/set_parameters", 10000));
+  ASSERT_TRUE(ros::service::call("controller/set_parameters", srv));
+
+  uav_indoor_nav::Reference r;
+  r.header.stamp = ros::Time(30.0);
+  r.header.frame_id = "odom";
+  r.position.z = 1.5;
+  sendReference(r);
+  // 0.5 m ahead of the reference (facing east): lon = F1' * 0.5 once the reference is in.
+  bool tracked = false;
+  uav_indoor_nav::ControlInput::ConstPtr in;
+  for (int i = 0; i < 200 && !tracked; ++i) {
+    in = step(state(30.0 + 0.02 * i, 0.5, 0.0, 1.5, 0.0));
+    ASSERT_TRUE(in);
+    tracked = std::abs(in->lon - (-0.6 * 0.5)) < 1e-6;
+  }
+  EXPECT_TRUE(tracked) << "lon " << in->lon;
+  // 1 m north of it, facing east: the reference is on the right, lat = +0.6, saturated to 0.1.
+  in = step(state(40.0, 0.0, 1.0, 1.5, 0.0));
+  ASSERT_TRUE(in);
+  EXPECT_NEAR(in->lat, 0.1, 1e-9);
 }
 
 }  // namespace
