@@ -46,13 +46,18 @@
 
   <!-- The flow, estimator and planner launches are written in other branches. The lead
        enables each include here when its launch file is in main (flow and estimator run and
-       are scored whatever state_source is; the planner holds position when mode:=hover).
+       are scored whatever state_source is; the planner holds position when mode:=hover), and
+       then adds their lock-stepped topics to start_after_publishers above:
+       [control/input, metrics/progress, flow/status, odom, reference].
        Until the planner is in, the controller's hold-the-first-state behaviour gives hover.
+       Until the estimator is in, fly with state_source:=truth (with estimate the controller
+       gets no state, and the simulator waits out its lockstep timeout on every tick).
   <include file="$(find uav_indoor_nav)/launch/flow.launch">
     <arg name="manager" value="$(arg manager)"/>
   </include>
   <include file="$(find uav_indoor_nav)/launch/estimator.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="initial_height" value="1.5"/>
   </include>
   <include file="$(find uav_indoor_nav)/launch/planner.launch">
     <arg name="manager" value="$(arg manager)"/>
