@@ -98,6 +98,98 @@ def interp_rows(t_query, t, rows):
     return out
 
 
+class Definitions:
+    """The numbers in the metric definitions (see the module doc); defaults as DESIGN.md."""
+
+    def __init__(self, mode="wall_follow", t_start=0.0, push_at=-1.0, body_radius=0.43, loop_leave_m=5.0,
+                 loop_return_m=1.5, drift_min_distance_m=10.0, hover_skip_s=2.0, push_skip_s=8.0,
+                 push_radius_m=0.2):
+        self.mode, self.t_start, self.push_at = mode, t_start, push_at
+        self.body_radius, self.loop_leave_m, self.loop_return_m = body_radius, loop_leave_m, loop_return_m
+        self.drift_min_distance_m = drift_min_distance_m
+        self.hover_skip_s, self.push_skip_s, self.push_radius_m = hover_skip_s, push_skip_s, push_radius_m
+
+
+def path_length(xy):
+    """Cumulative horizontal path length at each sample [m] (0 at the first)."""
+    if xy.shape[0] < 2:
+        return np.zeros(xy.shape[0])
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+
+
+def contact_events(clearance, radius):
+    """Entries into contact (clearance < radius); a contact already on at the first sample counts."""
+    inside = np.asarray(clearance) < radius
+    if inside.size == 0:
+        return 0
+    return int(inside[0]) + int(np.count_nonzero(inside[1:] & ~inside[:-1]))
+
+
+def loop_closed(r, leave_m, return_m):
+    """r: distance from the start per sample. True if it got > leave_m away and then back < return_m."""
+    left = np.nonzero(r > leave_m)[0]
+    return bool(left.size and np.any(r[left[0]:] < return_m))
+
+
+def drift_percent(error, distance, min_distance):
+    """100 * max(error / distance) over samples with distance >= min_distance; None if none."""
+    far = distance >= min_distance
+    return float(100.0 * np.max(error[far] / distance[far])) if np.any(far) else None
+
+
+def hover_figures(t, r, d):
+    """(hover_rms_m, push_recovery_s, push_recovered) from the distance r to the hold point."""
+    keep = t >= d.t_start + d.hover_skip_s
+    if d.push_at >= 0:
+        keep &= ~((t >= d.push_at) & (t <= d.push_at + d.push_skip_s))
+    hover_rms = rms(r[keep]) if np.any(keep) else None
+    if d.push_at < 0 or t.size == 0 or t[-1] <= d.push_at:
+        return hover_rms, None, None
+    out = np.nonzero((t >= d.push_at) & (r > d.push_radius_m))[0]
+    if out.size == 0:
+        return hover_rms, 0.0, True
+    if out[-1] + 1 < t.size:  # back inside from the next sample on, to the end
+        return hover_rms, float(t[out[-1] + 1] - d.push_at), True
+    return hover_rms, None, False
+
+
+def flight_metrics(truth, est_map, clr, flow, frames, valid, start, d):
+    """Every figure but the timing ones, from the records (rows as in Metrics; truth sorted by
+    time; est_map = estimate rows (t, position, velocity) in map, or None). Returns
+    (dict, push_recovered)."""
+    m = {}
+    push_recovered = None
+    if clr.shape[0]:
+        m["collisions"] = contact_events(clr[:, 1], d.body_radius)
+        m["min_clearance_m"] = round(float(np.min(clr[:, 1])), 4)
+    if frames:
+        m["flow_valid_fraction"] = round(valid / frames, 4)
+    if truth.shape[0] < 2:
+        return m, push_recovered
+    dist = path_length(truth[:, 1:3])
+    m["distance_flown_m"] = round(float(dist[-1]), 3)
+    r = np.linalg.norm(truth[:, 1:3] - start, axis=1)
+    m["loop_closed"] = loop_closed(r, d.loop_leave_m, d.loop_return_m)
+    if flow.shape[0]:
+        tb = interp_rows(flow[:, 0], truth[:, 0], truth[:, 7:9])
+        m["flow_velocity_rmse_mps"] = rms(np.linalg.norm(flow[:, 1:3] - tb, axis=1))
+    if est_map is not None and est_map.shape[0]:
+        tp = interp_rows(est_map[:, 0], truth[:, 0], truth[:, 1:7])
+        ok = np.all(np.isfinite(tp), axis=1) & np.all(np.isfinite(est_map), axis=1)
+        if np.any(ok):
+            e_xy = np.linalg.norm(est_map[ok, 1:3] - tp[ok, 0:2], axis=1)
+            m["ate_rmse_m"] = rms(e_xy)
+            m["position_drift_m"] = round(float(e_xy[-1]), 4)
+            m["est_height_rmse_m"] = rms(est_map[ok, 3] - tp[ok, 2])
+            m["est_velocity_rmse_mps"] = rms(np.linalg.norm(est_map[ok, 4:6] - tp[ok, 3:5], axis=1))
+            dp = drift_percent(e_xy, np.interp(est_map[ok, 0], truth[:, 0], dist), d.drift_min_distance_m)
+            m["drift_percent"] = round(dp, 3) if dp is not None else None
+    if d.mode == "hover":
+        m["hover_rms_m"], push_s, push_recovered = hover_figures(truth[:, 0], r, d)
+        m["push_recovery_s"] = round(push_s, 3) if push_s is not None else None
+    return m, push_recovered
+
+
 class Metrics:
     def __init__(self):
         self.duration = float(rospy.get_param("~duration", 60.0))
@@ -229,17 +321,17 @@ class Metrics:
         vel = est[:, 4:7].dot(r.T)
         return np.column_stack([est[:, 0], pos, vel])
 
-    @staticmethod
-    def path_length(truth):
-        if truth.shape[0] < 2:
-            return np.zeros(truth.shape[0])
-        steps = np.linalg.norm(np.diff(truth[:, 1:3], axis=0), axis=1)
-        return np.concatenate([[0.0], np.cumsum(steps)])
+    def definitions(self):
+        return Definitions(mode=self.mode, t_start=self.t_start, push_at=self.push_at,
+                           body_radius=self.body_radius, loop_leave_m=self.loop_leave_m,
+                           loop_return_m=self.loop_return_m, drift_min_distance_m=self.drift_min_distance_m,
+                           hover_skip_s=self.hover_skip_s, push_skip_s=self.push_skip_s,
+                           push_radius_m=self.push_radius_m)
 
     # ---- progress and final metrics ----
     def progress(self, now):
         truth, est, clr, _, _, _ = self.snapshot()
-        dist = self.path_length(truth)[-1] if truth.shape[0] else float("nan")
+        dist = path_length(truth[:, 1:3])[-1] if truth.shape[0] else float("nan")
         c = clr[-1, 1] if clr.shape[0] else float("nan")
         err = float("nan")
         em = self.estimate_in_map(est)
@@ -268,55 +360,12 @@ class Metrics:
                  "samples": {"ground_truth": int(truth.shape[0]), "estimate": int(est.shape[0]),
                              "clearance": int(clr.shape[0]), "flow_twist": int(flow.shape[0]),
                              "flow_status": int(frames)}}
-        if clr.shape[0]:
-            inside = clr[:, 1] < self.body_radius
-            # Contact events: entries into contact (the first sample counts if already inside).
-            m["collisions"] = int(inside[0]) + int(np.count_nonzero(inside[1:] & ~inside[:-1]))
-            m["min_clearance_m"] = round(float(np.min(clr[:, 1])), 4)
-        if frames:
-            m["flow_valid_fraction"] = round(valid / frames, 4)
-        if truth.shape[0] >= 2:
+        if truth.shape[0]:
             truth = truth[np.argsort(truth[:, 0], kind="stable")]
-            dist = self.path_length(truth)
-            m["distance_flown_m"] = round(float(dist[-1]), 3)
-            start = self.start_xy(truth)
-            r = np.linalg.norm(truth[:, 1:3] - start, axis=1)
-            left = np.nonzero(r > self.loop_leave_m)[0]
-            m["loop_closed"] = bool(left.size and np.any(r[left[0]:] < self.loop_return_m))
-            if flow.shape[0]:
-                tb = interp_rows(flow[:, 0], truth[:, 0], truth[:, 7:9])
-                m["flow_velocity_rmse_mps"] = rms(np.linalg.norm(flow[:, 1:3] - tb, axis=1))
-            em = self.estimate_in_map(est)
-            if em is not None:
-                tp = interp_rows(em[:, 0], truth[:, 0], truth[:, 1:7])
-                ok = np.all(np.isfinite(tp), axis=1)
-                if np.any(ok):
-                    e_xy = np.linalg.norm(em[ok, 1:3] - tp[ok, 0:2], axis=1)
-                    m["ate_rmse_m"] = rms(e_xy)
-                    m["position_drift_m"] = round(float(e_xy[-1]), 4)
-                    m["est_height_rmse_m"] = rms(em[ok, 3] - tp[ok, 2])
-                    m["est_velocity_rmse_mps"] = rms(np.linalg.norm(em[ok, 4:6] - tp[ok, 3:5], axis=1))
-                    d_at = np.interp(em[ok, 0], truth[:, 0], dist)
-                    far = d_at >= self.drift_min_distance_m
-                    if np.any(far):
-                        m["drift_percent"] = round(float(100.0 * np.max(e_xy[far] / d_at[far])), 3)
-            if self.mode == "hover":
-                t0 = self.t_start
-                keep = truth[:, 0] >= t0 + self.hover_skip_s
-                if self.push_at >= 0:
-                    keep &= ~((truth[:, 0] >= self.push_at) & (truth[:, 0] <= self.push_at + self.push_skip_s))
-                if np.any(keep):
-                    m["hover_rms_m"] = rms(r[keep])
-                if self.push_at >= 0 and truth[-1, 0] > self.push_at:
-                    after = truth[:, 0] >= self.push_at
-                    out = np.nonzero(after & (r > self.push_radius_m))[0]
-                    if out.size == 0:
-                        m["push_recovery_s"], extra["push_recovered"] = 0.0, True
-                    elif out[-1] + 1 < truth.shape[0]:
-                        m["push_recovery_s"] = round(float(truth[out[-1] + 1, 0] - self.push_at), 3)
-                        extra["push_recovered"] = True
-                    else:
-                        extra["push_recovered"] = False
+        figures, extra["push_recovered"] = flight_metrics(
+            truth, self.estimate_in_map(est), clr, flow, frames, valid,
+            self.start_xy(truth) if truth.shape[0] else None, self.definitions())
+        m.update(figures)
         for k in ("flow_velocity_rmse_mps", "est_velocity_rmse_mps", "est_height_rmse_m", "ate_rmse_m",
                   "hover_rms_m"):
             if m[k] is not None:
