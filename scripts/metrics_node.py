@@ -234,8 +234,15 @@ class Metrics:
             rospy.Subscriber("flow/twist", TwistWithCovarianceStamped, self.on_flow, queue_size=200),
             rospy.Subscriber("flow/status", FlowStatus, self.on_flow_status, queue_size=200),
         ]
-        # Advertised after subscribing: the simulator can wait for this publisher
-        # (start_after_publishers) so that the flight starts with this node listening.
+        # Advertised once the ground-truth topics are connected (bounded wait): the simulator
+        # waits for this publisher (start_after_publishers), so the flight starts with this node
+        # listening and no early sample is lost.
+        deadline = time.time() + float(rospy.get_param("~connect_timeout", 10.0))
+        while (not rospy.is_shutdown() and time.time() < deadline and
+               min(self.subs[0].get_num_connections(), self.subs[1].get_num_connections()) == 0):
+            time.sleep(0.01)
+        if min(self.subs[0].get_num_connections(), self.subs[1].get_num_connections()) == 0:
+            rospy.logwarn("metrics: ground_truth/odom or ground_truth/clearance not connected yet; starting anyway")
         self.progress_pub = rospy.Publisher("metrics/progress", String, queue_size=10, latch=True)
 
     # ---- callbacks (rospy threads) ----
