@@ -1,1 +1,17 @@
-# flow: targets of this area (ROS-free library, nodelet, tests); paths relative to the package root.
+# flow: optical-flow velocity from the downward camera (paper IV-A, eq. 9-12).
+# ROS-free library, synthetic-floor helper (tests, bench), nodelet, tests, benchmark.
+add_library(uav_flow src/flow/feature_tracker.cpp src/flow/plane_homography.cpp
+  src/flow/flow_velocity.cpp src/flow/stamped_buffer.cpp)
+target_link_libraries(uav_flow ${OpenCV_LIBS} Ceres::ceres)
+
+add_library(uav_flow_synthetic src/flow/synthetic_floor.cpp)
+target_link_libraries(uav_flow_synthetic uav_flow ${OpenCV_LIBS})
+
+add_executable(bench_flow src/flow/bench_flow.cpp)
+target_link_libraries(bench_flow uav_flow uav_flow_synthetic ${OpenCV_LIBS})
+
+if(CATKIN_ENABLE_TESTING)
+  uav_add_gtest(test_flow_geometry test/flow/test_flow_geometry.cpp LIBS uav_flow ${OpenCV_LIBS})
+  uav_add_gtest(test_flow_pipeline test/flow/test_flow_pipeline.cpp
+    LIBS uav_flow uav_flow_synthetic ${OpenCV_LIBS})
+endif()

@@ -1,0 +1,59 @@
+// Configuration of the optical-flow velocity sensor (paper IV-A). ROS-free.
+#pragma once
+
+#include <string>
+
+namespace uav_indoor_nav {
+namespace flow {
+
+/// How the translation T of the plane-induced homography H = R + T N^T / d is found.
+enum class TranslationMethod {
+  kPaper = 0,        ///< 8-DoF H (RANSAC + Ceres), then T = d (H - R) N (eq. 12)
+  kConstrained = 1,  ///< Ceres on T alone (3 DoF) in H = R + T N^T / d, R, N, d known
+  kJoint = 2,        ///< Ceres on T and a rotation correction with the IMU's R as a prior
+};
+const char* methodName(TranslationMethod m);
+bool methodFromName(const std::string& name, TranslationMethod* m);
+
+/// Pinhole intrinsics of the (rectified, undistorted) downward camera [px].
+struct CameraIntrinsics {
+  double fx{457.0}, fy{457.0}, cx{319.5}, cy{239.5};
+  int width{640}, height{480};
+};
+
+struct FlowConfig {
+  // Features (cv::goodFeaturesToTrack) and tracking (cv::calcOpticalFlowPyrLK).
+  int max_features{150};        ///< feature budget per frame
+  double quality_level{0.01};   ///< goodFeaturesToTrack qualityLevel
+  double min_distance_px{12.0}; ///< goodFeaturesToTrack minDistance
+  int block_size{5};            ///< goodFeaturesToTrack blockSize
+  double topup_fraction{0.7};   ///< re-detect (in empty cells) when tracks < this * max_features
+  bool redetect_every_frame{false};  ///< detect from scratch each frame instead of tracking
+  int lk_window_px{15};         ///< LK window side
+  int lk_levels{2};             ///< LK pyramid levels above the base
+  int lk_iterations{20};
+  double fb_max_px{0.5};        ///< forward-backward check: max |p - back(forward(p))|
+  double border_px{4.0};        ///< drop tracks closer than this to the image border
+  // Homography.
+  double ransac_px{1.5};        ///< findHomography RANSAC threshold [px]
+  int ransac_iterations{500};
+  unsigned ransac_seed{12345};  ///< cv::theRNG() is reset to this before each call
+  double huber_px{1.0};         ///< robust loss scale of the Ceres refinements [px]
+  int ceres_iterations{10};
+  TranslationMethod method{TranslationMethod::kJoint};
+  double imu_rotation_sigma_rad{0.0025};  ///< sigma of the IMU relative rotation (joint prior)
+  double tracking_sigma_px{0.3};          ///< assumed LK point noise (joint prior weight)
+  // Validity.
+  int min_inliers{25};
+  double min_contrast{3.0};     ///< minimum grey-level standard deviation of a usable frame
+  double min_dt_s{1e-4};        ///< frame intervals outside [min_dt, max_dt] give no velocity
+  double max_dt_s{0.25};
+  double min_height_m{0.1};     ///< camera heights below this give no velocity
+  double max_residual_px{2.0};  ///< inlier RMS residual above this gives no velocity
+  // Covariance model: sigma_v^2 = (d sigma_px' / (f dt))^2 / n + (d sigma_rot / dt)^2 + floor^2.
+  double pixel_sigma_floor_px{0.1};
+  double velocity_sigma_floor_mps{0.01};
+};
+
+}  // namespace flow
+}  // namespace uav_indoor_nav

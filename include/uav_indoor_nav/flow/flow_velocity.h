@@ -1,0 +1,89 @@
+// The optical-flow velocity sensor (paper IV-A): features tracked between consecutive
+// downward images, the floor homography, and with the IMU attitude at both image stamps
+// (eq. 10-11) and the height, the translation T (eq. 12 or the constrained estimators),
+// turned into the body (FLU) velocity at the middle of the frame interval. ROS-free.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "uav_indoor_nav/flow/feature_tracker.h"
+#include "uav_indoor_nav/flow/flow_config.h"
+#include "uav_indoor_nav/flow/plane_homography.h"
+
+namespace uav_indoor_nav {
+namespace flow {
+
+/// Pose of camera_optical in base_link (the TF base_link -> camera_optical).
+struct CameraMounting {
+  Eigen::Matrix3d R_bc{Eigen::Matrix3d::Identity()};
+  Eigen::Vector3d t_bc{Eigen::Vector3d::Zero()};
+  /// Looking straight down, image top towards the nose: x_c = -y_b, y_c = -x_b, z_c = -z_b.
+  static CameraMounting lookingDown();
+};
+
+/// What is known about one image besides its pixels.
+struct FrameInfo {
+  double stamp{0.0};
+  bool has_attitude{false};
+  Eigen::Quaterniond q_wb{Eigen::Quaterniond::Identity()};  ///< base_link in odom (ENU/FLU)
+  bool has_height{false};
+  double height_m{0.0};  ///< base_link height above the floor
+};
+
+struct FlowResult {
+  bool valid{false};               ///< a velocity was measured
+  double stamp{0.0};               ///< middle of the frame interval (valid only)
+  Eigen::Vector3d velocity_body{Eigen::Vector3d::Zero()};  ///< base_link velocity, FLU [m/s]
+  Eigen::Matrix3d velocity_cov{Eigen::Matrix3d::Identity()};
+  Eigen::Vector3d angular_velocity_body{Eigen::Vector3d::Zero()};  ///< from the rotation used
+  Eigen::Vector3d T{Eigen::Vector3d::Zero()};  ///< eq. 12 translation (camera frames)
+  int features{0};
+  int inliers{0};
+  double quality{0.0};
+  double residual_px{0.0};
+  std::string message;  ///< empty when valid
+};
+
+/// Rotation R (frame 1 -> 2, eq. 11), normal N in camera 1 (eq. 10) and distance d.
+struct FrameGeometry {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d N;
+  double d;
+};
+FrameGeometry frameGeometry(const Eigen::Quaterniond& q_wb1, const Eigen::Quaterniond& q_wb2,
+                            double height1_m, const CameraMounting& mount);
+
+/// Body velocity from T: camera velocity -R^T T / dt (camera 1), rotated to the world,
+/// less the lever-arm term w x r, in base_link at the middle attitude.
+Eigen::Vector3d bodyVelocity(const Eigen::Vector3d& T, const Eigen::Matrix3d& R, double dt,
+                             const Eigen::Quaterniond& q_wb1, const Eigen::Quaterniond& q_wb2,
+                             const CameraMounting& mount, Eigen::Vector3d* omega_body = nullptr);
+
+/// Mean grey level and standard deviation of a CV_8UC1 image (every 2nd row and column).
+void imageContrast(const cv::Mat& gray, double* mean, double* stddev);
+
+/// Not thread-safe: one instance per camera, called in stamp order.
+class FlowVelocity {
+ public:
+  FlowVelocity(const FlowConfig& cfg, const CameraIntrinsics& K, const CameraMounting& mount);
+  void setConfig(const FlowConfig& cfg);
+  void setIntrinsics(const CameraIntrinsics& K) { K_ = K; }
+  void setMounting(const CameraMounting& m) { mount_ = m; }
+  const FlowConfig& config() const { return cfg_; }
+  /// One image (CV_8UC1). Always returns a result; valid only with a velocity.
+  FlowResult process(const cv::Mat& gray, const FrameInfo& info);
+  void reset();
+
+ private:
+  FlowConfig cfg_;
+  CameraIntrinsics K_;
+  CameraMounting mount_;
+  FeatureTracker tracker_;
+  bool have_prev_{false};
+  FrameInfo prev_;
+};
+
+}  // namespace flow
+}  // namespace uav_indoor_nav

@@ -1,0 +1,208 @@
+// bench_flow: accuracy and per-frame latency of the optical-flow velocity sensor on
+// synthetic downward frames (a procedural floor rendered with cv::warpPerspective through
+// a known flight: speeds up to 1 m/s, roll/pitch swings of +-10 deg, 1.5 m height, pixel
+// noise sigma 2, AHRS noise at the DESIGN.md floors). ROS-free; one core
+// (cv::setNumThreads(1), Ceres single-threaded).
+//   bench_flow [--out results/bench_flow.json] [--frames N]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/flow/flow_velocity.h"
+#include "uav_indoor_nav/flow/stamped_buffer.h"
+#include "uav_indoor_nav/flow/synthetic_floor.h"
+
+using namespace uav_indoor_nav;
+using namespace uav_indoor_nav::flow;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Row {
+  std::string stage, metric;
+  double value;
+  std::string unit, target;
+  bool pass;
+};
+
+double ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+const TranslationMethod kMethods[] = {TranslationMethod::kPaper, TranslationMethod::kConstrained,
+                                      TranslationMethod::kJoint};
+
+struct MethodStats {
+  int valid{0};
+  double sum_sq{0.0};
+  std::vector<double> latency;
+};
+
+// The simulated AHRS: 100 Hz attitude with the DESIGN.md noise floors, gyro rates.
+class NoisyAhrs {
+ public:
+  explicit NoisyAhrs(unsigned seed) : gen_(seed) {
+    std::uniform_real_distribution<double> bias(-0.2, 0.2);
+    bias_roll_ = bias(gen_) * M_PI / 180.0;
+    bias_pitch_ = bias(gen_) * M_PI / 180.0;
+  }
+  void fillUntil(double t_end, AttitudeBuffer* buf) {
+    std::normal_distribution<double> rp(0.0, 0.1 * M_PI / 180.0), yw(0.0, 0.2 * M_PI / 180.0),
+        gyro(0.0, 0.005);
+    while (next_ <= t_end + 1e-9) {
+      const double t = next_;
+      const synthetic::Truth tr = synthetic::flight(t);
+      const frames::Euler e{tr.roll + bias_roll_ + rp(gen_), tr.pitch + bias_pitch_ + rp(gen_),
+                            tr.yaw + (0.5 * M_PI / 180.0 / 60.0) * t + yw(gen_)};
+      // body rates from the true attitude, plus gyro noise
+      const synthetic::Truth tb = synthetic::flight(t + 1e-4);
+      const Eigen::AngleAxisd d(tr.q_wb.inverse() * tb.q_wb);
+      const Eigen::Vector3d w = d.axis() * d.angle() / 1e-4 +
+                                Eigen::Vector3d(gyro(gen_), gyro(gen_), gyro(gen_));
+      buf->add(t, Eigen::Quaterniond(frames::eulerToMatrix(e)), w);
+      next_ += 0.01;
+    }
+  }
+
+ private:
+  std::mt19937 gen_;
+  double bias_roll_{0.0}, bias_pitch_{0.0};
+  double next_{0.0};
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out;
+  int frames = 600;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
+    else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::atoi(argv[++i]);
+  }
+  cv::setNumThreads(1);  // one core, as the target says
+  const CameraIntrinsics K;
+  CameraMounting mount = CameraMounting::lookingDown();
+  mount.t_bc = Eigen::Vector3d(0.05, 0.0, -0.05);
+  const FlowConfig defaults;
+  std::vector<Row> rows;
+  std::printf("bench_flow: %d frames per texture at 30 Hz, 640x480, cv::setNumThreads(1), "
+              "Ceres 1 thread; AHRS noise roll/pitch 0.1 deg + bias <= 0.2 deg, yaw 0.2 deg; "
+              "height noise 1 cm; pixel noise 2 levels\n",
+              frames);
+  std::vector<double> lat_pipeline, lat_bare;
+  for (const std::string texture : {"speckle", "gravel", "low_contrast"}) {
+    synthetic::Floor floor;
+    floor.texture = synthetic::makeTexture(texture, 4096, 11);
+    floor.metres_per_texel = 0.002;
+    cv::RNG rng(5);
+    std::mt19937 hgen(17);
+    std::normal_distribution<double> hnoise(0.0, 0.01);
+    NoisyAhrs ahrs(23);
+    AttitudeBuffer att(0.05, 0.02);
+    std::vector<FlowVelocity> flows;
+    for (TranslationMethod m : kMethods) {
+      FlowConfig c = defaults;
+      c.method = m;
+      flows.emplace_back(c, K, mount);
+    }
+    std::vector<MethodStats> stats(3);
+    cv::Mat prev_gray;
+    for (int k = 0; k < frames; ++k) {
+      const double t = 1.0 + k / 30.0;
+      const synthetic::Truth tr = synthetic::flight(t);
+      Eigen::Matrix3d R_wc;
+      Eigen::Vector3d p_wc;
+      synthetic::cameraPose(tr, mount, &R_wc, &p_wc);
+      const cv::Mat img = synthetic::render(floor, K, R_wc, p_wc, 2.0, rng);
+      ahrs.fillUntil(t, &att);
+      FrameInfo info;
+      info.stamp = t;
+      info.has_attitude = att.lookup(t, &info.q_wb) == LookupStatus::kOk;
+      info.has_height = true;
+      info.height_m = tr.p_wb.z() + hnoise(hgen);
+      // Bare goodFeaturesToTrack + calcOpticalFlowPyrLK on the same frame (reference).
+      if (texture == "speckle" && !prev_gray.empty()) {
+        const auto a = Clock::now();
+        std::vector<cv::Point2f> p0, p1;
+        std::vector<unsigned char> st;
+        std::vector<float> err;
+        cv::goodFeaturesToTrack(prev_gray, p0, defaults.max_features, defaults.quality_level,
+                                defaults.min_distance_px, cv::noArray(), defaults.block_size);
+        cv::calcOpticalFlowPyrLK(prev_gray, img, p0, p1, st, err,
+                                 cv::Size(defaults.lk_window_px, defaults.lk_window_px),
+                                 defaults.lk_levels);
+        lat_bare.push_back(ms(a, Clock::now()));
+      }
+      prev_gray = img;
+      for (int m = 0; m < 3; ++m) {
+        const auto a = Clock::now();
+        const FlowResult r = flows[m].process(img, info);
+        const double l = ms(a, Clock::now());
+        if (k > 0) stats[m].latency.push_back(l);
+        if (!r.valid) continue;
+        const Eigen::Vector3d v = synthetic::flight(r.stamp).velocityBody();
+        stats[m].sum_sq += (r.velocity_body - v).head<2>().squaredNorm();
+        ++stats[m].valid;
+      }
+    }
+    double rmse[3];
+    for (int m = 0; m < 3; ++m) {
+      rmse[m] = stats[m].valid ? std::sqrt(stats[m].sum_sq / stats[m].valid) : NAN;
+      const double vf = double(stats[m].valid) / (frames - 1);
+      const bool is_default = kMethods[m] == defaults.method;
+      const std::string tag = texture + "_" + methodName(kMethods[m]);
+      rows.push_back({"flow", "velocity_rmse_" + tag, rmse[m], "m/s",
+                      is_default ? "<= 0.05" : "info", !is_default || rmse[m] <= 0.05});
+      rows.push_back({"flow", "valid_fraction_" + tag, vf, "",
+                      is_default ? ">= 0.95" : "info", !is_default || vf >= 0.95});
+      rows.push_back({"flow", "latency_median_" + tag, median(stats[m].latency), "ms", "info", true});
+      if (texture == "speckle" && is_default) lat_pipeline = stats[m].latency;
+    }
+    rows.push_back({"flow", "constrained_minus_paper_rmse_" + texture, rmse[1] - rmse[0], "m/s",
+                    "<= 0", rmse[1] <= rmse[0]});
+  }
+  const double lp = median(lat_pipeline), lb = median(lat_bare);
+  rows.push_back({"flow", "pipeline_latency_median_640x480", lp, "ms", "<= 3", lp <= 3.0});
+  rows.push_back({"flow", "bare_gftt_lk_latency_median_640x480", lb, "ms", "info", true});
+  rows.push_back({"flow", "pipeline_over_bare_gftt_lk", lp / lb, "x", "<= 1.5", lp / lb <= 1.5});
+
+  std::printf("%-6s %-44s %10s %-5s %-8s %s\n", "stage", "metric", "value", "unit", "target", "pass");
+  bool all = true;
+  for (const Row& r : rows) {
+    std::printf("%-6s %-44s %10.4f %-5s %-8s %s\n", r.stage.c_str(), r.metric.c_str(), r.value,
+                r.unit.c_str(), r.target.c_str(), r.pass ? "yes" : "NO");
+    all = all && r.pass;
+  }
+  if (!out.empty()) {
+    std::ofstream f(out);
+    f << "[\n";
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = rows[i];
+      char v[64];
+      std::snprintf(v, sizeof(v), "%.6g", std::isfinite(r.value) ? r.value : -1.0);
+      f << "  {\"stage\": \"" << r.stage << "\", \"metric\": \"" << r.metric << "\", \"value\": "
+        << v << ", \"unit\": \"" << r.unit << "\", \"target\": \"" << r.target
+        << "\", \"pass\": " << (r.pass ? "true" : "false") << "}" << (i + 1 < rows.size() ? "," : "")
+        << "\n";
+    }
+    f << "]\n";
+  }
+  std::printf("bench_flow: %s\n", all ? "all targets met" : "some targets missed");
+  return 0;
+}

@@ -1,0 +1,89 @@
+#include "uav_indoor_nav/flow/feature_tracker.h"
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+namespace uav_indoor_nav {
+namespace flow {
+
+void FeatureTracker::setConfig(const FlowConfig& cfg) {
+  const bool pyr_change = cfg.lk_window_px != cfg_.lk_window_px || cfg.lk_levels != cfg_.lk_levels;
+  cfg_ = cfg;
+  if (pyr_change) reset();
+}
+
+void FeatureTracker::reset() {
+  prev_pyramid_.clear();
+  points_.clear();
+  size_ = cv::Size();
+}
+
+void FeatureTracker::detect(const cv::Mat& gray, std::vector<cv::Point2f>* pts) const {
+  const int want = cfg_.max_features - static_cast<int>(pts->size());
+  if (want <= 0) return;
+  cv::Mat mask;
+  if (!pts->empty()) {  // detect only away from the features still tracked
+    mask = cv::Mat(gray.size(), CV_8UC1, cv::Scalar(255));
+    const int r = std::max(1, static_cast<int>(cfg_.min_distance_px));
+    for (const auto& p : *pts) cv::circle(mask, p, r, cv::Scalar(0), -1);
+  }
+  std::vector<cv::Point2f> fresh;
+  cv::goodFeaturesToTrack(gray, fresh, want, cfg_.quality_level, cfg_.min_distance_px, mask,
+                          cfg_.block_size, false);
+  pts->insert(pts->end(), fresh.begin(), fresh.end());
+}
+
+Correspondences FeatureTracker::track(const cv::Mat& gray) {
+  CV_Assert(gray.type() == CV_8UC1);
+  Correspondences out;
+  const cv::Size win(cfg_.lk_window_px, cfg_.lk_window_px);
+  std::vector<cv::Mat> pyramid;
+  // tryReuseInputImage = false: the pyramid owns its pixels (the image buffer is borrowed).
+  cv::buildOpticalFlowPyramid(gray, pyramid, win, cfg_.lk_levels, true, cv::BORDER_REFLECT_101,
+                              cv::BORDER_CONSTANT, false);
+  if (gray.size() != size_) {  // first frame or a change of size: start again
+    points_.clear();
+    prev_pyramid_.clear();
+    size_ = gray.size();
+  }
+  std::vector<cv::Point2f> kept;
+  if (!prev_pyramid_.empty() && !points_.empty()) {
+    out.has_previous = true;
+    std::vector<cv::Point2f> fwd, back;
+    std::vector<unsigned char> st_f, st_b;
+    std::vector<float> err;
+    const cv::TermCriteria term(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                cfg_.lk_iterations, 0.01);
+    cv::calcOpticalFlowPyrLK(prev_pyramid_, pyramid, points_, fwd, st_f, err, win, cfg_.lk_levels,
+                             term);
+    back = points_;  // backward track starts at the original points (a good guess)
+    cv::calcOpticalFlowPyrLK(pyramid, prev_pyramid_, fwd, back, st_b, err, win, cfg_.lk_levels,
+                             term, cv::OPTFLOW_USE_INITIAL_FLOW);
+    const float b = static_cast<float>(cfg_.border_px);
+    const float wmax = static_cast<float>(gray.cols) - 1.0f - b;
+    const float hmax = static_cast<float>(gray.rows) - 1.0f - b;
+    const double fb2 = cfg_.fb_max_px * cfg_.fb_max_px;
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      if (!st_f[i] || !st_b[i]) continue;
+      const cv::Point2f d = back[i] - points_[i];
+      if (d.x * d.x + d.y * d.y > fb2) continue;
+      const cv::Point2f& q = fwd[i];
+      if (q.x < b || q.y < b || q.x > wmax || q.y > hmax) continue;
+      out.prev.push_back(points_[i]);
+      out.curr.push_back(q);
+    }
+    kept = out.curr;
+  } else if (!prev_pyramid_.empty()) {
+    out.has_previous = true;  // previous frame had no features: nothing to match
+  }
+  if (cfg_.redetect_every_frame) kept.clear();
+  if (cfg_.redetect_every_frame ||
+      static_cast<double>(kept.size()) < cfg_.topup_fraction * cfg_.max_features)
+    detect(gray, &kept);
+  points_ = std::move(kept);
+  prev_pyramid_ = std::move(pyramid);
+  return out;
+}
+
+}  // namespace flow
+}  // namespace uav_indoor_nav

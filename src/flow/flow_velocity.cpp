@@ -1,0 +1,194 @@
+#include "uav_indoor_nav/flow/flow_velocity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "uav_indoor_nav/common/frames.h"
+
+namespace uav_indoor_nav {
+namespace flow {
+
+CameraMounting CameraMounting::lookingDown() {
+  CameraMounting m;
+  m.R_bc << 0, -1, 0,  //
+      -1, 0, 0,        //
+      0, 0, -1;
+  return m;
+}
+
+FrameGeometry frameGeometry(const Eigen::Quaterniond& q_wb1, const Eigen::Quaterniond& q_wb2,
+                            double height1_m, const CameraMounting& mount) {
+  const Eigen::Matrix3d R_wc1 = q_wb1.toRotationMatrix() * mount.R_bc;
+  const Eigen::Matrix3d R_wc2 = q_wb2.toRotationMatrix() * mount.R_bc;
+  FrameGeometry g;
+  g.R = R_wc2.transpose() * R_wc1;  // eq. 11: R = R_c/n(t2) R_n/c(t1)
+  // eq. 10: N = the NED down axis in camera 1, N = R_n/c(t1)^T e3.
+  const Eigen::Matrix3d R_ned_c1 = frames::enuToNed() * R_wc1;
+  g.N = R_ned_c1.transpose() * Eigen::Vector3d::UnitZ();
+  g.d = height1_m + (q_wb1 * mount.t_bc).z();  // camera height above the floor
+  return g;
+}
+
+Eigen::Vector3d bodyVelocity(const Eigen::Vector3d& T, const Eigen::Matrix3d& R, double dt,
+                             const Eigen::Quaterniond& q_wb1, const Eigen::Quaterniond& q_wb2,
+                             const CameraMounting& mount, Eigen::Vector3d* omega_body) {
+  const Eigen::Vector3d v_c1 = -R.transpose() * T / dt;  // camera velocity, camera-1 frame
+  const Eigen::Vector3d v_cam_w = q_wb1.toRotationMatrix() * mount.R_bc * v_c1;
+  const Eigen::AngleAxisd dq(q_wb2 * q_wb1.inverse());  // exp([w_world dt])
+  const Eigen::Vector3d w_w = dq.axis() * (dq.angle() / dt);
+  const Eigen::Quaterniond q_mid = q_wb1.slerp(0.5, q_wb2);
+  const Eigen::Vector3d r_w = q_mid * mount.t_bc;
+  const Eigen::Vector3d v_w = v_cam_w - w_w.cross(r_w);  // lever arm
+  if (omega_body) *omega_body = q_mid.inverse() * w_w;
+  return q_mid.inverse() * v_w;
+}
+
+void imageContrast(const cv::Mat& gray, double* mean, double* stddev) {
+  double s = 0.0, ss = 0.0;
+  std::size_t n = 0;
+  for (int r = 0; r < gray.rows; r += 2) {
+    const unsigned char* p = gray.ptr<unsigned char>(r);
+    for (int c = 0; c < gray.cols; c += 2) {
+      const double v = p[c];
+      s += v;
+      ss += v * v;
+      ++n;
+    }
+  }
+  if (n == 0) {
+    *mean = 0.0;
+    *stddev = 0.0;
+    return;
+  }
+  *mean = s / n;
+  *stddev = std::sqrt(std::max(0.0, ss / n - *mean * *mean));
+}
+
+FlowVelocity::FlowVelocity(const FlowConfig& cfg, const CameraIntrinsics& K,
+                           const CameraMounting& mount)
+    : cfg_(cfg), K_(K), mount_(mount), tracker_(cfg) {}
+
+void FlowVelocity::setConfig(const FlowConfig& cfg) {
+  cfg_ = cfg;
+  tracker_.setConfig(cfg);
+}
+
+void FlowVelocity::reset() {
+  tracker_.reset();
+  have_prev_ = false;
+}
+
+FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
+  FlowResult res;
+  char buf[160];
+  CV_Assert(gray.type() == CV_8UC1);
+  double mean = 0.0, sd = 0.0;
+  imageContrast(gray, &mean, &sd);
+  if (sd < cfg_.min_contrast) {  // black, saturated, uniform, or a blank floor
+    std::snprintf(buf, sizeof(buf), "too little texture (grey mean %.0f, std %.1f < %.1f)", mean,
+                  sd, cfg_.min_contrast);
+    res.message = buf;
+    reset();
+    return res;
+  }
+  if (have_prev_ && !(info.stamp > prev_.stamp)) {
+    std::snprintf(buf, sizeof(buf), "stamp %.6f not after the previous %.6f: tracks restarted",
+                  info.stamp, prev_.stamp);
+    res.message = buf;
+    tracker_.reset();
+    tracker_.track(gray);
+    prev_ = info;
+    return res;
+  }
+  if (gray.cols != K_.width || gray.rows != K_.height) {
+    std::snprintf(buf, sizeof(buf), "image %dx%d does not match the intrinsics %dx%d", gray.cols,
+                  gray.rows, K_.width, K_.height);
+    res.message = buf;
+    reset();
+    return res;
+  }
+  const Correspondences corr = tracker_.track(gray);
+  res.features = static_cast<int>(corr.curr.size());
+  const bool had_prev = have_prev_ && corr.has_previous;
+  const FrameInfo prev = prev_;
+  prev_ = info;
+  have_prev_ = true;
+  if (!had_prev) {
+    res.message = "first frame of a track sequence";
+    return res;
+  }
+  const double dt = info.stamp - prev.stamp;
+  if (dt < cfg_.min_dt_s || dt > cfg_.max_dt_s) {
+    std::snprintf(buf, sizeof(buf), "frame interval %.3f s outside [%.4f, %.3f]", dt,
+                  cfg_.min_dt_s, cfg_.max_dt_s);
+    res.message = buf;
+    return res;
+  }
+  if (!prev.has_attitude || !info.has_attitude) {
+    res.message = "no attitude at both image stamps";
+    return res;
+  }
+  if (!prev.has_height || !(prev.height_m > 0.0) || !std::isfinite(prev.height_m)) {
+    res.message = "no height";
+    return res;
+  }
+  const FrameGeometry g = frameGeometry(prev.q_wb, info.q_wb, prev.height_m, mount_);
+  if (!(g.d > cfg_.min_height_m)) {
+    std::snprintf(buf, sizeof(buf), "camera height %.2f m below %.2f m", g.d, cfg_.min_height_m);
+    res.message = buf;
+    return res;
+  }
+  if (res.features < cfg_.min_inliers) {
+    std::snprintf(buf, sizeof(buf), "too few tracked features (%d < %d)", res.features,
+                  cfg_.min_inliers);
+    res.message = buf;
+    return res;
+  }
+  Points2d x1(corr.prev.size()), x2(corr.curr.size());
+  for (std::size_t i = 0; i < corr.prev.size(); ++i) {
+    x1[i] = {(corr.prev[i].x - K_.cx) / K_.fx, (corr.prev[i].y - K_.cy) / K_.fy};
+    x2[i] = {(corr.curr[i].x - K_.cx) / K_.fx, (corr.curr[i].y - K_.cy) / K_.fy};
+  }
+  const double f = K_.fx;
+  const MotionEstimate m = estimateMotion(x1, x2, g.R, g.N, g.d, f, cfg_, cfg_.method);
+  res.inliers = m.inliers;
+  res.residual_px = m.residual * f;
+  if (!m.ok) {
+    std::snprintf(buf, sizeof(buf), "%s (%d inliers of %d)", m.message, m.inliers, res.features);
+    res.message = buf;
+    return res;
+  }
+  if (res.residual_px > cfg_.max_residual_px) {
+    std::snprintf(buf, sizeof(buf), "inlier residual %.2f px above %.2f px", res.residual_px,
+                  cfg_.max_residual_px);
+    res.message = buf;
+    return res;
+  }
+  res.T = m.T;
+  res.velocity_body = bodyVelocity(m.T, m.R, dt, prev.q_wb, info.q_wb, mount_,
+                                   &res.angular_velocity_body);
+  if (!res.velocity_body.allFinite() || !res.angular_velocity_body.allFinite()) {
+    res.message = "velocity not finite";
+    return res;
+  }
+  // Covariance: image term (residual over sqrt(inliers)) plus the rotation's share.
+  const double n = static_cast<double>(m.inliers);
+  const double sp = std::max(res.residual_px, cfg_.pixel_sigma_floor_px);
+  const double s_img = g.d * sp / (f * dt) / std::sqrt(n) * 2.0;
+  double s_rot = g.d * cfg_.imu_rotation_sigma_rad / dt;
+  if (cfg_.method == TranslationMethod::kJoint)
+    s_rot = std::min(s_rot, g.d * 3.0 * sp / (f * std::sqrt(n)) / dt);
+  const double fl2 = cfg_.velocity_sigma_floor_mps * cfg_.velocity_sigma_floor_mps;
+  const double var_h = s_img * s_img + s_rot * s_rot + fl2;
+  res.velocity_cov = Eigen::Vector3d(var_h, var_h, 4.0 * s_img * s_img + fl2).asDiagonal();
+  const double q_inl = std::min(1.0, n / (4.0 * cfg_.min_inliers));
+  const double r0 = 0.5 * cfg_.max_residual_px;
+  res.quality = std::max(0.01, q_inl / (1.0 + (res.residual_px / r0) * (res.residual_px / r0)));
+  res.stamp = 0.5 * (prev.stamp + info.stamp);
+  res.valid = true;
+  return res;
+}
+
+}  // namespace flow
+}  // namespace uav_indoor_nav
