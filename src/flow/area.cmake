@@ -15,3 +15,16 @@ if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_flow_pipeline test/flow/test_flow_pipeline.cpp
     LIBS uav_flow uav_flow_synthetic ${OpenCV_LIBS})
 endif()
+
+add_library(uav_flow_nodelet src/flow/flow_ros.cpp src/flow/flow_nodelet.cpp)
+target_link_libraries(uav_flow_nodelet uav_flow ${catkin_LIBRARIES} ${OpenCV_LIBS})
+add_dependencies(uav_flow_nodelet ${UAV_GENERATED_DEPS})
+
+if(CATKIN_ENABLE_TESTING)
+  add_rostest_gtest(test_flow_nodelet test/flow/flow_nodelet.test test/flow/test_flow_nodelet.cpp)
+  if(TARGET test_flow_nodelet)
+    target_link_libraries(test_flow_nodelet uav_flow_synthetic uav_flow ${catkin_LIBRARIES}
+      ${OpenCV_LIBS} GTest::gtest)
+    add_dependencies(test_flow_nodelet ${UAV_GENERATED_DEPS} uav_flow_nodelet)
+  endif()
+endif()

@@ -18,19 +18,32 @@ void FeatureTracker::reset() {
   size_ = cv::Size();
 }
 
-void FeatureTracker::detect(const cv::Mat& gray, std::vector<cv::Point2f>* pts) const {
+void FeatureTracker::detect(const std::vector<cv::Mat>& pyramid, std::vector<cv::Point2f>* pts) {
   const int want = cfg_.max_features - static_cast<int>(pts->size());
   if (want <= 0) return;
+  // Detect on a coarser pyramid level (4x fewer pixels at level 1): LK refines at full size.
+  const int levels = static_cast<int>(pyramid.size()) / 2;  // images and derivatives
+  const int level = std::max(0, std::min(cfg_.detect_level, levels - 1));
+  const cv::Mat& img = pyramid[2 * level];
+  const float scale = static_cast<float>(1 << level);
   cv::Mat mask;
   if (!pts->empty()) {  // detect only away from the features still tracked
-    mask = cv::Mat(gray.size(), CV_8UC1, cv::Scalar(255));
-    const int r = std::max(1, static_cast<int>(cfg_.min_distance_px));
-    for (const auto& p : *pts) cv::circle(mask, p, r, cv::Scalar(0), -1);
+    mask = cv::Mat(img.size(), CV_8UC1, cv::Scalar(255));
+    const int r = std::max(1, static_cast<int>(cfg_.min_distance_px / scale));
+    for (const auto& p : *pts) cv::circle(mask, p / scale, r, cv::Scalar(0), -1);
   }
   std::vector<cv::Point2f> fresh;
-  cv::goodFeaturesToTrack(gray, fresh, want, cfg_.quality_level, cfg_.min_distance_px, mask,
-                          cfg_.block_size, false);
-  pts->insert(pts->end(), fresh.begin(), fresh.end());
+  cv::goodFeaturesToTrack(img, fresh, want, cfg_.quality_level,
+                          std::max(1.0, cfg_.min_distance_px / scale), mask, cfg_.block_size,
+                          false);
+  ++detections_;
+  const float b = static_cast<float>(cfg_.border_px);
+  const cv::Size full = pyramid[0].size();
+  for (const auto& f : fresh) {
+    const cv::Point2f p = f * scale + cv::Point2f(0.5f * (scale - 1.0f), 0.5f * (scale - 1.0f));
+    if (p.x < b || p.y < b || p.x > full.width - 1 - b || p.y > full.height - 1 - b) continue;
+    pts->push_back(p);
+  }
 }
 
 Correspondences FeatureTracker::track(const cv::Mat& gray) {
@@ -79,7 +92,7 @@ Correspondences FeatureTracker::track(const cv::Mat& gray) {
   if (cfg_.redetect_every_frame) kept.clear();
   if (cfg_.redetect_every_frame ||
       static_cast<double>(kept.size()) < cfg_.topup_fraction * cfg_.max_features)
-    detect(gray, &kept);
+    detect(pyramid, &kept);
   points_ = std::move(kept);
   prev_pyramid_ = std::move(pyramid);
   return out;

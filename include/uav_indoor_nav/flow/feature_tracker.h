@@ -26,13 +26,16 @@ class FeatureTracker {
   Correspondences track(const cv::Mat& gray);
   void reset();
   std::size_t trackCount() const { return points_.size(); }
+  /// Frames on which goodFeaturesToTrack ran since construction.
+  std::size_t detections() const { return detections_; }
 
  private:
-  void detect(const cv::Mat& gray, std::vector<cv::Point2f>* pts) const;
+  void detect(const std::vector<cv::Mat>& pyramid, std::vector<cv::Point2f>* pts);
   FlowConfig cfg_;
   std::vector<cv::Mat> prev_pyramid_;
   std::vector<cv::Point2f> points_;  // features of the previous frame
   cv::Size size_;
+  std::size_t detections_{0};
 };
 
 }  // namespace flow

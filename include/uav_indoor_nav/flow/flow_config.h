@@ -27,6 +27,7 @@ struct FlowConfig {
   double quality_level{0.01};   ///< goodFeaturesToTrack qualityLevel
   double min_distance_px{12.0}; ///< goodFeaturesToTrack minDistance
   int block_size{5};            ///< goodFeaturesToTrack blockSize
+  int detect_level{1};          ///< detect on this pyramid level (0 = full size, 1 = half)
   double topup_fraction{0.7};   ///< re-detect (in empty cells) when tracks < this * max_features
   bool redetect_every_frame{false};  ///< detect from scratch each frame instead of tracking
   int lk_window_px{15};         ///< LK window side

@@ -1,0 +1,71 @@
+// ROS shell of the optical-flow velocity sensor: subscribes camera/image_raw,
+// camera/camera_info, imu/data, odom (height) and baro/pressure (height until odom
+// exists), reads the camera mounting from TF, publishes flow/twist and flow/status.
+// Only translates; the work is in FlowVelocity. Callbacks may run on several worker
+// threads of the nodelet manager: one mutex guards the state.
+#pragma once
+
+#include <boost/thread/recursive_mutex.hpp>
+#include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/FluidPressure.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/Imu.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "uav_indoor_nav/FlowConfig.h"
+#include "uav_indoor_nav/FlowStatus.h"
+#include "uav_indoor_nav/flow/flow_velocity.h"
+#include "uav_indoor_nav/flow/stamped_buffer.h"
+
+namespace uav_indoor_nav {
+namespace flow {
+
+class FlowRos {
+ public:
+  FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+ private:
+  void imageCb(const sensor_msgs::ImageConstPtr& msg);
+  void cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg);
+  void imuCb(const sensor_msgs::ImuConstPtr& msg);
+  void odomCb(const nav_msgs::OdometryConstPtr& msg);
+  void baroCb(const sensor_msgs::FluidPressureConstPtr& msg);
+  void reconfigureCb(uav_indoor_nav::FlowConfig& c, uint32_t level);
+  void updateMounting();
+  bool heightAt(double t, double* h, std::string* why);
+
+  ros::NodeHandle nh_, pnh_;
+  ros::Subscriber image_sub_, info_sub_, imu_sub_, odom_sub_, baro_sub_;
+  ros::Publisher twist_pub_, status_pub_;
+  std::unique_ptr<dynamic_reconfigure::Server<uav_indoor_nav::FlowConfig>> reconfigure_;
+  boost::recursive_mutex reconfigure_mutex_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+
+  std::mutex mutex_;
+  flow::FlowConfig cfg_;
+  std::unique_ptr<FlowVelocity> flow_;
+  AttitudeBuffer attitude_;
+  ScalarBuffer odom_height_, baro_height_;
+  bool have_info_{false};
+  CameraIntrinsics intrinsics_;
+  bool have_mount_{false};
+  double first_image_t_{-1.0}, latest_image_t_{-1.0};
+  double mount_wait_s_{1.0};
+  std::string base_frame_, camera_frame_;
+  bool baro_p0_set_{false};
+  double baro_p0_{0.0}, baro_initial_height_{1.5}, baro_tau_s_{0.5}, baro_filtered_{0.0},
+      baro_last_t_{-1.0};
+};
+
+}  // namespace flow
+}  // namespace uav_indoor_nav

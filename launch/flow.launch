@@ -1,0 +1,16 @@
+<!-- Loads FlowNodelet (optical-flow velocity from the downward camera) into the manager.
+     Topics (relative): camera/image_raw, camera/camera_info, imu/data, odom, baro/pressure in;
+     flow/twist, flow/status out. Parameters: cfg/Flow.cfg (dynamic_reconfigure) and below. -->
+<launch>
+  <arg name="manager" default="uav_manager" doc="name of the nodelet manager to join"/>
+  <arg name="method" default="joint" doc="translation estimator: paper | constrained | joint"/>
+  <arg name="base_frame" default="base_link"/>
+  <arg name="camera_frame" default="camera_optical"/>
+  <arg name="baro_initial_height_m" default="1.5" doc="height of the first baro sample (used until odom exists)"/>
+  <node pkg="nodelet" type="nodelet" name="flow" args="load uav_indoor_nav/FlowNodelet $(arg manager)" output="screen">
+    <param name="method" value="$(arg method)"/>
+    <param name="base_frame" value="$(arg base_frame)"/>
+    <param name="camera_frame" value="$(arg camera_frame)"/>
+    <param name="baro_initial_height_m" value="$(arg baro_initial_height_m)"/>
+  </node>
+</launch>
