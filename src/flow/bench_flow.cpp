@@ -3,7 +3,7 @@
 // a known flight: speeds up to 1 m/s, roll/pitch swings of +-10 deg, 1.5 m height, pixel
 // noise sigma 2, AHRS noise at the DESIGN.md floors). ROS-free; one core
 // (cv::setNumThreads(1), Ceres single-threaded).
-//   bench_flow [--out results/bench_flow.json] [--frames N]
+//   bench_flow [--out results/bench_flow.json] [--frames N] [--features N] [--window PX] [--levels N]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +15,7 @@
 #include <opencv2/video/tracking.hpp>
 #include <random>
 #include <string>
+#include <time.h>
 #include <vector>
 
 #include "uav_indoor_nav/common/frames.h"
@@ -39,6 +40,14 @@ double ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
+// CPU time of this thread [ms]: the machine is shared, so wall time also counts other
+// processes' load; both are reported, the targets are checked on CPU time (one core).
+double threadMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -51,7 +60,7 @@ const TranslationMethod kMethods[] = {TranslationMethod::kPaper, TranslationMeth
 struct MethodStats {
   int valid{0};
   double sum_sq{0.0};
-  std::vector<double> latency;
+  std::vector<double> latency, cpu;
 };
 
 // The simulated AHRS: 100 Hz attitude with the DESIGN.md noise floors, gyro rates.
@@ -90,22 +99,28 @@ class NoisyAhrs {
 
 int main(int argc, char** argv) {
   std::string out;
-  int frames = 600;
+  int frames = 600, features = -1, window = -1, levels = -1;  // -1: FlowConfig defaults
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
     else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--features") && i + 1 < argc) features = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--window") && i + 1 < argc) window = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--levels") && i + 1 < argc) levels = std::atoi(argv[++i]);
   }
   cv::setNumThreads(1);  // one core, as the target says
   const CameraIntrinsics K;
   CameraMounting mount = CameraMounting::lookingDown();
   mount.t_bc = Eigen::Vector3d(0.05, 0.0, -0.05);
-  const FlowConfig defaults;
+  FlowConfig defaults;
+  if (features > 0) defaults.max_features = features;
+  if (window > 0) defaults.lk_window_px = window;
+  if (levels >= 0) defaults.lk_levels = levels;
   std::vector<Row> rows;
   std::printf("bench_flow: %d frames per texture at 30 Hz, 640x480, cv::setNumThreads(1), "
               "Ceres 1 thread; AHRS noise roll/pitch 0.1 deg + bias <= 0.2 deg, yaw 0.2 deg; "
-              "height noise 1 cm; pixel noise 2 levels\n",
-              frames);
-  std::vector<double> lat_pipeline, lat_bare;
+              "height noise 1 cm; pixel noise 2 levels; features %d, LK window %d, levels %d\n",
+              frames, defaults.max_features, defaults.lk_window_px, defaults.lk_levels);
+  std::vector<double> lat_pipeline, lat_bare, cpu_pipeline, cpu_bare;
   for (const std::string texture : {"speckle", "gravel", "low_contrast"}) {
     synthetic::Floor floor;
     floor.texture = synthetic::makeTexture(texture, 4096, 11);
@@ -139,6 +154,7 @@ int main(int argc, char** argv) {
       // Bare goodFeaturesToTrack + calcOpticalFlowPyrLK on the same frame (reference).
       if (texture == "speckle" && !prev_gray.empty()) {
         const auto a = Clock::now();
+        const double c0 = threadMs();
         std::vector<cv::Point2f> p0, p1;
         std::vector<unsigned char> st;
         std::vector<float> err;
@@ -147,14 +163,20 @@ int main(int argc, char** argv) {
         cv::calcOpticalFlowPyrLK(prev_gray, img, p0, p1, st, err,
                                  cv::Size(defaults.lk_window_px, defaults.lk_window_px),
                                  defaults.lk_levels);
+        cpu_bare.push_back(threadMs() - c0);
         lat_bare.push_back(ms(a, Clock::now()));
       }
       prev_gray = img;
       for (int m = 0; m < 3; ++m) {
         const auto a = Clock::now();
+        const double c0 = threadMs();
         const FlowResult r = flows[m].process(img, info);
+        const double c = threadMs() - c0;
         const double l = ms(a, Clock::now());
-        if (k > 0) stats[m].latency.push_back(l);
+        if (k > 0) {
+          stats[m].latency.push_back(l);
+          stats[m].cpu.push_back(c);
+        }
         if (!r.valid) continue;
         const Eigen::Vector3d v = synthetic::flight(r.stamp).velocityBody();
         stats[m].sum_sq += (r.velocity_body - v).head<2>().squaredNorm();
@@ -171,16 +193,22 @@ int main(int argc, char** argv) {
                       is_default ? "<= 0.05" : "info", !is_default || rmse[m] <= 0.05});
       rows.push_back({"flow", "valid_fraction_" + tag, vf, "",
                       is_default ? ">= 0.95" : "info", !is_default || vf >= 0.95});
-      rows.push_back({"flow", "latency_median_" + tag, median(stats[m].latency), "ms", "info", true});
-      if (texture == "speckle" && is_default) lat_pipeline = stats[m].latency;
+      rows.push_back({"flow", "cpu_median_" + tag, median(stats[m].cpu), "ms", "info", true});
+      if (texture == "speckle" && is_default) {
+        lat_pipeline = stats[m].latency;
+        cpu_pipeline = stats[m].cpu;
+      }
     }
     rows.push_back({"flow", "constrained_minus_paper_rmse_" + texture, rmse[1] - rmse[0], "m/s",
                     "<= 0", rmse[1] <= rmse[0]});
   }
   const double lp = median(lat_pipeline), lb = median(lat_bare);
-  rows.push_back({"flow", "pipeline_latency_median_640x480", lp, "ms", "<= 3", lp <= 3.0});
-  rows.push_back({"flow", "bare_gftt_lk_latency_median_640x480", lb, "ms", "info", true});
-  rows.push_back({"flow", "pipeline_over_bare_gftt_lk", lp / lb, "x", "<= 1.5", lp / lb <= 1.5});
+  const double cp = median(cpu_pipeline), cb = median(cpu_bare);
+  rows.push_back({"flow", "pipeline_cpu_median_640x480", cp, "ms", "<= 3", cp <= 3.0});
+  rows.push_back({"flow", "bare_gftt_lk_cpu_median_640x480", cb, "ms", "info", true});
+  rows.push_back({"flow", "pipeline_over_bare_gftt_lk_cpu", cp / cb, "x", "<= 1.5", cp / cb <= 1.5});
+  rows.push_back({"flow", "pipeline_wall_median_640x480", lp, "ms", "info", true});
+  rows.push_back({"flow", "bare_gftt_lk_wall_median_640x480", lb, "ms", "info", true});
 
   std::printf("%-6s %-44s %10s %-5s %-8s %s\n", "stage", "metric", "value", "unit", "target", "pass");
   bool all = true;

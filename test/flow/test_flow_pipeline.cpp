@@ -93,10 +93,10 @@ TEST(FeatureTracker, FollowsAKnownShift) {
   const cv::Mat b = tex(cv::Rect(97, 102, 640, 480)).clone();  // content moves by (+3, -2)
   FeatureTracker tr;
   EXPECT_FALSE(tr.track(a).has_previous);
-  EXPECT_GT(tr.trackCount(), 100u);
+  EXPECT_GT(tr.trackCount(), 80u);  // of the budget of 100
   const Correspondences c = tr.track(b);
   ASSERT_TRUE(c.has_previous);
-  ASSERT_GT(c.curr.size(), 100u);
+  ASSERT_GT(c.curr.size(), 80u);
   for (std::size_t i = 0; i < c.curr.size(); ++i) {
     EXPECT_NEAR(c.curr[i].x - c.prev[i].x, 3.0, 0.1);
     EXPECT_NEAR(c.curr[i].y - c.prev[i].y, -2.0, 0.1);

@@ -23,14 +23,14 @@ struct CameraIntrinsics {
 
 struct FlowConfig {
   // Features (cv::goodFeaturesToTrack) and tracking (cv::calcOpticalFlowPyrLK).
-  int max_features{150};        ///< feature budget per frame
+  int max_features{100};        ///< feature budget per frame (bench_flow: 3 ms budget)
   double quality_level{0.01};   ///< goodFeaturesToTrack qualityLevel
   double min_distance_px{12.0}; ///< goodFeaturesToTrack minDistance
   int block_size{5};            ///< goodFeaturesToTrack blockSize
   int detect_level{1};          ///< detect on this pyramid level (0 = full size, 1 = half)
   double topup_fraction{0.7};   ///< re-detect (in empty cells) when tracks < this * max_features
   bool redetect_every_frame{false};  ///< detect from scratch each frame instead of tracking
-  int lk_window_px{15};         ///< LK window side
+  int lk_window_px{11};         ///< LK window side
   int lk_levels{2};             ///< LK pyramid levels above the base
   int lk_iterations{20};
   double fb_max_px{0.5};        ///< forward-backward check: max |p - back(forward(p))|
