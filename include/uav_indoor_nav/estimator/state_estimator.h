@@ -1,0 +1,186 @@
+// The 50 Hz state estimator: barometer height (eq. 13), IMU specific force rotated to NED with
+// gravity removed as the input, flow velocity rotated from body to NED, fused by the paper's
+// Kalman filter (eq. 14) or the bias variant. ROS-free; NED/FRD throughout (the ROS layer
+// converts with common/frames.h), plain double seconds.
+//
+// Timing (docs/CONTRACT.md): one filter cycle per tick of the 1/rate grid, triggered by the
+// IMU sample that reaches the tick. Baro and flow are buffered and fused in stamp order. A
+// measurement stamped before the last tick (flow is stamped at the middle of its frame
+// interval, ~17 ms before it arrives) is fused against the state at its stamp: the filter
+// keeps the last `history_s` of ticks (state, covariance, input, measurements), rolls back to
+// the tick before the stamp and re-runs to the present. The input is held constant over a
+// tick interval (the trapezoidal mean of the IMU samples in it), so splitting an interval at
+// measurement stamps is exact.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+#include "uav_indoor_nav/estimator/baro_height.h"
+#include "uav_indoor_nav/estimator/kalman_filter.h"
+
+namespace uav_indoor_nav {
+namespace estimator {
+
+enum class FilterType { kPaper, kBias };
+
+struct EstimatorConfig {
+  FilterType filter = FilterType::kBias;
+  double rate_hz = 50.0;  // filter and output rate (paper: 50 Hz)
+  // Q (diagonal, per second) for each filter; identified from simulated logs, see docs/ESTIMATOR.md.
+  ProcessNoise paper_noise{1e-6, 1.4e-3, 0.0};
+  ProcessNoise bias_noise{3e-5, 1.8e-5, 3e-6};
+  InitialUncertainty initial;
+  double baro_sigma_m = 0.085;     // R for z [m]
+  double flow_sigma_mps = 0.05;    // R for (u, v) when flow/twist carries no covariance [m/s]
+  bool use_flow_covariance = true; // take R from flow/twist when it is present
+  double baro_gate_chi2 = 10.83;   // Mahalanobis gate, chi^2 1 dof 99.9 % (<= 0: off)
+  double flow_gate_chi2 = 13.82;   // chi^2 2 dof 99.9 % (<= 0: off)
+  int max_consecutive_rejections = 10;  // then fuse with the covariance widened by the innovation
+  double initial_height = 0.0;     // [m, up] added to the baro height (start height in the simulator)
+  double p0_pa = 0.0;              // > 0: fixed P0 [Pa]; otherwise the mean of the first samples
+  int baro_init_samples = 25;      // samples at rest averaged for P0
+  double history_s = 0.3;          // how far in the past a measurement stamp may lie [s]
+  double time_jump_reset_s = 0.5;  // IMU stamps going back by more than this reset the filter [s]
+  double max_gap_s = 1.0;          // a forward IMU gap longer than this resets the filter [s]
+  double gravity = 9.80665;        // [m/s^2]
+};
+
+/// One AHRS sample: attitude of the FRD body in NED, specific force and rates in FRD.
+struct ImuSample {
+  double t = 0.0;                                 // [s]
+  Eigen::Quaterniond q_ned_frd = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d specific_force_frd = Eigen::Vector3d::Zero();  // [m/s^2] (~(0, 0, -g) at rest)
+  Eigen::Vector3d angular_velocity_frd = Eigen::Vector3d::Zero(); // [rad/s]
+};
+
+/// One flow velocity: the FRD body's horizontal body-axis velocity (x, y) [m/s] at stamp t (the
+/// middle of the frame interval), with covariance (zero matrix: not given).
+struct FlowSample {
+  double t = 0.0;
+  Eigen::Vector2d velocity_frd = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
+};
+
+enum class InputStatus {
+  kAccepted,             // stored (baro/flow buffered; IMU accumulated)
+  kRejectedNonFinite,    // NaN/inf or physically impossible value (pressure <= 0, zero quaternion)
+  kRejectedNonPositiveDt,// same stamp as the previous sample of that sensor
+  kRejectedBackwards,    // stamp earlier than the previous sample of that sensor
+  kRejectedTooOld,       // stamp older than the kept history
+};
+
+struct EstimatorCounters {
+  std::uint64_t imu = 0, baro = 0, flow = 0, ticks = 0;
+  std::uint64_t non_finite = 0, non_positive_dt = 0, backwards = 0, too_old = 0, resets = 0;
+  std::uint64_t baro_gate_rejections = 0, flow_gate_rejections = 0;
+  std::uint64_t baro_forced = 0, flow_forced = 0;
+};
+
+/// The state at a tick, NED/FRD.
+struct EstimatorOutput {
+  double t = 0.0;
+  Eigen::Vector3d position_ned = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_ned = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bias_frd = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d position_covariance = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d velocity_covariance = Eigen::Matrix3d::Zero();
+  Eigen::Quaterniond q_ned_frd = Eigen::Quaterniond::Identity();  // latest AHRS attitude
+  Eigen::Vector3d angular_velocity_frd = Eigen::Vector3d::Zero();
+};
+
+class StateEstimator {
+ public:
+  explicit StateEstimator(const EstimatorConfig& config = {});
+
+  /// Changes the configuration; a different filter type, rate or P0 source resets the filter.
+  void setConfig(const EstimatorConfig& config);
+  const EstimatorConfig& config() const { return cfg_; }
+  /// Back to the state before the first sample (P0 re-estimated unless fixed).
+  void reset();
+  /// Takes P0 again from the next baro_init_samples pressures (vehicle at rest).
+  void recalibrateBaro();
+
+  struct ImuResult {
+    InputStatus status = InputStatus::kAccepted;
+    bool tick = false;   // a filter cycle ran; output() holds the state at the tick
+    bool reset = false;  // the filter was reset by a time jump before this sample
+  };
+  ImuResult addImu(const ImuSample& s);
+  InputStatus addBaro(double t, double pressure_pa);
+  InputStatus addFlow(const FlowSample& s);
+
+  bool initialized() const { return initialized_; }
+  const EstimatorOutput& output() const { return out_; }
+  const EstimatorCounters& counters() const { return counters_; }
+  bool baroCalibrated() const { return baro_ref_.calibrated(); }
+  double p0() const { return baro_ref_.p0(); }
+  /// Stamp of the last accepted flow sample (-inf if none).
+  double lastFlowTime() const { return last_flow_t_; }
+  double lastImuTime() const { return last_imu_t_; }
+  /// Negative log-likelihood of the fused innovations, sum of (d^2 + log det S) over the
+  /// accepted updates since the last reset (used to identify Q from logs), and their count.
+  double innovationNll() const { return nll_; }
+  std::uint64_t innovationCount() const { return nll_count_; }
+
+ private:
+  enum class Kind { kBaro, kFlow };
+  enum class Decision { kNone, kAccepted, kForced, kGated, kInvalid };
+  struct Measurement {
+    Kind kind;
+    double t;
+    double z = 0.0;                 // baro: NED z [m]
+    Eigen::Vector2d v = Eigen::Vector2d::Zero();  // flow: FRD body (x, y) [m/s]
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    Eigen::Matrix3d r_ned_frd = Eigen::Matrix3d::Identity();  // attitude at the stamp
+    Decision decision = Decision::kNone;
+    double nll = 0.0;  // this measurement's share of nll_
+    bool in_nll = false;
+  };
+  struct Snapshot {
+    PaperKalmanFilter paper;
+    BiasKalmanFilter bias;
+    int baro_rejections = 0, flow_rejections = 0;  // consecutive gate rejections
+  };
+  struct Interval {
+    double t0, t1;
+    Eigen::Vector3d accel_ned;
+    Eigen::Matrix3d r_ned_frd;
+    Snapshot start;
+    std::vector<Measurement> meas;  // sorted by stamp, t0 < t <= t1
+  };
+
+  void initialize(double t);
+  void tick(double t_tick);
+  void runInterval(Interval& iv);
+  bool predict(double dt, const Eigen::Vector3d& a, const Eigen::Matrix3d& r);
+  void fuse(Measurement& m);
+  void setDecision(Measurement& m, Decision d);
+  Eigen::Matrix3d attitudeAt(double t) const;
+  Eigen::Vector3d accelNed(const ImuSample& s) const;
+  void makeOutput(double t);
+
+  EstimatorConfig cfg_;
+  double period_;
+  BaroReference baro_ref_;
+  Snapshot now_;  // the filters (only the selected one is run) at t_last_tick_
+  std::deque<Interval> history_;
+  std::vector<Measurement> pending_;
+  std::deque<std::pair<double, Eigen::Quaterniond>> attitudes_;
+  bool initialized_ = false;
+  double t_last_tick_ = 0.0, next_tick_ = 0.0, t_start_ = 0.0;  // [s]
+  // Trapezoidal integral of the NED acceleration since the last tick.
+  Eigen::Vector3d accel_integral_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d last_accel_ned_ = Eigen::Vector3d::Zero();
+  double last_imu_t_, last_baro_t_, last_flow_t_;
+  ImuSample last_imu_;
+  EstimatorOutput out_;
+  EstimatorCounters counters_;
+  double nll_ = 0.0;
+  std::uint64_t nll_count_ = 0;
+};
+
+}  // namespace estimator
+}  // namespace uav_indoor_nav

@@ -1,0 +1,106 @@
+#include "uav_indoor_nav/estimator/kalman_filter.h"
+
+#include <cmath>
+
+namespace uav_indoor_nav {
+namespace estimator {
+
+Eigen::Matrix<double, 6, 6> paperA(double dt) {
+  Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Identity();
+  a.topRightCorner<3, 3>() = dt * Eigen::Matrix3d::Identity();
+  return a;
+}
+
+Eigen::Matrix<double, 6, 3> paperB(double dt) {
+  Eigen::Matrix<double, 6, 3> b;
+  b.topRows<3>() = 0.5 * dt * dt * Eigen::Matrix3d::Identity();
+  b.bottomRows<3>() = dt * Eigen::Matrix3d::Identity();
+  return b;
+}
+
+Eigen::Matrix<double, 3, 6> paperC() {
+  Eigen::Matrix<double, 3, 6> c = Eigen::Matrix<double, 3, 6>::Zero();
+  c(0, 2) = 1.0;  // z
+  c(1, 3) = 1.0;  // u
+  c(2, 4) = 1.0;  // v
+  return c;
+}
+
+template <int N>
+bool NavKalmanFilter<N>::predict(double dt, const Eigen::Vector3d& accel_ned, const Eigen::Matrix3d& r_ned_frd) {
+  if (!(dt > 0.0) || !std::isfinite(dt) || !accel_ned.allFinite() || !r_ned_frd.allFinite()) return false;
+  const double h = 0.5 * dt * dt;
+  // eq. 14: x = A x + B a, written out (A, B as in paperA/paperB).
+  Eigen::Vector3d a = accel_ned;
+  if constexpr (kHasBias) a -= r_ned_frd * x_.template segment<3>(6);
+  x_.template segment<3>(0) += dt * x_.template segment<3>(3) + h * a;
+  x_.template segment<3>(3) += dt * a;
+  // P = F P F^T + Q dt, with F = A (paper) or [A, -B R; 0, I] (bias).
+  Covariance F = Covariance::Identity();
+  F.template block<3, 3>(0, 3) = dt * Eigen::Matrix3d::Identity();
+  if constexpr (kHasBias) {
+    F.template block<3, 3>(0, 6) = -h * r_ned_frd;
+    F.template block<3, 3>(3, 6) = -dt * r_ned_frd;
+  }
+  P_ = F * P_ * F.transpose();
+  for (int i = 0; i < 3; ++i) {
+    P_(i, i) += q_.position * dt;
+    P_(3 + i, 3 + i) += q_.velocity * dt;
+    if constexpr (kHasBias) P_(6 + i, 6 + i) += q_.bias * dt;
+  }
+  return true;
+}
+
+template <int N>
+template <int M>
+UpdateStatus NavKalmanFilter<N>::update(const Eigen::Matrix<double, M, N>& H, const Eigen::Matrix<double, M, 1>& y,
+                                        const Eigen::Matrix<double, M, M>& R, double gate_chi2, bool force) {
+  if (!y.allFinite() || !R.allFinite()) return UpdateStatus::kRejectedInvalid;
+  Eigen::Matrix<double, M, 1> nu = y - H * x_;
+  Eigen::Matrix<double, M, M> S = H * P_ * H.transpose() + R;
+  Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
+  if (llt.info() != Eigen::Success) return UpdateStatus::kRejectedInvalid;
+  last_d2_ = nu.dot(llt.solve(nu));  // Mahalanobis distance^2 of the innovation
+  last_logdet_ = 2.0 * llt.matrixLLT().diagonal().array().log().sum();
+  UpdateStatus status = UpdateStatus::kAccepted;
+  if (gate_chi2 > 0.0 && last_d2_ > gate_chi2) {
+    if (!force) return UpdateStatus::kRejectedGate;
+    // Persistent rejections: the state is wrong, not the sensor. Widen the measured states'
+    // covariance by the innovation, then fuse.
+    P_ += H.transpose() * (nu * nu.transpose()) * H;
+    S = H * P_ * H.transpose() + R;
+    llt.compute(S);
+    if (llt.info() != Eigen::Success) return UpdateStatus::kRejectedInvalid;
+    status = UpdateStatus::kForced;
+  }
+  const Eigen::Matrix<double, N, M> PHt = P_ * H.transpose();
+  const Eigen::Matrix<double, N, M> K = llt.solve(PHt.transpose()).transpose();
+  x_ += K * nu;
+  // Joseph form keeps P symmetric and positive.
+  Covariance IKH = Covariance::Identity() - K * H;
+  P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
+  return status;
+}
+
+template <int N>
+UpdateStatus NavKalmanFilter<N>::updateHeight(double z_ned, double var, double gate_chi2, bool force) {
+  if (!(var > 0.0)) return UpdateStatus::kRejectedInvalid;
+  Eigen::Matrix<double, 1, N> H = Eigen::Matrix<double, 1, N>::Zero();
+  H(0, 2) = 1.0;
+  return update<1>(H, Eigen::Matrix<double, 1, 1>(z_ned), Eigen::Matrix<double, 1, 1>(var), gate_chi2, force);
+}
+
+template <int N>
+UpdateStatus NavKalmanFilter<N>::updateVelocity(const Eigen::Vector2d& uv_ned, const Eigen::Matrix2d& cov,
+                                                double gate_chi2, bool force) {
+  Eigen::Matrix<double, 2, N> H = Eigen::Matrix<double, 2, N>::Zero();
+  H(0, 3) = 1.0;
+  H(1, 4) = 1.0;
+  return update<2>(H, uv_ned, cov, gate_chi2, force);
+}
+
+template class NavKalmanFilter<6>;
+template class NavKalmanFilter<9>;
+
+}  // namespace estimator
+}  // namespace uav_indoor_nav

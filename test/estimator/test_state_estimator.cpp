@@ -1,0 +1,276 @@
+// StateEstimator: tick timing, at-rest behaviour, delayed (out-of-sequence) measurements,
+// bad input (NaN/inf, dt <= 0, stamps going backwards) and the clean reset on a time jump.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "uav_indoor_nav/estimator/state_estimator.h"
+
+using namespace uav_indoor_nav::estimator;
+
+namespace {
+const double kNan = std::numeric_limits<double>::quiet_NaN();
+const double kInf = std::numeric_limits<double>::infinity();
+
+ImuSample restImu(double t, const EstimatorConfig& c = {}) {
+  ImuSample s;
+  s.t = t;
+  s.specific_force_frd = Eigen::Vector3d(0.0, 0.0, -c.gravity);
+  return s;
+}
+
+// A vehicle moving north at 0.2 m/s, level, height 1.5 m: deterministic noisy sensors, fed in
+// the same order as the lockstep simulator (IMU at 100 Hz first, then baro at 50 Hz, flow at
+// 30 Hz stamped mid-frame and arriving at the frame end).
+struct Feed {
+  std::mt19937 rng{7};
+  std::normal_distribution<double> g{0.0, 1.0};
+  double p0 = 101325.0;
+  void imu(StateEstimator& e, double t) {
+    ImuSample s = restImu(t);
+    s.specific_force_frd += 0.03 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    e.addImu(s);
+  }
+  void baro(StateEstimator& e, double t) { e.addBaro(t, p0 + 1.0 * g(rng)); }
+  FlowSample flow(double stamp) {
+    FlowSample f;
+    f.t = stamp;
+    f.velocity_frd = Eigen::Vector2d(0.2, 0.0) + 0.03 * Eigen::Vector2d(g(rng), g(rng));
+    f.covariance = Eigen::Matrix2d::Identity() * 9e-4;
+    return f;
+  }
+};
+}  // namespace
+
+TEST(StateEstimator, OneCyclePerTickStampedAtTheTick) {
+  StateEstimator e;
+  int ticks = 0;
+  for (int k = 0; k <= 100; ++k) {  // IMU at 100 Hz from t = 0
+    const auto r = e.addImu(restImu(0.01 * k));
+    EXPECT_EQ(r.status, InputStatus::kAccepted);
+    if (r.tick) {
+      EXPECT_NEAR(e.output().t, 0.02 * ticks, 1e-9);
+      ++ticks;
+    }
+    EXPECT_EQ(r.tick, k % 2 == 0) << k;
+  }
+  EXPECT_EQ(ticks, 51);
+  EXPECT_EQ(e.counters().ticks, 51u);
+  // At rest, level, no measurements: the state stays put, its covariance grows.
+  EXPECT_LT(e.output().velocity_ned.norm(), 1e-9);
+  EXPECT_GT(e.output().velocity_covariance(0, 0), 0.1 * 0.1);
+}
+
+TEST(StateEstimator, InitialHeightAndP0FromFirstSamples) {
+  EstimatorConfig c;
+  c.initial_height = 1.5;
+  c.baro_init_samples = 10;
+  StateEstimator e(c);
+  for (int k = 0; k <= 200; ++k) {
+    const double t = 0.01 * k;
+    e.addImu(restImu(t));
+    if (k % 2 == 0) e.addBaro(t, 101307.0 + (k % 4 == 0 ? 0.5 : -0.5));
+  }
+  EXPECT_TRUE(e.baroCalibrated());
+  EXPECT_NEAR(e.p0(), 101307.0, 0.06);
+  EXPECT_NEAR(e.output().position_ned.z(), -1.5, 0.02);
+  EXPECT_NEAR(e.output().position_ned.x(), 0.0, 1e-9);
+  // A fixed P0 by parameter: 1 Pa lower pressure reads 8.3 cm higher.
+  c.p0_pa = 101308.0;
+  StateEstimator f(c);
+  for (int k = 0; k <= 400; ++k) {
+    const double t = 0.01 * k;
+    f.addImu(restImu(t));
+    if (k % 2 == 0) f.addBaro(t, 101307.0);
+  }
+  EXPECT_NEAR(f.output().position_ned.z(), -1.5 - 0.0832, 0.01);
+}
+
+TEST(StateEstimator, LateFlowIsFusedAtItsStamp) {
+  // The same samples; flow handed in on time in one estimator, two ticks late in the other.
+  // After the late one is re-run from the tick before its stamp, both agree exactly.
+  Feed fa, fb;
+  StateEstimator a, b;
+  std::vector<std::pair<double, FlowSample>> late;
+  for (int k = 0; k <= 300; ++k) {
+    const double t = 0.01 * k;
+    fa.imu(a, t);
+    fb.imu(b, t);
+    if (k % 2 == 0) {
+      fa.baro(a, t);
+      fb.baro(b, t);
+    }
+    if (k % 3 == 1) {  // a flow every 30 ms stamped 15 ms back
+      const FlowSample f = fa.flow(t - 0.015);
+      fb.flow(t - 0.015);
+      a.addFlow(f);
+      late.push_back({t + 0.04, f});
+    }
+    while (!late.empty() && late.front().first <= t + 1e-9) {
+      b.addFlow(late.front().second);
+      late.erase(late.begin());
+    }
+  }
+  // Hand the last late ones in, then one more tick on both.
+  for (auto& l : late) b.addFlow(l.second);
+  for (double t : {3.01, 3.02}) {
+    fa.imu(a, t);
+    fb.imu(b, t);
+  }
+  EXPECT_EQ(a.counters().flow, b.counters().flow);
+  EXPECT_LT((a.output().position_ned - b.output().position_ned).norm(), 1e-9);
+  EXPECT_LT((a.output().velocity_ned - b.output().velocity_ned).norm(), 1e-9);
+  EXPECT_NEAR(a.output().velocity_ned.x(), 0.2, 0.03);
+  EXPECT_NEAR(a.output().position_ned.x(), 0.2 * 3.02, 0.1);
+}
+
+TEST(StateEstimator, FlowRotatedFromBodyToNed) {
+  // Yawed 90 deg (nose east): forward body flow is east in NED.
+  StateEstimator e;
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI_2, Eigen::Vector3d::UnitZ()));
+  for (int k = 0; k <= 200; ++k) {
+    ImuSample s = restImu(0.01 * k);
+    s.q_ned_frd = q;
+    e.addImu(s);
+    if (k % 3 == 0) {
+      FlowSample f;
+      f.t = 0.01 * k;
+      f.velocity_frd = Eigen::Vector2d(0.3, 0.0);
+      f.covariance = Eigen::Matrix2d::Identity() * 1e-3;
+      e.addFlow(f);
+    }
+  }
+  EXPECT_NEAR(e.output().velocity_ned.x(), 0.0, 0.01);
+  EXPECT_NEAR(e.output().velocity_ned.y(), 0.3, 0.01);
+}
+
+TEST(StateEstimator, NonFiniteInputRejectedAndCountedStateUntouched) {
+  Feed fa, fb;
+  StateEstimator a, b;
+  for (int k = 0; k <= 100; ++k) {
+    const double t = 0.01 * k;
+    fa.imu(a, t);
+    fb.imu(b, t);
+    if (k % 2 == 0) {
+      fa.baro(a, t);
+      fb.baro(b, t);
+    }
+    if (k == 40) {  // only b sees the bad samples
+      ImuSample s = restImu(t + 0.005);
+      s.specific_force_frd.x() = kNan;
+      EXPECT_EQ(b.addImu(s).status, InputStatus::kRejectedNonFinite);
+      s = restImu(t + 0.005);
+      s.q_ned_frd.coeffs() << kInf, 0, 0, 1;
+      EXPECT_EQ(b.addImu(s).status, InputStatus::kRejectedNonFinite);
+      s = restImu(kNan);
+      EXPECT_EQ(b.addImu(s).status, InputStatus::kRejectedNonFinite);
+      EXPECT_EQ(b.addBaro(t + 0.001, kNan), InputStatus::kRejectedNonFinite);
+      EXPECT_EQ(b.addBaro(t + 0.001, kInf), InputStatus::kRejectedNonFinite);
+      EXPECT_EQ(b.addBaro(t + 0.001, -5.0), InputStatus::kRejectedNonFinite);
+      FlowSample f;
+      f.t = t;
+      f.velocity_frd = Eigen::Vector2d(kNan, 0.0);
+      EXPECT_EQ(b.addFlow(f), InputStatus::kRejectedNonFinite);
+      f.velocity_frd = Eigen::Vector2d(0.0, 0.0);
+      f.covariance(1, 1) = kInf;
+      EXPECT_EQ(b.addFlow(f), InputStatus::kRejectedNonFinite);
+    }
+  }
+  EXPECT_EQ(b.counters().non_finite, 8u);
+  EXPECT_EQ(a.counters().non_finite, 0u);
+  EXPECT_EQ(a.output().position_ned, b.output().position_ned);
+  EXPECT_EQ(a.output().velocity_ned, b.output().velocity_ned);
+  EXPECT_EQ(a.output().position_covariance, b.output().position_covariance);
+}
+
+TEST(StateEstimator, RepeatedAndBackwardStampsRejected) {
+  StateEstimator e;
+  for (int k = 0; k <= 10; ++k) e.addImu(restImu(0.01 * k));
+  EXPECT_EQ(e.addImu(restImu(0.10)).status, InputStatus::kRejectedNonPositiveDt);  // dt = 0
+  EXPECT_EQ(e.addImu(restImu(0.05)).status, InputStatus::kRejectedBackwards);      // back 50 ms
+  EXPECT_EQ(e.addBaro(0.08, 101325.0), InputStatus::kAccepted);
+  EXPECT_EQ(e.addBaro(0.08, 101325.0), InputStatus::kRejectedNonPositiveDt);
+  EXPECT_EQ(e.addBaro(0.06, 101325.0), InputStatus::kRejectedBackwards);
+  FlowSample f;
+  f.t = 0.09;
+  EXPECT_EQ(e.addFlow(f), InputStatus::kAccepted);
+  EXPECT_EQ(e.addFlow(f), InputStatus::kRejectedNonPositiveDt);
+  f.t = 0.07;
+  EXPECT_EQ(e.addFlow(f), InputStatus::kRejectedBackwards);
+  EXPECT_EQ(e.counters().non_positive_dt, 3u);
+  EXPECT_EQ(e.counters().backwards, 3u);
+  EXPECT_EQ(e.counters().resets, 0u);
+  // Older than the kept history (0.3 s): too old.
+  for (int k = 11; k <= 100; ++k) e.addImu(restImu(0.01 * k));
+  f.t = 0.5;
+  EXPECT_EQ(e.addFlow(f), InputStatus::kRejectedTooOld);
+  EXPECT_EQ(e.counters().too_old, 1u);
+}
+
+TEST(StateEstimator, BackwardTimeJumpResetsCleanly) {
+  // A bag played in a loop: after the jump the estimator behaves exactly like a fresh one.
+  EstimatorConfig c;
+  c.initial_height = 1.5;
+  StateEstimator looped(c), fresh(c);
+  Feed f1, f2, f3;
+  for (int k = 0; k <= 300; ++k) {  // first pass: moving, 3 s
+    const double t = 100.0 + 0.01 * k;
+    f1.imu(looped, t);
+    if (k % 2 == 0) f1.baro(looped, t);
+    if (k % 3 == 1) looped.addFlow(f1.flow(t - 0.015));
+  }
+  EXPECT_GT(looped.output().position_ned.x(), 0.3);
+  f2.p0 = f3.p0 = 101000.0;  // the second pass sees another P0: must be re-estimated
+  bool reset_seen = false;
+  for (int k = 0; k <= 200; ++k) {
+    const double t = 100.0 + 0.01 * k;
+    f2.imu(fresh, t);
+    const auto r = (f3.imu(looped, t), looped.counters().resets);
+    reset_seen = reset_seen || r == 1u;
+    if (k % 2 == 0) {
+      f2.baro(fresh, t);
+      f3.baro(looped, t);
+    }
+    if (k % 3 == 1) {
+      fresh.addFlow(f2.flow(t - 0.015));
+      looped.addFlow(f3.flow(t - 0.015));
+    }
+  }
+  EXPECT_TRUE(reset_seen);
+  EXPECT_EQ(looped.counters().resets, 1u);
+  EXPECT_NEAR(looped.p0(), fresh.p0(), 1e-9);
+  EXPECT_LT((looped.output().position_ned - fresh.output().position_ned).norm(), 1e-12);
+  EXPECT_LT((looped.output().velocity_ned - fresh.output().velocity_ned).norm(), 1e-12);
+  EXPECT_NEAR(looped.output().t, fresh.output().t, 1e-12);
+  EXPECT_NEAR(looped.output().position_ned.z(), -1.5, 0.05);
+}
+
+TEST(StateEstimator, LongForwardGapResets) {
+  StateEstimator e;
+  for (int k = 0; k <= 10; ++k) e.addImu(restImu(0.01 * k));
+  const auto r = e.addImu(restImu(5.0));
+  EXPECT_TRUE(r.reset);
+  EXPECT_EQ(e.counters().resets, 1u);
+  EXPECT_TRUE(r.tick);  // 5.0 lies on the grid: the fresh filter publishes at once
+  EXPECT_NEAR(e.output().t, 5.0, 1e-9);
+}
+
+TEST(StateEstimator, PaperFilterSelectable) {
+  EstimatorConfig c;
+  c.filter = FilterType::kPaper;
+  StateEstimator e(c);
+  Feed f;
+  for (int k = 0; k <= 300; ++k) {
+    const double t = 0.01 * k;
+    f.imu(e, t);
+    if (k % 3 == 1) e.addFlow(f.flow(t - 0.015));
+  }
+  EXPECT_NEAR(e.output().velocity_ned.x(), 0.2, 0.03);
+  EXPECT_EQ(e.output().bias_frd, Eigen::Vector3d::Zero());
+  // Switching the filter type resets.
+  c.filter = FilterType::kBias;
+  e.setConfig(c);
+  EXPECT_FALSE(e.initialized());
+}
