@@ -8,6 +8,12 @@
   <!-- flow -->
 
   <!-- estimator -->
+  <library path="lib/libuav_estimator_nodelet">
+    <class name="uav_indoor_nav/EstimatorNodelet" type="uav_indoor_nav::EstimatorNodelet" base_class_type="nodelet::Nodelet">
+      <description>State estimator: barometer height (eq. 13) and the 50 Hz Kalman filter (eq. 14, or with an
+        accelerometer-bias state) fusing imu/data, baro/pressure and flow/twist into odom and TF odom to base_link.</description>
+    </class>
+  </library>
 
   <!-- planner -->
 

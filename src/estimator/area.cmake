@@ -15,3 +15,40 @@ if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_estimator_core test/estimator/test_state_estimator.cpp LIBS uav_estimator)
   uav_add_gtest(test_estimator_accuracy test/estimator/test_accuracy.cpp LIBS uav_estimator_synth uav_estimator)
 endif()
+
+# EstimatorNodelet: thin ROS layer over uav_estimator.
+add_library(uav_estimator_nodelet src/estimator/estimator_ros.cpp src/estimator/estimator_nodelet.cpp)
+add_dependencies(uav_estimator_nodelet ${UAV_GENERATED_DEPS})
+target_link_libraries(uav_estimator_nodelet uav_estimator ${catkin_LIBRARIES})
+install(TARGETS uav_estimator uav_estimator_nodelet
+        LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+
+# Writes a bag (imu/data, baro/pressure, flow/twist, ground_truth/odom, ENU/FLU as the simulator
+# publishes them) from a synthetic flight, for the replay rostest until simulator bags exist.
+add_executable(make_estimator_bag src/estimator/make_estimator_bag.cpp)
+add_dependencies(make_estimator_bag ${UAV_GENERATED_DEPS})
+target_link_libraries(make_estimator_bag uav_estimator_synth uav_estimator ${catkin_LIBRARIES})
+
+if(CATKIN_ENABLE_TESTING)
+  # Nodelet in a real manager: ticks, frames, NaN, dt <= 0, backwards time jump (bag loop).
+  add_rostest_gtest(test_estimator_nodelet test/estimator/estimator_nodelet.test
+                    test/estimator/test_estimator_nodelet.cpp)
+  target_link_libraries(test_estimator_nodelet ${catkin_LIBRARIES})
+  add_dependencies(test_estimator_nodelet uav_estimator_nodelet ${UAV_GENERATED_DEPS})
+  # Replay: rosbag play --clock of a recorded flight through the estimator, checked against
+  # ground truth by estimator_replay_check (tolerances as params).
+  set(UAV_EST_BAG ${CATKIN_DEVEL_PREFIX}/share/${PROJECT_NAME}/test_data/estimator_loop.bag)
+  add_custom_command(OUTPUT ${UAV_EST_BAG}
+                     COMMAND ${CMAKE_COMMAND} -E make_directory ${CATKIN_DEVEL_PREFIX}/share/${PROJECT_NAME}/test_data
+                     COMMAND make_estimator_bag --out ${UAV_EST_BAG} --duration 64 --seed 31
+                     DEPENDS make_estimator_bag COMMENT "estimator: writing the replay bag")
+  add_custom_target(estimator_replay_bag DEPENDS ${UAV_EST_BAG})
+  add_executable(estimator_replay_check test/estimator/estimator_replay_check.cpp)
+  add_dependencies(estimator_replay_check ${UAV_GENERATED_DEPS})
+  target_link_libraries(estimator_replay_check uav_estimator_synth ${catkin_LIBRARIES} GTest::gtest)
+  if(TARGET tests)
+    add_dependencies(tests estimator_replay_bag estimator_replay_check)
+  endif()
+  add_rostest(test/estimator/estimator_replay.test ARGS bag:=${UAV_EST_BAG}
+              DEPENDENCIES estimator_replay_bag estimator_replay_check uav_estimator_nodelet)
+endif()

@@ -33,8 +33,8 @@ struct EstimatorConfig {
   ProcessNoise paper_noise{1e-6, 1.4e-3, 0.0};
   ProcessNoise bias_noise{3e-5, 1.8e-5, 3e-6};
   InitialUncertainty initial;
-  double baro_sigma_m = 0.085;     // R for z [m]
-  double flow_sigma_mps = 0.05;    // R for (u, v) when flow/twist carries no covariance [m/s]
+  double baro_sigma_m = 0.09;      // R for z [m]
+  double flow_sigma_mps = 0.03;    // R for (u, v) when flow/twist carries no covariance [m/s]
   bool use_flow_covariance = true; // take R from flow/twist when it is present
   double baro_gate_chi2 = 10.83;   // Mahalanobis gate, chi^2 1 dof 99.9 % (<= 0: off)
   double flow_gate_chi2 = 13.82;   // chi^2 2 dof 99.9 % (<= 0: off)

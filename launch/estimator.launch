@@ -1,0 +1,18 @@
+<!-- EstimatorNodelet in the shared manager: imu/data, baro/pressure, flow/twist -> odom + TF odom->base_link.
+     initial_height: the height [m] at start (the simulator starts hovering at the flight height);
+     filter: paper (the paper's KF, eq. 14) or bias (with accelerometer-bias state). -->
+<launch>
+  <arg name="manager" default="uav_manager"/>
+  <arg name="filter" default="bias"/>
+  <arg name="initial_height" default="0.0"/>
+  <arg name="p0" default="0.0" doc="reference pressure [Pa]; 0: mean of the first samples at rest"/>
+  <arg name="publish_tf" default="true"/>
+  <node pkg="nodelet" type="nodelet" name="estimator" args="load uav_indoor_nav/EstimatorNodelet $(arg manager)" output="screen">
+    <param name="filter" value="$(arg filter)"/>
+    <param name="initial_height" value="$(arg initial_height)"/>
+    <param name="p0" value="$(arg p0)"/>
+    <param name="publish_tf" value="$(arg publish_tf)"/>
+    <param name="odom_frame" value="odom"/>
+    <param name="base_frame" value="base_link"/>
+  </node>
+</launch>

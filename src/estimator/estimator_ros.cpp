@@ -1,0 +1,237 @@
+#include "uav_indoor_nav/estimator/estimator_ros.h"
+
+#include <nav_msgs/Odometry.h>
+
+#include <cmath>
+#include <limits>
+
+#include <nodelet/nodelet.h>
+
+#include "uav_indoor_nav/common/frames.h"
+
+namespace uav_indoor_nav {
+namespace estimator {
+
+namespace {
+const char* statusText(InputStatus s) {
+  switch (s) {
+    case InputStatus::kRejectedNonFinite: return "NaN/inf or impossible value";
+    case InputStatus::kRejectedNonPositiveDt: return "repeated stamp (dt <= 0)";
+    case InputStatus::kRejectedBackwards: return "stamp earlier than the previous one";
+    case InputStatus::kRejectedTooOld: return "stamp older than the kept history";
+    default: return "accepted";
+  }
+}
+Eigen::Quaterniond toEigen(const geometry_msgs::Quaternion& q) { return {q.w, q.x, q.y, q.z}; }
+Eigen::Vector3d toEigen(const geometry_msgs::Vector3& v) { return {v.x, v.y, v.z}; }
+}  // namespace
+
+EstimatorRos::EstimatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
+    : nh_(nh), pnh_(pnh), name_(name), updater_(nh, pnh) {
+  pnh_.param<std::string>("odom_frame", odom_frame_, "odom");
+  pnh_.param<std::string>("base_frame", base_frame_, "base_link");
+  pnh_.param("publish_tf", publish_tf_, true);
+  pnh_.param("rate", base_config_.rate_hz, 50.0);
+  pnh_.param("attitude_sigma_rp", attitude_sigma_rp_, 0.2 * M_PI / 180.0);    // [rad]
+  pnh_.param("attitude_sigma_yaw", attitude_sigma_yaw_, 2.0 * M_PI / 180.0);  // [rad]
+  pnh_.param("rate_sigma", rate_sigma_, 0.005);                              // [rad/s]
+  pnh_.param("gravity", base_config_.gravity, base_config_.gravity);
+  estimator_.setConfig(base_config_);
+
+  // The reconfigure server reads the private parameters (filter, initial_height, p0, Q, R, ...)
+  // and calls reconfigure() once before any data arrive.
+  reconfigure_.reset(new dynamic_reconfigure::Server<uav_indoor_nav::EstimatorConfig>(pnh_));
+  reconfigure_->setCallback([this](uav_indoor_nav::EstimatorConfig& c, uint32_t level) { reconfigure(c, level); });
+
+  odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
+  const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
+  imu_sub_ = nh_.subscribe("imu/data", 200, &EstimatorRos::imuCallback, this, hints);
+  baro_sub_ = nh_.subscribe("baro/pressure", 100, &EstimatorRos::baroCallback, this, hints);
+  flow_sub_ = nh_.subscribe("flow/twist", 100, &EstimatorRos::flowCallback, this, hints);
+  recalibrate_srv_ = pnh_.advertiseService("recalibrate_baro", &EstimatorRos::recalibrate, this);
+
+  updater_.setHardwareID("state_estimator");
+  updater_.add("estimator", this, &EstimatorRos::diagnose);
+  double period = 1.0;
+  pnh_.param("diagnostic_period", period, 1.0);
+  // Wall timer: diagnostics keep coming when sim time stops; not in the data path.
+  diag_timer_ = nh_.createWallTimer(ros::WallDuration(period), [this](const ros::WallTimerEvent&) {
+    updater_.force_update();
+  });
+}
+
+void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*level*/) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  EstimatorConfig e = base_config_;
+  e.filter = c.filter == "paper" ? FilterType::kPaper : FilterType::kBias;
+  if (c.filter != "paper" && c.filter != "bias") {
+    NODELET_WARN_STREAM("unknown filter '" << c.filter << "', using 'bias'");
+    c.filter = "bias";
+  }
+  e.initial_height = c.initial_height;
+  e.p0_pa = c.p0;
+  e.baro_init_samples = c.baro_init_samples;
+  e.paper_noise = {c.paper_q_position, c.paper_q_velocity, 0.0};
+  e.bias_noise = {c.bias_q_position, c.bias_q_velocity, c.bias_q_bias};
+  e.baro_sigma_m = c.baro_sigma;
+  e.flow_sigma_mps = c.flow_sigma;
+  e.use_flow_covariance = c.use_flow_covariance;
+  e.baro_gate_chi2 = c.baro_gate_chi2;
+  e.flow_gate_chi2 = c.flow_gate_chi2;
+  e.max_consecutive_rejections = c.max_consecutive_rejections;
+  e.history_s = c.history;
+  e.time_jump_reset_s = c.time_jump_reset;
+  e.max_gap_s = c.max_gap;
+  estimator_.setConfig(e);
+  NODELET_INFO("filter %s, initial_height %.2f m, P0 %s", c.filter.c_str(),
+                 c.initial_height, c.p0 > 0.0 ? std::to_string(c.p0).c_str() : "from the first samples");
+}
+
+bool EstimatorRos::recalibrate(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (estimator_.config().p0_pa > 0.0) {
+    res.success = false;
+    res.message = "P0 is fixed by the p0 parameter";
+    return true;
+  }
+  estimator_.recalibrateBaro();
+  res.success = true;
+  res.message = "P0 taken from the next baro_init_samples pressures (keep the vehicle at rest)";
+  return true;
+}
+
+void EstimatorRos::warnRejected(const char* topic, InputStatus s, double stamp) {
+  NODELET_WARN_THROTTLE(2.0, "%s rejected (%s) at stamp %.3f", topic, statusText(s), stamp);
+}
+
+void EstimatorRos::imuCallback(const sensor_msgs::ImuConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ImuSample s;
+  s.t = msg->header.stamp.toSec();
+  s.q_ned_frd = frames::enuFluToNedFrd(toEigen(msg->orientation));
+  s.specific_force_frd = frames::fluToFrd(toEigen(msg->linear_acceleration));
+  s.angular_velocity_frd = frames::fluToFrd(toEigen(msg->angular_velocity));
+  const Eigen::Quaterniond q_raw = toEigen(msg->orientation);
+  if (!q_raw.coeffs().allFinite() || q_raw.norm() < 0.5) s.q_ned_frd.coeffs().setConstant(std::numeric_limits<double>::quiet_NaN());
+  const StateEstimator::ImuResult r = estimator_.addImu(s);
+  if (r.reset)
+    NODELET_WARN_THROTTLE(2.0, "IMU stamp jumped to %.3f s (bag loop or dropout): filter reset", s.t);
+  if (r.status != InputStatus::kAccepted) {
+    warnRejected("imu/data", r.status, s.t);
+    return;
+  }
+  if (r.tick) publish(*msg);
+}
+
+void EstimatorRos::baroCallback(const sensor_msgs::FluidPressureConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const InputStatus st = estimator_.addBaro(msg->header.stamp.toSec(), msg->fluid_pressure);
+  if (st != InputStatus::kAccepted) warnRejected("baro/pressure", st, msg->header.stamp.toSec());
+}
+
+void EstimatorRos::flowCallback(const geometry_msgs::TwistWithCovarianceStampedConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  FlowSample f;
+  f.t = msg->header.stamp.toSec();
+  const auto& lin = msg->twist.twist.linear;
+  const Eigen::Vector3d v_frd = frames::fluToFrd(Eigen::Vector3d(lin.x, lin.y, lin.z));
+  f.velocity_frd = v_frd.head<2>();
+  const auto& c = msg->twist.covariance;  // row-major 6x6, (x y z rx ry rz), FLU
+  if (c[0] > 0.0 || c[7] > 0.0 || !std::isfinite(c[0]) || !std::isfinite(c[7]) || !std::isfinite(c[1])) {
+    // FLU -> FRD flips y: the xy covariance changes sign.
+    f.covariance << c[0], -c[1], -c[6], c[7];
+  }  // else (zeros or -1 "unknown"): none given, flow_sigma is used
+  const InputStatus st = estimator_.addFlow(f);
+  if (st != InputStatus::kAccepted) warnRejected("flow/twist", st, f.t);
+}
+
+void EstimatorRos::publish(const sensor_msgs::Imu& imu) {
+  const EstimatorOutput& o = estimator_.output();
+  nav_msgs::OdometryPtr odom(new nav_msgs::Odometry);
+  odom->header.stamp = ros::Time(o.t);
+  odom->header.frame_id = odom_frame_;
+  odom->child_frame_id = base_frame_;
+  const Eigen::Vector3d p = frames::nedToEnu(o.position_ned);
+  const Eigen::Quaterniond q = frames::nedFrdToEnuFlu(o.q_ned_frd).normalized();
+  const Eigen::Matrix3d R = q.toRotationMatrix();  // base_link (FLU) -> odom (ENU)
+  const Eigen::Matrix3d M = frames::enuToNed();    // symmetric permutation: its own inverse
+  const Eigen::Matrix3d Pp = M * o.position_covariance * M;
+  const Eigen::Vector3d v_body = R.transpose() * frames::nedToEnu(o.velocity_ned);
+  const Eigen::Matrix3d Pv = R.transpose() * (M * o.velocity_covariance * M) * R;
+  odom->pose.pose.position.x = p.x();
+  odom->pose.pose.position.y = p.y();
+  odom->pose.pose.position.z = p.z();
+  odom->pose.pose.orientation.w = q.w();
+  odom->pose.pose.orientation.x = q.x();
+  odom->pose.pose.orientation.y = q.y();
+  odom->pose.pose.orientation.z = q.z();
+  odom->twist.twist.linear.x = v_body.x();
+  odom->twist.twist.linear.y = v_body.y();
+  odom->twist.twist.linear.z = v_body.z();
+  odom->twist.twist.angular = imu.angular_velocity;
+  const bool imu_att_cov = imu.orientation_covariance[0] > 0.0;
+  const bool imu_rate_cov = imu.angular_velocity_covariance[0] > 0.0;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      odom->pose.covariance[r * 6 + c] = Pp(r, c);
+      odom->twist.covariance[r * 6 + c] = Pv(r, c);
+      odom->pose.covariance[(r + 3) * 6 + c + 3] =
+          imu_att_cov ? imu.orientation_covariance[r * 3 + c]
+                      : (r == c ? std::pow(r < 2 ? attitude_sigma_rp_ : attitude_sigma_yaw_, 2) : 0.0);
+      odom->twist.covariance[(r + 3) * 6 + c + 3] =
+          imu_rate_cov ? imu.angular_velocity_covariance[r * 3 + c] : (r == c ? rate_sigma_ * rate_sigma_ : 0.0);
+    }
+  if (publish_tf_) {
+    geometry_msgs::TransformStamped tf;
+    tf.header = odom->header;
+    tf.child_frame_id = base_frame_;
+    tf.transform.translation.x = p.x();
+    tf.transform.translation.y = p.y();
+    tf.transform.translation.z = p.z();
+    tf.transform.rotation = odom->pose.pose.orientation;
+    tf_.sendTransform(tf);
+  }
+  odom_pub_.publish(odom);
+}
+
+void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const EstimatorCounters& c = estimator_.counters();
+  const double now = estimator_.lastImuTime();
+  const double span = now - last_diag_stamp_;
+  auto rate = [&](std::uint64_t a, std::uint64_t b) {
+    return std::isfinite(span) && span > 0.0 && a >= b ? (a - b) / span : 0.0;
+  };
+  const double since_flow = estimator_.lastFlowTime() > -1e300 ? now - estimator_.lastFlowTime() : -1.0;
+  stat.add("filter", estimator_.config().filter == FilterType::kPaper ? "paper" : "bias");
+  stat.add("imu rate [Hz, stamp time]", rate(c.imu, last_counters_.imu));
+  stat.add("baro rate [Hz, stamp time]", rate(c.baro, last_counters_.baro));
+  stat.add("flow rate [Hz, stamp time]", rate(c.flow, last_counters_.flow));
+  stat.add("odom rate [Hz, stamp time]", rate(c.ticks, last_counters_.ticks));
+  stat.add("time since last flow [s]", since_flow);
+  stat.add("baro gate rejections", c.baro_gate_rejections);
+  stat.add("flow gate rejections", c.flow_gate_rejections);
+  stat.add("baro forced updates", c.baro_forced);
+  stat.add("flow forced updates", c.flow_forced);
+  stat.add("rejected non-finite", c.non_finite);
+  stat.add("rejected dt <= 0", c.non_positive_dt);
+  stat.add("rejected backwards stamps", c.backwards);
+  stat.add("rejected too old", c.too_old);
+  stat.add("resets", c.resets);
+  stat.add("P0 [Pa]", estimator_.p0());
+  stat.add("P0 calibrated", estimator_.baroCalibrated());
+  if (!estimator_.initialized())
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no IMU data yet");
+  else if (since_flow < 0.0 || since_flow > 0.5)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no recent flow: velocity from IMU only");
+  else if (c.non_finite + c.non_positive_dt + c.backwards > last_counters_.non_finite +
+                                                              last_counters_.non_positive_dt + last_counters_.backwards)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "bad input rejected");
+  else
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "running");
+  last_counters_ = c;
+  last_diag_stamp_ = now;
+}
+
+}  // namespace estimator
+}  // namespace uav_indoor_nav

@@ -1,0 +1,137 @@
+// make_estimator_bag: writes a synthetic flight (estimator/synthetic_flight.h) as a bag with the
+// simulator's topics and conventions (docs/CONTRACT.md): imu/data (ENU/FLU attitude, FLU specific
+// force), baro/pressure, flow/twist (body FLU, stamped mid-frame, recorded at arrival) and
+// ground_truth/odom (map -> base_link_truth, twist in the body). Times are offset by 1000 s.
+//   make_estimator_bag --out file.bag [--duration 64] [--seed 31] [--hover] [--flow-cut START LEN]
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <sensor_msgs/FluidPressure.h>
+#include <sensor_msgs/Imu.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/estimator/synthetic_flight.h"
+
+using namespace uav_indoor_nav;
+
+namespace {
+constexpr double kOffset = 1000.0;  // [s] ROS time of the take-off
+geometry_msgs::Quaternion toMsg(const Eigen::Quaterniond& q) {
+  geometry_msgs::Quaternion m;
+  m.w = q.w();
+  m.x = q.x();
+  m.y = q.y();
+  m.z = q.z();
+  return m;
+}
+geometry_msgs::Vector3 toMsg(const Eigen::Vector3d& v) {
+  geometry_msgs::Vector3 m;
+  m.x = v.x();
+  m.y = v.y();
+  m.z = v.z();
+  return m;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out;
+  estimator::SyntheticPlan plan;
+  plan.duration = 64.0;
+  plan.seed = 31;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
+    else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc) plan.duration = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) plan.seed = static_cast<std::uint32_t>(std::stoul(argv[++i]));
+    else if (!std::strcmp(argv[i], "--hover")) plan.loop = false;
+    else if (!std::strcmp(argv[i], "--flow-cut") && i + 2 < argc) {
+      plan.flow_cut_start = std::stod(argv[++i]);
+      plan.flow_cut_length = std::stod(argv[++i]);
+    } else {
+      std::fprintf(stderr, "make_estimator_bag: unknown argument '%s'\n", argv[i]);
+      return 2;
+    }
+  }
+  if (out.empty()) {
+    std::fprintf(stderr, "usage: make_estimator_bag --out file.bag [--duration s] [--seed n] [--hover] [--flow-cut t len]\n");
+    return 2;
+  }
+  const estimator::SyntheticNoise noise;
+  const auto events = estimator::simulateFlight(plan, noise);
+  rosbag::Bag bag;
+  try {
+    bag.open(out, rosbag::bagmode::Write);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_estimator_bag: cannot write %s: %s\n", out.c_str(), e.what());
+    return 1;
+  }
+  const double deg = M_PI / 180.0;
+  std::size_t n = 0;
+  for (const auto& e : events) {
+    const ros::Time stamp(kOffset + e.stamp), arrival(kOffset + e.arrival);
+    switch (e.type) {
+      case estimator::SyntheticEvent::kImu: {
+        sensor_msgs::Imu m;
+        m.header.stamp = stamp;
+        m.header.frame_id = "base_link";
+        m.orientation = toMsg(frames::nedFrdToEnuFlu(e.q_ned_frd));
+        m.linear_acceleration = toMsg(frames::frdToFlu(e.specific_force_frd));
+        m.angular_velocity = toMsg(frames::frdToFlu(e.angular_velocity_frd));
+        m.orientation_covariance[0] = m.orientation_covariance[4] = std::pow(noise.rp_white_deg * deg, 2);
+        m.orientation_covariance[8] = std::pow(noise.yaw_white_deg * deg, 2);
+        for (int i : {0, 4, 8}) {
+          m.linear_acceleration_covariance[i] = noise.accel_white * noise.accel_white;
+          m.angular_velocity_covariance[i] = noise.gyro_white * noise.gyro_white;
+        }
+        bag.write("imu/data", arrival, m);
+        break;
+      }
+      case estimator::SyntheticEvent::kBaro: {
+        sensor_msgs::FluidPressure m;
+        m.header.stamp = stamp;
+        m.header.frame_id = "base_link";
+        m.fluid_pressure = e.pressure;
+        m.variance = noise.baro_white_pa * noise.baro_white_pa;
+        bag.write("baro/pressure", arrival, m);
+        break;
+      }
+      case estimator::SyntheticEvent::kFlow: {
+        geometry_msgs::TwistWithCovarianceStamped m;
+        m.header.stamp = stamp;
+        m.header.frame_id = "base_link";
+        const Eigen::Vector3d v = frames::frdToFlu(Eigen::Vector3d(e.flow_frd.x(), e.flow_frd.y(), 0.0));
+        m.twist.twist.linear.x = v.x();
+        m.twist.twist.linear.y = v.y();
+        m.twist.covariance[0] = e.flow_covariance(0, 0);
+        m.twist.covariance[1] = -e.flow_covariance(0, 1);
+        m.twist.covariance[6] = -e.flow_covariance(1, 0);
+        m.twist.covariance[7] = e.flow_covariance(1, 1);
+        m.twist.covariance[14] = 1e6;  // z not measured
+        bag.write("flow/twist", arrival, m);
+        break;
+      }
+      case estimator::SyntheticEvent::kTruth: {
+        nav_msgs::Odometry m;
+        m.header.stamp = stamp;
+        m.header.frame_id = "map";
+        m.child_frame_id = "base_link_truth";
+        const Eigen::Vector3d p = frames::nedToEnu(e.position_ned);
+        const Eigen::Quaterniond q = frames::nedFrdToEnuFlu(e.truth_q_ned_frd);
+        m.pose.pose.position.x = p.x();
+        m.pose.pose.position.y = p.y();
+        m.pose.pose.position.z = p.z();
+        m.pose.pose.orientation = toMsg(q);
+        m.twist.twist.linear = toMsg(q.conjugate() * frames::nedToEnu(e.velocity_ned));
+        bag.write("ground_truth/odom", arrival, m);
+        break;
+      }
+    }
+    ++n;
+  }
+  bag.close();
+  std::printf("make_estimator_bag: %zu messages, %.1f s -> %s\n", n, plan.duration, out.c_str());
+  return 0;
+}
