@@ -1,0 +1,218 @@
+// Wall-following planner (paper V): artificial potential field on the laser scan
+//   F = F_att - F_rep                                                   (eq. 15)
+//   F_att = exp(-|T|^2 / 2 sigma1^2) T                                  (eq. 16)
+//   F_rep = sum_{k=n1..n2} exp(-|W(k)|^2 / 2 sigma2^2) W(k) / (sigma2 K) (eq. 17)
+// T: virtual target 2 m ahead at left-front (follow left) or right-front; W(k): beam k's hit
+// point; K: number of valid beams used. The velocity reference is proportional to F (speed
+// limited), smoothed and integrated into a position reference at constant height. Heading:
+// the followed side's points are fitted with a line (PCL RANSAC, then least squares on the
+// inliers) and the heading reference moves a% of the difference each scan.
+//
+// Frames: points and forces in the body frame FLU (x forward, y left); references in the
+// state's world frame, ENU (REP-103), yaw counter-clockwise from +x. ROS-free; times in s.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace uav_indoor_nav {
+namespace planner {
+
+enum class Side { kLeft, kRight };
+
+/// A laser scan as the planner reads it; ranges is borrowed (not copied), NaN/inf allowed.
+struct ScanView {
+  const float* ranges = nullptr;
+  std::size_t count = 0;
+  double angle_min = 0.0;        // [rad], first beam, counter-clockwise from the laser's x
+  double angle_max = 0.0;        // [rad], last beam
+  double angle_increment = 0.0;  // [rad]
+  double range_min = 0.0;        // [m]
+  double range_max = 0.0;        // [m]
+};
+
+/// Pose of the laser in the body frame (TF base_link -> laser), planar.
+struct LaserMount {
+  double x = 0.0, y = 0.0, yaw = 0.0;  // [m], [m], [rad]
+};
+
+/// Why a scan was rejected (or kOk).
+enum class ScanStatus { kOk, kEmpty, kBadGeometry, kNoValidBeams };
+const char* toString(ScanStatus s);
+
+/// Checks the scan's geometry: count > 0, finite angles, angle_increment consistent with the
+/// beam count ((angle_max - angle_min) / increment + 1 = count, to 1 beam), finite limits.
+ScanStatus checkScanGeometry(const ScanView& scan);
+
+/// Valid beams (finite, within [range_min, range_max] and the angular window n1..n2) as points
+/// in the body frame. points/bearings are reused between calls to avoid allocation.
+struct ScanPoints {
+  std::vector<Eigen::Vector2d> points;  // W(k) in the body frame [m]
+  std::vector<double> bearings;         // beam bearing in the body frame [rad]
+  std::size_t beams = 0;                // beams in the scan
+  std::size_t nonfinite = 0;            // NaN ranges seen (inf = out of range is normal)
+};
+/// window_min/max: the beam window n1..n2 as bearings in the laser frame [rad].
+ScanStatus extractPoints(const ScanView& scan, const LaserMount& mount, double window_min,
+                         double window_max, ScanPoints& out);
+
+struct PotentialFieldParams {
+  double sigma1 = 2.0;           // attractive width sigma1 [m] (paper)
+  double sigma2 = 1.0;           // repulsive width sigma2 [m] (paper)
+  double target_distance = 2.0;  // |T| [m] (paper: 2 m ahead)
+  double target_bearing = 8.0 * M_PI / 180.0; // angle of T off the heading toward the followed side [rad]
+  double repulsive_gain = 1.0;   // multiplies eq. 17 (1 = paper)
+};
+
+struct Forces {
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();      // T, body [m]
+  Eigen::Vector2d attractive = Eigen::Vector2d::Zero();  // F_att (eq. 16)
+  Eigen::Vector2d repulsive = Eigen::Vector2d::Zero();   // F_rep (eq. 17)
+  Eigen::Vector2d total = Eigen::Vector2d::Zero();       // F (eq. 15)
+  std::size_t used = 0;                                  // K
+};
+
+/// Eq. 15-17 on the body-frame points; with no points F_rep = 0.
+Forces potentialField(const std::vector<Eigen::Vector2d>& points, Side side,
+                      const PotentialFieldParams& p);
+
+struct LineFitParams {
+  double distance_threshold = 0.05;  // RANSAC inlier distance [m]
+  int max_iterations = 60;           // RANSAC bound (time)
+  double probability = 0.99;         // RANSAC stop probability
+  std::size_t min_points = 10;       // fewer points (or inliers) -> no line
+  std::size_t max_points = 400;      // larger sets are decimated evenly before RANSAC
+};
+
+struct WallLine {
+  bool valid = false;
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();      // a point on the line (inlier centroid)
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitX();  // unit, pointing along +x of the frame
+  double distance = 0.0;                                // from the origin to the line [m]
+  std::size_t inliers = 0;
+  Eigen::Vector2d first = Eigen::Vector2d::Zero(), last = Eigen::Vector2d::Zero();  // extent
+};
+
+/// SAC_RANSAC with SACMODEL_LINE (deterministic seed), then total least squares on the inliers.
+/// Not thread-safe per instance (it reuses its buffers).
+class WallLineFit {
+ public:
+  explicit WallLineFit(const LineFitParams& p = {});
+  void setParams(const LineFitParams& p) { p_ = p; }
+  WallLine fit(const std::vector<Eigen::Vector2d>& points);
+
+ private:
+  LineFitParams p_;
+  std::vector<Eigen::Vector2d> sample_;
+};
+
+/// What the planner adds to the paper where the paper leaves it open (see DESIGN.md).
+struct WallFollowParams {
+  Side side = Side::kLeft;       // paper default: follow the left wall
+  PotentialFieldParams field;
+  LineFitParams line;
+  double heading_rate = 5.0;     // a [% of the heading difference per scan] (paper)
+  double window_min = -135.0 * M_PI / 180.0;     // beam window n1..n2 as laser bearings [rad] (full 270 deg)
+  double window_max = 135.0 * M_PI / 180.0;
+  double side_min = 10.0 * M_PI / 180.0;       // followed side's points for the line fit: bearings [rad]
+  double side_max = 135.0 * M_PI / 180.0;       //   (mirrored for the right side)
+  double fit_range = 4.0;        // side points farther than this are not fitted [m]
+  double gain = 1.0;             // velocity reference per unit force [m/s]
+  double max_speed = 0.8;        // |v_ref| limit [m/s] (measured: vehicle peaks ~1 m/s)
+  double height = 1.5;           // constant flight height [m]
+  double velocity_bandwidth = 3.0;  // critically damped velocity filter natural freq. [rad/s]
+  double max_lead = 1.0;         // position reference kept within this of the vehicle [m]
+  // Frontal clearance (beyond the paper): forward speed scaled from 1 at slow_distance to 0 at
+  // stop_distance, measured in a corridor of half width body_radius + margin ahead. 0 = off.
+  double slow_distance = 2.5;    // [m]
+  double stop_distance = 0.9;    // [m]
+  double body_radius = 0.43;     // [m] (86 cm tip to tip)
+  double corridor_margin = 0.2;  // [m]
+  // Corner handling (beyond the paper): a wall ahead closer than turn_distance becomes the
+  // heading target (concave corner); a followed wall lost for more than gap_length of travel
+  // turns the heading toward the side (convex corner) while shorter gaps (doorways) are
+  // bridged by keeping the heading.
+  bool corner_handling = true;
+  double turn_distance = 2.2;    // [m]
+  double lost_distance = 2.5;    // side wall farther than this (perpendicular) = lost [m]
+  double gap_length = 1.5;       // [m] of travel
+  double lost_turn_rate = 0.6;   // heading turn toward the side when lost [rad/s]
+  double lost_turn_max = 3.2;    // at most this much turning per loss [rad]
+  /// The literal law of the paper: target bearing 45 deg, no frontal slow-down, no corner logic.
+  bool literal = false;
+  /// Copy with literal applied.
+  WallFollowParams effective() const;
+};
+
+/// Vehicle state the planner reads, in the world frame (ENU).
+struct PlannerState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // [m]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // [m/s]
+  double yaw = 0.0;                                    // [rad], CCW from +x
+};
+
+struct PlannerReference {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();      // [m]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // [m/s]
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  // [m/s^2]
+  double yaw = 0.0;                                        // [rad]
+  double yaw_rate = 0.0;                                   // [rad/s]
+  bool hover = true;  // a hover (hold) reference
+};
+
+/// Diagnostics of the last scan (markers, logs, tests).
+struct PlannerDebug {
+  ScanStatus status = ScanStatus::kEmpty;
+  Forces forces;
+  WallLine side_line;   // body frame
+  WallLine front_line;  // body frame (corner handling)
+  double front_clearance = 0.0;  // [m], +inf if nothing ahead
+  double heading_target = 0.0;   // [rad], world
+  enum class Heading { kHold, kSideWall, kFrontWall, kWallLost, kGap } heading = Heading::kHold;
+  Eigen::Vector2d velocity_body = Eigen::Vector2d::Zero();  // unfiltered command, body [m/s]
+};
+
+/// The planner: one reference per scan. Not thread-safe (one caller at a time).
+class WallFollower {
+ public:
+  explicit WallFollower(const WallFollowParams& p = {});
+  void setParams(const WallFollowParams& p);
+  const WallFollowParams& params() const { return p_; }
+  void setMount(const LaserMount& m) { mount_ = m; }
+
+  /// Forgets the reference; the next call starts from the state (at the flight height).
+  void reset();
+  /// Wall following on one scan at time t [s] with the latest state. A bad scan (see
+  /// ScanStatus) or a scan without valid beams gives a hover reference at the current
+  /// reference position (velocity 0), never NaN.
+  PlannerReference update(double t, const ScanView& scan, const PlannerState& state);
+  /// Hover: hold `hold_position` (x, y; z = flight height) and hold_yaw.
+  PlannerReference hover(double t, const Eigen::Vector2d& hold_position, double hold_yaw);
+
+  const PlannerDebug& debug() const { return debug_; }
+
+ private:
+  PlannerReference holdCurrent(double t, const PlannerState& state);
+  void initialise(double t, const PlannerState& state);
+  double frontClearance(const std::vector<Eigen::Vector2d>& pts) const;
+
+  WallFollowParams p_;  // effective
+  LaserMount mount_;
+  WallLineFit fit_;
+  ScanPoints scan_points_;
+  std::vector<Eigen::Vector2d> side_pts_, front_pts_;
+  PlannerDebug debug_;
+  bool init_ = false;
+  double t_last_ = 0.0;
+  Eigen::Vector3d p_ref_ = Eigen::Vector3d::Zero();
+  Eigen::Vector2d v_f_ = Eigen::Vector2d::Zero(), a_f_ = Eigen::Vector2d::Zero();  // filter
+  double yaw_ref_ = 0.0;
+  double lost_travel_ = 0.0;  // [m] travelled since the followed wall was lost
+  double lost_turned_ = 0.0;  // [rad] turned toward the side since then
+};
+
+}  // namespace planner
+}  // namespace uav_indoor_nav

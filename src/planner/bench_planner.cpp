@@ -1,0 +1,116 @@
+// make bench: time per 1081-beam scan of the whole planner (points, eq. 15-17, PCL RANSAC
+// line fit, heading law, reference) and of the line fit alone.
+//   bench_planner [--out results/bench_planner.json]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "uav_indoor_nav/planner/wall_follow.h"
+
+using namespace uav_indoor_nav::planner;
+
+namespace {
+// Scans of a 12 x 8 m room seen from a pose following the left wall at ~1.2 m (with noise).
+std::vector<float> roomScan(double x, double y, double yaw, std::mt19937& rng) {
+  const int n = 1081;
+  std::vector<float> r(n, std::numeric_limits<float>::infinity());
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (int i = 0; i < n; ++i) {
+    const double a = yaw - 0.75 * M_PI + i * 1.5 * M_PI / (n - 1);
+    const double c = std::cos(a), s = std::sin(a);
+    double t = std::numeric_limits<double>::infinity();
+    if (c > 1e-9) t = std::min(t, (12.0 - x) / c);
+    if (c < -1e-9) t = std::min(t, (0.0 - x) / c);
+    if (s > 1e-9) t = std::min(t, (8.0 - y) / s);
+    if (s < -1e-9) t = std::min(t, (0.0 - y) / s);
+    if (t < 30.0) r[i] = static_cast<float>(t + noise(rng));
+  }
+  return r;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (!std::strcmp(argv[i], "--out")) out = argv[i + 1];
+  std::mt19937 rng(1);
+  const int kScans = 200;
+  std::vector<std::vector<float>> scans;
+  for (int k = 0; k < kScans; ++k) scans.push_back(roomScan(1.0 + 0.05 * k, 1.2, 0.0, rng));
+  ScanView v;
+  v.count = 1081;
+  v.angle_min = -0.75 * M_PI;
+  v.angle_max = 0.75 * M_PI;
+  v.angle_increment = 1.5 * M_PI / 1080;
+  v.range_min = 0.1;
+  v.range_max = 30.0;
+  WallFollower wf;
+  PlannerState st;
+  st.position = {1.0, 1.2, 1.5};
+  using clk = std::chrono::steady_clock;
+  std::vector<double> t_all, t_fit;
+  std::size_t side_pts = 0;
+  for (int rep = 0; rep < 5; ++rep)
+    for (int k = 0; k < kScans; ++k) {
+      v.ranges = scans[k].data();
+      st.position.x() = 1.0 + 0.05 * k;
+      const auto t0 = clk::now();
+      const PlannerReference r = wf.update(0.025 * (rep * kScans + k), v, st);
+      const auto t1 = clk::now();
+      if (!std::isfinite(r.yaw)) return 1;
+      t_all.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
+  // Line fit alone on the side points of one scan (~half the beams).
+  {
+    ScanPoints sp;
+    v.ranges = scans[0].data();
+    extractPoints(v, {}, -M_PI, M_PI, sp);
+    std::vector<Eigen::Vector2d> side;
+    for (std::size_t i = 0; i < sp.points.size(); ++i)
+      if (sp.bearings[i] > 0.0) side.push_back(sp.points[i]);
+    side_pts = side.size();
+    WallLineFit fit;
+    for (int k = 0; k < 500; ++k) {
+      const auto t0 = clk::now();
+      const WallLine l = fit.fit(side);
+      const auto t1 = clk::now();
+      if (!l.valid) return 1;
+      t_fit.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
+  }
+  auto stats = [](std::vector<double> x, double& mean, double& p99) {
+    double s = 0;
+    for (double e : x) s += e;
+    mean = s / x.size();
+    std::sort(x.begin(), x.end());
+    p99 = x[static_cast<std::size_t>(0.99 * (x.size() - 1))];
+  };
+  double m_all, p_all, m_fit, p_fit;
+  stats(t_all, m_all, p_all);
+  stats(t_fit, m_fit, p_fit);
+  const bool pass = m_all <= 0.3;
+  std::printf("%-28s %-22s %10s %6s %10s %s\n", "stage", "metric", "value", "unit", "target", "pass");
+  std::printf("%-28s %-22s %10.4f %6s %10s %s\n", "planner (1081 beams)", "mean per scan", m_all, "ms", "<= 0.3", pass ? "yes" : "NO");
+  std::printf("%-28s %-22s %10.4f %6s %10s %s\n", "planner (1081 beams)", "p99 per scan", p_all, "ms", "-", "-");
+  std::printf("%-28s %-22s %10.4f %6s %10s %s\n", "line fit (RANSAC+LSQ)", "mean per fit", m_fit, "ms", "-", "-");
+  std::printf("  (%zu side points per fit, %zu timed scans)\n", side_pts, t_all.size());
+  if (!out.empty()) {
+    FILE* f = std::fopen(out.c_str(), "w");
+    if (!f) return 1;
+    std::fprintf(f,
+                 "[\n {\"stage\": \"planner\", \"metric\": \"time per 1081-beam scan (mean)\", \"value\": %.5f, "
+                 "\"unit\": \"ms\", \"target\": \"<= 0.3\", \"pass\": %s},\n"
+                 " {\"stage\": \"planner\", \"metric\": \"time per 1081-beam scan (p99)\", \"value\": %.5f, "
+                 "\"unit\": \"ms\", \"target\": \"\", \"pass\": true},\n"
+                 " {\"stage\": \"planner\", \"metric\": \"line fit RANSAC+LSQ (mean, %zu points)\", \"value\": %.5f, "
+                 "\"unit\": \"ms\", \"target\": \"\", \"pass\": true}\n]\n",
+                 m_all, pass ? "true" : "false", p_all, side_pts, m_fit);
+    std::fclose(f);
+  }
+  return 0;
+}

@@ -1,0 +1,260 @@
+// WallFollowNodelet: scan + state -> one reference per scan (stamp = scan stamp), markers.
+// Thin shell over planner::WallFollower (include/uav_indoor_nav/planner/wall_follow.h).
+//   sub  scan (sensor_msgs/LaserScan, frame laser), odom (nav_msgs/Odometry; remap to
+//        ground_truth/odom for state_source:=truth)
+//   pub  reference (uav_indoor_nav/Reference, frame = the state's frame_id),
+//        planner/markers (visualization_msgs/MarkerArray, only while subscribed)
+//   params (dynamic_reconfigure WallFollow.cfg): mode hover|wall_follow, side left|right, ...
+//        ~base_frame (base_link), ~hover_position [x, y] (default: where hover started)
+// Threading: callbacks may run on several manager threads; one mutex guards the planner.
+#include <dynamic_reconfigure/server.h>
+#include <nav_msgs/Odometry.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2/utils.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <memory>
+#include <mutex>
+
+#include "uav_indoor_nav/Reference.h"
+#include "uav_indoor_nav/WallFollowConfig.h"
+#include "uav_indoor_nav/planner/wall_follow.h"
+
+namespace uav_indoor_nav {
+
+class WallFollowNodelet : public nodelet::Nodelet {
+ public:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    pnh.param<std::string>("base_frame", base_frame_, "base_link");
+    std::vector<double> hp;
+    if (pnh.getParam("hover_position", hp) && hp.size() >= 2) {
+      hover_param_ = true;
+      hover_xy_ = Eigen::Vector2d(hp[0], hp[1]);
+    }
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+    ref_pub_ = nh.advertise<uav_indoor_nav::Reference>("reference", 10);
+    marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("planner/markers", 2);
+    reconf_ = std::make_unique<dynamic_reconfigure::Server<WallFollowConfig>>(reconf_mutex_, pnh);
+    reconf_->setCallback([this](WallFollowConfig& c, uint32_t) { configure(c); });
+    odom_sub_ = nh.subscribe("odom", 10, &WallFollowNodelet::onOdom, this, ros::TransportHints().tcpNoDelay());
+    scan_sub_ = nh.subscribe("scan", 5, &WallFollowNodelet::onScan, this, ros::TransportHints().tcpNoDelay());
+  }
+
+ private:
+  void configure(WallFollowConfig& c) {
+    constexpr double kDeg = M_PI / 180.0;
+    planner::WallFollowParams p;
+    if (c.side != "left" && c.side != "right") {
+      NODELET_WARN("side '%s' is neither left nor right; using left", c.side.c_str());
+      c.side = "left";
+    }
+    if (c.mode != "hover" && c.mode != "wall_follow") {
+      NODELET_WARN("mode '%s' is neither hover nor wall_follow; using hover", c.mode.c_str());
+      c.mode = "hover";
+    }
+    p.side = c.side == "right" ? planner::Side::kRight : planner::Side::kLeft;
+    p.literal = c.literal;
+    p.height = c.height;
+    p.field.sigma1 = c.sigma1;
+    p.field.sigma2 = c.sigma2;
+    p.field.target_distance = c.target_distance;
+    p.field.target_bearing = c.target_bearing_deg * kDeg;
+    p.field.repulsive_gain = c.repulsive_gain;
+    p.window_min = c.window_min_deg * kDeg;
+    p.window_max = c.window_max_deg * kDeg;
+    p.gain = c.gain;
+    p.max_speed = c.max_speed;
+    p.velocity_bandwidth = c.velocity_bandwidth;
+    p.max_lead = c.max_lead;
+    p.heading_rate = c.heading_rate;
+    p.side_min = c.side_min_deg * kDeg;
+    p.side_max = c.side_max_deg * kDeg;
+    p.fit_range = c.fit_range;
+    p.line.distance_threshold = c.ransac_threshold;
+    p.line.max_iterations = c.ransac_max_iterations;
+    p.slow_distance = c.slow_distance;
+    p.stop_distance = c.stop_distance;
+    p.body_radius = c.body_radius;
+    p.corridor_margin = c.corridor_margin;
+    p.corner_handling = c.corner_handling;
+    p.turn_distance = c.turn_distance;
+    p.lost_distance = c.lost_distance;
+    p.gap_length = c.gap_length;
+    p.lost_turn_rate = c.lost_turn_rate;
+    p.lost_turn_max = c.lost_turn_max;
+    std::lock_guard<std::mutex> lock(mutex_);
+    planner_.setParams(p);
+    const bool hover = c.mode == "hover";
+    if (hover != hover_mode_) {
+      hover_mode_ = hover;
+      hover_init_ = false;
+      planner_.reset();  // wall following starts again from the state
+    }
+    NODELET_INFO("planner: mode %s, side %s%s, sigma1 %.2f sigma2 %.2f a %.1f%%, target %.1f m at %.1f deg",
+                 c.mode.c_str(), c.side.c_str(), c.literal ? " (literal paper law)" : "", c.sigma1, c.sigma2,
+                 c.heading_rate, c.target_distance, c.target_bearing_deg);
+  }
+
+  void onOdom(const nav_msgs::Odometry::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    odom_ = msg;
+  }
+
+  void updateMount(const std::string& laser_frame) {
+    if (mount_known_ && laser_frame == mount_frame_) return;
+    try {
+      const auto tf = tf_buffer_->lookupTransform(base_frame_, laser_frame, ros::Time(0));
+      mount_.x = tf.transform.translation.x;
+      mount_.y = tf.transform.translation.y;
+      mount_.yaw = tf2::getYaw(tf.transform.rotation);
+      mount_known_ = true;
+      mount_frame_ = laser_frame;
+      planner_.setMount(mount_);
+    } catch (const tf2::TransformException& e) {
+      NODELET_WARN_THROTTLE(5.0, "no TF %s -> %s yet (%s); assuming the laser at the body origin",
+                            base_frame_.c_str(), laser_frame.c_str(), e.what());
+      planner_.setMount(planner::LaserMount{});
+    }
+  }
+
+  void onScan(const sensor_msgs::LaserScan::ConstPtr& scan) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double t = scan->header.stamp.toSec();
+    auto ref = boost::make_shared<uav_indoor_nav::Reference>();
+    ref->header.stamp = scan->header.stamp;
+    planner::PlannerReference r;
+    if (!odom_) {
+      // Lockstep needs one reference per scan: hover at the state frame's origin, flight height.
+      NODELET_WARN_THROTTLE(2.0, "no state on %s yet: hover reference at (0, 0, height)",
+                            odom_sub_.getTopic().c_str());
+      ref->header.frame_id = "odom";
+      r = planner_.hover(t, Eigen::Vector2d::Zero(), 0.0);
+    } else {
+      ref->header.frame_id = odom_->header.frame_id;
+      planner::PlannerState st;
+      const auto& pp = odom_->pose.pose;
+      st.position = Eigen::Vector3d(pp.position.x, pp.position.y, pp.position.z);
+      st.yaw = tf2::getYaw(pp.orientation);
+      // Twist is in the child (body) frame: rotate to the world frame by yaw.
+      const auto& tw = odom_->twist.twist.linear;
+      const double c = std::cos(st.yaw), s = std::sin(st.yaw);
+      st.velocity = Eigen::Vector3d(c * tw.x - s * tw.y, s * tw.x + c * tw.y, tw.z);
+      if (hover_mode_) {
+        if (!hover_init_ && std::isfinite(st.position.x()) && std::isfinite(st.position.y()) &&
+            std::isfinite(st.yaw)) {
+          hover_init_ = true;
+          hover_hold_ = hover_param_ ? hover_xy_ : st.position.head<2>();
+          hover_yaw_ = st.yaw;
+        }
+        r = planner_.hover(t, hover_init_ ? hover_hold_ : Eigen::Vector2d::Zero(), hover_init_ ? hover_yaw_ : 0.0);
+      } else {
+        updateMount(scan->header.frame_id);
+        planner::ScanView v;
+        v.ranges = scan->ranges.data();  // borrowed from the shared message, not copied
+        v.count = scan->ranges.size();
+        v.angle_min = scan->angle_min;
+        v.angle_max = scan->angle_max;
+        v.angle_increment = scan->angle_increment;
+        v.range_min = scan->range_min;
+        v.range_max = scan->range_max;
+        r = planner_.update(t, v, st);
+        const auto& dbg = planner_.debug();
+        if (dbg.status != planner::ScanStatus::kOk)
+          NODELET_WARN_THROTTLE(2.0, "bad scan (%s; %zu beams, increment %.6f rad over [%.4f, %.4f]): hover reference",
+                                planner::toString(dbg.status), scan->ranges.size(), scan->angle_increment,
+                                scan->angle_min, scan->angle_max);
+        else if (r.hover)
+          NODELET_WARN_THROTTLE(2.0, "state is not finite: hover reference at the last reference");
+        if (marker_pub_.getNumSubscribers() > 0) publishMarkers(*ref, st);
+      }
+    }
+    ref->position.x = r.position.x();
+    ref->position.y = r.position.y();
+    ref->position.z = r.position.z();
+    ref->velocity.x = r.velocity.x();
+    ref->velocity.y = r.velocity.y();
+    ref->velocity.z = r.velocity.z();
+    ref->acceleration.x = r.acceleration.x();
+    ref->acceleration.y = r.acceleration.y();
+    ref->acceleration.z = r.acceleration.z();
+    ref->yaw = r.yaw;
+    ref->yaw_rate = r.yaw_rate;
+    ref_pub_.publish(ref);
+  }
+
+  void publishMarkers(const uav_indoor_nav::Reference& ref, const planner::PlannerState& st) {
+    const auto& d = planner_.debug();
+    auto arr = boost::make_shared<visualization_msgs::MarkerArray>();
+    const double c = std::cos(st.yaw), s = std::sin(st.yaw);
+    auto world = [&](const Eigen::Vector2d& b) {
+      geometry_msgs::Point p;
+      p.x = st.position.x() + c * b.x() - s * b.y();
+      p.y = st.position.y() + s * b.x() + c * b.y();
+      p.z = st.position.z();
+      return p;
+    };
+    auto base = [&](int id, int type, const char* ns, float r, float g, float b) {
+      visualization_msgs::Marker m;
+      m.header = ref.header;
+      m.ns = ns;
+      m.id = id;
+      m.type = type;
+      m.action = visualization_msgs::Marker::ADD;
+      m.pose.orientation.w = 1.0;
+      m.color.r = r, m.color.g = g, m.color.b = b, m.color.a = 1.0;
+      m.lifetime = ros::Duration(0.5);
+      return m;
+    };
+    auto arrow = [&](int id, const char* ns, const Eigen::Vector2d& f, float r, float g, float b) {
+      auto m = base(id, visualization_msgs::Marker::ARROW, ns, r, g, b);
+      m.scale.x = 0.04, m.scale.y = 0.08, m.scale.z = 0.1;
+      m.points = {world(Eigen::Vector2d::Zero()), world(2.0 * f)};  // 2 m per unit force
+      arr->markers.push_back(m);
+    };
+    arrow(0, "force_attractive", d.forces.attractive, 0.1f, 0.8f, 0.1f);
+    arrow(1, "force_repulsive", -d.forces.repulsive, 0.9f, 0.1f, 0.1f);
+    arrow(2, "force_total", d.forces.total, 0.1f, 0.3f, 1.0f);
+    auto tgt = base(3, visualization_msgs::Marker::SPHERE, "virtual_target", 1.0f, 0.8f, 0.0f);
+    tgt.pose.position = world(d.forces.target);
+    tgt.scale.x = tgt.scale.y = tgt.scale.z = 0.15;
+    arr->markers.push_back(tgt);
+    auto line = [&](int id, const char* ns, const planner::WallLine& l, float r, float g, float b) {
+      auto m = base(id, visualization_msgs::Marker::LINE_STRIP, ns, r, g, b);
+      m.scale.x = 0.05;
+      if (l.valid) m.points = {world(l.first), world(l.last)};
+      else m.action = visualization_msgs::Marker::DELETE;
+      arr->markers.push_back(m);
+    };
+    line(4, "wall_line", d.side_line, 1.0f, 0.0f, 1.0f);
+    line(5, "front_wall_line", d.front_line, 0.0f, 1.0f, 1.0f);
+    marker_pub_.publish(arr);
+  }
+
+  std::mutex mutex_;
+  boost::recursive_mutex reconf_mutex_;
+  planner::WallFollower planner_;
+  nav_msgs::Odometry::ConstPtr odom_;
+  std::string base_frame_, mount_frame_;
+  planner::LaserMount mount_;
+  bool mount_known_ = false;
+  bool hover_mode_ = false, hover_init_ = false, hover_param_ = false;
+  Eigen::Vector2d hover_xy_ = Eigen::Vector2d::Zero(), hover_hold_ = Eigen::Vector2d::Zero();
+  double hover_yaw_ = 0.0;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<dynamic_reconfigure::Server<WallFollowConfig>> reconf_;
+  ros::Publisher ref_pub_, marker_pub_;
+  ros::Subscriber odom_sub_, scan_sub_;
+};
+
+}  // namespace uav_indoor_nav
+
+PLUGINLIB_EXPORT_CLASS(uav_indoor_nav::WallFollowNodelet, nodelet::Nodelet)

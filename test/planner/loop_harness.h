@@ -1,0 +1,255 @@
+// Closed-loop test harness for the wall follower (tests and tuning only, not the product):
+// an occupancy grid world, a ray-cast 2D laser on its distance field, the identified
+// QuadrotorModel (src/model) and, ONLY here, a Table I state feedback with feed-forward from
+// the design model H3 (the controller area's job in the product) to close the loop.
+#pragma once
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/model/quadrotor_model.h"
+#include "uav_indoor_nav/planner/wall_follow.h"
+
+namespace uav_indoor_nav {
+namespace planner {
+namespace harness {
+
+/// Occupancy grid, ENU map frame; row 0 = lowest y (unlike map_server images).
+struct Grid {
+  double res = 0.05, ox = 0.0, oy = 0.0;
+  cv::Mat occ;   // CV_8U, 1 = occupied
+  cv::Mat dist;  // CV_32F, metres from the cell centre to the nearest occupied cell centre
+  double sx = 0, sy = 0, syaw = 0;  // start pose
+  bool flip_for_right = false;      // start heading + pi when following the right wall
+
+  Grid(double w, double h, double resolution) : res(resolution) {
+    occ = cv::Mat::zeros(static_cast<int>(std::ceil(h / res)), static_cast<int>(std::ceil(w / res)), CV_8U);
+  }
+  void fill(double x0, double y0, double x1, double y1, bool occupied = true) {
+    for (int r = std::max(0, int((y0 - oy) / res)); r < std::min(occ.rows, int(std::ceil((y1 - oy) / res))); ++r)
+      for (int c = std::max(0, int((x0 - ox) / res)); c < std::min(occ.cols, int(std::ceil((x1 - ox) / res))); ++c)
+        occ.at<unsigned char>(r, c) = occupied ? 1 : 0;
+  }
+  /// Walls of thickness t around the inside of [x0,x1]x[y0,y1].
+  void box(double x0, double y0, double x1, double y1, double t = 0.2) {
+    fill(x0 - t, y0 - t, x1 + t, y0);
+    fill(x0 - t, y1, x1 + t, y1 + t);
+    fill(x0 - t, y0, x0, y1);
+    fill(x1, y0, x1 + t, y1);
+  }
+  void finish() {
+    cv::Mat free = (occ == 0);
+    cv::distanceTransform(free, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    dist *= res;
+  }
+  /// Distance [m] from (x, y) to the nearest occupied cell's edge (approx.; 0 inside/outside).
+  double clearance(double x, double y) const {
+    const int c = int(std::floor((x - ox) / res)), r = int(std::floor((y - oy) / res));
+    if (r < 0 || c < 0 || r >= occ.rows || c >= occ.cols) return 0.0;
+    return std::max(0.0, dist.at<float>(r, c) - 0.5 * res);
+  }
+};
+
+/// map_server YAML + image (occupied: p > occupied_thresh, with negate = 0).
+inline Grid loadMapServer(const std::string& yaml_path) {
+  YAML::Node y = YAML::LoadFile(yaml_path);
+  std::string img = y["image"].as<std::string>();
+  if (img[0] != '/') img = yaml_path.substr(0, yaml_path.find_last_of('/') + 1) + img;
+  cv::Mat im = cv::imread(img, cv::IMREAD_GRAYSCALE);
+  if (im.empty()) throw std::runtime_error(yaml_path + ": cannot read " + img);
+  const double res = y["resolution"].as<double>();
+  const double occ_t = y["occupied_thresh"] ? y["occupied_thresh"].as<double>() : 0.65;
+  const bool negate = y["negate"] ? y["negate"].as<int>() != 0 : false;
+  Grid g(im.cols * res, im.rows * res, res);
+  g.ox = y["origin"][0].as<double>();
+  g.oy = y["origin"][1].as<double>();
+  for (int r = 0; r < im.rows; ++r)
+    for (int c = 0; c < im.cols; ++c) {
+      double v = im.at<unsigned char>(r, c) / 255.0;
+      const double p = negate ? v : 1.0 - v;
+      g.occ.at<unsigned char>(im.rows - 1 - r, c) = p > occ_t ? 1 : 0;
+    }
+  if (y["start_pose"]) {
+    g.sx = y["start_pose"][0].as<double>();
+    g.sy = y["start_pose"][1].as<double>();
+    g.syaw = y["start_pose"][2].as<double>();
+  }
+  g.finish();
+  return g;
+}
+
+/// Procedural worlds (interior free space, 0.2 m walls).
+inline Grid hall() {  // 20 x 12 m hall, a 2 x 1.5 m block on the south wall, a 1 m doorway
+  Grid g(22, 14, 0.05);
+  g.ox = g.oy = -1.0;
+  g.box(0, 0, 20, 12);
+  g.fill(9, 0, 11, 1.5);          // block standing on the south wall (2 convex corners)
+  g.fill(14, 12, 15, 12.2, false);  // doorway in the north wall...
+  g.box(13.5, 12.2, 15.5, 13.0);    // ...into a shallow closet
+  g.fill(14, 12.0, 15, 12.2, false);
+  g.flip_for_right = true;
+  g.sx = 3.0, g.sy = 1.5, g.syaw = M_PI;  // wall on the left when heading west
+  g.finish();
+  return g;
+}
+inline Grid corridorLoop() {  // 24 x 16 m outer, 3 m wide corridor around an inner block
+  Grid g(26, 18, 0.05);
+  g.ox = g.oy = -1.0;
+  g.box(0, 0, 24, 16);
+  g.fill(3, 3, 21, 13);
+  g.flip_for_right = true;
+  g.sx = 12.0, g.sy = 1.5, g.syaw = M_PI;
+  g.finish();
+  return g;
+}
+inline Grid lRoom() {  // 12 x 12 m minus the 6 x 6 m north-east quarter
+  Grid g(14, 14, 0.05);
+  g.ox = g.oy = -1.0;
+  g.box(0, 0, 12, 12);
+  g.fill(6, 6, 12.2, 12.2);
+  g.flip_for_right = true;
+  g.sx = 8.0, g.sy = 1.5, g.syaw = M_PI;
+  g.finish();
+  return g;
+}
+
+/// 1081-beam, 270 deg laser by sphere tracing on the distance field; out of range -> +inf.
+struct Laser {
+  int beams = 1081;
+  double fov = 1.5 * M_PI, rmin = 0.1, rmax = 30.0, sigma = 0.01;
+  std::mt19937 rng{7};
+  std::vector<float> ranges;
+  double angleMin() const { return -0.5 * fov; }
+  double inc() const { return fov / (beams - 1); }
+  void scan(const Grid& g, double x, double y, double yaw) {
+    ranges.assign(beams, std::numeric_limits<float>::infinity());
+    std::normal_distribution<double> n(0.0, sigma);
+    for (int i = 0; i < beams; ++i) {
+      const double a = yaw + angleMin() + i * inc(), ca = std::cos(a), sa = std::sin(a);
+      double t = 0.0;
+      while (t < rmax) {
+        const double d = g.clearance(x + t * ca, y + t * sa);
+        if (d <= 1e-3) {
+          // refine back to the cell edge
+          double lo = std::max(0.0, t - g.res), hi = t;
+          for (int k = 0; k < 6; ++k) {
+            const double m = 0.5 * (lo + hi);
+            (g.clearance(x + m * ca, y + m * sa) <= 1e-3 ? hi : lo) = m;
+          }
+          const double r = hi + (sigma > 0 ? n(rng) : 0.0);
+          if (r >= rmin && r < rmax) ranges[i] = static_cast<float>(r);
+          break;
+        }
+        t += std::max(d, 0.5 * g.res);
+      }
+    }
+  }
+};
+
+struct Result {
+  bool loop_closed = false;
+  int collisions = 0;
+  double min_clearance = std::numeric_limits<double>::infinity();
+  double distance = 0.0, time = 0.0, max_speed = 0.0;
+  double max_ref_jump = 0.0;  // largest |dp_ref - v_ref dt| between scans [m]
+  bool finite = true;
+};
+
+/// Flies the planner in g from its start pose for up to t_max [s] (stops after loop closure
+/// plus 5 s). Controller (here only): u = F (x - x_ref) + feed-forward from H3, Table I gains.
+inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool stop_at_loop = true,
+                  std::vector<Eigen::Vector2d>* path = nullptr) {
+  model::ModelParams mp;
+  model::QuadrotorModel m(mp, 0.001);
+  const double syaw = g.syaw + (g.flip_for_right && wp.side == Side::kRight ? M_PI : 0.0);
+  const double yaw0_ned = frames::yawEnuToNed(syaw);
+  m.reset(frames::enuToNed(Eigen::Vector3d(g.sx, g.sy, wp.height)), yaw0_ned);
+  WallFollower planner(wp);
+  Laser laser;
+  Result res;
+  PlannerReference ref;
+  ref.position = Eigen::Vector3d(g.sx, g.sy, wp.height);
+  ref.yaw = syaw;
+  model::StickInput u;
+  const double h3_gain = designH3(mp).num[0], h3_pole = mp.h2_pole;
+  const double F1 = -0.3059, F2 = -0.4614, F3 = -0.0509, F4 = 0.0749, F5 = -0.4943;
+  bool far = false, in_contact = false;
+  Eigen::Vector2d last(g.sx, g.sy), prev_ref = ref.position.head<2>();
+  Eigen::Vector2d prev_vref = Eigen::Vector2d::Zero();
+  double loop_time = -1.0;
+  const int steps = static_cast<int>(t_max / m.dt());
+  for (int k = 0; k <= steps; ++k) {
+    const double t = k * m.dt();
+    const Eigen::Vector3d p = frames::nedToEnu(m.positionNed()), v = frames::nedToEnu(m.velocityNed());
+    const double yaw = frames::yawNedToEnu(m.yaw());
+    if (k % 25 == 0) {  // 40 Hz scan -> reference
+      laser.scan(g, p.x(), p.y(), yaw);
+      ScanView sv;
+      sv.ranges = laser.ranges.data();
+      sv.count = laser.ranges.size();
+      sv.angle_min = laser.angleMin();
+      sv.angle_increment = laser.inc();
+      sv.angle_max = sv.angle_min + (sv.count - 1) * sv.angle_increment;
+      sv.range_min = laser.rmin;
+      sv.range_max = laser.rmax;
+      PlannerState st{p, v, yaw};
+      ref = planner.update(t, sv, st);
+      const Eigen::Vector2d pr = ref.position.head<2>();
+      if (k > 0) res.max_ref_jump = std::max(res.max_ref_jump, (pr - prev_ref - 0.025 * prev_vref).norm());
+      prev_ref = pr;
+      prev_vref = ref.velocity.head<2>();
+      if (!ref.position.allFinite() || !ref.velocity.allFinite() || !std::isfinite(ref.yaw)) res.finite = false;
+    }
+    if (k % 20 == 0) {  // 50 Hz controller on the NED/heading axes
+      const Eigen::Vector3d pn = m.positionNed(), vn = m.velocityNed();
+      const Eigen::Vector3d prn = frames::enuToNed(ref.position), vrn = frames::enuToNed(ref.velocity),
+                            arn = frames::enuToNed(ref.acceleration);
+      const double psi = m.yaw();
+      const Eigen::Vector2d fwd(std::cos(psi), std::sin(psi)), right(-std::sin(psi), std::cos(psi));
+      const Eigen::Vector2d ep = (pn - prn).head<2>(), ev = (vn - vrn).head<2>();
+      auto ff = [&](const Eigen::Vector2d& axis) {
+        return (axis.dot(arn.head<2>()) + h3_pole * axis.dot(vrn.head<2>())) / h3_gain;
+      };
+      u.lon = F1 * fwd.dot(ep) + F2 * fwd.dot(ev) + ff(fwd);
+      u.lat = F1 * right.dot(ep) + F2 * right.dot(ev) + ff(right);
+      const double h = -pn.z(), hd = -vn.z();
+      u.col = F3 * (h - ref.position.z()) + F4 * hd;
+      const double psi_r = frames::yawEnuToNed(ref.yaw);
+      u.ped = F5 * frames::wrapAngle(psi - psi_r) + (-ref.yaw_rate) / mp.h4_gain;
+    }
+    m.step(u);
+    if (k % 10 == 0) {  // metrics at 100 Hz
+      const double c = g.clearance(p.x(), p.y());
+      res.min_clearance = std::min(res.min_clearance, c);
+      const bool contact = c < 0.43;
+      if (contact && !in_contact) ++res.collisions;
+      in_contact = contact;
+      res.distance += (p.head<2>() - last).norm();
+      last = p.head<2>();
+      res.max_speed = std::max(res.max_speed, v.head<2>().norm());
+      if (path && k % 100 == 0) path->push_back(p.head<2>());
+      const double from_start = std::hypot(p.x() - g.sx, p.y() - g.sy);
+      if (from_start > 5.0) far = true;
+      if (far && from_start < 1.5 && !res.loop_closed) {
+        res.loop_closed = true;
+        loop_time = t;
+      }
+      res.time = t;
+      if (stop_at_loop && res.loop_closed && t > loop_time + 5.0) break;
+    }
+  }
+  return res;
+}
+
+}  // namespace harness
+}  // namespace planner
+}  // namespace uav_indoor_nav

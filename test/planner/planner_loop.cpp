@@ -1,0 +1,59 @@
+// Tuning / measuring tool (not a test): flies the wall follower in the closed-loop harness.
+//   planner_loop <hall|corridor|lroom|path/to/world.yaml> [left|right] [t_max] [key=value ...]
+// keys: bearing_deg gain slow stop turn lost gap rate fit rep literal wn lead
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "loop_harness.h"
+
+using namespace uav_indoor_nav::planner;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: planner_loop <hall|corridor|lroom|world.yaml> [left|right] [t_max] [key=value...]\n");
+    return 2;
+  }
+  const std::string w = argv[1];
+  harness::Grid g = w == "hall" ? harness::hall() : w == "corridor" ? harness::corridorLoop()
+                  : w == "lroom" ? harness::lRoom() : harness::loadMapServer(w);
+  WallFollowParams p;
+  if (argc > 2 && std::string(argv[2]) == "right") p.side = Side::kRight;
+  const double t_max = argc > 3 ? std::atof(argv[3]) : 200.0;
+  for (int i = 4; i < argc; ++i) {
+    std::string kv = argv[i];
+    const auto e = kv.find('=');
+    const std::string k = kv.substr(0, e);
+    const double v = std::atof(kv.c_str() + e + 1);
+    if (k == "bearing_deg") p.field.target_bearing = v * M_PI / 180.0;
+    else if (k == "gain") p.gain = v;
+    else if (k == "slow") p.slow_distance = v;
+    else if (k == "stop") p.stop_distance = v;
+    else if (k == "turn") p.turn_distance = v;
+    else if (k == "lost") p.lost_distance = v;
+    else if (k == "gap") p.gap_length = v;
+    else if (k == "rate") p.heading_rate = v;
+    else if (k == "fit") p.fit_range = v;
+    else if (k == "rep") p.field.repulsive_gain = v;
+    else if (k == "literal") p.literal = v != 0.0;
+    else if (k == "wn") p.velocity_bandwidth = v;
+    else if (k == "lead") p.max_lead = v;
+    else if (k == "vmax") p.max_speed = v;
+    else if (k == "sx") g.sx = v;
+    else if (k == "sy") g.sy = v;
+    else if (k == "syaw") g.syaw = v;
+    else { std::fprintf(stderr, "unknown key %s\n", k.c_str()); return 2; }
+  }
+  std::vector<Eigen::Vector2d> path;
+  const harness::Result r = harness::fly(g, p, t_max, true, &path);
+  std::printf("world=%s side=%s loop_closed=%d collisions=%d min_clearance_m=%.3f distance_m=%.1f time_s=%.1f "
+              "max_speed=%.2f max_ref_jump=%.4f finite=%d\n",
+              w.c_str(), p.side == Side::kLeft ? "left" : "right", r.loop_closed, r.collisions, r.min_clearance,
+              r.distance, r.time, r.max_speed, r.max_ref_jump, r.finite);
+  if (std::getenv("PATH_OUT")) {
+    FILE* f = std::fopen(std::getenv("PATH_OUT"), "w");
+    for (const auto& q : path) std::fprintf(f, "%.3f %.3f\n", q.x(), q.y());
+    std::fclose(f);
+  }
+  return 0;
+}
