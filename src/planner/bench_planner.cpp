@@ -15,7 +15,8 @@
 using namespace uav_indoor_nav::planner;
 
 namespace {
-// Scans of a 12 x 8 m room seen from a pose following the left wall at ~1.2 m (with noise).
+// Scans of a 12 x 8 m room seen from a pose following the left wall (y = 0) at 1.2 m, heading
+// west, with 0.01 m range noise.
 std::vector<float> roomScan(double x, double y, double yaw, std::mt19937& rng) {
   const int n = 1081;
   std::vector<float> r(n, std::numeric_limits<float>::infinity());
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
   std::mt19937 rng(1);
   const int kScans = 200;
   std::vector<std::vector<float>> scans;
-  for (int k = 0; k < kScans; ++k) scans.push_back(roomScan(1.0 + 0.05 * k, 1.2, 0.0, rng));
+  for (int k = 0; k < kScans; ++k) scans.push_back(roomScan(11.0 - 0.05 * k, 1.2, M_PI, rng));
   ScanView v;
   v.count = 1081;
   v.angle_min = -0.75 * M_PI;
@@ -51,19 +52,22 @@ int main(int argc, char** argv) {
   v.range_max = 30.0;
   WallFollower wf;
   PlannerState st;
-  st.position = {1.0, 1.2, 1.5};
+  st.position = {11.0, 1.2, 1.5};
+  st.yaw = M_PI;
   using clk = std::chrono::steady_clock;
   std::vector<double> t_all, t_fit;
-  std::size_t side_pts = 0;
+  std::size_t side_pts = 0, fitted = 0, planner_side = 0;
   for (int rep = 0; rep < 5; ++rep)
     for (int k = 0; k < kScans; ++k) {
       v.ranges = scans[k].data();
-      st.position.x() = 1.0 + 0.05 * k;
+      st.position.x() = 11.0 - 0.05 * k;
       const auto t0 = clk::now();
       const PlannerReference r = wf.update(0.025 * (rep * kScans + k), v, st);
       const auto t1 = clk::now();
       if (!std::isfinite(r.yaw)) return 1;
       t_all.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      if (wf.debug().side_line.valid) ++fitted;
+      planner_side += wf.debug().side_line.inliers;
     }
   // Line fit alone on the side points of one scan (~half the beams).
   {
@@ -72,7 +76,7 @@ int main(int argc, char** argv) {
     extractPoints(v, {}, -M_PI, M_PI, sp);
     std::vector<Eigen::Vector2d> side;
     for (std::size_t i = 0; i < sp.points.size(); ++i)
-      if (sp.bearings[i] > 0.0) side.push_back(sp.points[i]);
+      if (sp.bearings[i] > 0.0 && sp.bearings[i] < 2.36) side.push_back(sp.points[i]);
     side_pts = side.size();
     WallLineFit fit;
     for (int k = 0; k < 500; ++k) {
@@ -98,7 +102,9 @@ int main(int argc, char** argv) {
   std::printf("%-28s %-22s %10.4f %6s %10s %s\n", "planner (1081 beams)", "mean per scan", m_all, "ms", "<= 0.3", pass ? "yes" : "NO");
   std::printf("%-28s %-22s %10.4f %6s %10s %s\n", "planner (1081 beams)", "p99 per scan", p_all, "ms", "-", "-");
   std::printf("%-28s %-22s %10.4f %6s %10s %s\n", "line fit (RANSAC+LSQ)", "mean per fit", m_fit, "ms", "-", "-");
-  std::printf("  (%zu side points per fit, %zu timed scans)\n", side_pts, t_all.size());
+  std::printf("  (%zu timed scans, side line fitted in %zu, %.0f inliers on average; fit alone on %zu points)\n",
+              t_all.size(), fitted, double(planner_side) / t_all.size(), side_pts);
+  if (fitted < t_all.size() / 2) return 1;  // the bench must exercise the line fit
   if (!out.empty()) {
     FILE* f = std::fopen(out.c_str(), "w");
     if (!f) return 1;

@@ -155,6 +155,8 @@ WallFollowParams WallFollowParams::effective() const {
   WallFollowParams e = *this;
   if (literal) {
     e.field.target_bearing = M_PI / 4.0;  // "left-front"
+    e.window_min = -M_PI;
+    e.window_max = M_PI;
     e.slow_distance = 0.0;
     e.corner_handling = false;
   }
@@ -227,7 +229,10 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     st.velocity.setZero();
     st.yaw = init_ ? yaw_ref_ : 0.0;
   }
-  debug_.status = extractPoints(scan, mount_, p_.window_min, p_.window_max, scan_points_);
+  // Beam window n1..n2, given for the left side and mirrored for the right.
+  const bool left = p_.side == Side::kLeft;
+  debug_.status = extractPoints(scan, mount_, left ? p_.window_min : -p_.window_max,
+                                left ? p_.window_max : -p_.window_min, scan_points_);
   if (debug_.status != ScanStatus::kOk || !state_ok) return holdCurrent(t, st);
   if (!init_) initialise(t, st);
   const double dt = clamp(t - t_last_, 0.0, 0.2);

@@ -101,13 +101,14 @@ inline Grid hall() {  // 20 x 12 m hall, a 2 x 1.5 m block on the south wall, a 
   g.finish();
   return g;
 }
-inline Grid corridorLoop() {  // 24 x 16 m outer, 3 m wide corridor around an inner block
+/// 24 x 16 m outer, a corridor of the given width [m] around an inner block.
+inline Grid corridorLoop(double width = 3.0) {
   Grid g(26, 18, 0.05);
   g.ox = g.oy = -1.0;
   g.box(0, 0, 24, 16);
-  g.fill(3, 3, 21, 13);
+  g.fill(width, width, 24 - width, 16 - width);
   g.flip_for_right = true;
-  g.sx = 12.0, g.sy = 1.5, g.syaw = M_PI;
+  g.sx = 12.0, g.sy = 0.5 * width, g.syaw = M_PI;
   g.finish();
   return g;
 }

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   }
   const std::string w = argv[1];
   harness::Grid g = w == "hall" ? harness::hall() : w == "corridor" ? harness::corridorLoop()
+                  : w == "corridor2.5" ? harness::corridorLoop(2.5) : w == "corridor2" ? harness::corridorLoop(2.0)
                   : w == "lroom" ? harness::lRoom() : harness::loadMapServer(w);
   WallFollowParams p;
   if (argc > 2 && std::string(argv[2]) == "right") p.side = Side::kRight;
@@ -39,6 +40,8 @@ int main(int argc, char** argv) {
     else if (k == "wn") p.velocity_bandwidth = v;
     else if (k == "lead") p.max_lead = v;
     else if (k == "vmax") p.max_speed = v;
+    else if (k == "wmin") p.window_min = v * M_PI / 180.0;
+    else if (k == "wmax") p.window_max = v * M_PI / 180.0;
     else if (k == "sx") g.sx = v;
     else if (k == "sy") g.sy = v;
     else if (k == "syaw") g.syaw = v;

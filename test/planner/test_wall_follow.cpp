@@ -93,11 +93,22 @@ TEST(PotentialField, RepulsionMatchesEq17ForOnePoint) {
 }
 
 TEST(PotentialField, CloseToLeftWallPushesRight) {
-  const SyntheticScan s(corridor(0.5, 2.5));
-  const WallFollowParams def;  // the planner's defaults
-  const Forces f = potentialField(points(s), Side::kLeft, def.field);
-  EXPECT_LT(f.total.y(), 0.0);
-  EXPECT_LT(f.repulsive.y() * -1.0, 0.0);  // repulsion points at the wall (subtracted)
+  // 0.5 m from the left wall of a 3 m corridor and alone by a wall: the planner's defaults
+  // (beam window, target bearing) give a force pushing right, for both sides mirrored.
+  for (double other : {2.5, 30.0}) {
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const double sg = side == Side::kLeft ? 1.0 : -1.0;
+      const SyntheticScan s(side == Side::kLeft ? corridor(0.5, other) : corridor(other, 0.5));
+      WallFollowParams p;
+      p.side = side;
+      WallFollower wf(p);
+      wf.update(0.0, s.view, PlannerState{});
+      const Forces& f = wf.debug().forces;
+      EXPECT_LT(sg * f.total.y(), other > 10.0 ? -0.05 : 0.0) << other;  // away from the wall
+      EXPECT_GT(sg * f.repulsive.y(), 0.0) << other;   // W points at the wall (subtracted)
+      EXPECT_LT(sg * wf.debug().velocity_body.y(), 0.0) << other;
+    }
+  }
 }
 
 TEST(PotentialField, OutOfRangeBeamsDroppedFromK) {

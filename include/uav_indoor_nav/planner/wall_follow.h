@@ -63,7 +63,7 @@ struct PotentialFieldParams {
   double sigma1 = 2.0;           // attractive width sigma1 [m] (paper)
   double sigma2 = 1.0;           // repulsive width sigma2 [m] (paper)
   double target_distance = 2.0;  // |T| [m] (paper: 2 m ahead)
-  double target_bearing = 8.0 * M_PI / 180.0; // angle of T off the heading toward the followed side [rad]
+  double target_bearing = 12.0 * M_PI / 180.0;  // T off the heading toward the followed side [rad] (measured)
   double repulsive_gain = 1.0;   // multiplies eq. 17 (1 = paper)
 };
 
@@ -115,7 +115,10 @@ struct WallFollowParams {
   PotentialFieldParams field;
   LineFitParams line;
   double heading_rate = 5.0;     // a [% of the heading difference per scan] (paper)
-  double window_min = -135.0 * M_PI / 180.0;     // beam window n1..n2 as laser bearings [rad] (full 270 deg)
+  // Beam window n1..n2 as laser bearings [rad] for the left side (mirrored for the right):
+  // the followed side and the front. With the full 270 deg the opposite wall both doubles K
+  // and pushes back, so 0.5 m from a wall in a 3 m corridor eq. 15 pulled toward it (measured).
+  double window_min = -45.0 * M_PI / 180.0;
   double window_max = 135.0 * M_PI / 180.0;
   double side_min = 10.0 * M_PI / 180.0;       // followed side's points for the line fit: bearings [rad]
   double side_max = 135.0 * M_PI / 180.0;       //   (mirrored for the right side)
@@ -141,7 +144,8 @@ struct WallFollowParams {
   double gap_length = 1.5;       // [m] of travel
   double lost_turn_rate = 0.6;   // heading turn toward the side when lost [rad/s]
   double lost_turn_max = 3.2;    // at most this much turning per loss [rad]
-  /// The literal law of the paper: target bearing 45 deg, no frontal slow-down, no corner logic.
+  /// The literal law of the paper: target bearing 45 deg, all beams (n1..n2 = the full scan),
+  /// no frontal slow-down, no corner logic.
   bool literal = false;
   /// Copy with literal applied.
   WallFollowParams effective() const;
