@@ -2,8 +2,20 @@
 <class_libraries>
 
   <!-- controller -->
+  <library path="lib/libuav_controller_nodelet">
+    <class name="uav_indoor_nav/ControllerNodelet" type="uav_indoor_nav::ControllerNodelet"
+           base_class_type="nodelet::Nodelet">
+      <description>Outer-loop controller (Table I gains, feed-forward through the design models):
+        odom + reference -> control/input, one per state message.</description>
+    </class>
+  </library>
 
   <!-- simulator -->
+  <library path="lib/libuav_simulator_nodelet">
+    <class name="uav_indoor_nav/SimulatorNodelet" type="uav_indoor_nav::SimulatorNodelet" base_class_type="nodelet::Nodelet">
+      <description>MRPT hall simulator: identified quadrotor model at 1 ms on /clock, laser, camera, IMU, baro, ground truth; lock-stepped.</description>
+    </class>
+  </library>
 
   <!-- flow -->
 
