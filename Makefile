@@ -13,6 +13,7 @@ deps:
 	@bash $(ROOT)/scripts/install_deps.sh
 
 build: deps
+	@bash $(ROOT)/scripts/link_workspace.sh
 	@$(ENV) catkin_make -C $(WS) $(CATKIN_ARGS) -j$(JOBS) 2>&1 | bash $(ROOT)/scripts/quiet_build.sh
 
 test: build

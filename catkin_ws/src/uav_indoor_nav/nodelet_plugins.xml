@@ -1,0 +1,1 @@
+../../../nodelet_plugins.xml
