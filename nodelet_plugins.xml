@@ -40,5 +40,13 @@
   </library>
 
   <!-- system -->
+  <library path="lib/libuav_system_nodelet">
+    <class name="uav_indoor_nav/MountsNodelet" type="uav_indoor_nav::MountsNodelet" base_class_type="nodelet::Nodelet">
+      <description>Static TFs base_link -> laser and base_link -> camera_optical from parameters (real vehicles).</description>
+    </class>
+    <class name="uav_indoor_nav/ZeroCopyCheckNodelet" type="uav_indoor_nav::ZeroCopyCheckNodelet" base_class_type="nodelet::Nodelet">
+      <description>Publishes, from inside the manager, how many received messages were the very published buffers.</description>
+    </class>
+  </library>
 
 </class_libraries>

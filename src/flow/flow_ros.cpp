@@ -1,6 +1,7 @@
 #include "uav_indoor_nav/flow/flow_ros.h"
 
 #include <cv_bridge/cv_bridge.h>
+#include "uav_indoor_nav/common/zero_copy_ledger.h"
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_eigen/tf2_eigen.h>
 
@@ -161,6 +162,7 @@ void FlowRos::updateMounting() {
 }
 
 void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
+  ZeroCopyLedger::instance().noteReceived(image_sub_.getTopic(), "flow", msg.get());
   const auto wall0 = std::chrono::steady_clock::now();
   uav_indoor_nav::FlowStatusPtr status(new uav_indoor_nav::FlowStatus);
   status->header = msg->header;

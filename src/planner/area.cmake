@@ -4,7 +4,7 @@ add_library(uav_planner src/planner/wall_follow.cpp)
 target_link_libraries(uav_planner ${PCL_LIBRARIES})
 
 add_library(uav_planner_nodelet src/planner/wall_follow_nodelet.cpp)
-target_link_libraries(uav_planner_nodelet uav_planner ${catkin_LIBRARIES})
+target_link_libraries(uav_planner_nodelet uav_planner uav_common ${catkin_LIBRARIES})
 add_dependencies(uav_planner_nodelet ${UAV_GENERATED_DEPS})
 
 # make bench: per-scan time of the planner on 1081-beam scans.

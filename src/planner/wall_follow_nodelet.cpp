@@ -14,6 +14,8 @@
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2/utils.h>
+
+#include "uav_indoor_nav/common/zero_copy_ledger.h"
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -126,6 +128,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
   }
 
   void onScan(const sensor_msgs::LaserScan::ConstPtr& scan) {
+    ZeroCopyLedger::instance().noteReceived(scan_sub_.getTopic(), "planner", scan.get());
     std::lock_guard<std::mutex> lock(mutex_);
     const double t = scan->header.stamp.toSec();
     auto ref = boost::make_shared<uav_indoor_nav::Reference>();

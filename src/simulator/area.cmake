@@ -20,7 +20,7 @@ target_link_libraries(uav_sim_core uav_sim_sensors uav_world uav_model)
 add_library(uav_simulator_nodelet src/simulator/simulator_nodelet.cpp)
 # (not UAV_GENERATED_DEPS: its _gencfg target exists only once some area has a cfg/*.cfg)
 add_dependencies(uav_simulator_nodelet ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
-target_link_libraries(uav_simulator_nodelet uav_sim_core ${catkin_LIBRARIES})
+target_link_libraries(uav_simulator_nodelet uav_sim_core uav_common ${catkin_LIBRARIES})
 
 add_executable(bench_simulator src/simulator/bench_simulator.cpp)
 target_link_libraries(bench_simulator uav_sim_core)

@@ -28,6 +28,7 @@
 #include "uav_indoor_nav/ControlInput.h"
 #include "uav_indoor_nav/FlowStatus.h"
 #include "uav_indoor_nav/Reference.h"
+#include "uav_indoor_nav/common/zero_copy_ledger.h"
 #include "uav_indoor_nav/simulator/simulation.h"
 
 namespace uav_indoor_nav {
@@ -305,6 +306,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         m->range_min = static_cast<float>(lc.range_min);
         m->range_max = static_cast<float>(lc.range_max);
         m->ranges = ranges;
+        ZeroCopyLedger::instance().notePublished(scan_pub_.getTopic(), m.get());
         scan_pub_.publish(m);
       }
       if (due.image) {
@@ -321,6 +323,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         sim_->render(view);
         sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo(camera_info_));
         info->header = img->header;
+        ZeroCopyLedger::instance().notePublished(image_pub_.getTopic(), img.get());
         image_pub_.publish(img);
         info_pub_.publish(info);
       }

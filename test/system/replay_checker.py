@@ -1,0 +1,77 @@
+#!/usr/bin/python3
+"""Records a simulated flight (sim.launch, images included), replays it through flow and
+estimator (replay.launch), and checks that the replayed estimate matches the live one: the
+horizontal position at every common stamp within ~tolerance_m (default 0.05 m).
+Each flight runs on its own ROS master (roslaunch -p); the rostest master only hosts this test."""
+import json
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import rosbag
+import rospy
+import rostest
+
+
+def free_port():
+    return 13000 + random.Random(os.getpid()).randrange(2000)
+
+
+def launch(args, port, log_path, timeout_s):
+    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port)
+    with open(log_path, "w") as log:
+        return subprocess.run(["roslaunch", "-p", str(port), "uav_indoor_nav"] + args, env=env, stdout=log,
+                              stderr=subprocess.STDOUT, timeout=timeout_s).returncode
+
+
+def odom_by_stamp(bag_path, topic):
+    out = {}
+    with rosbag.Bag(bag_path) as bag:
+        for _, msg, _ in bag.read_messages(topics=[topic]):
+            p = msg.pose.pose.position
+            out[msg.header.stamp.to_nsec()] = (p.x, p.y, p.z)
+    return out
+
+
+class ReplayMatchesLive(unittest.TestCase):
+    def test_replay(self):
+        duration = float(rospy.get_param("~duration", 15.0))
+        tolerance = float(rospy.get_param("~tolerance_m", 0.05))
+        work = tempfile.mkdtemp(prefix="uav_replay_")
+        live_dir, replay_dir = os.path.join(work, "live"), os.path.join(work, "replay")
+        os.makedirs(live_dir)
+        os.makedirs(replay_dir)
+        port = free_port()
+        rc = launch(["sim.launch", "duration:=%g" % duration, "record:=true", "record_images:=true",
+                     "results_dir:=" + live_dir, "seed:=3"], port, os.path.join(live_dir, "launch.log"), 600)
+        bag = os.path.join(live_dir, "flight.bag")
+        self.assertTrue(os.path.exists(bag), "no flight.bag recorded (exit %d); see %s/launch.log" % (rc, live_dir))
+        rc = launch(["replay.launch", "bag:=" + bag, "duration:=%g" % (duration - 1.0), "results_dir:=" + replay_dir],
+                    port + 1, os.path.join(replay_dir, "launch.log"), 600)
+        replay_bag = os.path.join(replay_dir, "replay.bag")
+        self.assertTrue(os.path.exists(replay_bag), "no replay.bag (exit %d); see %s/launch.log" % (rc, replay_dir))
+
+        live = odom_by_stamp(bag, "/odom")
+        replayed = odom_by_stamp(replay_bag, "/odom")
+        common = sorted(set(live) & set(replayed))
+        self.assertGreater(len(live), 40 * duration * 0.8, "live flight has too few odom samples")
+        self.assertGreater(len(common), 0.8 * 50 * (duration - 2.0),
+                           "only %d replayed estimates share a stamp with the %d live ones" % (len(common), len(live)))
+        errs = [math.hypot(live[s][0] - replayed[s][0], live[s][1] - replayed[s][1]) for s in common]
+        worst = max(errs)
+        rms = math.sqrt(sum(e * e for e in errs) / len(errs))
+        with open(os.path.join(replay_dir, "metrics.json")) as f:
+            m = json.load(f)
+        print("replay vs live: %d common stamps, horizontal position difference max %.4f m, rms %.4f m; "
+              "replayed flow_velocity_rmse_mps %s, est_velocity_rmse_mps %s (results in %s)"
+              % (len(common), worst, rms, m.get("flow_velocity_rmse_mps"), m.get("est_velocity_rmse_mps"), work))
+        self.assertLessEqual(worst, tolerance)
+
+
+if __name__ == "__main__":
+    rospy.init_node("replay_checker")
+    rostest.rosrun("uav_indoor_nav", "replay_matches_live", ReplayMatchesLive, sys.argv)
