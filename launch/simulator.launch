@@ -9,6 +9,7 @@
   <arg name="push_at" default="-1" doc="sim time [s] of a 1 m/s horizontal velocity kick; negative: none"/>
   <arg name="push_speed" default="1.0" doc="[m/s]"/>
   <arg name="push_direction" default="1.5707963" doc="map-frame (ENU) direction of the kick [rad]"/>
+  <arg name="push_duration" default="0.1" doc="[s] the kick is a shove this long, felt by the IMU (0: an instantaneous jump)"/>
   <arg name="camera_info_url" default="file://$(find uav_indoor_nav)/config/camera_down.yaml" doc="camera_calibration_parsers YAML (file:// or a path)"/>
   <arg name="lockstep" default="true" doc="wait for flow/status, reference, control/input while they have publishers"/>
   <arg name="lockstep_timeout" default="2.0" doc="wall-clock seconds before a lockstep wait gives up with a warning"/>
@@ -30,6 +31,7 @@
     <param name="push_at" value="$(arg push_at)"/>
     <param name="push_speed" value="$(arg push_speed)"/>
     <param name="push_direction" value="$(arg push_direction)"/>
+    <param name="push_duration" value="$(arg push_duration)"/>
     <param name="camera_info_url" value="$(arg camera_info_url)"/>
     <param name="lockstep" value="$(arg lockstep)"/>
     <param name="lockstep_timeout" value="$(arg lockstep_timeout)"/>

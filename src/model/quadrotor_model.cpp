@@ -51,6 +51,8 @@ void QuadrotorModel::reset(const Eigen::Vector3d& position_ned, double yaw_ned) 
   yaw_ = frames::wrapAngle(yaw_ned);
   time_ = 0.0;
   last_u_ = StickInput{};
+  kick_accel_.setZero();
+  kick_left_ = 0.0;
 }
 
 void QuadrotorModel::step(const StickInput& u_in) {
@@ -78,11 +80,28 @@ void QuadrotorModel::step(const StickInput& u_in) {
   position_.z() += w_inf * dt_ + (w0 - w_inf) * (1.0 - heave_a_) / p_.h5_pole;
   velocity_.z() = w1;
   yaw_ = frames::wrapAngle(yaw_ + p_.h4_gain * u.ped * dt_);
+  if (kick_left_ > 0.0) {  // constant extra acceleration for tau <= dt of this step
+    const double tau = std::min(dt_, kick_left_);
+    position_ += kick_accel_ * tau * (dt_ - 0.5 * tau);
+    velocity_ += kick_accel_ * tau;
+    kick_left_ -= tau;
+    if (kick_left_ <= 1e-12) {
+      kick_left_ = 0.0;
+      kick_accel_.setZero();
+    }
+  }
   last_u_ = u;
   time_ += dt_;
 }
 
-void QuadrotorModel::applyVelocityKick(const Eigen::Vector3d& dv_ned) { velocity_ += dv_ned; }
+void QuadrotorModel::applyVelocityKick(const Eigen::Vector3d& dv_ned, double duration) {
+  if (!(duration > 0.0)) {
+    velocity_ += dv_ned;
+    return;
+  }
+  kick_accel_ = dv_ned / duration;
+  kick_left_ = duration;
+}
 
 double QuadrotorModel::roll() const { return angle(x_lat_); }
 double QuadrotorModel::pitch() const { return -angle(x_lon_); }
@@ -100,7 +119,7 @@ Eigen::Vector3d QuadrotorModel::accelerationNed() const {
   Eigen::Vector3d a;
   a.head<2>() = -p_.h2_pole * velocity_.head<2>() + p_.h2_gain * (angle(x_lon_) * fwd + angle(x_lat_) * right);
   a.z() = -p_.h5_pole * velocity_.z() + p_.h5_gain * last_u_.col;
-  return a;
+  return a + kick_accel_;
 }
 
 Eigen::Vector3d QuadrotorModel::specificForceFrd() const {

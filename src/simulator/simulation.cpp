@@ -56,7 +56,7 @@ Due Simulation::step(const model::StickInput& u) {
     // Paper's disturbance test: an instantaneous horizontal velocity change.
     const Eigen::Vector3d dv_enu(cfg_.push_speed * std::cos(cfg_.push_direction),
                                  cfg_.push_speed * std::sin(cfg_.push_direction), 0.0);
-    model_.applyVelocityKick(frames::enuToNed(dv_enu));
+    model_.applyVelocityKick(frames::enuToNed(dv_enu), cfg_.push_duration);
     pushed_ = true;
     d.push = true;
   }

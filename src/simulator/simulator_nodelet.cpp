@@ -101,6 +101,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
     pnh.param("push_at", cfg.push_at, cfg.push_at);
     pnh.param("push_speed", cfg.push_speed, cfg.push_speed);
     pnh.param("push_direction", cfg.push_direction, cfg.push_direction);
+    pnh.param("push_duration", cfg.push_duration, cfg.push_duration);
     pnh.param("noise", cfg.noise, cfg.noise);
     pnh.param("camera", cfg.camera, cfg.camera);
     pnh.param("lockstep", lockstep_, true);

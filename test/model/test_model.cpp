@@ -104,3 +104,21 @@ TEST(QuadrotorModel, AccelerometerReadsGravityAtHoverAndMatchesVelocity) {
   EXPECT_FALSE((StickInput{0, 1.5, 0, 0}).valid());
   EXPECT_TRUE((StickInput{0, 1.0, -1.0, 0}).valid());
 }
+
+TEST(QuadrotorModel, PushIsAShoveTheAccelerometerFeels) {
+  QuadrotorModel m(ModelParams{}, 0.001);
+  m.reset({0, 0, -1.5}, 0.0);
+  m.applyVelocityKick({0.0, 1.0, 0.0}, 0.1);
+  double felt = 0.0;  // integral of the specific force's east component (level body: = accel)
+  for (int i = 0; i < 100; ++i) {
+    felt += m.specificForceFrd().y() * m.dt();
+    m.step(StickInput{});
+  }
+  EXPECT_NEAR(m.velocityNed().y(), 1.0 * std::exp(-0.09508 * 0.05), 0.01);  // drag over the shove
+  EXPECT_NEAR(felt, 1.0, 0.02);
+  for (int i = 0; i < 100; ++i) m.step(StickInput{});
+  EXPECT_NEAR(m.accelerationNed().y(), -0.09508 * m.velocityNed().y(), 1e-9);  // shove over
+  QuadrotorModel jump(ModelParams{}, 0.001);
+  jump.applyVelocityKick({1.0, 0.0, 0.0});
+  EXPECT_DOUBLE_EQ(jump.velocityNed().x(), 1.0);
+}

@@ -42,8 +42,10 @@ class QuadrotorModel {
   void reset(const Eigen::Vector3d& position_ned, double yaw_ned);
   /// Advances one step dt with the stick input held (values saturated to [-1, 1]).
   void step(const StickInput& u);
-  /// Instantaneous change of the world velocity (the paper's push disturbance) [m/s].
-  void applyVelocityKick(const Eigen::Vector3d& dv_ned);
+  /// The paper's push disturbance: a change dv_ned [m/s] of the world velocity, spread as a
+  /// constant extra acceleration over `duration` [s] (so the accelerometer feels it, as it
+  /// would feel a real shove); duration <= 0: an instantaneous jump no sensor feels.
+  void applyVelocityKick(const Eigen::Vector3d& dv_ned, double duration = 0.0);
 
   double dt() const { return dt_; }
   double time() const { return time_; }
@@ -79,6 +81,8 @@ class QuadrotorModel {
   Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();
   double yaw_ = 0.0, time_ = 0.0;
   StickInput last_u_;
+  Eigen::Vector3d kick_accel_ = Eigen::Vector3d::Zero();  // [m/s^2], while kick_left_ > 0
+  double kick_left_ = 0.0;                                 // [s]
   double heave_a_ = 0.0, heave_b_ = 0.0;
 };
 

@@ -25,6 +25,7 @@ struct SimulationConfig {
   double push_at = -1.0;         // [s] sim time of the push; < 0: none
   double push_speed = 1.0;       // [m/s] horizontal velocity kick (paper's disturbance test)
   double push_direction = M_PI_2;  // [rad] map-frame (ENU) direction of the kick
+  double push_duration = 0.1;    // [s] the kick is a shove this long (felt by the IMU); 0: a jump
   bool camera = true;            // false: no renderer (laser/IMU only)
   int imu_every = 10, baro_every = 20, truth_every = 20, scan_every = 25;  // [steps]
   double camera_rate = 30.0;     // [Hz]

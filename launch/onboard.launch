@@ -1,0 +1,61 @@
+<!-- The onboard stack for the vehicle's own computer, without the simulator: flow, estimator,
+     wall follower and controller in one nodelet manager, plus the sensor mountings (TF).
+     Point the *_topic args at your drivers' topics, e.g.
+       roslaunch uav_indoor_nav onboard.launch imu_topic:=/sbg/imu scan_topic:=/hokuyo/scan
+     Inputs: imu (sensor_msgs/Imu: orientation + linear_acceleration, FLU, orientation in a
+     gravity-aligned ENU frame), barometer (sensor_msgs/FluidPressure, Pa), downward camera
+     (sensor_msgs/Image + CameraInfo), laser (sensor_msgs/LaserScan). Output: control/input
+     (uav_indoor_nav/ControlInput) for the vehicle's stick-command interface; odom + TF. -->
+<launch>
+  <arg name="manager" default="uav_manager"/>
+  <arg name="imu_topic" default="imu/data"/>
+  <arg name="baro_topic" default="baro/pressure"/>
+  <arg name="image_topic" default="camera/image_raw"/>
+  <arg name="camera_info_topic" default="camera/camera_info"/>
+  <arg name="scan_topic" default="scan"/>
+  <arg name="control_topic" default="control/input"/>
+  <arg name="mode" default="wall_follow" doc="wall_follow | hover"/>
+  <arg name="side" default="left" doc="left | right"/>
+  <arg name="height" default="1.5" doc="flight height [m]"/>
+  <arg name="initial_height" default="0.0" doc="height when the estimator starts [m] (0: on the ground)"/>
+  <arg name="mount_sensors" default="true" doc="publish base_link -> laser / camera_optical (set false if your URDF does)"/>
+  <arg name="laser_mount" default="[0.0, 0.0, 0.10, 0.0, 0.0, 0.0]" doc="[x, y, z, roll, pitch, yaw] m, rad in base_link"/>
+  <arg name="camera_mount" default="[0.0, 0.0, 0.0, 3.14159265, 0.0, -1.57079633]" doc="optical frame, looking down"/>
+
+  <include file="$(find uav_indoor_nav)/launch/manager.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+
+  <group>
+    <remap from="imu/data" to="$(arg imu_topic)"/>
+    <remap from="baro/pressure" to="$(arg baro_topic)"/>
+    <remap from="camera/image_raw" to="$(arg image_topic)"/>
+    <remap from="camera/camera_info" to="$(arg camera_info_topic)"/>
+    <remap from="scan" to="$(arg scan_topic)"/>
+    <remap from="control/input" to="$(arg control_topic)"/>
+    <include file="$(find uav_indoor_nav)/launch/flow.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="baro_initial_height_m" value="$(arg initial_height)"/>
+    </include>
+    <include file="$(find uav_indoor_nav)/launch/estimator.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="initial_height" value="$(arg initial_height)"/>
+    </include>
+    <include file="$(find uav_indoor_nav)/launch/planner.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="mode" value="$(arg mode)"/>
+      <arg name="side" value="$(arg side)"/>
+      <arg name="height" value="$(arg height)"/>
+      <arg name="scan_topic" value="$(arg scan_topic)"/>
+    </include>
+    <include file="$(find uav_indoor_nav)/launch/controller.launch">
+      <arg name="manager" value="$(arg manager)"/>
+    </include>
+  </group>
+
+  <node if="$(arg mount_sensors)" pkg="nodelet" type="nodelet" name="mounts"
+        args="load uav_indoor_nav/MountsNodelet $(arg manager)">
+    <rosparam param="laser_mount" subst_value="true">$(arg laser_mount)</rosparam>
+    <rosparam param="camera_mount" subst_value="true">$(arg camera_mount)</rosparam>
+  </node>
+</launch>
