@@ -345,8 +345,10 @@ class Metrics:
         if em is not None and truth.shape[0] >= 2:
             tp = interp_rows(em[-1:, 0], truth[:, 0], truth[:, 1:3])
             err = float(np.linalg.norm(em[-1, 1:3] - tp[0]))
-        line = ("[metrics] t %7.1f s  distance %7.2f m  clearance %5.2f m  estimate error %6.3f m"
-                % (now - self.t_start, dist, c, err))
+        def fmt(v, spec):
+            return spec % v if np.isfinite(v) else "n/a"
+        line = ("[metrics] t %7.1f s  distance %s m  clearance %s m  estimate error %s m"
+                % (now - self.t_start, fmt(dist, "%7.2f"), fmt(c, "%5.2f"), fmt(err, "%6.3f")))
         print(line, flush=True)
         self.progress_pub.publish(String(line))
 
