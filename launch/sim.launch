@@ -37,21 +37,14 @@
     <arg name="floor_texture" value="$(arg floor_texture)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="push_at" value="$(arg push_at)"/>
-    <!-- Start stepping once the controller and the metrics node are up (add flow/status and
-         reference here when the flow and planner launches are enabled). -->
-    <arg name="start_after_publishers" value="[control/input, metrics/progress]"/>
+    <!-- Start stepping once every lock-stepped nodelet and the metrics node are up. -->
+    <arg name="start_after_publishers" value="[control/input, flow/status, odom, reference, metrics/progress]"/>
     <!-- Stop stepping a little after the metrics node ends the flight (exit_when_done:=false). -->
     <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>
   </include>
 
-  <!-- The flow, estimator and planner launches are written in other branches. The lead
-       enables each include here when its launch file is in main (flow and estimator run and
-       are scored whatever state_source is; the planner holds position when mode:=hover), and
-       then adds their lock-stepped topics to start_after_publishers above:
-       [control/input, metrics/progress, flow/status, odom, reference].
-       Until the planner is in, the controller's hold-the-first-state behaviour gives hover.
-       Until the estimator is in, fly with state_source:=truth (with estimate the controller
-       gets no state, and the simulator waits out its lockstep timeout on every tick).
+  <!-- Flow and estimator run and are scored whatever state_source is; the planner and the
+       controller are fed state_topic. mode:=hover makes the planner hold position. -->
   <include file="$(find uav_indoor_nav)/launch/flow.launch">
     <arg name="manager" value="$(arg manager)"/>
   </include>
@@ -61,11 +54,10 @@
   </include>
   <include file="$(find uav_indoor_nav)/launch/planner.launch">
     <arg name="manager" value="$(arg manager)"/>
-    <arg name="state" value="$(arg state_topic)"/>
+    <arg name="state_topic" value="$(arg state_topic)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="side" value="$(arg side)"/>
   </include>
-  -->
 
   <include file="$(find uav_indoor_nav)/launch/controller.launch">
     <arg name="manager" value="$(arg manager)"/>

@@ -343,8 +343,10 @@ class Metrics:
         err = float("nan")
         em = self.estimate_in_map(est)
         if em is not None and truth.shape[0] >= 2:
-            tp = interp_rows(em[-1:, 0], truth[:, 0], truth[:, 1:3])
-            err = float(np.linalg.norm(em[-1, 1:3] - tp[0]))
+            em = em[em[:, 0] <= truth[-1, 0]]  # the newest estimate that truth already covers
+            if em.shape[0]:
+                tp = interp_rows(em[-1:, 0], truth[:, 0], truth[:, 1:3])
+                err = float(np.linalg.norm(em[-1, 1:3] - tp[0]))
         def fmt(v, spec):
             return spec % v if np.isfinite(v) else "n/a"
         line = ("[metrics] t %7.1f s  distance %s m  clearance %s m  estimate error %s m"
