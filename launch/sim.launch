@@ -65,6 +65,8 @@
   </include>
 
   <node pkg="uav_indoor_nav" type="metrics_node.py" name="metrics" output="screen" required="$(arg exit_when_done)">
+    <!-- It reads sim time from the ground-truth stamps; the 1 kHz /clock would only load it. -->
+    <remap from="/clock" to="/metrics/unused_clock"/>
     <param name="duration" value="$(arg duration)"/>
     <param name="results_dir" value="$(arg results_dir)"/>
     <param name="world" value="$(arg world)"/>

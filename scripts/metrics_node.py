@@ -13,14 +13,15 @@ Inputs (all optional but ground truth; a metric whose inputs never arrived is nu
   flow/twist              geometry_msgs/TwistWithCovarianceStamped, body FLU, stamp = middle
                           of the frame interval
   flow/status             uav_indoor_nav/FlowStatus, one per camera frame
-  /clock                  via use_sim_time
+  /tf_static              map -> odom (the start pose)
 
 The flight spans sim time [t_start, t_start + duration], t_start = ~t_start (default 0, where the
-simulator's clock starts); samples stamped before t_start are left out.
+simulator's clock starts); samples stamped before t_start are left out. Sim time is taken from
+the ground-truth stamps, so /clock (1 kHz) need not reach this node (sim.launch remaps it away).
 
 Definitions (keys of metrics.json):
-  sim_time_s            sim seconds from t_start to the end
-  wall_time_s           wall seconds from the first sim clock to the end; real_time_factor =
+  sim_time_s            sim seconds from t_start to the last ground-truth stamp
+  wall_time_s           wall seconds from the first ground truth to the end; real_time_factor =
                         sim / wall
   distance_flown_m      sum of the horizontal (x, y) ground-truth position increments
   collisions            contact events: times the clearance went from >= body_radius (0.43 m)
@@ -62,10 +63,10 @@ import time
 
 import numpy as np
 import rospy
-import tf2_ros
 import yaml
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
+from tf2_msgs.msg import TFMessage
 from std_msgs.msg import Float64, String
 from uav_indoor_nav.msg import FlowStatus
 
@@ -209,6 +210,7 @@ class Metrics:
         self.push_skip_s = float(rospy.get_param("~push_skip_s", 8.0))
         self.push_radius_m = float(rospy.get_param("~push_radius_m", 0.2))
         self.map_frame = rospy.get_param("~map_frame", "map")
+        self.stall_timeout = float(rospy.get_param("~stall_timeout", 60.0))
         self.odom_frame = rospy.get_param("~odom_frame", "odom")
         self.start = None
         # The flight is sim time [t_start, t_start + duration]; the simulator starts its clock at 0.
@@ -225,14 +227,17 @@ class Metrics:
         self.map_T_odom = None  # (R 3x3, p 3) from TF, looked up once (static)
         self.finished = False
 
-        self.tf_buffer = tf2_ros.Buffer()
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.static_tf = {}       # (parent, child) -> (R, p), from /tf_static
+        self.latest_truth_t = None
+        # Queues long enough that a busy CPU delays but never drops a sample.
+        q = 5000
         self.subs = [
-            rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=200),
-            rospy.Subscriber("ground_truth/clearance", Float64, self.on_clearance, queue_size=200),
-            rospy.Subscriber("odom", Odometry, self.on_estimate, queue_size=200),
-            rospy.Subscriber("flow/twist", TwistWithCovarianceStamped, self.on_flow, queue_size=200),
-            rospy.Subscriber("flow/status", FlowStatus, self.on_flow_status, queue_size=200),
+            rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=q),
+            rospy.Subscriber("ground_truth/clearance", Float64, self.on_clearance, queue_size=q),
+            rospy.Subscriber("odom", Odometry, self.on_estimate, queue_size=q),
+            rospy.Subscriber("flow/twist", TwistWithCovarianceStamped, self.on_flow, queue_size=q),
+            rospy.Subscriber("flow/status", FlowStatus, self.on_flow_status, queue_size=q),
+            rospy.Subscriber("/tf_static", TFMessage, self.on_tf_static, queue_size=100),
         ]
         # Advertised once the ground-truth topics are connected (bounded wait): the simulator
         # waits for this publisher (start_after_publishers), so the flight starts with this node
@@ -250,12 +255,23 @@ class Metrics:
         p, v = msg.pose.pose.position, msg.twist.twist.linear
         r = quat_to_matrix(msg.pose.pose.orientation)
         vw = r.dot([v.x, v.y, v.z])
+        t = msg.header.stamp.to_sec()
         with self.lock:
-            self.truth.append((msg.header.stamp.to_sec(), p.x, p.y, p.z, vw[0], vw[1], vw[2], v.x, v.y))
+            self.truth.append((t, p.x, p.y, p.z, vw[0], vw[1], vw[2], v.x, v.y))
+            self.latest_truth_t = t if self.latest_truth_t is None else max(self.latest_truth_t, t)
 
     def on_clearance(self, msg):
+        # std_msgs/Float64 has no stamp: it is published on the ground-truth tick, so it gets the
+        # newest ground-truth stamp (only the order within the clearance series matters).
         with self.lock:
-            self.clearance.append((rospy.get_time(), msg.data))
+            self.clearance.append((self.latest_truth_t if self.latest_truth_t is not None else 0.0, msg.data))
+
+    def on_tf_static(self, msg):
+        with self.lock:
+            for tf in msg.transforms:
+                t = tf.transform.translation
+                self.static_tf[(tf.header.frame_id.lstrip("/"), tf.child_frame_id.lstrip("/"))] = (
+                    quat_to_matrix(tf.transform.rotation), np.array([t.x, t.y, t.z]))
 
     def on_estimate(self, msg):
         p, v = msg.pose.pose.position, msg.twist.twist.linear
@@ -282,37 +298,35 @@ class Metrics:
         if self.estimate_frame == self.map_frame:
             self.map_T_odom = (np.eye(3), np.zeros(3))
             return self.map_T_odom
-        try:
-            tf = self.tf_buffer.lookup_transform(self.map_frame, self.estimate_frame, rospy.Time(0))
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
-            return None
-        t = tf.transform.translation
-        self.map_T_odom = (quat_to_matrix(tf.transform.rotation), np.array([t.x, t.y, t.z]))
+        with self.lock:
+            self.map_T_odom = self.static_tf.get((self.map_frame, self.estimate_frame.lstrip("/")))
         return self.map_T_odom
 
     def snapshot(self):
-        """Copies of the records, limited to the flight span [t_start, ...)."""
+        """Copies of the records, limited to the flight span [t_start, t_start + duration]."""
         with self.lock:
             arrays = (np.array(self.truth, dtype=float).reshape(-1, 9),
                       np.array(self.estimate, dtype=float).reshape(-1, 7),
                       np.array(self.clearance, dtype=float).reshape(-1, 2),
                       np.array(self.flow, dtype=float).reshape(-1, 3))
             frames, valid = self.flow_frames, self.flow_valid
-        arrays = tuple(a[a[:, 0] >= self.t_start] for a in arrays)
+        end = self.t_start + self.duration + 1e-6
+        arrays = tuple(a[(a[:, 0] >= self.t_start) & (a[:, 0] <= end)] for a in arrays)
         return arrays + (frames, valid)
 
     def start_xy(self, truth):
         """The start (= hover hold) point: the static map -> odom origin (= start_pose), which
         the simulator publishes; the first ground-truth sample if that TF never came."""
         if self.start is None:
-            try:
-                tf = self.tf_buffer.lookup_transform(self.map_frame, self.odom_frame, rospy.Time(0))
-                self.start = np.array([tf.transform.translation.x, tf.transform.translation.y])
-            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
-                if truth.shape[0]:
-                    rospy.logwarn("metrics: no TF %s -> %s; the start is the first ground-truth sample",
-                                  self.map_frame, self.odom_frame)
-                    return truth[0, 1:3]
+            with self.lock:
+                tf = self.static_tf.get((self.map_frame, self.odom_frame))
+            if tf is not None:
+                self.start = tf[1][:2].copy()
+            elif truth.shape[0]:
+                rospy.logwarn("metrics: no static TF %s -> %s; the start is the first ground-truth sample",
+                              self.map_frame, self.odom_frame)
+                return truth[0, 1:3]
+            else:
                 return None
         return self.start
 
@@ -450,32 +464,44 @@ class Metrics:
                 print("[metrics] %-24s %s" % (k, v), flush=True)
         print("[metrics] samples %s" % m["samples"], flush=True)
 
+    def sim_now(self):
+        with self.lock:
+            return self.latest_truth_t
+
     def run(self):
-        # Wait for the sim clock to start (use_sim_time: 0 until the first /clock).
-        while not rospy.is_shutdown() and rospy.get_time() == 0.0:
+        # Sim time is read from the ground-truth stamps (50 Hz, on the 20 ms grid), not from
+        # /clock: this node does not subscribe /clock at 1 kHz (sim.launch remaps it away), so a
+        # busy CPU cannot make its clock lag or its end come late.
+        while not rospy.is_shutdown() and self.sim_now() is None:
             time.sleep(0.01)
         if rospy.is_shutdown():
             return
-        first_clock = rospy.get_time()
         wall_start = time.time()
-        if first_clock > self.t_start + 1.0:
-            rospy.logwarn("metrics: first sim clock %.3f s is past the flight start %.3f s; the samples "
-                          "before it are missing", first_clock, self.t_start)
+        if self.sim_now() > self.t_start + 1.0:
+            rospy.logwarn("metrics: first ground truth at %.3f s is past the flight start %.3f s; the samples "
+                          "before it are missing", self.sim_now(), self.t_start)
         next_progress = self.t_start + self.progress_period
         end = self.t_start + self.duration
         rospy.loginfo("metrics: flight from sim %.3f s for %.1f sim s; results in %s",
                       self.t_start, self.duration, self.results_dir)
+        last_t, last_change = self.sim_now(), time.time()
         while not rospy.is_shutdown():
-            now = rospy.get_time()
-            if now >= next_progress:
+            now = self.sim_now()
+            if now >= next_progress - 1e-9:
                 self.progress(now)
                 next_progress += self.progress_period
-            if now >= end:
+            if now >= end - 1e-9:
                 break
-            time.sleep(0.02)  # wall; polling the sim clock, publishes nothing the flight uses
-        # wall_time_s is measured from the first clock seen (the simulator's start, as it waits
+            if now != last_t:
+                last_t, last_change = now, time.time()
+            elif time.time() - last_change > self.stall_timeout:
+                rospy.logerr("metrics: no ground truth for %.0f s (wall) at sim %.3f s; ending the flight",
+                             self.stall_timeout, now)
+                break
+            time.sleep(0.02)  # wall; polling, publishes nothing the flight uses
+        # wall_time_s is measured from the first ground truth (the simulator's start, as it waits
         # for this node's publisher before stepping).
-        self.finish(rospy.get_time() - self.t_start, time.time() - wall_start)
+        self.finish(min(self.sim_now(), end) - self.t_start, time.time() - wall_start)
         rospy.signal_shutdown("flight of %.1f sim s done" % self.duration)
 
 
