@@ -37,15 +37,14 @@
     <arg name="floor_texture" value="$(arg floor_texture)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="push_at" value="$(arg push_at)"/>
-    <!-- Start stepping once every lock-stepped consumer and the metrics node are up. -->
-
-    <arg name="start_after_publishers" value="[control/input, metrics/progress, flow/status, odom, reference]"/>
+    <!-- Start stepping once every lock-stepped nodelet and the metrics node are up. -->
+    <arg name="start_after_publishers" value="[control/input, flow/status, odom, reference, metrics/progress]"/>
     <!-- Stop stepping a little after the metrics node ends the flight (exit_when_done:=false). -->
     <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>
   </include>
 
-  <!-- Flow and estimator run and are scored whatever state_source is; the planner holds
-       position when mode:=hover. -->
+  <!-- Flow and estimator run and are scored whatever state_source is; the planner and the
+       controller are fed state_topic. mode:=hover makes the planner hold position. -->
   <include file="$(find uav_indoor_nav)/launch/flow.launch">
     <arg name="manager" value="$(arg manager)"/>
   </include>
@@ -66,6 +65,8 @@
   </include>
 
   <node pkg="uav_indoor_nav" type="metrics_node.py" name="metrics" output="screen" required="$(arg exit_when_done)">
+    <!-- It reads sim time from the ground-truth stamps; the 1 kHz /clock would only load it. -->
+    <remap from="/clock" to="/metrics/unused_clock"/>
     <param name="duration" value="$(arg duration)"/>
     <param name="results_dir" value="$(arg results_dir)"/>
     <param name="world" value="$(arg world)"/>
