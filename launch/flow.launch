@@ -4,11 +4,13 @@
 <launch>
   <arg name="manager" default="uav_manager" doc="name of the nodelet manager to join"/>
   <arg name="method" default="joint" doc="translation estimator: paper | constrained | joint"/>
+  <arg name="rotation_source" default="gyro" doc="rotation between frames: attitude (eq. 11) | gyro"/>
   <arg name="base_frame" default="base_link"/>
   <arg name="camera_frame" default="camera_optical"/>
   <arg name="baro_initial_height_m" default="1.5" doc="height of the first baro sample (used until odom exists)"/>
   <node pkg="nodelet" type="nodelet" name="flow" args="load uav_indoor_nav/FlowNodelet $(arg manager)" output="screen">
     <param name="method" value="$(arg method)"/>
+    <param name="rotation_source" value="$(arg rotation_source)"/>
     <param name="base_frame" value="$(arg base_frame)"/>
     <param name="camera_frame" value="$(arg camera_frame)"/>
     <param name="baro_initial_height_m" value="$(arg baro_initial_height_m)"/>

@@ -3,7 +3,7 @@
 // a known flight: speeds up to 1 m/s, roll/pitch swings of +-10 deg, 1.5 m height, pixel
 // noise sigma 2, AHRS noise at the DESIGN.md floors). ROS-free; one core
 // (cv::setNumThreads(1), Ceres single-threaded).
-//   bench_flow [--out results/bench_flow.json] [--frames N] [--features N] [--window PX] [--levels N]
+//   bench_flow [--out results/bench_flow.json] [--frames N] [--features N] [--window PX] [--levels N] [--method paper|constrained|joint] [--rotation attitude|gyro]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -56,6 +56,8 @@ double median(std::vector<double> v) {
 
 const TranslationMethod kMethods[] = {TranslationMethod::kPaper, TranslationMethod::kConstrained,
                                       TranslationMethod::kJoint};
+const RotationSource kSources[] = {RotationSource::kAttitude, RotationSource::kGyro};
+constexpr int kVariants = 6;  // methods x rotation sources
 
 struct MethodStats {
   int valid{0};
@@ -73,7 +75,7 @@ class NoisyAhrs {
   }
   void fillUntil(double t_end, AttitudeBuffer* buf) {
     std::normal_distribution<double> rp(0.0, 0.1 * M_PI / 180.0), yw(0.0, 0.2 * M_PI / 180.0),
-        gyro(0.0, 0.005);
+        gyro(0.0, 0.003);  // the simulator's gyro_sigma
     while (next_ <= t_end + 1e-9) {
       const double t = next_;
       const synthetic::Truth tr = synthetic::flight(t);
@@ -100,18 +102,24 @@ class NoisyAhrs {
 int main(int argc, char** argv) {
   std::string out;
   int frames = 600, features = -1, window = -1, levels = -1;  // -1: FlowConfig defaults
+  FlowConfig defaults;
+  TranslationMethod method = defaults.method;
+  RotationSource source = defaults.rotation_source;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
     else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--features") && i + 1 < argc) features = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--window") && i + 1 < argc) window = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--levels") && i + 1 < argc) levels = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--method") && i + 1 < argc) methodFromName(argv[++i], &method);
+    else if (!std::strcmp(argv[i], "--rotation") && i + 1 < argc) rotationSourceFromName(argv[++i], &source);
   }
   cv::setNumThreads(1);  // one core, as the target says
   const CameraIntrinsics K;
   CameraMounting mount = CameraMounting::lookingDown();
   mount.t_bc = Eigen::Vector3d(0.05, 0.0, -0.05);
-  FlowConfig defaults;
+  defaults.method = method;  // the one checked against the targets
+  defaults.rotation_source = source;
   if (features > 0) defaults.max_features = features;
   if (window > 0) defaults.lk_window_px = window;
   if (levels >= 0) defaults.lk_levels = levels;
@@ -131,12 +139,16 @@ int main(int argc, char** argv) {
     NoisyAhrs ahrs(23);
     AttitudeBuffer att(0.05, 0.02);
     std::vector<FlowVelocity> flows;
-    for (TranslationMethod m : kMethods) {
-      FlowConfig c = defaults;
-      c.method = m;
-      flows.emplace_back(c, K, mount);
-    }
-    std::vector<MethodStats> stats(3);
+    std::vector<FlowConfig> cfgs;
+    for (RotationSource src : kSources)
+      for (TranslationMethod m : kMethods) {
+        FlowConfig c = defaults;
+        c.method = m;
+        c.rotation_source = src;
+        cfgs.push_back(c);
+        flows.emplace_back(c, K, mount);
+      }
+    std::vector<MethodStats> stats(kVariants);
     cv::Mat prev_gray;
     for (int k = 0; k < frames; ++k) {
       const double t = 1.0 + k / 30.0;
@@ -167,7 +179,11 @@ int main(int argc, char** argv) {
         lat_bare.push_back(ms(a, Clock::now()));
       }
       prev_gray = img;
-      for (int m = 0; m < 3; ++m) {
+      for (int m = 0; m < kVariants; ++m) {
+        double t_prev;
+        info.has_gyro_rotation =
+            flows[m].previousStamp(&t_prev) && t_prev < t &&
+            att.integrateRates(t_prev, t, &info.q_from_previous) == LookupStatus::kOk;
         const auto a = Clock::now();
         const double c0 = threadMs();
         const FlowResult r = flows[m].process(img, info);
@@ -183,12 +199,14 @@ int main(int argc, char** argv) {
         ++stats[m].valid;
       }
     }
-    double rmse[3];
-    for (int m = 0; m < 3; ++m) {
+    double rmse[kVariants];
+    for (int m = 0; m < kVariants; ++m) {
       rmse[m] = stats[m].valid ? std::sqrt(stats[m].sum_sq / stats[m].valid) : NAN;
       const double vf = double(stats[m].valid) / (frames - 1);
-      const bool is_default = kMethods[m] == defaults.method;
-      const std::string tag = texture + "_" + methodName(kMethods[m]);
+      const bool is_default = cfgs[m].method == defaults.method &&
+                              cfgs[m].rotation_source == defaults.rotation_source;
+      const std::string tag = texture + "_" + methodName(cfgs[m].method) + "_" +
+                              rotationSourceName(cfgs[m].rotation_source);
       rows.push_back({"flow", "velocity_rmse_" + tag, rmse[m], "m/s",
                       is_default ? "<= 0.05" : "info", !is_default || rmse[m] <= 0.05});
       rows.push_back({"flow", "valid_fraction_" + tag, vf, "",
@@ -199,8 +217,10 @@ int main(int argc, char** argv) {
         cpu_pipeline = stats[m].cpu;
       }
     }
-    rows.push_back({"flow", "constrained_minus_paper_rmse_" + texture, rmse[1] - rmse[0], "m/s",
-                    "<= 0", rmse[1] <= rmse[0]});
+    for (int s = 0; s < 2; ++s)  // the constrained estimator against the paper's, same R
+      rows.push_back({"flow",
+                      "constrained_minus_paper_rmse_" + texture + "_" + rotationSourceName(kSources[s]),
+                      rmse[3 * s + 1] - rmse[3 * s], "m/s", "<= 0", rmse[3 * s + 1] <= rmse[3 * s]});
   }
   const double lp = median(lat_pipeline), lb = median(lat_bare);
   const double cp = median(cpu_pipeline), cb = median(cpu_bare);

@@ -61,6 +61,10 @@ void FlowRos::reconfigureCb(uav_indoor_nav::FlowConfig& c, uint32_t) {
     ROS_WARN("flow: unknown method '%s' (paper, constrained, joint): keeping '%s'", c.method.c_str(),
              methodName(cfg_.method));
   cfg_.imu_rotation_sigma_rad = c.imu_rotation_sigma_rad;
+  cfg_.gyro_rotation_sigma_rad = c.gyro_rotation_sigma_rad;
+  if (!rotationSourceFromName(c.rotation_source, &cfg_.rotation_source))
+    ROS_WARN("flow: unknown rotation_source '%s' (attitude, gyro): keeping '%s'",
+             c.rotation_source.c_str(), rotationSourceName(cfg_.rotation_source));
   cfg_.min_inliers = c.min_inliers;
   cfg_.min_contrast = c.min_contrast;
   cfg_.max_residual_px = c.max_residual_px;
@@ -206,6 +210,12 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
   info.stamp = t;
   const LookupStatus a = attitude_.lookup(t, &info.q_wb);
   info.has_attitude = a == LookupStatus::kOk;
+  double t_prev = 0.0;
+  LookupStatus g = LookupStatus::kEmpty;
+  if (flow_->previousStamp(&t_prev) && t_prev < t) {
+    g = attitude_.integrateRates(t_prev, t, &info.q_from_previous);
+    info.has_gyro_rotation = g == LookupStatus::kOk;
+  }
   std::string height_why;
   info.has_height = heightAt(t, &info.height_m, &height_why);
   const FlowResult r = flow_->process(gray, info);
@@ -215,6 +225,8 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
   if (!r.valid) {
     std::string why = r.message;
     if (!info.has_attitude) why += std::string("; imu/data: ") + lookupStatusName(a);
+    if (cfg_.rotation_source == RotationSource::kGyro && !info.has_gyro_rotation)
+      why += std::string("; gyro: ") + lookupStatusName(g);
     if (!info.has_height) why += "; " + height_why;
     if (why.rfind("first frame", 0) != 0)
       ROS_WARN_THROTTLE(2.0, "flow: frame at %.3f gave no velocity: %s", t, why.c_str());
@@ -233,7 +245,7 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) tw->twist.covariance[6 * i + j] = r.velocity_cov(i, j);
   const double dt = 2.0 * (t - r.stamp);
-  const double sw = std::sqrt(2.0) * cfg_.imu_rotation_sigma_rad / std::max(dt, 1e-3);
+  const double sw = std::sqrt(2.0) * cfg_.rotationSigma() / std::max(dt, 1e-3);
   for (int i = 3; i < 6; ++i) tw->twist.covariance[6 * i + i] = sw * sw;
   twist_pub_.publish(tw);  // before the status, so a lock-stepped reader sees both
   status->quality = static_cast<float>(r.quality);

@@ -77,6 +77,7 @@ void FlowVelocity::setConfig(const FlowConfig& cfg) {
 void FlowVelocity::reset() {
   tracker_.reset();
   have_prev_ = false;
+  have_last_T_ = false;
 }
 
 FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
@@ -108,17 +109,45 @@ FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
     reset();
     return res;
   }
-  const Correspondences corr = tracker_.track(gray);
+  // The rotation of this interval (eq. 11: the second attitude measured, or carried on from
+  // the first by the gyro) and, if it is known, the LK prediction from it.
+  const double dt = have_prev_ ? info.stamp - prev_.stamp : 0.0;
+  Eigen::Quaterniond q_wb2 = info.q_wb;
+  bool have_rotation = have_prev_ && prev_.has_attitude && info.has_attitude;
+  if (cfg_.rotation_source == RotationSource::kGyro) {
+    have_rotation = have_rotation && info.has_gyro_rotation;
+    if (have_rotation) q_wb2 = prev_.q_wb * info.q_from_previous;
+  }
+  const bool have_height = have_prev_ && prev_.has_height && prev_.height_m > 0.0 &&
+                           std::isfinite(prev_.height_m);
+  FrameGeometry g{Eigen::Matrix3d::Identity(), Eigen::Vector3d::UnitZ(), 0.0};
+  cv::Matx33d predict;
+  bool use_predict = false;
+  if (have_rotation && have_height && dt > 0.0 && dt <= cfg_.max_dt_s) {
+    g = frameGeometry(prev_.q_wb, q_wb2, prev_.height_m, mount_);
+    Eigen::Vector3d T_pred = Eigen::Vector3d::Zero();
+    if (have_last_T_ && last_dt_ > 0.0) T_pred = last_T_ * (dt / last_dt_);
+    if (g.d > cfg_.min_height_m) {
+      Eigen::Matrix3d K, Ki;
+      K << K_.fx, 0, K_.cx, 0, K_.fy, K_.cy, 0, 0, 1;
+      Ki = K.inverse();
+      const Eigen::Matrix3d Hp = K * planeHomography(g.R, T_pred, g.N, g.d) * Ki;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) predict(r, c) = Hp(r, c);
+      use_predict = Hp.allFinite();
+    }
+  }
+  const Correspondences corr = tracker_.track(gray, use_predict ? &predict : nullptr);
   res.features = static_cast<int>(corr.curr.size());
   const bool had_prev = have_prev_ && corr.has_previous;
   const FrameInfo prev = prev_;
   prev_ = info;
   have_prev_ = true;
+  have_last_T_ = false;  // set again below if this interval gives a velocity
   if (!had_prev) {
     res.message = "first frame of a track sequence";
     return res;
   }
-  const double dt = info.stamp - prev.stamp;
   if (dt < cfg_.min_dt_s || dt > cfg_.max_dt_s) {
     std::snprintf(buf, sizeof(buf), "frame interval %.3f s outside [%.4f, %.3f]", dt,
                   cfg_.min_dt_s, cfg_.max_dt_s);
@@ -129,11 +158,14 @@ FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
     res.message = "no attitude at both image stamps";
     return res;
   }
-  if (!prev.has_height || !(prev.height_m > 0.0) || !std::isfinite(prev.height_m)) {
+  if (!have_rotation) {
+    res.message = "no gyro rotation between the two image stamps";
+    return res;
+  }
+  if (!have_height) {
     res.message = "no height";
     return res;
   }
-  const FrameGeometry g = frameGeometry(prev.q_wb, info.q_wb, prev.height_m, mount_);
   if (!(g.d > cfg_.min_height_m)) {
     std::snprintf(buf, sizeof(buf), "camera height %.2f m below %.2f m", g.d, cfg_.min_height_m);
     res.message = buf;
@@ -166,7 +198,7 @@ FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
     return res;
   }
   res.T = m.T;
-  res.velocity_body = bodyVelocity(m.T, m.R, dt, prev.q_wb, info.q_wb, mount_,
+  res.velocity_body = bodyVelocity(m.T, m.R, dt, prev.q_wb, q_wb2, mount_,
                                    &res.angular_velocity_body);
   if (!res.velocity_body.allFinite() || !res.angular_velocity_body.allFinite()) {
     res.message = "velocity not finite";
@@ -176,7 +208,7 @@ FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
   const double n = static_cast<double>(m.inliers);
   const double sp = std::max(res.residual_px, cfg_.pixel_sigma_floor_px);
   const double s_img = g.d * sp / (f * dt) / std::sqrt(n) * 2.0;
-  double s_rot = g.d * cfg_.imu_rotation_sigma_rad / dt;
+  double s_rot = g.d * cfg_.rotationSigma() / dt;
   if (cfg_.method == TranslationMethod::kJoint)
     s_rot = std::min(s_rot, g.d * 3.0 * sp / (f * std::sqrt(n)) / dt);
   const double fl2 = cfg_.velocity_sigma_floor_mps * cfg_.velocity_sigma_floor_mps;
@@ -187,6 +219,9 @@ FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
   res.quality = std::max(0.01, q_inl / (1.0 + (res.residual_px / r0) * (res.residual_px / r0)));
   res.stamp = 0.5 * (prev.stamp + info.stamp);
   res.valid = true;
+  have_last_T_ = true;
+  last_T_ = m.T;
+  last_dt_ = dt;
   return res;
 }
 

@@ -28,6 +28,17 @@ bool methodFromName(const std::string& name, TranslationMethod* m) {
   return true;
 }
 
+const char* rotationSourceName(RotationSource s) {
+  return s == RotationSource::kGyro ? "gyro" : "attitude";
+}
+
+bool rotationSourceFromName(const std::string& name, RotationSource* s) {
+  if (name == "attitude") *s = RotationSource::kAttitude;
+  else if (name == "gyro") *s = RotationSource::kGyro;
+  else return false;
+  return true;
+}
+
 Eigen::Matrix3d euclideanHomography(const Eigen::Matrix3d& H, const Points2d& x1) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(H);
   Eigen::Matrix3d He = H / svd.singularValues()(1);
@@ -306,7 +317,7 @@ MotionEstimate estimateMotion(const Points2d& x1, const Points2d& x2, const Eige
         Hfinal = planeHomography(R, T, N, d);
         break;
       case TranslationMethod::kJoint:
-        T = refineTranslationRotation(T, R, N, d, in1, in2, opt, cfg.imu_rotation_sigma_rad,
+        T = refineTranslationRotation(T, R, N, d, in1, in2, opt, cfg.rotationSigma(),
                                       cfg.tracking_sigma_px, &est.R);
         Hfinal = planeHomography(est.R, T, N, d);
         break;

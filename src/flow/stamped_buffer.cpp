@@ -49,6 +49,40 @@ LookupStatus AttitudeBuffer::lookup(double t, Eigen::Quaterniond* q) const {
   return LookupStatus::kOk;
 }
 
+namespace {
+Eigen::Quaterniond expMap(const Eigen::Vector3d& a) {
+  const double n = a.norm();
+  return n > 1e-15 ? Eigen::Quaterniond(Eigen::AngleAxisd(n, a / n)) : Eigen::Quaterniond::Identity();
+}
+}  // namespace
+
+LookupStatus AttitudeBuffer::integrateRates(double t1, double t2, Eigen::Quaterniond* q12) const {
+  if (samples_.empty()) return LookupStatus::kEmpty;
+  if (t1 < samples_.front().t) return LookupStatus::kBeforeFirst;
+  if (t2 > samples_.back().t + max_extrap_) return LookupStatus::kAfterLast;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  // rate at time t on the piecewise-linear interpolation of the samples
+  auto it = std::upper_bound(samples_.begin(), samples_.end(), t1,
+                             [](double s, const Sample& x) { return s < x.t; });
+  double t = t1;
+  while (t < t2) {
+    if (it == samples_.end()) {  // past the newest sample: hold its rate
+      q = q * expMap(samples_.back().w * (t2 - t));
+      break;
+    }
+    const Sample& b = *it;
+    const Sample& a = *(it - 1);
+    if (b.t - a.t > max_gap_) return LookupStatus::kGap;
+    const double te = std::min(t2, b.t);
+    auto rate = [&](double tt) { return a.w + (b.w - a.w) * ((tt - a.t) / (b.t - a.t)); };
+    q = q * expMap(0.5 * (rate(t) + rate(te)) * (te - t));
+    t = te;
+    ++it;
+  }
+  *q12 = q.normalized();
+  return LookupStatus::kOk;
+}
+
 bool ScalarBuffer::add(double t, double v) {
   if (!samples_.empty() && t <= samples_.back().first) return false;
   if (!std::isfinite(v)) return false;

@@ -224,3 +224,20 @@ TEST(StampedBuffer, AttitudeInterpolationGapAndExtrapolation) {
   EXPECT_NEAR(v, 2.0, 1e-12);
   EXPECT_EQ(h.lookup(0.25, &v), LookupStatus::kAfterLast);
 }
+
+TEST(StampedBuffer, GyroIntegration) {
+  AttitudeBuffer buf(0.05, 0.02);
+  // A constant body rate about a tilted axis: the rotation over [t1, t2] is exp(w (t2 - t1)).
+  const Eigen::Vector3d w(0.3, -0.2, 0.5);
+  for (int i = 0; i <= 20; ++i) buf.add(0.01 * i, Eigen::Quaterniond::Identity(), w);
+  Eigen::Quaterniond q;
+  ASSERT_EQ(buf.integrateRates(0.013, 0.046, &q), LookupStatus::kOk);
+  const Eigen::Quaterniond ref(Eigen::AngleAxisd(w.norm() * 0.033, w.normalized()));
+  EXPECT_LT(q.angularDistance(ref), 1e-12);
+  ASSERT_EQ(buf.integrateRates(0.19, 0.215, &q), LookupStatus::kOk);  // held past the newest
+  EXPECT_LT(q.angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * 0.025, w.normalized()))), 1e-12);
+  EXPECT_EQ(buf.integrateRates(0.19, 0.23, &q), LookupStatus::kAfterLast);
+  EXPECT_EQ(buf.integrateRates(-0.01, 0.02, &q), LookupStatus::kBeforeFirst);
+  buf.add(0.4, Eigen::Quaterniond::Identity(), w);  // a gap
+  EXPECT_EQ(buf.integrateRates(0.19, 0.3, &q), LookupStatus::kGap);
+}

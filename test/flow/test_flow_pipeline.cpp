@@ -46,6 +46,7 @@ struct RunStats {
 RunStats fly(const std::string& texture, TranslationMethod method, int frames) {
   FlowConfig cfg;
   cfg.method = method;
+  cfg.rotation_source = RotationSource::kAttitude;  // exact attitude at both stamps
   const CameraMounting mount = mounting();
   FlowVelocity flow(cfg, kK, mount);
   cv::RNG rng(99);
@@ -74,6 +75,12 @@ RunStats fly(const std::string& texture, TranslationMethod method, int frames) {
     ++st.valid;
   }
   return st;
+}
+
+FlowConfig attitudeConfig() {
+  FlowConfig c;
+  c.rotation_source = RotationSource::kAttitude;
+  return c;
 }
 
 FrameInfo goodInfo(double t) {
@@ -114,8 +121,46 @@ TEST(FlowPipeline, SyntheticFlightAccuracyAllMethods) {
   }
 }
 
+// The default rotation source: the rotation since the previous frame from the gyro (here
+// the exact one), which also predicts where the features go.
+TEST(FlowPipeline, SyntheticFlightGyroRotation) {
+  const CameraMounting mount = mounting();
+  FlowVelocity flow(FlowConfig(), kK, mount);
+  cv::RNG rng(99);
+  int valid = 0, frames = 60;
+  double ss = 0.0;
+  Eigen::Quaterniond q_prev = Eigen::Quaterniond::Identity();
+  for (int k = 0; k < frames; ++k) {
+    const double t = 2.0 + k / 30.0;
+    const synthetic::Truth tr = synthetic::flight(t);
+    Eigen::Matrix3d R_wc;
+    Eigen::Vector3d p_wc;
+    synthetic::cameraPose(tr, mount, &R_wc, &p_wc);
+    FrameInfo info = goodInfo(t);
+    info.q_wb = tr.q_wb;
+    info.height_m = tr.p_wb.z();
+    info.has_gyro_rotation = k > 0;
+    info.q_from_previous = k > 0 ? q_prev.inverse() * tr.q_wb : Eigen::Quaterniond::Identity();
+    q_prev = tr.q_wb;
+    const FlowResult r = flow.process(synthetic::render(floorOf("speckle"), kK, R_wc, p_wc, 2.0, rng), info);
+    if (!r.valid) continue;
+    ss += (r.velocity_body - synthetic::flight(r.stamp).velocityBody()).head<2>().squaredNorm();
+    ++valid;
+  }
+  EXPECT_EQ(valid, frames - 1);
+  EXPECT_LE(std::sqrt(ss / std::max(valid, 1)), 0.01);
+  // Without the gyro rotation the default configuration gives no velocity.
+  FrameInfo no_gyro = goodInfo(10.0);
+  const cv::Mat img = synthetic::render(floorOf("speckle"), kK, mount.R_bc, Eigen::Vector3d(0, 0, 1.5), 2.0, rng);
+  flow.process(img, no_gyro);
+  no_gyro.stamp = 10.033;
+  const FlowResult r = flow.process(img, no_gyro);
+  EXPECT_FALSE(r.valid);
+  EXPECT_NE(r.message.find("gyro"), std::string::npos) << r.message;
+}
+
 TEST(FlowPipeline, BlackSaturatedUniformGiveNoVelocity) {
-  FlowVelocity flow(FlowConfig(), kK, mounting());
+  FlowVelocity flow(attitudeConfig(), kK, mounting());
   const cv::Mat tex = synthetic::makeTexture("speckle", 1024, 3);
   const cv::Mat good = tex(cv::Rect(100, 100, 640, 480)).clone();
   double t = 0.0;
@@ -132,7 +177,7 @@ TEST(FlowPipeline, BlackSaturatedUniformGiveNoVelocity) {
 }
 
 TEST(FlowPipeline, SizeChangeStampsAttitudeAndHeight) {
-  FlowVelocity flow(FlowConfig(), kK, mounting());
+  FlowVelocity flow(attitudeConfig(), kK, mounting());
   const cv::Mat tex = synthetic::makeTexture("speckle", 1024, 3);
   const cv::Mat a = tex(cv::Rect(100, 100, 640, 480)).clone();
   const cv::Mat b = tex(cv::Rect(102, 100, 640, 480)).clone();
@@ -170,7 +215,7 @@ TEST(FlowPipeline, CovarianceGrowsWithFewerInliers) {
   double var[2];
   int inl[2];
   for (int k = 0; k < 2; ++k) {
-    FlowConfig cfg;
+    FlowConfig cfg = attitudeConfig();
     cfg.max_features = k == 0 ? 200 : 40;
     FlowVelocity flow(cfg, kK, mounting());
     flow.process(a, goodInfo(1.0));

@@ -23,7 +23,10 @@ class FeatureTracker {
   explicit FeatureTracker(const FlowConfig& cfg = FlowConfig()) : cfg_(cfg) {}
   void setConfig(const FlowConfig& cfg);
   /// Tracks the previous frame's features into `gray` (CV_8UC1). A change of size resets.
-  Correspondences track(const cv::Mat& gray);
+  /// predict (optional): a pixel homography previous -> this frame whose image of each
+  /// feature starts the LK search (rotation from the gyro, translation carried on), so fast
+  /// rotations stay inside the LK window.
+  Correspondences track(const cv::Mat& gray, const cv::Matx33d* predict = nullptr);
   void reset();
   std::size_t trackCount() const { return points_.size(); }
   /// Frames on which goodFeaturesToTrack ran since construction.

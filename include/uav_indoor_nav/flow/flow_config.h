@@ -13,6 +13,14 @@ enum class TranslationMethod {
   kJoint = 2,        ///< Ceres on T and a rotation correction with the IMU's R as a prior
 };
 const char* methodName(TranslationMethod m);
+
+/// Where the rotation R between the two frames comes from.
+enum class RotationSource {
+  kAttitude = 0,  ///< the AHRS attitude at both stamps (eq. 11, the paper's)
+  kGyro = 1,      ///< the body rates integrated between the two stamps
+};
+const char* rotationSourceName(RotationSource s);
+bool rotationSourceFromName(const std::string& name, RotationSource* s);
 bool methodFromName(const std::string& name, TranslationMethod* m);
 
 /// Pinhole intrinsics of the (rectified, undistorted) downward camera [px].
@@ -22,6 +30,11 @@ struct CameraIntrinsics {
 };
 
 struct FlowConfig {
+  /// sigma of the relative rotation of the configured source [rad]
+  double rotationSigma() const {
+    return rotation_source == RotationSource::kGyro ? gyro_rotation_sigma_rad
+                                                    : imu_rotation_sigma_rad;
+  }
   // Features (cv::goodFeaturesToTrack) and tracking (cv::calcOpticalFlowPyrLK).
   int max_features{100};        ///< feature budget per frame (bench_flow: 3 ms budget)
   double quality_level{0.01};   ///< goodFeaturesToTrack qualityLevel
@@ -42,7 +55,9 @@ struct FlowConfig {
   double huber_px{1.0};         ///< robust loss scale of the Ceres refinements [px]
   int ceres_iterations{10};
   TranslationMethod method{TranslationMethod::kJoint};
+  RotationSource rotation_source{RotationSource::kGyro};
   double imu_rotation_sigma_rad{0.0025};  ///< sigma of the IMU relative rotation (joint prior)
+  double gyro_rotation_sigma_rad{0.0003};  ///< same, for the gyro-integrated rotation
   double tracking_sigma_px{0.3};          ///< assumed LK point noise (joint prior weight)
   // Validity.
   int min_inliers{25};

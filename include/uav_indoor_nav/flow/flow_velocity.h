@@ -30,6 +30,10 @@ struct FrameInfo {
   Eigen::Quaterniond q_wb{Eigen::Quaterniond::Identity()};  ///< base_link in odom (ENU/FLU)
   bool has_height{false};
   double height_m{0.0};  ///< base_link height above the floor
+  /// Body rotation since the previous frame's stamp from the gyro (RotationSource::kGyro):
+  /// q_wb(this) = q_wb(previous) q_from_previous.
+  bool has_gyro_rotation{false};
+  Eigen::Quaterniond q_from_previous{Eigen::Quaterniond::Identity()};
 };
 
 struct FlowResult {
@@ -75,6 +79,11 @@ class FlowVelocity {
   /// One image (CV_8UC1). Always returns a result; valid only with a velocity.
   FlowResult process(const cv::Mat& gray, const FrameInfo& info);
   void reset();
+  /// Stamp of the frame the next one will be paired with, if any.
+  bool previousStamp(double* t) const {
+    if (have_prev_) *t = prev_.stamp;
+    return have_prev_;
+  }
 
  private:
   FlowConfig cfg_;
@@ -83,6 +92,9 @@ class FlowVelocity {
   FeatureTracker tracker_;
   bool have_prev_{false};
   FrameInfo prev_;
+  bool have_last_T_{false};  // translation of the last valid interval, for the LK prediction
+  Eigen::Vector3d last_T_{Eigen::Vector3d::Zero()};
+  double last_dt_{0.0};
 };
 
 }  // namespace flow

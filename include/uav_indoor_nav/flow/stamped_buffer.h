@@ -27,6 +27,9 @@ class AttitudeBuffer {
   bool add(double t, const Eigen::Quaterniond& q, const Eigen::Vector3d& omega_body);
   /// Slerp between the samples around t, or gyro extrapolation past the newest.
   LookupStatus lookup(double t, Eigen::Quaterniond* q) const;
+  /// Body rotation from t1 to t2 (q_wb(t2) = q_wb(t1) q12) from the body rates, trapezoidal
+  /// between samples, the newest rate held up to max_extrapolation past it.
+  LookupStatus integrateRates(double t1, double t2, Eigen::Quaterniond* q12) const;
   void clear() { samples_.clear(); }
   std::size_t size() const { return samples_.size(); }
 
