@@ -17,7 +17,7 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 add_library(uav_flow_nodelet src/flow/flow_ros.cpp src/flow/flow_nodelet.cpp)
-target_link_libraries(uav_flow_nodelet uav_flow ${catkin_LIBRARIES} ${OpenCV_LIBS})
+target_link_libraries(uav_flow_nodelet uav_flow uav_common ${catkin_LIBRARIES} ${OpenCV_LIBS})
 add_dependencies(uav_flow_nodelet ${UAV_GENERATED_DEPS})
 
 if(CATKIN_ENABLE_TESTING)

@@ -57,7 +57,7 @@ double median(std::vector<double> v) {
 const TranslationMethod kMethods[] = {TranslationMethod::kPaper, TranslationMethod::kConstrained,
                                       TranslationMethod::kJoint};
 const RotationSource kSources[] = {RotationSource::kAttitude, RotationSource::kGyro};
-constexpr int kVariants = 6;  // methods x rotation sources
+constexpr int kVariants = 7;  // methods x rotation sources, + the default re-detecting every frame
 
 struct MethodStats {
   int valid{0};
@@ -148,6 +148,12 @@ int main(int argc, char** argv) {
         cfgs.push_back(c);
         flows.emplace_back(c, K, mount);
       }
+    {
+      FlowConfig c = defaults;
+      c.redetect_every_frame = true;  // instead of keeping tracks and topping them up
+      cfgs.push_back(c);
+      flows.emplace_back(c, K, mount);
+    }
     std::vector<MethodStats> stats(kVariants);
     cv::Mat prev_gray;
     for (int k = 0; k < frames; ++k) {
@@ -204,9 +210,11 @@ int main(int argc, char** argv) {
       rmse[m] = stats[m].valid ? std::sqrt(stats[m].sum_sq / stats[m].valid) : NAN;
       const double vf = double(stats[m].valid) / (frames - 1);
       const bool is_default = cfgs[m].method == defaults.method &&
-                              cfgs[m].rotation_source == defaults.rotation_source;
+                              cfgs[m].rotation_source == defaults.rotation_source &&
+                              !cfgs[m].redetect_every_frame;
       const std::string tag = texture + "_" + methodName(cfgs[m].method) + "_" +
-                              rotationSourceName(cfgs[m].rotation_source);
+                              rotationSourceName(cfgs[m].rotation_source) +
+                              (cfgs[m].redetect_every_frame ? "_redetect" : "");
       rows.push_back({"flow", "velocity_rmse_" + tag, rmse[m], "m/s",
                       is_default ? "<= 0.05" : "info", !is_default || rmse[m] <= 0.05});
       rows.push_back({"flow", "valid_fraction_" + tag, vf, "",
