@@ -51,4 +51,14 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   add_rostest(test/estimator/estimator_replay.test ARGS bag:=${UAV_EST_BAG}
               DEPENDENCIES estimator_replay_bag estimator_replay_check uav_estimator_nodelet)
+  # A simulator flight (hall, hover on truth, 1 m/s push at 15 s, seed 5; record_sim_bag.launch),
+  # flow/twist added from its ground truth (make_estimator_bag --flow-from-bag).
+  add_rostest(test/estimator/estimator_replay.test
+              ARGS bag:=${CMAKE_CURRENT_SOURCE_DIR}/test/estimator/data/sim_hall_hover_push.bag
+                   start_x:=2.5 start_y:=13.5 min_distance:=0.5 min_samples:=1900
+              DEPENDENCIES estimator_replay_check uav_estimator_nodelet)
 endif()
+
+# Offline replay of a bag through the ROS-free estimator (no master), for analysis and tuning.
+add_executable(estimator_replay_offline src/estimator/replay_bag_offline.cpp)
+target_link_libraries(estimator_replay_offline uav_estimator ${catkin_LIBRARIES})

@@ -79,6 +79,7 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.baro_gate_chi2 = c.baro_gate_chi2;
   e.flow_gate_chi2 = c.flow_gate_chi2;
   e.max_consecutive_rejections = c.max_consecutive_rejections;
+  e.consistent_rejections = c.consistent_rejections;
   e.history_s = c.history;
   e.time_jump_reset_s = c.time_jump_reset;
   e.max_gap_s = c.max_gap;

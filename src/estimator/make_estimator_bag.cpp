@@ -3,9 +3,20 @@
 // force), baro/pressure, flow/twist (body FLU, stamped mid-frame, recorded at arrival) and
 // ground_truth/odom (map -> base_link_truth, twist in the body). Times are offset by 1000 s.
 //   make_estimator_bag --out file.bag [--duration 64] [--seed 31] [--hover] [--flow-cut START LEN]
+// or, for a simulator bag recorded before the flow nodelet existed:
+//   make_estimator_bag --out file.bag --flow-from-bag sim.bag [--seed 31]
+// copies imu/data, baro/pressure, ground_truth/odom and adds flow/twist made from the ground
+// truth: per camera frame (camera/camera_info stamps), the mean true body velocity over the
+// frame interval plus the synthetic flow noise (white + outliers), stamped at the middle of the
+// interval and recorded at the frame end (as FlowNodelet would publish it).
 #include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/CameraInfo.h>
+
+#include <algorithm>
+#include <random>
 #include <sensor_msgs/FluidPressure.h>
 #include <sensor_msgs/Imu.h>
 
@@ -35,10 +46,85 @@ geometry_msgs::Vector3 toMsg(const Eigen::Vector3d& v) {
   m.z = v.z();
   return m;
 }
+int flowFromBag(const std::string& in, const std::string& out, std::uint32_t seed) {
+  const estimator::SyntheticNoise noise;
+  rosbag::Bag src, dst;
+  try {
+    src.open(in, rosbag::bagmode::Read);
+    dst.open(out, rosbag::bagmode::Write);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_estimator_bag: %s\n", e.what());
+    return 1;
+  }
+  dst.setCompression(rosbag::compression::BZ2);
+  std::vector<std::pair<double, Eigen::Vector3d>> truth_v;  // (stamp, body FLU velocity)
+  std::vector<double> frames;
+  std::size_t copied = 0;
+  // Record times = the stamps, in the simulator's publishing order at one instant (flow, IMU,
+  // baro, truth): the lockstepped simulator publishes each message at its stamp, while
+  // rosbag record's receipt times interleave the topics at random.
+  const ros::Duration us(0, 1000);
+  for (const rosbag::MessageInstance& m : rosbag::View(src)) {
+    const std::string& topic = m.getTopic();
+    const std::string t = topic[0] == '/' ? topic.substr(1) : topic;
+    if (t == "imu/data") {
+      const auto i = m.instantiate<sensor_msgs::Imu>();
+      dst.write(t, i->header.stamp, *i);
+      ++copied;
+    } else if (t == "baro/pressure") {
+      const auto b = m.instantiate<sensor_msgs::FluidPressure>();
+      dst.write(t, b->header.stamp + us, *b);
+      ++copied;
+    } else if (t == "ground_truth/odom") {
+      const auto o = m.instantiate<nav_msgs::Odometry>();
+      dst.write(t, o->header.stamp + us + us, *o);
+      ++copied;
+      const auto& l = o->twist.twist.linear;
+      truth_v.emplace_back(o->header.stamp.toSec(), Eigen::Vector3d(l.x, l.y, l.z));
+    } else if (t == "camera/camera_info") {
+      frames.push_back(m.instantiate<sensor_msgs::CameraInfo>()->header.stamp.toSec());
+    }
+  }
+  std::sort(truth_v.begin(), truth_v.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(frames.begin(), frames.end());
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::size_t flows = 0;
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    const double t1 = frames[k - 1], t2 = frames[k];
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const auto& tv : truth_v)
+      if (tv.first > t1 - 1e-9 && tv.first <= t2 + 1e-9) {
+        sum += tv.second;
+        ++n;
+      }
+    if (n == 0) continue;
+    Eigen::Vector3d v = sum / n;
+    v.head<2>() += noise.flow_white * Eigen::Vector2d(gauss(rng), gauss(rng));
+    if (uni(rng) < noise.flow_outlier_probability)
+      v.head<2>() += noise.flow_outlier * Eigen::Vector2d(gauss(rng) > 0 ? 1 : -1, gauss(rng) > 0 ? 1 : -1);
+    geometry_msgs::TwistWithCovarianceStamped f;
+    f.header.stamp = ros::Time(0.5 * (t1 + t2));
+    f.header.frame_id = "base_link";
+    f.twist.twist.linear.x = v.x();
+    f.twist.twist.linear.y = v.y();
+    f.twist.covariance[0] = f.twist.covariance[7] = noise.flow_white * noise.flow_white;
+    f.twist.covariance[14] = 1e6;  // z not measured
+    dst.write("flow/twist", ros::Time(t2) - us, f);  // answered before the simulator goes on
+    ++flows;
+  }
+  dst.close();
+  std::printf("make_estimator_bag: %zu messages copied, %zu flow/twist from ground truth (%zu frames) -> %s\n",
+              copied, flows, frames.size(), out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out;
+  std::string out, from_bag;
   estimator::SyntheticPlan plan;
   plan.duration = 64.0;
   plan.seed = 31;
@@ -47,6 +133,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc) plan.duration = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) plan.seed = static_cast<std::uint32_t>(std::stoul(argv[++i]));
     else if (!std::strcmp(argv[i], "--hover")) plan.loop = false;
+    else if (!std::strcmp(argv[i], "--flow-from-bag") && i + 1 < argc) from_bag = argv[++i];
     else if (!std::strcmp(argv[i], "--flow-cut") && i + 2 < argc) {
       plan.flow_cut_start = std::stod(argv[++i]);
       plan.flow_cut_length = std::stod(argv[++i]);
@@ -59,6 +146,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: make_estimator_bag --out file.bag [--duration s] [--seed n] [--hover] [--flow-cut t len]\n");
     return 2;
   }
+  if (!from_bag.empty()) return flowFromBag(from_bag, out, plan.seed);
   const estimator::SyntheticNoise noise;
   const auto events = estimator::simulateFlight(plan, noise);
   rosbag::Bag bag;

@@ -239,26 +239,46 @@ void StateEstimator::setDecision(Measurement& m, Decision d) {
 }
 
 void StateEstimator::fuse(Measurement& m) {
-  int& rejections = m.kind == Kind::kBaro ? now_.baro_rejections : now_.flow_rejections;
-  const bool force = cfg_.max_consecutive_rejections > 0 && rejections >= cfg_.max_consecutive_rejections;
+  const bool baro = m.kind == Kind::kBaro;
+  int& rejections = baro ? now_.baro_rejections : now_.flow_rejections;
+  int& agreeing = baro ? now_.baro_agreeing : now_.flow_agreeing;
+  const double gate = baro ? cfg_.baro_gate_chi2 : cfg_.flow_gate_chi2;
+  const bool paper = cfg_.filter == FilterType::kPaper;
+  const Eigen::Vector3d p_est = paper ? now_.paper.position() : now_.bias.position();
+  const Eigen::Vector3d v_est = paper ? now_.paper.velocity() : now_.bias.velocity();
   UpdateStatus st;
-  if (m.kind == Kind::kBaro) {
+  if (baro) {
     const double var = cfg_.baro_sigma_m * cfg_.baro_sigma_m;
-    st = cfg_.filter == FilterType::kPaper ? now_.paper.updateHeight(m.z, var, cfg_.baro_gate_chi2, force)
-                                           : now_.bias.updateHeight(m.z, var, cfg_.baro_gate_chi2, force);
+    // Does this innovation agree with the last gated one (difference within the gate on 2 R)?
+    const double nu = m.z - p_est.z();
+    const bool agrees = rejections > 0 && (nu - now_.baro_nu) * (nu - now_.baro_nu) / (2.0 * var) <= gate;
+    const bool force = (cfg_.max_consecutive_rejections > 0 && rejections >= cfg_.max_consecutive_rejections) ||
+                       (cfg_.consistent_rejections > 1 && agrees && agreeing + 2 >= cfg_.consistent_rejections);
+    st = paper ? now_.paper.updateHeight(m.z, var, gate, force) : now_.bias.updateHeight(m.z, var, gate, force);
+    if (st == UpdateStatus::kRejectedGate) {
+      agreeing = agrees ? agreeing + 1 : 0;
+      now_.baro_nu = nu;
+    }
   } else {
     // Body to NED with the attitude at the stamp; the body z velocity (not measured by the
     // flow) is taken from the filter's own estimate.
     const Eigen::Matrix3d& R = m.r_ned_frd;
-    const Eigen::Vector3d v_est =
-        cfg_.filter == FilterType::kPaper ? now_.paper.velocity() : now_.bias.velocity();
     const double w_body = R.col(2).dot(v_est);
     const Eigen::Vector2d uv = R.topLeftCorner<2, 2>() * m.v + R.block<2, 1>(0, 2) * w_body;
     const Eigen::Matrix2d J = R.topLeftCorner<2, 2>();
     const Eigen::Matrix2d cov = J * m.cov * J.transpose();
-    st = cfg_.filter == FilterType::kPaper ? now_.paper.updateVelocity(uv, cov, cfg_.flow_gate_chi2, force)
-                                           : now_.bias.updateVelocity(uv, cov, cfg_.flow_gate_chi2, force);
+    const Eigen::Vector2d nu = uv - v_est.head<2>();
+    const Eigen::Vector2d d = nu - now_.flow_nu;
+    const bool agrees = rejections > 0 && d.dot((2.0 * cov).ldlt().solve(d)) <= gate;
+    const bool force = (cfg_.max_consecutive_rejections > 0 && rejections >= cfg_.max_consecutive_rejections) ||
+                       (cfg_.consistent_rejections > 1 && agrees && agreeing + 2 >= cfg_.consistent_rejections);
+    st = paper ? now_.paper.updateVelocity(uv, cov, gate, force) : now_.bias.updateVelocity(uv, cov, gate, force);
+    if (st == UpdateStatus::kRejectedGate) {
+      agreeing = agrees ? agreeing + 1 : 0;
+      now_.flow_nu = nu;
+    }
   }
+  if (st != UpdateStatus::kRejectedGate) agreeing = 0;
   // Innovation likelihood of this measurement (replaced on a re-run).
   if (m.in_nll) {
     nll_ -= m.nll;
@@ -269,7 +289,6 @@ void StateEstimator::fuse(Measurement& m) {
   if (st == UpdateStatus::kAccepted || st == UpdateStatus::kRejectedGate) {
     const double d2 = cfg_.filter == FilterType::kPaper ? now_.paper.lastMahalanobis2() : now_.bias.lastMahalanobis2();
     const double ld = cfg_.filter == FilterType::kPaper ? now_.paper.lastLogDetS() : now_.bias.lastLogDetS();
-    const double gate = m.kind == Kind::kBaro ? cfg_.baro_gate_chi2 : cfg_.flow_gate_chi2;
     m.nll = (gate > 0.0 ? std::min(d2, gate) : d2) + ld;
     m.in_nll = true;
     nll_ += m.nll;

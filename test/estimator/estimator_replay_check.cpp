@@ -47,7 +47,7 @@ TEST_F(ReplayCheck, AccuracyAgainstGroundTruth) {
   pnh.param("drift_percent_max", drift_max, 1.0);
   pnh.param("min_distance", min_distance, 20.0);
   pnh.param("min_samples", min_samples, 1000);
-  pnh.param("timeout", timeout, 240.0);  // [wall s] for the whole bag
+  pnh.param("timeout", timeout, 150.0);  // [wall s] for the whole bag
   pnh.param("idle", idle, 5.0);          // [wall s] without truth after the first: bag finished
   pnh.param("start_x", sx, 0.0);
   pnh.param("start_y", sy, 0.0);

@@ -69,6 +69,22 @@ TEST_P(Accuracy, FlowCutThreeSeconds) {
   EXPECT_LE(s.heightRmse(), 0.10);
 }
 
+TEST_P(Accuracy, PushIsFollowedNotGatedAway) {
+  // The paper's disturbance test: a 1 m/s kick. The accelerometer cannot see an instantaneous
+  // kick, so the first flow frames after it fail the gate; two that agree are fused.
+  SyntheticPlan p;
+  p.loop = false;
+  p.duration = 16.0;
+  p.seed = 26;
+  p.push_at = 10.0;
+  const auto ev = simulateFlight(p);
+  StateEstimator est(config(GetParam(), p.height));
+  const EstimatorScore s = replayFlight(ev, est, true);
+  EXPECT_GT(s.maxVelocityError(10.0, 10.1), 0.5);    // the kick itself
+  EXPECT_LE(s.maxVelocityError(10.2, 16.0), 0.05);   // followed within 0.2 s
+  EXPECT_GE(est.counters().flow_forced, 1u);
+}
+
 INSTANTIATE_TEST_SUITE_P(Filters, Accuracy, ::testing::Values(FilterType::kPaper, FilterType::kBias),
                          [](const auto& info) { return info.param == FilterType::kPaper ? "paper" : "bias"; });
 

@@ -29,7 +29,7 @@ enum class FilterType { kPaper, kBias };
 struct EstimatorConfig {
   FilterType filter = FilterType::kBias;
   double rate_hz = 50.0;  // filter and output rate (paper: 50 Hz)
-  // Q (diagonal, per second) for each filter; identified from simulated logs, see docs/ESTIMATOR.md.
+  // Q (diagonal, per second) for each filter; identified from simulated logs, see src/estimator/README.md.
   ProcessNoise paper_noise{1e-6, 1.4e-3, 0.0};
   ProcessNoise bias_noise{3e-5, 1.8e-5, 3e-6};
   InitialUncertainty initial;
@@ -39,6 +39,9 @@ struct EstimatorConfig {
   double baro_gate_chi2 = 10.83;   // Mahalanobis gate, chi^2 1 dof 99.9 % (<= 0: off)
   double flow_gate_chi2 = 13.82;   // chi^2 2 dof 99.9 % (<= 0: off)
   int max_consecutive_rejections = 10;  // then fuse with the covariance widened by the innovation
+  // Also fuse (widened) when this many consecutive gated innovations agree with each other
+  // within the gate (a real step such as a push, not outliers); 0: off.
+  int consistent_rejections = 2;
   double initial_height = 0.0;     // [m, up] added to the baro height (start height in the simulator)
   double p0_pa = 0.0;              // > 0: fixed P0 [Pa]; otherwise the mean of the first samples
   int baro_init_samples = 25;      // samples at rest averaged for P0
@@ -143,6 +146,9 @@ class StateEstimator {
     PaperKalmanFilter paper;
     BiasKalmanFilter bias;
     int baro_rejections = 0, flow_rejections = 0;  // consecutive gate rejections
+    int baro_agreeing = 0, flow_agreeing = 0;      // of which agree with the one before
+    double baro_nu = 0.0;                          // last gated innovations
+    Eigen::Vector2d flow_nu = Eigen::Vector2d::Zero();
   };
   struct Interval {
     double t0, t1;
