@@ -61,4 +61,4 @@ endif()
 
 # Offline replay of a bag through the ROS-free estimator (no master), for analysis and tuning.
 add_executable(estimator_replay_offline src/estimator/replay_bag_offline.cpp)
-target_link_libraries(estimator_replay_offline uav_estimator ${catkin_LIBRARIES})
+target_link_libraries(estimator_replay_offline uav_estimator_synth uav_estimator ${catkin_LIBRARIES})

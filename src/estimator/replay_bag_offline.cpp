@@ -1,49 +1,118 @@
+// estimator_replay_offline: replays a bag (imu/data, baro/pressure, flow/twist,
+// ground_truth/odom) through the ROS-free StateEstimator in bag order, without a master, and
+// prints the accuracy against ground truth (same definitions as metrics.json) and the counters.
+// For tuning Q/R on simulator bags and for looking into a failed replay test.
+//   estimator_replay_offline BAG [--filter paper|bias] [--initial-height 1.5]
+//                            [--start-x X --start-y Y --start-yaw YAW] [--verbose]
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
-#include <sensor_msgs/Imu.h>
 #include <sensor_msgs/FluidPressure.h>
-#include <nav_msgs/Odometry.h>
-#include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <sensor_msgs/Imu.h>
+
 #include <cstdio>
+#include <cstring>
 #include <map>
+#include <string>
+
 #include "uav_indoor_nav/common/frames.h"
 #include "uav_indoor_nav/estimator/state_estimator.h"
+#include "uav_indoor_nav/estimator/synthetic_flight.h"
+
 using namespace uav_indoor_nav;
-int main(int argc, char** argv){
-  rosbag::Bag bag(argv[1]);
-  estimator::EstimatorConfig c; c.initial_height = 1.5;
-  if (argc > 2 && std::string(argv[2]) == "paper") c.filter = estimator::FilterType::kPaper;
-  estimator::StateEstimator e(c);
-  std::map<long, estimator::EstimatorOutput> outs;
-  double sx=2.5, sy=13.5;
-  double sum=0; int n=0; double maxe=0, tmax=0;
-  for (const auto& m : rosbag::View(bag)) {
-    if (auto i = m.instantiate<sensor_msgs::Imu>()) {
-      estimator::ImuSample s; s.t = i->header.stamp.toSec();
-      s.q_ned_frd = frames::enuFluToNedFrd(Eigen::Quaterniond(i->orientation.w,i->orientation.x,i->orientation.y,i->orientation.z));
-      s.specific_force_frd = frames::fluToFrd(Eigen::Vector3d(i->linear_acceleration.x,i->linear_acceleration.y,i->linear_acceleration.z));
-      auto r = e.addImu(s);
-      if (r.reset) printf("reset at %.3f\n", s.t);
-      if (r.tick) outs[std::lround(e.output().t*1000)] = e.output();
-    } else if (auto b = m.instantiate<sensor_msgs::FluidPressure>()) {
-      e.addBaro(b->header.stamp.toSec(), b->fluid_pressure);
-    } else if (auto f = m.instantiate<geometry_msgs::TwistWithCovarianceStamped>()) {
-      estimator::FlowSample fs; fs.t = f->header.stamp.toSec();
-      fs.velocity_frd = Eigen::Vector2d(f->twist.twist.linear.x, -f->twist.twist.linear.y);
-      fs.covariance << f->twist.covariance[0], 0, 0, f->twist.covariance[7];
-      e.addFlow(fs);
-    } else if (auto o = m.instantiate<nav_msgs::Odometry>()) {
-      long k = std::lround(o->header.stamp.toSec()*1000);
-      auto it = outs.find(k); if (it == outs.end()) { continue; }
-      Eigen::Quaterniond q(o->pose.pose.orientation.w,o->pose.pose.orientation.x,o->pose.pose.orientation.y,o->pose.pose.orientation.z);
-      Eigen::Vector3d v_enu = q * Eigen::Vector3d(o->twist.twist.linear.x,o->twist.twist.linear.y,o->twist.twist.linear.z);
-      Eigen::Vector3d ve = frames::nedToEnu(it->second.velocity_ned);
-      Eigen::Vector3d pe = frames::nedToEnu(it->second.position_ned) + Eigen::Vector3d(sx,sy,0);
-      double err = (ve - v_enu).head<2>().norm();
-      sum += err*err; n++; if (err>maxe){maxe=err;tmax=k*1e-3;}
-      if (k % 1000 == 0 || (k > 14900 && k < 15800 && k % 40 == 0)) printf("t %.2f verr %.3f  v_true %.3f %.3f v_est %.3f %.3f  z %.3f/%.3f  p_err %.3f\n", k*1e-3, err, v_enu.x(), v_enu.y(), ve.x(), ve.y(), pe.z(), o->pose.pose.position.z, (pe - Eigen::Vector3d(o->pose.pose.position.x,o->pose.pose.position.y,o->pose.pose.position.z)).head<2>().norm());
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: estimator_replay_offline BAG [--filter paper|bias] [--initial-height H] "
+                         "[--start-x X] [--start-y Y] [--start-yaw YAW] [--verbose]\n");
+    return 2;
+  }
+  estimator::EstimatorConfig c;
+  c.initial_height = 1.5;
+  double sx = 0.0, sy = 0.0, syaw = 0.0;
+  bool verbose = false;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool more = i + 1 < argc;
+    if (a == "--filter" && more) c.filter = std::string(argv[++i]) == "paper" ? estimator::FilterType::kPaper
+                                                                               : estimator::FilterType::kBias;
+    else if (a == "--initial-height" && more) c.initial_height = std::stod(argv[++i]);
+    else if (a == "--start-x" && more) sx = std::stod(argv[++i]);
+    else if (a == "--start-y" && more) sy = std::stod(argv[++i]);
+    else if (a == "--start-yaw" && more) syaw = std::stod(argv[++i]);
+    else if (a == "--verbose") verbose = true;
+    else {
+      std::fprintf(stderr, "estimator_replay_offline: unknown argument '%s'\n", a.c_str());
+      return 2;
     }
   }
-  auto& k = e.counters();
-  printf("n %d rmse %.4f max %.3f at %.2f ticks %lu imu %lu baro %lu flow %lu gated baro %lu flow %lu forced %lu %lu too_old %lu back %lu nonpos %lu\n", n, std::sqrt(sum/n), maxe, tmax, k.ticks, k.imu, k.baro, k.flow, k.baro_gate_rejections, k.flow_gate_rejections, k.baro_forced, k.flow_forced, k.too_old, k.backwards, k.non_positive_dt);
+  rosbag::Bag bag;
+  try {
+    bag.open(argv[1], rosbag::bagmode::Read);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "estimator_replay_offline: %s\n", e.what());
+    return 1;
+  }
+  estimator::StateEstimator est(c);
+  // Estimates by tick (ms), in the map frame (ENU): p_map = T + Rz p_odom.
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(syaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d T(sx, sy, 0.0);
+  std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> outs;
+  std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> truths;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
+    if (auto i = m.instantiate<sensor_msgs::Imu>()) {
+      estimator::ImuSample s;
+      s.t = i->header.stamp.toSec();
+      const auto& q = i->orientation;
+      s.q_ned_frd = frames::enuFluToNedFrd(Eigen::Quaterniond(q.w, q.x, q.y, q.z));
+      const auto& a = i->linear_acceleration;
+      s.specific_force_frd = frames::fluToFrd(Eigen::Vector3d(a.x, a.y, a.z));
+      const auto r = est.addImu(s);
+      if (r.reset && verbose) std::printf("reset at %.3f\n", s.t);
+      if (r.tick) {
+        const auto& o = est.output();
+        outs[std::lround(o.t * 1000)] = {T + Rz * frames::nedToEnu(o.position_ned), Rz * frames::nedToEnu(o.velocity_ned)};
+      }
+    } else if (auto b = m.instantiate<sensor_msgs::FluidPressure>()) {
+      est.addBaro(b->header.stamp.toSec(), b->fluid_pressure);
+    } else if (auto f = m.instantiate<geometry_msgs::TwistWithCovarianceStamped>()) {
+      estimator::FlowSample fs;
+      fs.t = f->header.stamp.toSec();
+      fs.velocity_frd = Eigen::Vector2d(f->twist.twist.linear.x, -f->twist.twist.linear.y);
+      const auto& cv = f->twist.covariance;
+      if (cv[0] > 0.0 && cv[7] > 0.0) fs.covariance << cv[0], -cv[1], -cv[6], cv[7];
+      est.addFlow(fs);
+    } else if (auto o = m.instantiate<nav_msgs::Odometry>()) {
+      if (o->header.frame_id != "map") continue;  // ground truth only
+      const auto& q = o->pose.pose.orientation;
+      const auto& p = o->pose.pose.position;
+      const auto& l = o->twist.twist.linear;
+      truths[std::lround(o->header.stamp.toSec() * 1000)] = {
+          Eigen::Vector3d(p.x, p.y, p.z), Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized() * Eigen::Vector3d(l.x, l.y, l.z)};
+    }
+  }
+  estimator::EstimatorScore score;
+  for (const auto& t : truths) {
+    const auto e = outs.find(t.first);
+    if (e == outs.end()) continue;
+    score.add(t.first * 1e-3, frames::enuToNed(e->second.first), frames::enuToNed(e->second.second),
+              frames::enuToNed(t.second.first), frames::enuToNed(t.second.second));
+    if (verbose && t.first % 1000 == 0)
+      std::printf("t %7.2f  velocity error %.3f m/s  height error %+.3f m  horizontal error %.3f m\n", t.first * 1e-3,
+                  (e->second.second - t.second.second).head<2>().norm(), e->second.first.z() - t.second.first.z(),
+                  (e->second.first - t.second.first).head<2>().norm());
+  }
+  const auto& k = est.counters();
+  std::printf("%s filter: %zu pairs, %.1f m flown: est_height_rmse_m %.4f est_velocity_rmse_mps %.4f drift_percent %.3f "
+              "position_drift_m %.3f ate_rmse_m %.3f\n",
+              c.filter == estimator::FilterType::kPaper ? "paper" : "bias", score.samples(), score.distance(),
+              score.heightRmse(), score.velocityRmse(), score.driftPercent(), score.positionDrift(), score.ateRmse());
+  std::printf("counters: ticks %lu imu %lu baro %lu flow %lu | gated baro %lu flow %lu | forced baro %lu flow %lu | "
+              "non-finite %lu dt<=0 %lu backwards %lu too old %lu resets %lu\n",
+              (unsigned long)k.ticks, (unsigned long)k.imu, (unsigned long)k.baro, (unsigned long)k.flow,
+              (unsigned long)k.baro_gate_rejections, (unsigned long)k.flow_gate_rejections, (unsigned long)k.baro_forced,
+              (unsigned long)k.flow_forced, (unsigned long)k.non_finite, (unsigned long)k.non_positive_dt,
+              (unsigned long)k.backwards, (unsigned long)k.too_old, (unsigned long)k.resets);
+  return 0;
 }
