@@ -17,7 +17,7 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # EstimatorNodelet: thin ROS layer over uav_estimator.
-add_library(uav_estimator_nodelet src/estimator/estimator_ros.cpp src/estimator/estimator_nodelet.cpp)
+add_library(uav_estimator_nodelet src/estimator/estimator_nodelet.cpp src/estimator/estimator_ros.cpp)
 add_dependencies(uav_estimator_nodelet ${UAV_GENERATED_DEPS})
 target_link_libraries(uav_estimator_nodelet uav_estimator ${catkin_LIBRARIES})
 install(TARGETS uav_estimator uav_estimator_nodelet
@@ -49,13 +49,13 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET tests)
     add_dependencies(tests estimator_replay_bag estimator_replay_check)
   endif()
-  add_rostest(test/estimator/estimator_replay.test ARGS bag:=${UAV_EST_BAG}
+  add_rostest(test/estimator/estimator_replay.test ARGS bag:=${UAV_EST_BAG} name:=synthetic_loop
               DEPENDENCIES estimator_replay_bag estimator_replay_check uav_estimator_nodelet)
   # A simulator flight (hall, hover on truth, 1 m/s push at 15 s, seed 5; record_sim_bag.launch),
   # flow/twist added from its ground truth (make_estimator_bag --flow-from-bag).
   add_rostest(test/estimator/estimator_replay.test
               ARGS bag:=${CMAKE_CURRENT_SOURCE_DIR}/test/estimator/data/sim_hall_hover_push.bag
-                   start_x:=2.5 start_y:=13.5 min_distance:=0.5 min_samples:=1900
+                   start_x:=2.5 start_y:=13.5 min_distance:=0.5 min_samples:=1900 name:=sim_hall
               DEPENDENCIES estimator_replay_check uav_estimator_nodelet)
 endif()
 
