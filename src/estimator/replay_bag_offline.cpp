@@ -1,0 +1,118 @@
+// estimator_replay_offline: replays a bag (imu/data, baro/pressure, flow/twist,
+// ground_truth/odom) through the ROS-free StateEstimator in bag order, without a master, and
+// prints the accuracy against ground truth (same definitions as metrics.json) and the counters.
+// For tuning Q/R on simulator bags and for looking into a failed replay test.
+//   estimator_replay_offline BAG [--filter paper|bias] [--initial-height 1.5]
+//                            [--start-x X --start-y Y --start-yaw YAW] [--verbose]
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/FluidPressure.h>
+#include <sensor_msgs/Imu.h>
+
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+
+#include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/estimator/state_estimator.h"
+#include "uav_indoor_nav/estimator/synthetic_flight.h"
+
+using namespace uav_indoor_nav;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: estimator_replay_offline BAG [--filter paper|bias] [--initial-height H] "
+                         "[--start-x X] [--start-y Y] [--start-yaw YAW] [--verbose]\n");
+    return 2;
+  }
+  estimator::EstimatorConfig c;
+  c.initial_height = 1.5;
+  double sx = 0.0, sy = 0.0, syaw = 0.0;
+  bool verbose = false;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool more = i + 1 < argc;
+    if (a == "--filter" && more) c.filter = std::string(argv[++i]) == "paper" ? estimator::FilterType::kPaper
+                                                                               : estimator::FilterType::kBias;
+    else if (a == "--initial-height" && more) c.initial_height = std::stod(argv[++i]);
+    else if (a == "--start-x" && more) sx = std::stod(argv[++i]);
+    else if (a == "--start-y" && more) sy = std::stod(argv[++i]);
+    else if (a == "--start-yaw" && more) syaw = std::stod(argv[++i]);
+    else if (a == "--verbose") verbose = true;
+    else {
+      std::fprintf(stderr, "estimator_replay_offline: unknown argument '%s'\n", a.c_str());
+      return 2;
+    }
+  }
+  rosbag::Bag bag;
+  try {
+    bag.open(argv[1], rosbag::bagmode::Read);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "estimator_replay_offline: %s\n", e.what());
+    return 1;
+  }
+  estimator::StateEstimator est(c);
+  // Estimates by tick (ms), in the map frame (ENU): p_map = T + Rz p_odom.
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(syaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d T(sx, sy, 0.0);
+  std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> outs;
+  std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> truths;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
+    if (auto i = m.instantiate<sensor_msgs::Imu>()) {
+      estimator::ImuSample s;
+      s.t = i->header.stamp.toSec();
+      const auto& q = i->orientation;
+      s.q_ned_frd = frames::enuFluToNedFrd(Eigen::Quaterniond(q.w, q.x, q.y, q.z));
+      const auto& a = i->linear_acceleration;
+      s.specific_force_frd = frames::fluToFrd(Eigen::Vector3d(a.x, a.y, a.z));
+      const auto r = est.addImu(s);
+      if (r.reset && verbose) std::printf("reset at %.3f\n", s.t);
+      if (r.tick) {
+        const auto& o = est.output();
+        outs[std::lround(o.t * 1000)] = {T + Rz * frames::nedToEnu(o.position_ned), Rz * frames::nedToEnu(o.velocity_ned)};
+      }
+    } else if (auto b = m.instantiate<sensor_msgs::FluidPressure>()) {
+      est.addBaro(b->header.stamp.toSec(), b->fluid_pressure);
+    } else if (auto f = m.instantiate<geometry_msgs::TwistWithCovarianceStamped>()) {
+      estimator::FlowSample fs;
+      fs.t = f->header.stamp.toSec();
+      fs.velocity_frd = Eigen::Vector2d(f->twist.twist.linear.x, -f->twist.twist.linear.y);
+      const auto& cv = f->twist.covariance;
+      if (cv[0] > 0.0 && cv[7] > 0.0) fs.covariance << cv[0], -cv[1], -cv[6], cv[7];
+      est.addFlow(fs);
+    } else if (auto o = m.instantiate<nav_msgs::Odometry>()) {
+      if (o->header.frame_id != "map") continue;  // ground truth only
+      const auto& q = o->pose.pose.orientation;
+      const auto& p = o->pose.pose.position;
+      const auto& l = o->twist.twist.linear;
+      truths[std::lround(o->header.stamp.toSec() * 1000)] = {
+          Eigen::Vector3d(p.x, p.y, p.z), Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized() * Eigen::Vector3d(l.x, l.y, l.z)};
+    }
+  }
+  estimator::EstimatorScore score;
+  for (const auto& t : truths) {
+    const auto e = outs.find(t.first);
+    if (e == outs.end()) continue;
+    score.add(t.first * 1e-3, frames::enuToNed(e->second.first), frames::enuToNed(e->second.second),
+              frames::enuToNed(t.second.first), frames::enuToNed(t.second.second));
+    if (verbose && t.first % 1000 == 0)
+      std::printf("t %7.2f  velocity error %.3f m/s  height error %+.3f m  horizontal error %.3f m\n", t.first * 1e-3,
+                  (e->second.second - t.second.second).head<2>().norm(), e->second.first.z() - t.second.first.z(),
+                  (e->second.first - t.second.first).head<2>().norm());
+  }
+  const auto& k = est.counters();
+  std::printf("%s filter: %zu pairs, %.1f m flown: est_height_rmse_m %.4f est_velocity_rmse_mps %.4f drift_percent %.3f "
+              "position_drift_m %.3f ate_rmse_m %.3f\n",
+              c.filter == estimator::FilterType::kPaper ? "paper" : "bias", score.samples(), score.distance(),
+              score.heightRmse(), score.velocityRmse(), score.driftPercent(), score.positionDrift(), score.ateRmse());
+  std::printf("counters: ticks %lu imu %lu baro %lu flow %lu | gated baro %lu flow %lu | forced baro %lu flow %lu | "
+              "non-finite %lu dt<=0 %lu backwards %lu too old %lu resets %lu\n",
+              (unsigned long)k.ticks, (unsigned long)k.imu, (unsigned long)k.baro, (unsigned long)k.flow,
+              (unsigned long)k.baro_gate_rejections, (unsigned long)k.flow_gate_rejections, (unsigned long)k.baro_forced,
+              (unsigned long)k.flow_forced, (unsigned long)k.non_finite, (unsigned long)k.non_positive_dt,
+              (unsigned long)k.backwards, (unsigned long)k.too_old, (unsigned long)k.resets);
+  return 0;
+}
