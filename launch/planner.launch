@@ -5,7 +5,7 @@
   <arg name="mode" default="wall_follow" doc="hover | wall_follow"/>
   <arg name="side" default="left" doc="followed wall: left | right"/>
   <arg name="height" default="1.5" doc="flight height [m]"/>
-  <arg name="state_topic" default="odom" doc="state the planner reads (ground_truth/odom for state_source:=truth)"/>
+  <arg name="state" default="odom" doc="state topic the planner reads (ground_truth/odom for state_source:=truth)"/>
   <arg name="scan_topic" default="scan"/>
   <arg name="literal" default="false" doc="the paper's law as written"/>
   <node pkg="nodelet" type="nodelet" name="wall_follow" args="load uav_indoor_nav/WallFollowNodelet $(arg manager)" output="screen">
@@ -14,7 +14,7 @@
     <param name="height" value="$(arg height)"/>
     <param name="literal" value="$(arg literal)"/>
     <param name="base_frame" value="base_link"/>
-    <remap from="odom" to="$(arg state_topic)"/>
+    <remap from="odom" to="$(arg state)"/>
     <remap from="scan" to="$(arg scan_topic)"/>
   </node>
 </launch>

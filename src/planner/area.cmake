@@ -15,6 +15,9 @@ if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_wall_follow test/planner/test_wall_follow.cpp LIBS uav_planner)
   uav_add_gtest(test_wall_follow_loop test/planner/test_wall_follow_loop.cpp
     LIBS uav_planner uav_model ${OpenCV_LIBRARIES} yaml-cpp)
+  if(TARGET test_wall_follow_loop)
+    target_compile_definitions(test_wall_follow_loop PRIVATE UAV_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds")
+  endif()
   # Tuning / measuring tool on the same harness (not a test): planner_loop <world.yaml|hall|...>
   add_executable(planner_loop test/planner/planner_loop.cpp)
   target_link_libraries(planner_loop uav_planner uav_model ${OpenCV_LIBRARIES} yaml-cpp)

@@ -158,6 +158,7 @@ WallFollowParams WallFollowParams::effective() const {
     e.window_min = -M_PI;
     e.window_max = M_PI;
     e.slow_distance = 0.0;
+    e.guard_distance = 0.0;
     e.corner_handling = false;
   }
   return e;
@@ -180,6 +181,7 @@ void WallFollower::initialise(double t, const PlannerState& state) {
   a_f_.setZero();
   yaw_ref_ = frames::wrapAngle(state.yaw);
   lost_travel_ = lost_turned_ = 0.0;
+  acquired_ = false;
 }
 
 PlannerReference WallFollower::holdCurrent(double t, const PlannerState& state) {
@@ -248,6 +250,25 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     // Frontal clearance: full speed beyond slow_distance, 0 at stop_distance, backing off closer.
     v.x() *= clamp((debug_.front_clearance - p_.stop_distance) / (p_.slow_distance - p_.stop_distance), -0.5, 1.0);
   }
+  // Proximity guard (beyond the paper; eq. 17 with 1/K hardly sees a pillar): the speed toward
+  // the nearest point is limited, from max_speed at guard_distance to 0 at guard_stop, and
+  // reversed closer.
+  debug_.nearest = kInf;
+  if (p_.guard_distance > p_.guard_stop) {
+    std::size_t k_near = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const double d = pts[i].squaredNorm();
+      if (d < debug_.nearest) debug_.nearest = d, k_near = i;
+    }
+    debug_.nearest = std::sqrt(debug_.nearest);
+    if (debug_.nearest < p_.guard_distance && debug_.nearest > 1e-6) {
+      const Eigen::Vector2d n = pts[k_near] / debug_.nearest;
+      const double allowed =
+          p_.max_speed * clamp((debug_.nearest - p_.guard_stop) / (p_.guard_distance - p_.guard_stop), -0.5, 1.0);
+      const double toward = v.dot(n);
+      if (toward > allowed) v -= (toward - allowed) * n;
+    }
+  }
   // Speed limit; the lateral component keeps priority over the forward one.
   v.y() = clamp(v.y(), -p_.max_speed, p_.max_speed);
   const double vx_max = std::sqrt(std::max(0.0, p_.max_speed * p_.max_speed - v.y() * v.y()));
@@ -270,7 +291,10 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   double target = yaw_ref_;
   using H = PlannerDebug::Heading;
   debug_.heading = H::kHold;
-  const bool side_ok = debug_.side_line.valid && (!p_.corner_handling || debug_.side_line.distance < p_.lost_distance);
+  // A followed wall: a line of at least min_wall_length (pillars and clutter are not walls).
+  const bool side_ok = debug_.side_line.valid &&
+                       (!p_.corner_handling || (debug_.side_line.distance < p_.lost_distance &&
+                                                (debug_.side_line.last - debug_.side_line.first).norm() >= p_.min_wall_length));
   if (p_.corner_handling && debug_.front_clearance < p_.turn_distance) {
     // Concave corner: the wall ahead becomes the heading target, turning away from the side.
     debug_.front_line = fit_.fit(front_pts_);
@@ -284,9 +308,11 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     target = st.yaw + std::atan2(d.y(), d.x());
     debug_.heading = H::kSideWall;
     lost_travel_ = lost_turned_ = 0.0;
+    acquired_ = true;
   } else if (p_.corner_handling) {
     lost_travel_ += st.velocity.head<2>().norm() * dt;
-    if (lost_travel_ > p_.gap_length && lost_turned_ < p_.lost_turn_max) {
+    // Before any wall was followed (search from the start): straight on until a wall ahead.
+    if (acquired_ && lost_travel_ > p_.gap_length && lost_turned_ < p_.lost_turn_max) {
       // Convex corner: turn toward the side at lost_turn_rate (through the a% law), at most
       // lost_turn_max in all; then straight on until a wall shows up ahead or on the side.
       target = yaw_ref_ + s * p_.lost_turn_rate * dt / std::max(1e-3, 0.01 * p_.heading_rate);

@@ -83,11 +83,14 @@ class WallFollowNodelet : public nodelet::Nodelet {
     p.slow_distance = c.slow_distance;
     p.stop_distance = c.stop_distance;
     p.body_radius = c.body_radius;
+    p.guard_distance = c.guard_distance;
+    p.guard_stop = c.guard_stop;
     p.corridor_margin = c.corridor_margin;
     p.corner_handling = c.corner_handling;
     p.turn_distance = c.turn_distance;
     p.lost_distance = c.lost_distance;
     p.gap_length = c.gap_length;
+    p.min_wall_length = c.min_wall_length;
     p.lost_turn_rate = c.lost_turn_rate;
     p.lost_turn_max = c.lost_turn_max;
     std::lock_guard<std::mutex> lock(mutex_);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   WallFollowParams p;
   if (argc > 2 && std::string(argv[2]) == "right") p.side = Side::kRight;
   const double t_max = argc > 3 ? std::atof(argv[3]) : 200.0;
+  bool full = false;  // fly t_max even after the loop closed
   for (int i = 4; i < argc; ++i) {
     std::string kv = argv[i];
     const auto e = kv.find('=');
@@ -40,6 +41,10 @@ int main(int argc, char** argv) {
     else if (k == "wn") p.velocity_bandwidth = v;
     else if (k == "lead") p.max_lead = v;
     else if (k == "vmax") p.max_speed = v;
+    else if (k == "full") full = v != 0.0;
+    else if (k == "guard") p.guard_distance = v;
+    else if (k == "guard_stop") p.guard_stop = v;
+    else if (k == "minwall") p.min_wall_length = v;
     else if (k == "wmin") p.window_min = v * M_PI / 180.0;
     else if (k == "wmax") p.window_max = v * M_PI / 180.0;
     else if (k == "sx") g.sx = v;
@@ -48,7 +53,7 @@ int main(int argc, char** argv) {
     else { std::fprintf(stderr, "unknown key %s\n", k.c_str()); return 2; }
   }
   std::vector<Eigen::Vector2d> path;
-  const harness::Result r = harness::fly(g, p, t_max, true, &path);
+  const harness::Result r = harness::fly(g, p, t_max, !full, &path);
   std::printf("world=%s side=%s loop_closed=%d collisions=%d min_clearance_m=%.3f distance_m=%.1f time_s=%.1f "
               "max_speed=%.2f max_ref_jump=%.4f finite=%d\n",
               w.c_str(), p.side == Side::kLeft ? "left" : "right", r.loop_closed, r.collisions, r.min_clearance,

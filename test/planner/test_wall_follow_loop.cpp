@@ -7,10 +7,10 @@
 using namespace uav_indoor_nav::planner;
 
 namespace {
-void flyLoop(const harness::Grid& g, Side side, const char* name) {
+void flyLoop(const harness::Grid& g, Side side, const char* name, double t_max = 240.0) {
   WallFollowParams p;
   p.side = side;
-  const harness::Result r = harness::fly(g, p, 240.0);
+  const harness::Result r = harness::fly(g, p, t_max);
   SCOPED_TRACE(std::string(name) + (side == Side::kLeft ? " left" : " right"));
   EXPECT_TRUE(r.finite);
   EXPECT_TRUE(r.loop_closed) << "flown " << r.distance << " m in " << r.time << " s";
@@ -29,3 +29,18 @@ TEST(WallFollowLoop, CorridorLoopLeft) { flyLoop(harness::corridorLoop(), Side::
 TEST(WallFollowLoop, CorridorLoopRight) { flyLoop(harness::corridorLoop(), Side::kRight, "corridor_loop"); }
 TEST(WallFollowLoop, LRoomLeft) { flyLoop(harness::lRoom(), Side::kLeft, "l_room"); }
 TEST(WallFollowLoop, LRoomRight) { flyLoop(harness::lRoom(), Side::kRight, "l_room"); }
+
+// The shipped worlds (worlds/*.yaml) from their start_pose; the right-wall follower first
+// searches for a wall on its right.
+#ifdef UAV_WORLDS_DIR
+TEST(WallFollowLoop, ShippedHallLeft) { flyLoop(harness::loadMapServer(UAV_WORLDS_DIR "/hall.yaml"), Side::kLeft, "worlds/hall", 300); }
+TEST(WallFollowLoop, ShippedHallRight) { flyLoop(harness::loadMapServer(UAV_WORLDS_DIR "/hall.yaml"), Side::kRight, "worlds/hall", 300); }
+TEST(WallFollowLoop, ShippedCorridorLoopLeft) {
+  flyLoop(harness::loadMapServer(UAV_WORLDS_DIR "/corridor_loop.yaml"), Side::kLeft, "worlds/corridor_loop", 300);
+}
+TEST(WallFollowLoop, ShippedCorridorLoopRight) {
+  flyLoop(harness::loadMapServer(UAV_WORLDS_DIR "/corridor_loop.yaml"), Side::kRight, "worlds/corridor_loop", 300);
+}
+TEST(WallFollowLoop, ShippedLRoomLeft) { flyLoop(harness::loadMapServer(UAV_WORLDS_DIR "/l_room.yaml"), Side::kLeft, "worlds/l_room", 300); }
+TEST(WallFollowLoop, ShippedLRoomRight) { flyLoop(harness::loadMapServer(UAV_WORLDS_DIR "/l_room.yaml"), Side::kRight, "worlds/l_room", 300); }
+#endif

@@ -134,18 +134,23 @@ struct WallFollowParams {
   double stop_distance = 0.9;    // [m]
   double body_radius = 0.43;     // [m] (86 cm tip to tip)
   double corridor_margin = 0.2;  // [m]
+  // Proximity guard (beyond the paper): speed toward the nearest point limited from max_speed
+  // at guard_distance to 0 at guard_stop (backing off closer). guard_distance 0 = off.
+  double guard_distance = 1.5;   // [m] (measured)
+  double guard_stop = 0.9;       // [m]
   // Corner handling (beyond the paper): a wall ahead closer than turn_distance becomes the
   // heading target (concave corner); a followed wall lost for more than gap_length of travel
   // turns the heading toward the side (convex corner) while shorter gaps (doorways) are
-  // bridged by keeping the heading.
+  // bridged by keeping the heading. Before the first wall is found it flies straight on (search).
   bool corner_handling = true;
   double turn_distance = 2.2;    // [m]
   double lost_distance = 2.5;    // side wall farther than this (perpendicular) = lost [m]
+  double min_wall_length = 1.0;  // shorter fitted lines (pillars, clutter) are no wall [m]
   double gap_length = 1.5;       // [m] of travel
   double lost_turn_rate = 0.6;   // heading turn toward the side when lost [rad/s]
   double lost_turn_max = 3.2;    // at most this much turning per loss [rad]
   /// The literal law of the paper: target bearing 45 deg, all beams (n1..n2 = the full scan),
-  /// no frontal slow-down, no corner logic.
+  /// no frontal slow-down, no proximity guard, no corner logic.
   bool literal = false;
   /// Copy with literal applied.
   WallFollowParams effective() const;
@@ -174,6 +179,7 @@ struct PlannerDebug {
   WallLine side_line;   // body frame
   WallLine front_line;  // body frame (corner handling)
   double front_clearance = 0.0;  // [m], +inf if nothing ahead
+  double nearest = 0.0;          // [m] nearest valid point (proximity guard)
   double heading_target = 0.0;   // [rad], world
   enum class Heading { kHold, kSideWall, kFrontWall, kWallLost, kGap } heading = Heading::kHold;
   Eigen::Vector2d velocity_body = Eigen::Vector2d::Zero();  // unfiltered command, body [m/s]
@@ -216,6 +222,7 @@ class WallFollower {
   double yaw_ref_ = 0.0;
   double lost_travel_ = 0.0;  // [m] travelled since the followed wall was lost
   double lost_turned_ = 0.0;  // [rad] turned toward the side since then
+  bool acquired_ = false;     // a wall has been followed since the start (else: search)
 };
 
 }  // namespace planner
