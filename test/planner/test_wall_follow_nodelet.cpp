@@ -53,12 +53,12 @@ class WallFollowNodeletTest : public ::testing::Test {
     }
     return s;
   }
-  void publishOdom() {
+  void publishOdom(double x = 2.0, double y = 3.0) {
     auto o = boost::make_shared<nav_msgs::Odometry>();
     o->header.frame_id = "map";
     o->child_frame_id = "base_link_truth";
-    o->pose.pose.position.x = 2.0;
-    o->pose.pose.position.y = 3.0;
+    o->pose.pose.position.x = x;
+    o->pose.pose.position.y = y;
     o->pose.pose.position.z = 1.5;
     o->pose.pose.orientation.z = std::sin(0.25);
     o->pose.pose.orientation.w = std::cos(0.25);  // yaw 0.5
@@ -87,6 +87,7 @@ class WallFollowNodeletTest : public ::testing::Test {
 };
 
 TEST_F(WallFollowNodeletTest, OneReferencePerScanAndHoverOnBadInput) {
+  if (ros::NodeHandle("~").param<std::string>("mode", "wall_follow") != "wall_follow") GTEST_SKIP();
   // Until the state has arrived the nodelet answers in its default frame; wait for "map".
   double t = 100.0;
   uav_indoor_nav::Reference::ConstPtr r;
@@ -130,6 +131,38 @@ TEST_F(WallFollowNodeletTest, OneReferencePerScanAndHoverOnBadInput) {
   // And it recovers on a good scan.
   r = answer(corridorScan(t += 0.025));
   ASSERT_TRUE(r);
+  EXPECT_TRUE(finite(*r));
+}
+TEST_F(WallFollowNodeletTest, HoverHoldsWhereHoverStarted) {
+  if (ros::NodeHandle("~").param<std::string>("mode", "wall_follow") != "hover") GTEST_SKIP();
+  double t = 200.0;
+  uav_indoor_nav::Reference::ConstPtr r;
+  ASSERT_TRUE(waitFor([&] {
+    publishOdom();
+    r = answer(corridorScan(t += 0.025));
+    return r && r->header.frame_id == "map";
+  }));
+  EXPECT_NEAR(r->position.x, 2.0, 1e-9);
+  EXPECT_NEAR(r->position.y, 3.0, 1e-9);
+  EXPECT_NEAR(r->position.z, 1.5, 1e-9);
+  EXPECT_NEAR(r->yaw, 0.5, 1e-9);
+  // The vehicle drifts: the reference stays at the hover point, velocity 0.
+  for (int i = 0; i < 5; ++i) {
+    publishOdom(2.5, 3.4);
+    r = answer(corridorScan(t += 0.025));
+    ASSERT_TRUE(r);
+  }
+  EXPECT_NEAR(r->position.x, 2.0, 1e-9);
+  EXPECT_NEAR(r->position.y, 3.0, 1e-9);
+  EXPECT_EQ(r->velocity.x, 0.0);
+  EXPECT_EQ(r->velocity.y, 0.0);
+  EXPECT_NEAR(r->yaw, 0.5, 1e-9);
+  // Bad scans in hover: still the hover reference, one per scan.
+  auto nan_scan = corridorScan(t += 0.025);
+  for (auto& v : nan_scan->ranges) v = std::numeric_limits<float>::quiet_NaN();
+  r = answer(nan_scan);
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->position.x, 2.0, 1e-9);
   EXPECT_TRUE(finite(*r));
 }
 }  // namespace
