@@ -304,6 +304,46 @@ TEST(WallFollower, WallAheadSlowsDown) {
   EXPECT_LT(wf.debug().heading_target, -80 * kDeg);  // turns right, away from the left wall
 }
 
+TEST(WallFollower, DoorwayIsBridged) {
+  // Left wall at 1.2 m with a 1 m doorway beside the vehicle (x in [-0.5, 0.5]), a room behind
+  // it: the fitted wall is still the wall, the heading does not turn into the door.
+  std::vector<Segment> segs = {{{-10, 1.2}, {-0.5, 1.2}}, {{0.5, 1.2}, {10, 1.2}},
+                               {{-0.5, 4.0}, {0.5, 4.0}}};
+  segs.push_back({{-10, -2.5}, {10, -2.5}});
+  SyntheticScan s(segs);
+  WallFollower wf;
+  PlannerState st;
+  PlannerReference r;
+  for (int i = 0; i < 80; ++i) {
+    r = wf.update(0.025 * i, s.view, st);
+    ASSERT_EQ(wf.debug().heading, PlannerDebug::Heading::kSideWall) << i;
+    EXPECT_NEAR(wf.debug().side_line.distance, 1.2, 0.03);
+  }
+  EXPECT_NEAR(r.yaw, 0.0, 0.5 * kDeg);
+}
+
+TEST(WallFollower, LostWallGapThenConvexTurn) {
+  // Corner handling: the followed wall ends (no wall on the left within lost_distance). For
+  // gap_length of travel the heading holds (doorway); after that it turns toward the side.
+  SyntheticScan wall({{{-10, 1.2}, {10, 1.2}}, {{-10, -2.5}, {10, -2.5}}});
+  SyntheticScan open({{{-10, -2.5}, {10, -2.5}}});
+  WallFollower wf;
+  PlannerState st;
+  wf.update(0.0, wall.view, st);  // a wall was followed
+  st.velocity = {0.8, 0.0, 0.0};
+  PlannerReference r;
+  double t = 0.0;
+  for (int i = 0; i < 60; ++i) {  // 1.2 m of travel at 0.8 m/s: still a gap
+    r = wf.update(t += 0.025, open.view, st);
+    ASSERT_EQ(wf.debug().heading, PlannerDebug::Heading::kGap) << i;
+  }
+  EXPECT_NEAR(r.yaw, 0.0, 1e-9);
+  for (int i = 0; i < 60; ++i) r = wf.update(t += 0.025, open.view, st);
+  EXPECT_EQ(wf.debug().heading, PlannerDebug::Heading::kWallLost);
+  EXPECT_GT(r.yaw, 0.3);  // turning left, toward the followed side, at lost_turn_rate
+  EXPECT_NEAR(r.yaw_rate, wf.params().lost_turn_rate, 0.05);
+}
+
 TEST(ScanGeometry, Checks) {
   SyntheticScan s({});
   EXPECT_EQ(checkScanGeometry(s.view), ScanStatus::kOk);

@@ -4,6 +4,7 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <cmath>
 #include <limits>
@@ -19,6 +20,8 @@ class WallFollowNodeletTest : public ::testing::Test {
     scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 10);
     odom_pub_ = nh_.advertise<nav_msgs::Odometry>("ground_truth/odom", 10);
     ref_sub_ = nh_.subscribe("reference", 50, &WallFollowNodeletTest::onRef, this);
+    marker_sub_ = nh_.subscribe<visualization_msgs::MarkerArray>(
+        "planner/markers", 5, [this](const visualization_msgs::MarkerArray::ConstPtr& m) { markers_ = m; });
     ASSERT_TRUE(waitFor([&] {
       return scan_pub_.getNumSubscribers() > 0 && odom_pub_.getNumSubscribers() > 0 && ref_sub_.getNumPublishers() > 0;
     })) << "WallFollowNodelet did not connect";
@@ -81,13 +84,14 @@ class WallFollowNodeletTest : public ::testing::Test {
 
   ros::NodeHandle nh_;
   ros::Publisher scan_pub_, odom_pub_;
-  ros::Subscriber ref_sub_;
+  ros::Subscriber ref_sub_, marker_sub_;
   uav_indoor_nav::Reference::ConstPtr last_;
+  visualization_msgs::MarkerArray::ConstPtr markers_;
   int count_ = 0;
 };
 
 TEST_F(WallFollowNodeletTest, OneReferencePerScanAndHoverOnBadInput) {
-  if (ros::NodeHandle("~").param<std::string>("mode", "wall_follow") != "wall_follow") GTEST_SKIP();
+  ASSERT_EQ(ros::NodeHandle("~").param<std::string>("mode", "wall_follow"), "wall_follow");
   // Until the state has arrived the nodelet answers in its default frame; wait for "map".
   double t = 100.0;
   uav_indoor_nav::Reference::ConstPtr r;
@@ -105,6 +109,14 @@ TEST_F(WallFollowNodeletTest, OneReferencePerScanAndHoverOnBadInput) {
   EXPECT_EQ(r->header.frame_id, "map");
   EXPECT_NEAR(r->position.z, 1.5, 1e-9);
   EXPECT_GT(std::hypot(r->velocity.x, r->velocity.y), 0.05);
+  // rviz markers (forces, virtual target, fitted line) while someone listens.
+  ASSERT_TRUE(waitFor([&] { return markers_ && markers_->markers.size() == 6; }));
+  int lines = 0;
+  for (const auto& m : markers_->markers) {
+    EXPECT_EQ(m.header.frame_id, "map");
+    if (m.ns == "wall_line" && m.action == visualization_msgs::Marker::ADD && m.points.size() == 2) ++lines;
+  }
+  EXPECT_EQ(lines, 1);
 
   auto expectHover = [&](const sensor_msgs::LaserScanPtr& s, const char* what) {
     const auto h = answer(s);
@@ -134,7 +146,7 @@ TEST_F(WallFollowNodeletTest, OneReferencePerScanAndHoverOnBadInput) {
   EXPECT_TRUE(finite(*r));
 }
 TEST_F(WallFollowNodeletTest, HoverHoldsWhereHoverStarted) {
-  if (ros::NodeHandle("~").param<std::string>("mode", "wall_follow") != "hover") GTEST_SKIP();
+  ASSERT_EQ(ros::NodeHandle("~").param<std::string>("mode", "wall_follow"), "hover");
   double t = 200.0;
   uav_indoor_nav::Reference::ConstPtr r;
   ASSERT_TRUE(waitFor([&] {
