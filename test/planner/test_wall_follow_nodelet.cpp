@@ -4,6 +4,7 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <cmath>
 #include <limits>
@@ -19,6 +20,8 @@ class WallFollowNodeletTest : public ::testing::Test {
     scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 10);
     odom_pub_ = nh_.advertise<nav_msgs::Odometry>("ground_truth/odom", 10);
     ref_sub_ = nh_.subscribe("reference", 50, &WallFollowNodeletTest::onRef, this);
+    marker_sub_ = nh_.subscribe<visualization_msgs::MarkerArray>(
+        "planner/markers", 5, [this](const visualization_msgs::MarkerArray::ConstPtr& m) { markers_ = m; });
     ASSERT_TRUE(waitFor([&] {
       return scan_pub_.getNumSubscribers() > 0 && odom_pub_.getNumSubscribers() > 0 && ref_sub_.getNumPublishers() > 0;
     })) << "WallFollowNodelet did not connect";
@@ -53,12 +56,12 @@ class WallFollowNodeletTest : public ::testing::Test {
     }
     return s;
   }
-  void publishOdom() {
+  void publishOdom(double x = 2.0, double y = 3.0) {
     auto o = boost::make_shared<nav_msgs::Odometry>();
     o->header.frame_id = "map";
     o->child_frame_id = "base_link_truth";
-    o->pose.pose.position.x = 2.0;
-    o->pose.pose.position.y = 3.0;
+    o->pose.pose.position.x = x;
+    o->pose.pose.position.y = y;
     o->pose.pose.position.z = 1.5;
     o->pose.pose.orientation.z = std::sin(0.25);
     o->pose.pose.orientation.w = std::cos(0.25);  // yaw 0.5
@@ -81,12 +84,14 @@ class WallFollowNodeletTest : public ::testing::Test {
 
   ros::NodeHandle nh_;
   ros::Publisher scan_pub_, odom_pub_;
-  ros::Subscriber ref_sub_;
+  ros::Subscriber ref_sub_, marker_sub_;
   uav_indoor_nav::Reference::ConstPtr last_;
+  visualization_msgs::MarkerArray::ConstPtr markers_;
   int count_ = 0;
 };
 
 TEST_F(WallFollowNodeletTest, OneReferencePerScanAndHoverOnBadInput) {
+  ASSERT_EQ(ros::NodeHandle("~").param<std::string>("mode", "wall_follow"), "wall_follow");
   // Until the state has arrived the nodelet answers in its default frame; wait for "map".
   double t = 100.0;
   uav_indoor_nav::Reference::ConstPtr r;
@@ -104,6 +109,14 @@ TEST_F(WallFollowNodeletTest, OneReferencePerScanAndHoverOnBadInput) {
   EXPECT_EQ(r->header.frame_id, "map");
   EXPECT_NEAR(r->position.z, 1.5, 1e-9);
   EXPECT_GT(std::hypot(r->velocity.x, r->velocity.y), 0.05);
+  // rviz markers (forces, virtual target, fitted line) while someone listens.
+  ASSERT_TRUE(waitFor([&] { return markers_ && markers_->markers.size() == 6; }));
+  int lines = 0;
+  for (const auto& m : markers_->markers) {
+    EXPECT_EQ(m.header.frame_id, "map");
+    if (m.ns == "wall_line" && m.action == visualization_msgs::Marker::ADD && m.points.size() == 2) ++lines;
+  }
+  EXPECT_EQ(lines, 1);
 
   auto expectHover = [&](const sensor_msgs::LaserScanPtr& s, const char* what) {
     const auto h = answer(s);
@@ -130,6 +143,38 @@ TEST_F(WallFollowNodeletTest, OneReferencePerScanAndHoverOnBadInput) {
   // And it recovers on a good scan.
   r = answer(corridorScan(t += 0.025));
   ASSERT_TRUE(r);
+  EXPECT_TRUE(finite(*r));
+}
+TEST_F(WallFollowNodeletTest, HoverHoldsWhereHoverStarted) {
+  ASSERT_EQ(ros::NodeHandle("~").param<std::string>("mode", "wall_follow"), "hover");
+  double t = 200.0;
+  uav_indoor_nav::Reference::ConstPtr r;
+  ASSERT_TRUE(waitFor([&] {
+    publishOdom();
+    r = answer(corridorScan(t += 0.025));
+    return r && r->header.frame_id == "map";
+  }));
+  EXPECT_NEAR(r->position.x, 2.0, 1e-9);
+  EXPECT_NEAR(r->position.y, 3.0, 1e-9);
+  EXPECT_NEAR(r->position.z, 1.5, 1e-9);
+  EXPECT_NEAR(r->yaw, 0.5, 1e-9);
+  // The vehicle drifts: the reference stays at the hover point, velocity 0.
+  for (int i = 0; i < 5; ++i) {
+    publishOdom(2.5, 3.4);
+    r = answer(corridorScan(t += 0.025));
+    ASSERT_TRUE(r);
+  }
+  EXPECT_NEAR(r->position.x, 2.0, 1e-9);
+  EXPECT_NEAR(r->position.y, 3.0, 1e-9);
+  EXPECT_EQ(r->velocity.x, 0.0);
+  EXPECT_EQ(r->velocity.y, 0.0);
+  EXPECT_NEAR(r->yaw, 0.5, 1e-9);
+  // Bad scans in hover: still the hover reference, one per scan.
+  auto nan_scan = corridorScan(t += 0.025);
+  for (auto& v : nan_scan->ranges) v = std::numeric_limits<float>::quiet_NaN();
+  r = answer(nan_scan);
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->position.x, 2.0, 1e-9);
   EXPECT_TRUE(finite(*r));
 }
 }  // namespace
