@@ -9,11 +9,20 @@
 #include <mutex>
 #include <thread>
 
+#include <Eigen/Geometry>
+
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <ros/topic.h>
 #include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/FluidPressure.h>
 #include <sensor_msgs/Image.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/LaserScan.h>
 #include <std_msgs/Float64.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
 #include "uav_indoor_nav/ControlInput.h"
 #include "uav_indoor_nav/FlowStatus.h"
@@ -131,7 +140,58 @@ TEST(SimulatorLockstep, WaitsForAnswersRejectsBadInputsAndFlies) {
     // very first tick and every one after it.
     EXPECT_EQ(p.first_tick, ros::Time(0.02));
     EXPECT_EQ(p.gaps, 0);
+    p.stick_lon = 0.0;  // level again for the next test (the last valid input stays applied)
   }
+  ASSERT_TRUE(waitTicks(150));
+}
+
+// Runs after the lockstep test (its publishers are gone, so the simulator runs freely).
+TEST(SimulatorWiring, TopicsFramesAndUnitsFollowTheContract) {
+  ros::NodeHandle nh;
+  const ros::Duration wait(30.0);  // sim time; the simulator runs faster than real time
+  const auto imu = ros::topic::waitForMessage<sensor_msgs::Imu>("imu/data", nh, wait);
+  ASSERT_TRUE(imu);
+  EXPECT_EQ(imu->header.frame_id, "base_link");
+  EXPECT_NEAR(imu->linear_acceleration.z, 9.80665, 0.2);  // specific force, FLU: +g up at hover
+  EXPECT_NEAR(imu->orientation.w, 1.0, 1e-4);            // odom frame: level (~0.2 deg noise), start heading
+  const auto scan = ros::topic::waitForMessage<sensor_msgs::LaserScan>("scan", nh, wait);
+  ASSERT_TRUE(scan);
+  EXPECT_EQ(scan->header.frame_id, "laser");
+  EXPECT_EQ(scan->ranges.size(), 1081u);
+  EXPECT_NEAR(scan->angle_min, -0.75 * M_PI, 1e-6);
+  EXPECT_NEAR(scan->angle_increment, 0.25 * M_PI / 180.0, 1e-7);
+  EXPECT_FLOAT_EQ(scan->range_max, 30.0f);
+  const auto baro = ros::topic::waitForMessage<sensor_msgs::FluidPressure>("baro/pressure", nh, wait);
+  ASSERT_TRUE(baro);
+  EXPECT_NEAR(baro->fluid_pressure, 101325.0 - 17.7, 10.0);  // ~1.5 m above the floor (eq. 13)
+  const auto info = ros::topic::waitForMessage<sensor_msgs::CameraInfo>("camera/camera_info", nh, wait);
+  ASSERT_TRUE(info);
+  EXPECT_EQ(info->header.frame_id, "camera_optical");
+  EXPECT_EQ(info->width, 640u);
+  EXPECT_DOUBLE_EQ(info->K[0], 457.0);  // config/camera_down.yaml
+  EXPECT_DOUBLE_EQ(info->K[5], 239.5);
+  const auto image = ros::topic::waitForMessage<sensor_msgs::Image>("camera/image_raw", nh, wait);
+  ASSERT_TRUE(image);
+  EXPECT_EQ(image->encoding, "mono8");
+  EXPECT_EQ(image->width * image->height, image->data.size());
+
+  tf2_ros::Buffer buffer;
+  tf2_ros::TransformListener listener(buffer);
+  auto lookup = [&](const std::string& a, const std::string& b) {
+    return buffer.lookupTransform(a, b, ros::Time(0), ros::Duration(20.0));
+  };
+  const auto map_odom = lookup("map", "odom");  // = start pose (hall: 2.5, 13.5, yaw 0)
+  EXPECT_NEAR(map_odom.transform.translation.x, 2.5, 1e-9);
+  EXPECT_NEAR(map_odom.transform.translation.y, 13.5, 1e-9);
+  EXPECT_NEAR(map_odom.transform.translation.z, 0.0, 1e-9);
+  const auto cam = lookup("base_link", "camera_optical");  // looking down, image top = nose
+  const Eigen::Quaterniond q(cam.transform.rotation.w, cam.transform.rotation.x, cam.transform.rotation.y,
+                             cam.transform.rotation.z);
+  EXPECT_TRUE((q.toRotationMatrix() * Eigen::Vector3d::UnitZ()).isApprox(-Eigen::Vector3d::UnitZ(), 1e-9));
+  EXPECT_TRUE((q.toRotationMatrix() * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitX(), 1e-9));
+  EXPECT_NO_THROW(lookup("base_link", "laser"));
+  const auto truth = lookup("map", "base_link_truth");
+  EXPECT_NEAR(truth.transform.translation.z, 1.5, 0.1);
 }
 
 int main(int argc, char** argv) {
