@@ -154,6 +154,12 @@ mrpt::opengl::CSetOfTexturedTriangles::Ptr makeFloor(const World& w) {
   floor->enableTextureLinearInterpolation(true);
   cv::Mat tex = w.floor_texture;
   if (tex.empty()) tex = cv::Mat(8, 8, CV_8UC3, cv::Scalar(128, 128, 128));
+  // Keep within any GL's texture size limit (Mesa llvmpipe: 16384; be conservative).
+  constexpr int kMaxTexture = 4096;
+  if (tex.cols > kMaxTexture || tex.rows > kMaxTexture) {
+    const double f = static_cast<double>(kMaxTexture) / std::max(tex.cols, tex.rows);
+    cv::resize(tex, tex, cv::Size(), f, f, cv::INTER_AREA);
+  }
   floor->assignImage(mrpt::img::CImage(tex, mrpt::img::DEEP_COPY));
   const double s = w.floor_texture_size;
   const int i0 = static_cast<int>(std::floor(w.originX() / s)), i1 = static_cast<int>(std::ceil((w.originX() + w.widthM()) / s));
