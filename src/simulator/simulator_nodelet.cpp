@@ -162,18 +162,20 @@ class SimulatorNodelet : public nodelet::Nodelet {
         p.set_value(e.what());
         return;
       }
+      const simulator::Pose2D& s = sim_->world().start_pose;
+      NODELET_INFO("simulator: world %s (%.1f x %.1f m), start (%.2f, %.2f, %.1f deg) at %.2f m, seed %u, lockstep %s%s",
+                   sim_->world().yaml_path.c_str(), sim_->world().widthM(), sim_->world().heightM(), s.x, s.y,
+                   s.yaw * 180.0 / M_PI, cfg.flight_height, cfg.seed, lockstep_ ? "on" : "off",
+                   cfg.noise ? "" : ", NOISE OFF");
       p.set_value("");
       run();
+      sim_.reset();  // the renderer's EGL context goes with the thread that made it
     });
     const std::string err = result.get();
     if (!err.empty()) {
       thread_.join();
       fatal(err);
     }
-    const simulator::Pose2D& s = sim_->world().start_pose;
-    NODELET_INFO("simulator: world %s (%.1f x %.1f m), start (%.2f, %.2f, %.1f deg) at %.2f m, seed %d, lockstep %s%s",
-                 world_path.c_str(), sim_->world().widthM(), sim_->world().heightM(), s.x, s.y, s.yaw * 180.0 / M_PI,
-                 cfg.flight_height, seed, lockstep_ ? "on" : "off", cfg.noise ? "" : ", NOISE OFF");
   }
 
   void onFlowStatus(const FlowStatus::ConstPtr& m) { flow_latch_.set(m->header.stamp); }
