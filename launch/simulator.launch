@@ -14,6 +14,7 @@
   <arg name="lockstep_timeout" default="2.0" doc="wall-clock seconds before a lockstep wait gives up with a warning"/>
   <arg name="flight_height" default="1.5" doc="start height [m], hovering"/>
   <arg name="noise" default="true" doc="false: every sensor noise off (geometry tests only)"/>
+  <arg name="camera" default="true" doc="false: no camera rendering (no camera/image_raw, no flow lockstep)"/>
   <arg name="duration" default="0" doc="sim seconds after which stepping stops (0: never)"/>
   <arg name="real_time_factor_limit" default="0" doc="cap on sim/wall speed (0: as fast as the CPU allows)"/>
   <arg name="start_after_publishers" default="[]" doc="YAML list of topics that must have a publisher before stepping starts, e.g. [control/input, flow/status, reference]"/>
@@ -35,6 +36,7 @@
     <param name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
     <param name="flight_height" value="$(arg flight_height)"/>
     <param name="noise" value="$(arg noise)"/>
+    <param name="camera" value="$(arg camera)"/>
     <param name="duration" value="$(arg duration)"/>
     <param name="real_time_factor_limit" value="$(arg real_time_factor_limit)"/>
     <rosparam param="start_after_publishers" subst_value="true">$(arg start_after_publishers)</rosparam>
