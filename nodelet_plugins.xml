@@ -18,10 +18,26 @@
   </library>
 
   <!-- flow -->
+  <library path="lib/libuav_flow_nodelet">
+    <class name="uav_indoor_nav/FlowNodelet" type="uav_indoor_nav::FlowNodelet" base_class_type="nodelet::Nodelet">
+      <description>Optical-flow body velocity from the downward camera (paper IV-A): flow/twist, flow/status.</description>
+    </class>
+  </library>
 
   <!-- estimator -->
+  <library path="lib/libuav_estimator_nodelet">
+    <class name="uav_indoor_nav/EstimatorNodelet" type="uav_indoor_nav::EstimatorNodelet" base_class_type="nodelet::Nodelet">
+      <description>State estimator: barometer height (eq. 13) and the 50 Hz Kalman filter (eq. 14, or with an
+        accelerometer-bias state) fusing imu/data, baro/pressure and flow/twist into odom and TF odom to base_link.</description>
+    </class>
+  </library>
 
   <!-- planner -->
+  <library path="lib/libuav_planner_nodelet">
+    <class name="uav_indoor_nav/WallFollowNodelet" type="uav_indoor_nav::WallFollowNodelet" base_class_type="nodelet::Nodelet">
+      <description>Wall following (paper V): APF eq. 15-17 on the scan, PCL RANSAC wall line, heading law; one reference per scan.</description>
+    </class>
+  </library>
 
   <!-- system -->
 
