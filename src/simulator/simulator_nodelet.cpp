@@ -1,6 +1,13 @@
 // SimulatorNodelet: steps the ROS-free Simulation at 1 ms of sim time as fast as the CPU allows,
 // publishes /clock, the sensors and the ground truth, lock-stepped with the data-driven
 // nodelets as docs/CONTRACT.md says. All ROS I/O lives here; the physics and sensors do not.
+// Order within one 1 ms step at time t (fixed, so that a flight is deterministic for a seed):
+//   model step with the last valid control/input -> /clock t
+//   -> scan (t % 25 ms) and camera/image_raw + camera_info (frame n at round(n*1000/30) ms)
+//   -> wait for reference(t) after a scan and flow/status(t) after an image
+//   -> imu/data (10 ms), baro/pressure (20 ms), ground_truth/odom + clearance + TF (20 ms)
+//   -> after a 20 ms tick, wait for control/input(t).
+// Each wait only while that topic has a publisher connected; ~lockstep_timeout (wall) bounds it.
 #include <atomic>
 #include <condition_variable>
 #include <chrono>
