@@ -1,6 +1,13 @@
 // SimulatorNodelet: steps the ROS-free Simulation at 1 ms of sim time as fast as the CPU allows,
 // publishes /clock, the sensors and the ground truth, lock-stepped with the data-driven
 // nodelets as docs/CONTRACT.md says. All ROS I/O lives here; the physics and sensors do not.
+// Order within one 1 ms step at time t (fixed, so that a flight is deterministic for a seed):
+//   model step with the last valid control/input -> /clock t
+//   -> scan (t % 25 ms) and camera/image_raw + camera_info (frame n at round(n*1000/30) ms)
+//   -> wait for reference(t) after a scan and flow/status(t) after an image
+//   -> imu/data (10 ms), baro/pressure (20 ms), ground_truth/odom + clearance + TF (20 ms)
+//   -> after a 20 ms tick, wait for control/input(t).
+// Each wait only while that topic has a publisher connected; ~lockstep_timeout (wall) bounds it.
 #include <atomic>
 #include <condition_variable>
 #include <chrono>
@@ -164,18 +171,20 @@ class SimulatorNodelet : public nodelet::Nodelet {
         p.set_value(e.what());
         return;
       }
+      const simulator::Pose2D& s = sim_->world().start_pose;
+      NODELET_INFO("simulator: world %s (%.1f x %.1f m), start (%.2f, %.2f, %.1f deg) at %.2f m, seed %u, lockstep %s%s",
+                   sim_->world().yaml_path.c_str(), sim_->world().widthM(), sim_->world().heightM(), s.x, s.y,
+                   s.yaw * 180.0 / M_PI, cfg.flight_height, cfg.seed, lockstep_ ? "on" : "off",
+                   cfg.noise ? "" : ", NOISE OFF");
       p.set_value("");
       run();
+      sim_.reset();  // the renderer's EGL context goes with the thread that made it
     });
     const std::string err = result.get();
     if (!err.empty()) {
       thread_.join();
       fatal(err);
     }
-    const simulator::Pose2D& s = sim_->world().start_pose;
-    NODELET_INFO("simulator: world %s (%.1f x %.1f m), start (%.2f, %.2f, %.1f deg) at %.2f m, seed %d, lockstep %s%s",
-                 world_path.c_str(), sim_->world().widthM(), sim_->world().heightM(), s.x, s.y, s.yaw * 180.0 / M_PI,
-                 cfg.flight_height, seed, lockstep_ ? "on" : "off", cfg.noise ? "" : ", NOISE OFF");
   }
 
   void onFlowStatus(const FlowStatus::ConstPtr& m) { flow_latch_.set(m->header.stamp); }
