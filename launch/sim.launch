@@ -54,7 +54,7 @@
   </include>
   <include file="$(find uav_indoor_nav)/launch/planner.launch">
     <arg name="manager" value="$(arg manager)"/>
-    <arg name="state_topic" value="$(arg state_topic)"/>
+    <arg name="state" value="$(arg state_topic)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="side" value="$(arg side)"/>
   </include>
