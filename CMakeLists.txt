@@ -69,7 +69,7 @@ include(src/planner/area.cmake)
 include(src/system/area.cmake)
 
 if(CATKIN_ENABLE_TESTING)
-  roslaunch_add_file_check(launch)
+  roslaunch_add_file_check(launch IGNORE_UNSET_ARGS)  # replay.launch requires bag:= and duration:=
 endif()
 
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
