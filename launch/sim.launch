@@ -76,13 +76,14 @@
     <param name="push_at" value="$(arg push_at)"/>
   </node>
 
-  <arg name="record_image_topic" value="$(eval 'camera/image_raw' if record_images else '')"/>
+  <!-- Absolute names: rosbag stores topic names as given, and replay.launch plays /name. -->
+  <arg name="record_image_topic" value="$(eval '/camera/image_raw' if record_images else '')"/>
   <!-- (the prefix creates results_dir before rosbag opens its file there) -->
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
         launch-prefix="bash -c 'mkdir -p &quot;$(arg results_dir)&quot; &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"
-        args="-O $(arg results_dir)/flight.bag --lz4 /tf /tf_static imu/data baro/pressure scan
-              camera/camera_info ground_truth/odom ground_truth/clearance odom flow/twist flow/status
-              reference control/input planner/markers $(arg record_image_topic)"/>
+        args="-O $(arg results_dir)/flight.bag --lz4 /tf /tf_static /imu/data /baro/pressure /scan
+              /camera/camera_info /ground_truth/odom /ground_truth/clearance /odom /flow/twist /flow/status
+              /reference /control/input /planner/markers $(arg record_image_topic)"/>
 
   <group if="$(arg rviz)">
     <node pkg="rviz" type="rviz" name="rviz" output="log" args="-d $(find uav_indoor_nav)/config/uav_indoor_nav.rviz"
