@@ -182,6 +182,8 @@ void WallFollower::initialise(double t, const PlannerState& state) {
   yaw_ref_ = frames::wrapAngle(state.yaw);
   lost_travel_ = lost_turned_ = 0.0;
   acquired_ = false;
+  have_prev_line_ = false;
+  front_mode_ = false;
 }
 
 PlannerReference WallFollower::holdCurrent(double t, const PlannerState& state) {
@@ -287,25 +289,55 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
       front_pts_.push_back(pts[i]);
   }
   debug_.side_line = fit_.fit(side_pts_);
+  // A followed wall: a line of at least min_wall_length (pillars and clutter are not walls).
+  auto isWall = [&](const WallLine& l) {
+    return l.valid && l.distance < p_.lost_distance && (l.last - l.first).norm() >= p_.min_wall_length;
+  };
+  if (p_.corner_handling && debug_.side_line.valid && have_prev_line_) {
+    // Two walls on the side (a convex corner): a second line on the first one's outliers, and
+    // the one closer in direction to the wall followed so far is kept (no chatter between them).
+    rest_pts_.clear();
+    const Eigen::Vector2d n(-debug_.side_line.direction.y(), debug_.side_line.direction.x());
+    for (const auto& q : side_pts_)
+      if (std::abs(n.dot(q - debug_.side_line.point)) > 2.0 * p_.line.distance_threshold) rest_pts_.push_back(q);
+    const WallLine second = fit_.fit(rest_pts_);
+    auto diff = [&](const WallLine& l) {  // undirected line angle vs the previous one [rad]
+      const double a = st.yaw + std::atan2(l.direction.y(), l.direction.x());
+      return std::abs(0.5 * frames::wrapAngle(2.0 * (a - prev_line_angle_)));
+    };
+    if (isWall(second) && (!isWall(debug_.side_line) || diff(second) < diff(debug_.side_line)))
+      debug_.side_line = second;
+  }
   debug_.front_line = WallLine{};
   double target = yaw_ref_;
   using H = PlannerDebug::Heading;
   debug_.heading = H::kHold;
-  // A followed wall: a line of at least min_wall_length (pillars and clutter are not walls).
-  const bool side_ok = debug_.side_line.valid &&
-                       (!p_.corner_handling || (debug_.side_line.distance < p_.lost_distance &&
-                                                (debug_.side_line.last - debug_.side_line.first).norm() >= p_.min_wall_length));
+  const bool side_ok = debug_.side_line.valid && (!p_.corner_handling || isWall(debug_.side_line));
+  have_prev_line_ = false;
+  // Concave corner: the wall ahead becomes the heading target, turning away from the side. The
+  // turn, once begun, is finished (to within turn_done) unless the way ahead stays clear beyond
+  // turn_distance + turn_hysteresis: no chatter between this and the side wall.
+  const double turn_done = 5.0 * M_PI / 180.0;
   if (p_.corner_handling && debug_.front_clearance < p_.turn_distance) {
-    // Concave corner: the wall ahead becomes the heading target, turning away from the side.
     debug_.front_line = fit_.fit(front_pts_);
     Eigen::Vector2d d = debug_.front_line.valid ? debug_.front_line.direction : Eigen::Vector2d(0.0, 1.0);
     if (s * d.y() > 0.0) d = -d;
-    target = st.yaw + std::atan2(d.y(), d.x());
+    front_target_ = st.yaw + std::atan2(d.y(), d.x());
+    front_mode_ = true;
+  } else if (front_mode_ && debug_.front_clearance >= p_.turn_distance + p_.turn_hysteresis &&
+             std::abs(frames::wrapAngle(front_target_ - yaw_ref_)) < turn_done) {
+    front_mode_ = false;
+  }
+  if (!p_.corner_handling) front_mode_ = false;
+  if (front_mode_) {
+    target = front_target_;
     debug_.heading = H::kFrontWall;
     lost_travel_ = lost_turned_ = 0.0;
   } else if (side_ok) {
     const Eigen::Vector2d& d = debug_.side_line.direction;  // d.x >= 0: along the heading
     target = st.yaw + std::atan2(d.y(), d.x());
+    have_prev_line_ = true;
+    prev_line_angle_ = target;
     debug_.heading = H::kSideWall;
     lost_travel_ = lost_turned_ = 0.0;
     acquired_ = true;

@@ -88,6 +88,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
     p.corridor_margin = c.corridor_margin;
     p.corner_handling = c.corner_handling;
     p.turn_distance = c.turn_distance;
+    p.turn_hysteresis = c.turn_hysteresis;
     p.lost_distance = c.lost_distance;
     p.gap_length = c.gap_length;
     p.min_wall_length = c.min_wall_length;
@@ -136,10 +137,11 @@ class WallFollowNodelet : public nodelet::Nodelet {
     planner::PlannerReference r;
     if (!odom_) {
       // Lockstep needs one reference per scan: hover at the state frame's origin, flight height.
-      NODELET_WARN_THROTTLE(2.0, "no state on %s yet: hover reference at (0, 0, height)",
-                            odom_sub_.getTopic().c_str());
+      NODELET_WARN_THROTTLE(2.0, "no state on %s yet: hover reference at %s (%.2f, %.2f, height) in 'odom'",
+                            odom_sub_.getTopic().c_str(), hover_param_ ? "~hover_position" : "the origin",
+                            hover_xy_.x(), hover_xy_.y());
       ref->header.frame_id = "odom";
-      r = planner_.hover(t, Eigen::Vector2d::Zero(), 0.0);
+      r = planner_.hover(t, hover_xy_, 0.0);
     } else {
       ref->header.frame_id = odom_->header.frame_id;
       planner::PlannerState st;

@@ -162,6 +162,9 @@ struct Result {
   double min_clearance = std::numeric_limits<double>::infinity();
   double distance = 0.0, time = 0.0, max_speed = 0.0;
   double max_ref_jump = 0.0;  // largest |dp_ref - v_ref dt| between scans [m]
+  int yaw_reversals = 0;      // sign changes of the yaw-rate reference beyond +-0.1 rad/s
+  std::vector<Eigen::Vector3d> reversal_at;  // (x, y, t) of each
+  std::vector<int> reversal_heading;         // PlannerDebug::Heading there
   bool finite = true;
 };
 
@@ -187,6 +190,7 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
   Eigen::Vector2d last(g.sx, g.sy), prev_ref = ref.position.head<2>();
   Eigen::Vector2d prev_vref = Eigen::Vector2d::Zero();
   double loop_time = -1.0;
+  int last_turn_sign = 0;
   const int steps = static_cast<int>(t_max / m.dt());
   for (int k = 0; k <= steps; ++k) {
     const double t = k * m.dt();
@@ -209,6 +213,15 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
       prev_ref = pr;
       prev_vref = ref.velocity.head<2>();
       if (!ref.position.allFinite() || !ref.velocity.allFinite() || !std::isfinite(ref.yaw)) res.finite = false;
+      if (std::abs(ref.yaw_rate) > 0.1) {
+        const int sgn = ref.yaw_rate > 0 ? 1 : -1;
+        if (last_turn_sign != 0 && sgn != last_turn_sign) {
+          ++res.yaw_reversals;
+          res.reversal_at.emplace_back(p.x(), p.y(), t);
+          res.reversal_heading.push_back(static_cast<int>(planner.debug().heading));
+        }
+        last_turn_sign = sgn;
+      }
     }
     if (k % 20 == 0) {  // 50 Hz controller on the NED/heading axes
       const Eigen::Vector3d pn = m.positionNed(), vn = m.velocityNed();

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     else if (k == "slow") p.slow_distance = v;
     else if (k == "stop") p.stop_distance = v;
     else if (k == "turn") p.turn_distance = v;
+    else if (k == "hyst") p.turn_hysteresis = v;
     else if (k == "lost") p.lost_distance = v;
     else if (k == "gap") p.gap_length = v;
     else if (k == "rate") p.heading_rate = v;
@@ -55,9 +56,13 @@ int main(int argc, char** argv) {
   std::vector<Eigen::Vector2d> path;
   const harness::Result r = harness::fly(g, p, t_max, !full, &path);
   std::printf("world=%s side=%s loop_closed=%d collisions=%d min_clearance_m=%.3f distance_m=%.1f time_s=%.1f "
-              "max_speed=%.2f max_ref_jump=%.4f finite=%d\n",
+              "max_speed=%.2f max_ref_jump=%.4f finite=%d yaw_reversals=%d\n",
               w.c_str(), p.side == Side::kLeft ? "left" : "right", r.loop_closed, r.collisions, r.min_clearance,
-              r.distance, r.time, r.max_speed, r.max_ref_jump, r.finite);
+              r.distance, r.time, r.max_speed, r.max_ref_jump, r.finite, r.yaw_reversals);
+  if (std::getenv("REVERSALS"))
+    for (std::size_t i = 0; i < r.reversal_at.size(); ++i)
+      std::printf("reversal at (%.2f, %.2f) t=%.2f heading mode %d\n", r.reversal_at[i].x(), r.reversal_at[i].y(),
+                  r.reversal_at[i].z(), r.reversal_heading[i]);
   if (std::getenv("PATH_OUT")) {
     FILE* f = std::fopen(std::getenv("PATH_OUT"), "w");
     for (const auto& q : path) std::fprintf(f, "%.3f %.3f\n", q.x(), q.y());

@@ -17,9 +17,10 @@ void flyLoop(const harness::Grid& g, Side side, const char* name, double t_max =
   EXPECT_EQ(r.collisions, 0);
   EXPECT_GE(r.min_clearance, 0.6);
   EXPECT_LE(r.max_speed, 1.1);
-  std::printf("[ loop ] %s %s: loop_closed=%d collisions=%d min_clearance=%.3f m distance=%.1f m time=%.1f s\n",
+  std::printf("[ loop ] %s %s: loop_closed=%d collisions=%d min_clearance=%.3f m distance=%.1f m time=%.1f s "
+              "max_speed=%.2f m/s yaw_reversals=%d\n",
               name, side == Side::kLeft ? "left" : "right", r.loop_closed, r.collisions, r.min_clearance,
-              r.distance, r.time);
+              r.distance, r.time, r.max_speed, r.yaw_reversals);
 }
 }  // namespace
 

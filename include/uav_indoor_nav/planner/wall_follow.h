@@ -144,6 +144,7 @@ struct WallFollowParams {
   // bridged by keeping the heading. Before the first wall is found it flies straight on (search).
   bool corner_handling = true;
   double turn_distance = 2.2;    // [m]
+  double turn_hysteresis = 0.5;  // the corner turn ends beyond turn_distance + this [m]
   double lost_distance = 2.5;    // side wall farther than this (perpendicular) = lost [m]
   double min_wall_length = 1.0;  // shorter fitted lines (pillars, clutter) are no wall [m]
   double gap_length = 1.5;       // [m] of travel
@@ -213,7 +214,7 @@ class WallFollower {
   LaserMount mount_;
   WallLineFit fit_;
   ScanPoints scan_points_;
-  std::vector<Eigen::Vector2d> side_pts_, front_pts_;
+  std::vector<Eigen::Vector2d> side_pts_, front_pts_, rest_pts_;
   PlannerDebug debug_;
   bool init_ = false;
   double t_last_ = 0.0;
@@ -223,6 +224,10 @@ class WallFollower {
   double lost_travel_ = 0.0;  // [m] travelled since the followed wall was lost
   double lost_turned_ = 0.0;  // [rad] turned toward the side since then
   bool acquired_ = false;     // a wall has been followed since the start (else: search)
+  bool front_mode_ = false;       // turning at a concave corner...
+  double front_target_ = 0.0;     // ...toward this world heading [rad]
+  bool have_prev_line_ = false;   // the last scan followed a side wall...
+  double prev_line_angle_ = 0.0;  // ...with this world direction [rad]
 };
 
 }  // namespace planner
