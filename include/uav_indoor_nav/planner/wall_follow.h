@@ -10,6 +10,16 @@
 //
 // Frames: points and forces in the body frame FLU (x forward, y left); references in the
 // state's world frame, ENU (REP-103), yaw counter-clockwise from +x. ROS-free; times in s.
+//
+// Beyond the paper (measured in the closed-loop harness test/planner/loop_harness.h and in the
+// simulator; WallFollowParams::literal restores the law as written, which hit a wall within
+// ~3 m in every shipped world): target bearing 12 deg; beam window n1..n2 = the followed side
+// and the front (-45..135 deg, mirrored); reference speed 0.8 m/s; forward speed scaled down
+// by the frontal clearance; a proximity guard on the speed toward the nearest point; corner
+// logic (wall ahead -> turn along it, committed; side wall lost -> doorway bridged for
+// gap_length, then a convex turn toward the side; a second side line kept consistent with the
+// wall followed so far; lines shorter than min_wall_length are no wall; straight-on search
+// until the first wall).
 #pragma once
 
 #include <Eigen/Dense>
