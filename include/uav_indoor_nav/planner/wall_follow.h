@@ -10,6 +10,16 @@
 //
 // Frames: points and forces in the body frame FLU (x forward, y left); references in the
 // state's world frame, ENU (REP-103), yaw counter-clockwise from +x. ROS-free; times in s.
+//
+// Beyond the paper (measured in the closed-loop harness test/planner/loop_harness.h and in the
+// simulator; WallFollowParams::literal restores the law as written, which hit a wall within
+// ~3 m in every shipped world): target bearing 12 deg; beam window n1..n2 = the followed side
+// and the front (-45..135 deg, mirrored); reference speed 0.8 m/s; forward speed scaled down
+// by the frontal clearance; a proximity guard on the speed toward the nearest point; corner
+// logic (wall ahead -> turn along it, committed; side wall lost -> doorway bridged for
+// gap_length, then a convex turn toward the side; a second side line kept consistent with the
+// wall followed so far; lines shorter than min_wall_length are no wall; straight-on search
+// until the first wall).
 #pragma once
 
 #include <Eigen/Dense>
@@ -144,6 +154,7 @@ struct WallFollowParams {
   // bridged by keeping the heading. Before the first wall is found it flies straight on (search).
   bool corner_handling = true;
   double turn_distance = 2.2;    // [m]
+  double turn_hysteresis = 0.5;  // the corner turn ends beyond turn_distance + this [m]
   double lost_distance = 2.5;    // side wall farther than this (perpendicular) = lost [m]
   double min_wall_length = 1.0;  // shorter fitted lines (pillars, clutter) are no wall [m]
   double gap_length = 1.5;       // [m] of travel
@@ -213,7 +224,7 @@ class WallFollower {
   LaserMount mount_;
   WallLineFit fit_;
   ScanPoints scan_points_;
-  std::vector<Eigen::Vector2d> side_pts_, front_pts_;
+  std::vector<Eigen::Vector2d> side_pts_, front_pts_, rest_pts_;
   PlannerDebug debug_;
   bool init_ = false;
   double t_last_ = 0.0;
@@ -223,6 +234,10 @@ class WallFollower {
   double lost_travel_ = 0.0;  // [m] travelled since the followed wall was lost
   double lost_turned_ = 0.0;  // [rad] turned toward the side since then
   bool acquired_ = false;     // a wall has been followed since the start (else: search)
+  bool front_mode_ = false;       // turning at a concave corner...
+  double front_target_ = 0.0;     // ...toward this world heading [rad]
+  bool have_prev_line_ = false;   // the last scan followed a side wall...
+  double prev_line_angle_ = 0.0;  // ...with this world direction [rad]
 };
 
 }  // namespace planner
