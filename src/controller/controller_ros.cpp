@@ -99,12 +99,19 @@ void ControllerRos::stateCallback(const nav_msgs::Odometry::ConstPtr& msg) {
       NODELET_INFO("controller: no reference yet; holding the first state (%.2f, %.2f, %.2f) m, yaw %.1f deg in '%s'",
                s.position.x(), s.position.y(), s.position.z(), s.yaw * 180.0 / M_PI, msg->header.frame_id.c_str());
     }
-    if (have_reference_ || holding_) {
-      out = controller_.compute(s, reference_);
-      if (reference_frame_ != msg->header.frame_id) {
-        NODELET_WARN_THROTTLE(2.0, "controller: reference frame '%s' differs from the state frame '%s'",
-                          reference_frame_.c_str(), msg->header.frame_id.c_str());
+    if (have_reference_ && reference_frame_ != msg->header.frame_id && state_ok) {
+      // A reference in another frame than the state's is meaningless here: hover in place.
+      if (!mismatch_hold_) {
+        hold_reference_ = ReferenceState::holdAt(s);
+        mismatch_hold_ = true;
       }
+      out = controller_.compute(s, hold_reference_);
+      NODELET_WARN_THROTTLE(2.0, "controller: reference frame '%s' differs from the state frame '%s'; "
+                            "holding position until they agree", reference_frame_.c_str(),
+                            msg->header.frame_id.c_str());
+    } else if (have_reference_ || holding_) {
+      mismatch_hold_ = false;
+      out = controller_.compute(s, reference_);
       if (have_reference_ && (msg->header.stamp - reference_stamp_).toSec() > stale_reference_s_) {
         NODELET_WARN_THROTTLE(2.0, "controller: reference is stale (%.2f s behind the state); still tracking it",
                           (msg->header.stamp - reference_stamp_).toSec());

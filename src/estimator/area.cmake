@@ -19,7 +19,7 @@ endif()
 # EstimatorNodelet: thin ROS layer over uav_estimator.
 add_library(uav_estimator_nodelet src/estimator/estimator_nodelet.cpp src/estimator/estimator_ros.cpp)
 add_dependencies(uav_estimator_nodelet ${UAV_GENERATED_DEPS})
-target_link_libraries(uav_estimator_nodelet uav_estimator ${catkin_LIBRARIES})
+target_link_libraries(uav_estimator_nodelet uav_estimator uav_common ${catkin_LIBRARIES})
 install(TARGETS uav_estimator uav_estimator_nodelet
         LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 

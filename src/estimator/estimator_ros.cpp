@@ -8,6 +8,7 @@
 #include <nodelet/nodelet.h>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/common/zero_copy_ledger.h"
 
 namespace uav_indoor_nav {
 namespace estimator {
@@ -192,6 +193,7 @@ void EstimatorRos::publish(const sensor_msgs::Imu& imu) {
     tf.transform.rotation = odom->pose.pose.orientation;
     tf_.sendTransform(tf);
   }
+  ZeroCopyLedger::instance().notePublished(odom_pub_.getTopic(), odom.get());
   odom_pub_.publish(odom);
 }
 

@@ -168,7 +168,6 @@ void FlowRos::updateMounting() {
 }
 
 void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
-  ZeroCopyLedger::instance().noteReceived(image_sub_.getTopic(), "flow", msg.get());
   const auto wall0 = std::chrono::steady_clock::now();
   ZeroCopyLedger::instance().noteReceived(image_sub_.getTopic(), pnh_.getNamespace(), msg.get());
   uav_indoor_nav::FlowStatusPtr status(new uav_indoor_nav::FlowStatus);

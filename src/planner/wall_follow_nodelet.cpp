@@ -195,6 +195,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
     ref->acceleration.z = r.acceleration.z();
     ref->yaw = r.yaw;
     ref->yaw_rate = r.yaw_rate;
+    ZeroCopyLedger::instance().notePublished(ref_pub_.getTopic(), ref.get());
     ref_pub_.publish(ref);
   }
 

@@ -123,6 +123,43 @@ TEST_F(ControllerNodeletTest, OneInputPerStateHoldThenTrack) {
   EXPECT_NEAR(in->ped, -0.4943 * 0.5, 1e-6);  // counter-clockwise: negative pedal
 }
 
+TEST_F(ControllerNodeletTest, ReferenceInAnotherFrameIsNotTracked) {
+  // A planner reference in 'map' while the state is in 'odom' (e.g. published before the planner
+  // had a state): the controller hovers where it is instead of flying to (100, 100).
+  uav_indoor_nav::Reference far;
+  far.header.stamp = ros::Time(20.0);
+  far.header.frame_id = "map";
+  far.position.x = 100.0;
+  far.position.y = 100.0;
+  far.position.z = 1.5;
+  sendReference(far);
+  auto neutral = [](const uav_indoor_nav::ControlInput& u) {
+    return std::abs(u.lat) < 1e-9 && std::abs(u.lon) < 1e-9 && std::abs(u.col) < 1e-9 && std::abs(u.ped) < 1e-9;
+  };
+  bool held = false;
+  uav_indoor_nav::ControlInput::ConstPtr in;
+  for (int i = 0; i < 200 && !held; ++i) {
+    in = step(state(20.0 + 0.02 * i, 5.0, 5.0, 1.5, 0.0));
+    ASSERT_TRUE(in);
+    ASSERT_LT(std::abs(in->lon), 0.2) << "tracked the reference given in another frame";
+    held = neutral(*in);
+  }
+  EXPECT_TRUE(held);
+  // Once the reference is in the state's frame again, it is tracked: 1 m to the left.
+  uav_indoor_nav::Reference left = far;
+  left.header.frame_id = "odom";
+  left.position.x = 5.0;
+  left.position.y = 6.0;
+  sendReference(left);
+  bool tracked = false;
+  for (int i = 0; i < 200 && !tracked; ++i) {
+    in = step(state(30.0 + 0.02 * i, 5.0, 5.0, 1.5, 0.0));
+    ASSERT_TRUE(in);
+    tracked = in->lat < -1e-6;
+  }
+  EXPECT_TRUE(tracked);
+}
+
 TEST_F(ControllerNodeletTest, NonFiniteStateGivesFiniteInput) {
   nav_msgs::Odometry o = state(20.0, 0.0, 0.0, 1.5, 0.0);
   ASSERT_TRUE(step(o));

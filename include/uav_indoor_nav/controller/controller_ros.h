@@ -48,6 +48,8 @@ class ControllerRos {
   double stale_reference_s_ = 0.5;
   bool have_reference_ = false;  // a planner reference arrived
   bool holding_ = false;         // hover at the first state until then
+  bool mismatch_hold_ = false;   // the reference is in another frame: hover at hold_reference_
+  ReferenceState hold_reference_;
   ReferenceState reference_;
   ros::Time reference_stamp_;
   std::string reference_frame_;
