@@ -1,7 +1,7 @@
 # flow: optical-flow velocity from the downward camera (paper IV-A, eq. 9-12).
 # ROS-free library, synthetic-floor helper (tests, bench), nodelet, tests, benchmark.
-add_library(uav_flow src/flow/feature_tracker.cpp src/flow/plane_homography.cpp
-  src/flow/flow_velocity.cpp src/flow/stamped_buffer.cpp)
+add_library(uav_flow src/flow/feature_tracker.cpp src/flow/flow_velocity.cpp
+  src/flow/plane_homography.cpp src/flow/stamped_buffer.cpp)
 target_link_libraries(uav_flow ${OpenCV_LIBS} Ceres::ceres)
 
 add_library(uav_flow_synthetic src/flow/synthetic_floor.cpp)
@@ -16,9 +16,15 @@ if(CATKIN_ENABLE_TESTING)
     LIBS uav_flow uav_flow_synthetic ${OpenCV_LIBS})
 endif()
 
-add_library(uav_flow_nodelet src/flow/flow_ros.cpp src/flow/flow_nodelet.cpp)
+add_library(uav_flow_nodelet src/flow/flow_nodelet.cpp src/flow/flow_ros.cpp)
 target_link_libraries(uav_flow_nodelet uav_flow uav_common ${catkin_LIBRARIES} ${OpenCV_LIBS})
 add_dependencies(uav_flow_nodelet ${UAV_GENERATED_DEPS})
+
+install(TARGETS uav_flow uav_flow_nodelet uav_flow_synthetic
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS bench_flow RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_flow_nodelet test/flow/flow_nodelet.test test/flow/test_flow_nodelet.cpp)

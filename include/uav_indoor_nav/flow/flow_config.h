@@ -57,7 +57,7 @@ struct FlowConfig {
   TranslationMethod method{TranslationMethod::kJoint};
   RotationSource rotation_source{RotationSource::kGyro};
   double imu_rotation_sigma_rad{0.0025};  ///< sigma of the IMU relative rotation (joint prior)
-  double gyro_rotation_sigma_rad{0.0003};  ///< same, for the gyro-integrated rotation
+  double gyro_rotation_sigma_rad{0.0001};  ///< same, for the gyro-integrated rotation
   double tracking_sigma_px{0.3};          ///< assumed LK point noise (joint prior weight)
   // Validity.
   int min_inliers{25};
