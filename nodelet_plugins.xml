@@ -25,9 +25,28 @@
   </library>
 
   <!-- estimator -->
+  <library path="lib/libuav_estimator_nodelet">
+    <class name="uav_indoor_nav/EstimatorNodelet" type="uav_indoor_nav::EstimatorNodelet" base_class_type="nodelet::Nodelet">
+      <description>State estimator: barometer height (eq. 13) and the 50 Hz Kalman filter (eq. 14, or with an
+        accelerometer-bias state) fusing imu/data, baro/pressure and flow/twist into odom and TF odom to base_link.</description>
+    </class>
+  </library>
 
   <!-- planner -->
+  <library path="lib/libuav_planner_nodelet">
+    <class name="uav_indoor_nav/WallFollowNodelet" type="uav_indoor_nav::WallFollowNodelet" base_class_type="nodelet::Nodelet">
+      <description>Wall following (paper V): APF eq. 15-17 on the scan, PCL RANSAC wall line, heading law; one reference per scan.</description>
+    </class>
+  </library>
 
   <!-- system -->
+  <library path="lib/libuav_system_nodelet">
+    <class name="uav_indoor_nav/MountsNodelet" type="uav_indoor_nav::MountsNodelet" base_class_type="nodelet::Nodelet">
+      <description>Static TFs base_link -> laser and base_link -> camera_optical from parameters (real vehicles).</description>
+    </class>
+    <class name="uav_indoor_nav/ZeroCopyCheckNodelet" type="uav_indoor_nav::ZeroCopyCheckNodelet" base_class_type="nodelet::Nodelet">
+      <description>Publishes, from inside the manager, how many received messages were the very published buffers.</description>
+    </class>
+  </library>
 
 </class_libraries>

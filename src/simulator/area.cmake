@@ -20,13 +20,13 @@ target_link_libraries(uav_sim_core uav_sim_sensors uav_world uav_model)
 add_library(uav_simulator_nodelet src/simulator/simulator_nodelet.cpp)
 # (not UAV_GENERATED_DEPS: its _gencfg target exists only once some area has a cfg/*.cfg)
 add_dependencies(uav_simulator_nodelet ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
-target_link_libraries(uav_simulator_nodelet uav_sim_core ${catkin_LIBRARIES})
+target_link_libraries(uav_simulator_nodelet uav_sim_core uav_common ${catkin_LIBRARIES})
 
 add_executable(bench_simulator src/simulator/bench_simulator.cpp)
 target_link_libraries(bench_simulator uav_sim_core)
 target_compile_definitions(bench_simulator PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
-install(TARGETS uav_world uav_sim_sensors uav_sim_core uav_simulator_nodelet
+install(TARGETS uav_sim_core uav_sim_sensors uav_simulator_nodelet uav_world
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -36,5 +36,17 @@ if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_sim_simulation test/simulator/test_simulation.cpp LIBS uav_sim_core)
   if(TARGET test_sim_simulation)
     target_compile_definitions(test_sim_simulation PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endif()
+  # In a real nodelet manager: rates in sim time (hztest), lockstep and input rejection.
+  add_rostest(test/simulator/simulator_rates.test)
+  add_rostest_gtest(test_sim_lockstep test/simulator/simulator_lockstep.test test/simulator/test_sim_lockstep.cpp)
+  if(TARGET test_sim_lockstep)
+    add_dependencies(test_sim_lockstep ${PROJECT_NAME}_generate_messages_cpp uav_simulator_nodelet)
+    target_link_libraries(test_sim_lockstep ${catkin_LIBRARIES})
+  endif()
+  add_rostest_gtest(test_sim_bad_world test/simulator/simulator_bad_world.test test/simulator/test_sim_bad_world.cpp)
+  if(TARGET test_sim_bad_world)
+    add_dependencies(test_sim_bad_world uav_simulator_nodelet)
+    target_link_libraries(test_sim_bad_world ${catkin_LIBRARIES})
   endif()
 endif()
