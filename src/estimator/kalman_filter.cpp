@@ -76,9 +76,9 @@ UpdateStatus NavKalmanFilter<N>::update(const Eigen::Matrix<double, M, N>& H, co
   const Eigen::Matrix<double, N, M> PHt = P_ * H.transpose();
   const Eigen::Matrix<double, N, M> K = llt.solve(PHt.transpose()).transpose();
   x_ += K * nu;
-  // Joseph form keeps P symmetric and positive.
-  Covariance IKH = Covariance::Identity() - K * H;
-  P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
+  // P = (I - K H) P = P - K (P H^T)^T, kept symmetric (same as the Joseph form for this K).
+  P_.noalias() -= K * PHt.transpose();
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
   return status;
 }
 
