@@ -4,6 +4,7 @@
 // For tuning Q/R on simulator bags and for looking into a failed replay test.
 //   estimator_replay_offline BAG [--filter paper|bias] [--initial-height 1.5]
 //                            [--start-x X --start-y Y --start-yaw YAW] [--verbose]
+//   --recorded: score the bag's own odom (recorded from a live flight) instead of replaying
 #include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
   estimator::EstimatorConfig c;
   c.initial_height = 1.5;
   double sx = 0.0, sy = 0.0, syaw = 0.0;
-  bool verbose = false;
+  bool verbose = false, recorded = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     const bool more = i + 1 < argc;
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
     else if (a == "--start-y" && more) sy = std::stod(argv[++i]);
     else if (a == "--start-yaw" && more) syaw = std::stod(argv[++i]);
     else if (a == "--verbose") verbose = true;
+    else if (a == "--recorded") recorded = true;
     else {
       std::fprintf(stderr, "estimator_replay_offline: unknown argument '%s'\n", a.c_str());
       return 2;
@@ -61,6 +63,19 @@ int main(int argc, char** argv) {
   std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> outs;
   std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> truths;
   for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
+    if (recorded) {
+      const auto o = m.instantiate<nav_msgs::Odometry>();
+      if (o && o->header.frame_id == "odom") {
+        const auto& q = o->pose.pose.orientation;
+        const auto& p = o->pose.pose.position;
+        const auto& l = o->twist.twist.linear;
+        outs[std::lround(o->header.stamp.toSec() * 1000)] = {
+            T + Rz * Eigen::Vector3d(p.x, p.y, p.z),
+            Rz * (Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized() * Eigen::Vector3d(l.x, l.y, l.z))};
+        continue;
+      }
+      if (!o) continue;
+    }
     if (auto i = m.instantiate<sensor_msgs::Imu>()) {
       estimator::ImuSample s;
       s.t = i->header.stamp.toSec();

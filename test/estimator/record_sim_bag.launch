@@ -8,6 +8,7 @@
   <arg name="seed" default="5"/>
   <arg name="out" default="/tmp/estimator_sim.bag"/>
   <arg name="results_dir" default="/tmp/estimator_sim"/>
+  <arg name="estimator" default="false" doc="also run EstimatorNodelet in the loop (lockstep check) and record odom"/>
   <param name="use_sim_time" value="true"/>
   <include file="$(find uav_indoor_nav)/launch/manager.launch"/>
   <include file="$(find uav_indoor_nav)/launch/simulator.launch">
@@ -27,6 +28,9 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="push_at" value="$(arg push_at)"/>
   </node>
+  <include if="$(arg estimator)" file="$(find uav_indoor_nav)/launch/estimator.launch">
+    <arg name="initial_height" value="1.5"/>
+  </include>
   <node pkg="rosbag" type="record" name="record" output="log"
-        args="-O $(arg out) /clock /tf_static imu/data baro/pressure ground_truth/odom camera/camera_info"/>
+        args="-O $(arg out) /clock /tf_static imu/data baro/pressure ground_truth/odom camera/camera_info odom"/>
 </launch>
