@@ -13,14 +13,16 @@ Inputs (all optional but ground truth; a metric whose inputs never arrived is nu
   flow/twist              geometry_msgs/TwistWithCovarianceStamped, body FLU, stamp = middle
                           of the frame interval
   flow/status             uav_indoor_nav/FlowStatus, one per camera frame
-  /clock                  via use_sim_time
+  /tf_static              map -> odom (the start pose)
 
-The flight spans sim time [t_start, t_start + duration], t_start = the first sim-clock reading
-this node sees; samples stamped before t_start are left out.
+The flight spans sim time [t_start, t_start + duration], t_start = ~t_start (default 0, where the
+simulator's clock starts); samples stamped before t_start are left out. Sim time is taken from
+the ground-truth stamps, so /clock (1 kHz) need not reach this node (sim.launch remaps it away).
 
 Definitions (keys of metrics.json):
-  sim_time_s            sim seconds from the first sim-clock reading to the end
-  wall_time_s           wall seconds over the same span; real_time_factor = sim / wall
+  sim_time_s            sim seconds from t_start to the last ground-truth stamp
+  wall_time_s           wall seconds from the first ground truth to the end; real_time_factor =
+                        sim / wall
   distance_flown_m      sum of the horizontal (x, y) ground-truth position increments
   collisions            contact events: times the clearance went from >= body_radius (0.43 m)
                         to < body_radius (a contact lasting many samples counts once)
@@ -61,10 +63,10 @@ import time
 
 import numpy as np
 import rospy
-import tf2_ros
 import yaml
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
+from tf2_msgs.msg import TFMessage
 from std_msgs.msg import Float64, String
 from uav_indoor_nav.msg import FlowStatus
 
@@ -97,6 +99,98 @@ def interp_rows(t_query, t, rows):
     return out
 
 
+class Definitions:
+    """The numbers in the metric definitions (see the module doc); defaults as DESIGN.md."""
+
+    def __init__(self, mode="wall_follow", t_start=0.0, push_at=-1.0, body_radius=0.43, loop_leave_m=5.0,
+                 loop_return_m=1.5, drift_min_distance_m=10.0, hover_skip_s=2.0, push_skip_s=8.0,
+                 push_radius_m=0.2):
+        self.mode, self.t_start, self.push_at = mode, t_start, push_at
+        self.body_radius, self.loop_leave_m, self.loop_return_m = body_radius, loop_leave_m, loop_return_m
+        self.drift_min_distance_m = drift_min_distance_m
+        self.hover_skip_s, self.push_skip_s, self.push_radius_m = hover_skip_s, push_skip_s, push_radius_m
+
+
+def path_length(xy):
+    """Cumulative horizontal path length at each sample [m] (0 at the first)."""
+    if xy.shape[0] < 2:
+        return np.zeros(xy.shape[0])
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+
+
+def contact_events(clearance, radius):
+    """Entries into contact (clearance < radius); a contact already on at the first sample counts."""
+    inside = np.asarray(clearance) < radius
+    if inside.size == 0:
+        return 0
+    return int(inside[0]) + int(np.count_nonzero(inside[1:] & ~inside[:-1]))
+
+
+def loop_closed(r, leave_m, return_m):
+    """r: distance from the start per sample. True if it got > leave_m away and then back < return_m."""
+    left = np.nonzero(r > leave_m)[0]
+    return bool(left.size and np.any(r[left[0]:] < return_m))
+
+
+def drift_percent(error, distance, min_distance):
+    """100 * max(error / distance) over samples with distance >= min_distance; None if none."""
+    far = distance >= min_distance
+    return float(100.0 * np.max(error[far] / distance[far])) if np.any(far) else None
+
+
+def hover_figures(t, r, d):
+    """(hover_rms_m, push_recovery_s, push_recovered) from the distance r to the hold point."""
+    keep = t >= d.t_start + d.hover_skip_s
+    if d.push_at >= 0:
+        keep &= ~((t >= d.push_at) & (t <= d.push_at + d.push_skip_s))
+    hover_rms = rms(r[keep]) if np.any(keep) else None
+    if d.push_at < 0 or t.size == 0 or t[-1] <= d.push_at:
+        return hover_rms, None, None
+    out = np.nonzero((t >= d.push_at) & (r > d.push_radius_m))[0]
+    if out.size == 0:
+        return hover_rms, 0.0, True
+    if out[-1] + 1 < t.size:  # back inside from the next sample on, to the end
+        return hover_rms, float(t[out[-1] + 1] - d.push_at), True
+    return hover_rms, None, False
+
+
+def flight_metrics(truth, est_map, clr, flow, frames, valid, start, d):
+    """Every figure but the timing ones, from the records (rows as in Metrics; truth sorted by
+    time; est_map = estimate rows (t, position, velocity) in map, or None). Returns
+    (dict, push_recovered)."""
+    m = {}
+    push_recovered = None
+    if clr.shape[0]:
+        m["collisions"] = contact_events(clr[:, 1], d.body_radius)
+        m["min_clearance_m"] = round(float(np.min(clr[:, 1])), 4)
+    if frames:
+        m["flow_valid_fraction"] = round(valid / frames, 4)
+    if truth.shape[0] < 2:
+        return m, push_recovered
+    dist = path_length(truth[:, 1:3])
+    m["distance_flown_m"] = round(float(dist[-1]), 3)
+    r = np.linalg.norm(truth[:, 1:3] - start, axis=1)
+    m["loop_closed"] = loop_closed(r, d.loop_leave_m, d.loop_return_m)
+    if flow.shape[0]:
+        tb = interp_rows(flow[:, 0], truth[:, 0], truth[:, 7:9])
+        m["flow_velocity_rmse_mps"] = rms(np.linalg.norm(flow[:, 1:3] - tb, axis=1))
+    if est_map is not None and est_map.shape[0]:
+        tp = interp_rows(est_map[:, 0], truth[:, 0], truth[:, 1:7])
+        ok = np.all(np.isfinite(tp), axis=1) & np.all(np.isfinite(est_map), axis=1)
+        if np.any(ok):
+            e_xy = np.linalg.norm(est_map[ok, 1:3] - tp[ok, 0:2], axis=1)
+            m["ate_rmse_m"] = rms(e_xy)
+            m["position_drift_m"] = round(float(e_xy[-1]), 4)
+            m["est_height_rmse_m"] = rms(est_map[ok, 3] - tp[ok, 2])
+            m["est_velocity_rmse_mps"] = rms(np.linalg.norm(est_map[ok, 4:6] - tp[ok, 3:5], axis=1))
+            dp = drift_percent(e_xy, np.interp(est_map[ok, 0], truth[:, 0], dist), d.drift_min_distance_m)
+            m["drift_percent"] = round(dp, 3) if dp is not None else None
+    if d.mode == "hover":
+        m["hover_rms_m"], push_s, push_recovered = hover_figures(truth[:, 0], r, d)
+        m["push_recovery_s"] = round(push_s, 3) if push_s is not None else None
+    return m, push_recovered
+
+
 class Metrics:
     def __init__(self):
         self.duration = float(rospy.get_param("~duration", 60.0))
@@ -116,9 +210,11 @@ class Metrics:
         self.push_skip_s = float(rospy.get_param("~push_skip_s", 8.0))
         self.push_radius_m = float(rospy.get_param("~push_radius_m", 0.2))
         self.map_frame = rospy.get_param("~map_frame", "map")
+        self.stall_timeout = float(rospy.get_param("~stall_timeout", 60.0))
         self.odom_frame = rospy.get_param("~odom_frame", "odom")
         self.start = None
-        self.t_start = 0.0
+        # The flight is sim time [t_start, t_start + duration]; the simulator starts its clock at 0.
+        self.t_start = float(rospy.get_param("~t_start", 0.0))
 
         self.lock = threading.Lock()
         self.truth = []      # (t, x, y, z, vx, vy, vz world, vbx, vby body)
@@ -131,17 +227,27 @@ class Metrics:
         self.map_T_odom = None  # (R 3x3, p 3) from TF, looked up once (static)
         self.finished = False
 
-        self.tf_buffer = tf2_ros.Buffer()
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.static_tf = {}       # (parent, child) -> (R, p), from /tf_static
+        self.latest_truth_t = None
+        # Queues long enough that a busy CPU delays but never drops a sample.
+        q = 5000
         self.subs = [
-            rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=200),
-            rospy.Subscriber("ground_truth/clearance", Float64, self.on_clearance, queue_size=200),
-            rospy.Subscriber("odom", Odometry, self.on_estimate, queue_size=200),
-            rospy.Subscriber("flow/twist", TwistWithCovarianceStamped, self.on_flow, queue_size=200),
-            rospy.Subscriber("flow/status", FlowStatus, self.on_flow_status, queue_size=200),
+            rospy.Subscriber("ground_truth/odom", Odometry, self.on_truth, queue_size=q),
+            rospy.Subscriber("ground_truth/clearance", Float64, self.on_clearance, queue_size=q),
+            rospy.Subscriber("odom", Odometry, self.on_estimate, queue_size=q),
+            rospy.Subscriber("flow/twist", TwistWithCovarianceStamped, self.on_flow, queue_size=q),
+            rospy.Subscriber("flow/status", FlowStatus, self.on_flow_status, queue_size=q),
+            rospy.Subscriber("/tf_static", TFMessage, self.on_tf_static, queue_size=100),
         ]
-        # Advertised after subscribing: the simulator can wait for this publisher
-        # (start_after_publishers) so that the flight starts with this node listening.
+        # Advertised once the ground-truth topics are connected (bounded wait): the simulator
+        # waits for this publisher (start_after_publishers), so the flight starts with this node
+        # listening and no early sample is lost.
+        deadline = time.time() + float(rospy.get_param("~connect_timeout", 10.0))
+        while (not rospy.is_shutdown() and time.time() < deadline and
+               min(self.subs[0].get_num_connections(), self.subs[1].get_num_connections()) == 0):
+            time.sleep(0.01)
+        if min(self.subs[0].get_num_connections(), self.subs[1].get_num_connections()) == 0:
+            rospy.logwarn("metrics: ground_truth/odom or ground_truth/clearance not connected yet; starting anyway")
         self.progress_pub = rospy.Publisher("metrics/progress", String, queue_size=10, latch=True)
 
     # ---- callbacks (rospy threads) ----
@@ -149,12 +255,23 @@ class Metrics:
         p, v = msg.pose.pose.position, msg.twist.twist.linear
         r = quat_to_matrix(msg.pose.pose.orientation)
         vw = r.dot([v.x, v.y, v.z])
+        t = msg.header.stamp.to_sec()
         with self.lock:
-            self.truth.append((msg.header.stamp.to_sec(), p.x, p.y, p.z, vw[0], vw[1], vw[2], v.x, v.y))
+            self.truth.append((t, p.x, p.y, p.z, vw[0], vw[1], vw[2], v.x, v.y))
+            self.latest_truth_t = t if self.latest_truth_t is None else max(self.latest_truth_t, t)
 
     def on_clearance(self, msg):
+        # std_msgs/Float64 has no stamp: it is published on the ground-truth tick, so it gets the
+        # newest ground-truth stamp (only the order within the clearance series matters).
         with self.lock:
-            self.clearance.append((rospy.get_time(), msg.data))
+            self.clearance.append((self.latest_truth_t if self.latest_truth_t is not None else 0.0, msg.data))
+
+    def on_tf_static(self, msg):
+        with self.lock:
+            for tf in msg.transforms:
+                t = tf.transform.translation
+                self.static_tf[(tf.header.frame_id.lstrip("/"), tf.child_frame_id.lstrip("/"))] = (
+                    quat_to_matrix(tf.transform.rotation), np.array([t.x, t.y, t.z]))
 
     def on_estimate(self, msg):
         p, v = msg.pose.pose.position, msg.twist.twist.linear
@@ -181,37 +298,35 @@ class Metrics:
         if self.estimate_frame == self.map_frame:
             self.map_T_odom = (np.eye(3), np.zeros(3))
             return self.map_T_odom
-        try:
-            tf = self.tf_buffer.lookup_transform(self.map_frame, self.estimate_frame, rospy.Time(0))
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
-            return None
-        t = tf.transform.translation
-        self.map_T_odom = (quat_to_matrix(tf.transform.rotation), np.array([t.x, t.y, t.z]))
+        with self.lock:
+            self.map_T_odom = self.static_tf.get((self.map_frame, self.estimate_frame.lstrip("/")))
         return self.map_T_odom
 
     def snapshot(self):
-        """Copies of the records, limited to the flight span [t_start, ...)."""
+        """Copies of the records, limited to the flight span [t_start, t_start + duration]."""
         with self.lock:
             arrays = (np.array(self.truth, dtype=float).reshape(-1, 9),
                       np.array(self.estimate, dtype=float).reshape(-1, 7),
                       np.array(self.clearance, dtype=float).reshape(-1, 2),
                       np.array(self.flow, dtype=float).reshape(-1, 3))
             frames, valid = self.flow_frames, self.flow_valid
-        arrays = tuple(a[a[:, 0] >= self.t_start] for a in arrays)
+        end = self.t_start + self.duration + 1e-6
+        arrays = tuple(a[(a[:, 0] >= self.t_start) & (a[:, 0] <= end)] for a in arrays)
         return arrays + (frames, valid)
 
     def start_xy(self, truth):
         """The start (= hover hold) point: the static map -> odom origin (= start_pose), which
         the simulator publishes; the first ground-truth sample if that TF never came."""
         if self.start is None:
-            try:
-                tf = self.tf_buffer.lookup_transform(self.map_frame, self.odom_frame, rospy.Time(0))
-                self.start = np.array([tf.transform.translation.x, tf.transform.translation.y])
-            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
-                if truth.shape[0]:
-                    rospy.logwarn("metrics: no TF %s -> %s; the start is the first ground-truth sample",
-                                  self.map_frame, self.odom_frame)
-                    return truth[0, 1:3]
+            with self.lock:
+                tf = self.static_tf.get((self.map_frame, self.odom_frame))
+            if tf is not None:
+                self.start = tf[1][:2].copy()
+            elif truth.shape[0]:
+                rospy.logwarn("metrics: no static TF %s -> %s; the start is the first ground-truth sample",
+                              self.map_frame, self.odom_frame)
+                return truth[0, 1:3]
+            else:
                 return None
         return self.start
 
@@ -227,25 +342,29 @@ class Metrics:
         vel = est[:, 4:7].dot(r.T)
         return np.column_stack([est[:, 0], pos, vel])
 
-    @staticmethod
-    def path_length(truth):
-        if truth.shape[0] < 2:
-            return np.zeros(truth.shape[0])
-        steps = np.linalg.norm(np.diff(truth[:, 1:3], axis=0), axis=1)
-        return np.concatenate([[0.0], np.cumsum(steps)])
+    def definitions(self):
+        return Definitions(mode=self.mode, t_start=self.t_start, push_at=self.push_at,
+                           body_radius=self.body_radius, loop_leave_m=self.loop_leave_m,
+                           loop_return_m=self.loop_return_m, drift_min_distance_m=self.drift_min_distance_m,
+                           hover_skip_s=self.hover_skip_s, push_skip_s=self.push_skip_s,
+                           push_radius_m=self.push_radius_m)
 
     # ---- progress and final metrics ----
     def progress(self, now):
         truth, est, clr, _, _, _ = self.snapshot()
-        dist = self.path_length(truth)[-1] if truth.shape[0] else float("nan")
+        dist = path_length(truth[:, 1:3])[-1] if truth.shape[0] else float("nan")
         c = clr[-1, 1] if clr.shape[0] else float("nan")
         err = float("nan")
         em = self.estimate_in_map(est)
         if em is not None and truth.shape[0] >= 2:
-            tp = interp_rows(em[-1:, 0], truth[:, 0], truth[:, 1:3])
-            err = float(np.linalg.norm(em[-1, 1:3] - tp[0]))
-        line = ("[metrics] t %7.1f s  distance %7.2f m  clearance %5.2f m  estimate error %6.3f m"
-                % (now - self.t_start, dist, c, err))
+            em = em[em[:, 0] <= truth[-1, 0]]  # the newest estimate that truth already covers
+            if em.shape[0]:
+                tp = interp_rows(em[-1:, 0], truth[:, 0], truth[:, 1:3])
+                err = float(np.linalg.norm(em[-1, 1:3] - tp[0]))
+        def fmt(v, spec):
+            return spec % v if np.isfinite(v) else "n/a"
+        line = ("[metrics] t %7.1f s  distance %s m  clearance %s m  estimate error %s m"
+                % (now - self.t_start, fmt(dist, "%7.2f"), fmt(c, "%5.2f"), fmt(err, "%6.3f")))
         print(line, flush=True)
         self.progress_pub.publish(String(line))
 
@@ -266,55 +385,12 @@ class Metrics:
                  "samples": {"ground_truth": int(truth.shape[0]), "estimate": int(est.shape[0]),
                              "clearance": int(clr.shape[0]), "flow_twist": int(flow.shape[0]),
                              "flow_status": int(frames)}}
-        if clr.shape[0]:
-            inside = clr[:, 1] < self.body_radius
-            # Contact events: entries into contact (the first sample counts if already inside).
-            m["collisions"] = int(inside[0]) + int(np.count_nonzero(inside[1:] & ~inside[:-1]))
-            m["min_clearance_m"] = round(float(np.min(clr[:, 1])), 4)
-        if frames:
-            m["flow_valid_fraction"] = round(valid / frames, 4)
-        if truth.shape[0] >= 2:
+        if truth.shape[0]:
             truth = truth[np.argsort(truth[:, 0], kind="stable")]
-            dist = self.path_length(truth)
-            m["distance_flown_m"] = round(float(dist[-1]), 3)
-            start = self.start_xy(truth)
-            r = np.linalg.norm(truth[:, 1:3] - start, axis=1)
-            left = np.nonzero(r > self.loop_leave_m)[0]
-            m["loop_closed"] = bool(left.size and np.any(r[left[0]:] < self.loop_return_m))
-            if flow.shape[0]:
-                tb = interp_rows(flow[:, 0], truth[:, 0], truth[:, 7:9])
-                m["flow_velocity_rmse_mps"] = rms(np.linalg.norm(flow[:, 1:3] - tb, axis=1))
-            em = self.estimate_in_map(est)
-            if em is not None:
-                tp = interp_rows(em[:, 0], truth[:, 0], truth[:, 1:7])
-                ok = np.all(np.isfinite(tp), axis=1)
-                if np.any(ok):
-                    e_xy = np.linalg.norm(em[ok, 1:3] - tp[ok, 0:2], axis=1)
-                    m["ate_rmse_m"] = rms(e_xy)
-                    m["position_drift_m"] = round(float(e_xy[-1]), 4)
-                    m["est_height_rmse_m"] = rms(em[ok, 3] - tp[ok, 2])
-                    m["est_velocity_rmse_mps"] = rms(np.linalg.norm(em[ok, 4:6] - tp[ok, 3:5], axis=1))
-                    d_at = np.interp(em[ok, 0], truth[:, 0], dist)
-                    far = d_at >= self.drift_min_distance_m
-                    if np.any(far):
-                        m["drift_percent"] = round(float(100.0 * np.max(e_xy[far] / d_at[far])), 3)
-            if self.mode == "hover":
-                t0 = self.t_start
-                keep = truth[:, 0] >= t0 + self.hover_skip_s
-                if self.push_at >= 0:
-                    keep &= ~((truth[:, 0] >= self.push_at) & (truth[:, 0] <= self.push_at + self.push_skip_s))
-                if np.any(keep):
-                    m["hover_rms_m"] = rms(r[keep])
-                if self.push_at >= 0 and truth[-1, 0] > self.push_at:
-                    after = truth[:, 0] >= self.push_at
-                    out = np.nonzero(after & (r > self.push_radius_m))[0]
-                    if out.size == 0:
-                        m["push_recovery_s"], extra["push_recovered"] = 0.0, True
-                    elif out[-1] + 1 < truth.shape[0]:
-                        m["push_recovery_s"] = round(float(truth[out[-1] + 1, 0] - self.push_at), 3)
-                        extra["push_recovered"] = True
-                    else:
-                        extra["push_recovered"] = False
+        figures, extra["push_recovered"] = flight_metrics(
+            truth, self.estimate_in_map(est), clr, flow, frames, valid,
+            self.start_xy(truth) if truth.shape[0] else None, self.definitions())
+        m.update(figures)
         for k in ("flow_velocity_rmse_mps", "est_velocity_rmse_mps", "est_height_rmse_m", "ate_rmse_m",
                   "hover_rms_m"):
             if m[k] is not None:
@@ -349,8 +425,8 @@ class Metrics:
         if truth.shape[0]:
             ax.plot(truth[:, 1], truth[:, 2], "-", color="tab:blue", lw=1.2, label="ground truth")
             start = self.start_xy(truth)
-            ax.plot(start[0], start[1], "o", color="tab:green", ms=8, label="start")
-            ax.plot(truth[-1, 1], truth[-1, 2], "s", color="tab:red", ms=8, label="end (truth)")
+            ax.plot(truth[-1, 1], truth[-1, 2], "s", color="tab:red", ms=6, label="end (truth)")
+            ax.plot(start[0], start[1], "o", color="tab:green", ms=12, mfc="none", mew=2, label="start", zorder=5)
         em = self.estimate_in_map(est)
         if em is not None:
             ax.plot(em[:, 1], em[:, 2], "-", color="tab:orange", lw=1.0, label="estimate")
@@ -388,27 +464,44 @@ class Metrics:
                 print("[metrics] %-24s %s" % (k, v), flush=True)
         print("[metrics] samples %s" % m["samples"], flush=True)
 
+    def sim_now(self):
+        with self.lock:
+            return self.latest_truth_t
+
     def run(self):
-        # Wait for the sim clock to start (use_sim_time: 0 until the first /clock).
-        while not rospy.is_shutdown() and rospy.get_time() == 0.0:
+        # Sim time is read from the ground-truth stamps (50 Hz, on the 20 ms grid), not from
+        # /clock: this node does not subscribe /clock at 1 kHz (sim.launch remaps it away), so a
+        # busy CPU cannot make its clock lag or its end come late.
+        while not rospy.is_shutdown() and self.sim_now() is None:
             time.sleep(0.01)
         if rospy.is_shutdown():
             return
-        self.t_start = rospy.get_time()
         wall_start = time.time()
+        if self.sim_now() > self.t_start + 1.0:
+            rospy.logwarn("metrics: first ground truth at %.3f s is past the flight start %.3f s; the samples "
+                          "before it are missing", self.sim_now(), self.t_start)
         next_progress = self.t_start + self.progress_period
         end = self.t_start + self.duration
         rospy.loginfo("metrics: flight from sim %.3f s for %.1f sim s; results in %s",
                       self.t_start, self.duration, self.results_dir)
+        last_t, last_change = self.sim_now(), time.time()
         while not rospy.is_shutdown():
-            now = rospy.get_time()
-            if now >= next_progress:
+            now = self.sim_now()
+            if now >= next_progress - 1e-9:
                 self.progress(now)
                 next_progress += self.progress_period
-            if now >= end:
+            if now >= end - 1e-9:
                 break
-            time.sleep(0.02)  # wall; polling the sim clock, publishes nothing
-        self.finish(rospy.get_time() - self.t_start, time.time() - wall_start)
+            if now != last_t:
+                last_t, last_change = now, time.time()
+            elif time.time() - last_change > self.stall_timeout:
+                rospy.logerr("metrics: no ground truth for %.0f s (wall) at sim %.3f s; ending the flight",
+                             self.stall_timeout, now)
+                break
+            time.sleep(0.02)  # wall; polling, publishes nothing the flight uses
+        # wall_time_s is measured from the first ground truth (the simulator's start, as it waits
+        # for this node's publisher before stepping).
+        self.finish(min(self.sim_now(), end) - self.t_start, time.time() - wall_start)
         rospy.signal_shutdown("flight of %.1f sim s done" % self.duration)
 
 

@@ -1,6 +1,13 @@
 // SimulatorNodelet: steps the ROS-free Simulation at 1 ms of sim time as fast as the CPU allows,
 // publishes /clock, the sensors and the ground truth, lock-stepped with the data-driven
 // nodelets as docs/CONTRACT.md says. All ROS I/O lives here; the physics and sensors do not.
+// Order within one 1 ms step at time t (fixed, so that a flight is deterministic for a seed):
+//   model step with the last valid control/input -> /clock t
+//   -> scan (t % 25 ms) and camera/image_raw + camera_info (frame n at round(n*1000/30) ms)
+//   -> wait for reference(t) after a scan and flow/status(t) after an image
+//   -> imu/data (10 ms), baro/pressure (20 ms), ground_truth/odom + clearance + TF (20 ms)
+//   -> after a 20 ms tick, wait for control/input(t).
+// Each wait only while that topic has a publisher connected; ~lockstep_timeout (wall) bounds it.
 #include <atomic>
 #include <condition_variable>
 #include <chrono>
@@ -28,6 +35,7 @@
 #include "uav_indoor_nav/ControlInput.h"
 #include "uav_indoor_nav/FlowStatus.h"
 #include "uav_indoor_nav/Reference.h"
+#include "uav_indoor_nav/common/zero_copy_ledger.h"
 #include "uav_indoor_nav/simulator/simulation.h"
 
 namespace uav_indoor_nav {
@@ -100,6 +108,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
     pnh.param("push_at", cfg.push_at, cfg.push_at);
     pnh.param("push_speed", cfg.push_speed, cfg.push_speed);
     pnh.param("push_direction", cfg.push_direction, cfg.push_direction);
+    pnh.param("push_duration", cfg.push_duration, cfg.push_duration);
     pnh.param("noise", cfg.noise, cfg.noise);
     pnh.param("camera", cfg.camera, cfg.camera);
     pnh.param("lockstep", lockstep_, true);
@@ -107,6 +116,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
     pnh.param("duration", duration_, 0.0);
     pnh.param("real_time_factor_limit", rtf_limit_, 0.0);
     pnh.param("start_timeout", start_timeout_, 10.0);
+    pnh.param("start_delay", start_delay_, 1.0);
     pnh.getParam("start_after_publishers", start_after_publishers_);
 
     // Bad world / texture / intrinsics: one clear line, and the simulator does not start.
@@ -161,18 +171,20 @@ class SimulatorNodelet : public nodelet::Nodelet {
         p.set_value(e.what());
         return;
       }
+      const simulator::Pose2D& s = sim_->world().start_pose;
+      NODELET_INFO("simulator: world %s (%.1f x %.1f m), start (%.2f, %.2f, %.1f deg) at %.2f m, seed %u, lockstep %s%s",
+                   sim_->world().yaml_path.c_str(), sim_->world().widthM(), sim_->world().heightM(), s.x, s.y,
+                   s.yaw * 180.0 / M_PI, cfg.flight_height, cfg.seed, lockstep_ ? "on" : "off",
+                   cfg.noise ? "" : ", NOISE OFF");
       p.set_value("");
       run();
+      sim_.reset();  // the renderer's EGL context goes with the thread that made it
     });
     const std::string err = result.get();
     if (!err.empty()) {
       thread_.join();
       fatal(err);
     }
-    const simulator::Pose2D& s = sim_->world().start_pose;
-    NODELET_INFO("simulator: world %s (%.1f x %.1f m), start (%.2f, %.2f, %.1f deg) at %.2f m, seed %d, lockstep %s%s",
-                 world_path.c_str(), sim_->world().widthM(), sim_->world().heightM(), s.x, s.y, s.yaw * 180.0 / M_PI,
-                 cfg.flight_height, seed, lockstep_ ? "on" : "off", cfg.noise ? "" : ", NOISE OFF");
   }
 
   void onFlowStatus(const FlowStatus::ConstPtr& m) { flow_latch_.set(m->header.stamp); }
@@ -185,10 +197,15 @@ class SimulatorNodelet : public nodelet::Nodelet {
       input_ = u;
     } else {
       const uint64_t n = ++rejected_inputs_;
-      NODELET_WARN_THROTTLE(1.0,
-                            "simulator: rejected control/input (lat %g, lon %g, col %g, ped %g): each must be finite "
-                            "and in [-1, 1]; keeping the last valid input (%lu rejected so far)",
-                            m->lat, m->lon, m->col, m->ped, static_cast<unsigned long>(n));
+      // Throttled on the wall clock (the first one at once; ROS throttling would use sim time).
+      const auto now = std::chrono::steady_clock::now();
+      std::lock_guard<std::mutex> l(warn_mutex_);
+      if (n == 1 || now - last_reject_warning_ > std::chrono::seconds(1)) {
+        last_reject_warning_ = now;
+        NODELET_WARN("simulator: rejected control/input (lat %g, lon %g, col %g, ped %g): each must be finite "
+                     "and in [-1, 1]; keeping the last valid input (%lu rejected so far)",
+                     m->lat, m->lon, m->col, m->ped, static_cast<unsigned long>(n));
+      }
     }
     control_latch_.set(m->header.stamp);  // answered, even if rejected
   }
@@ -221,10 +238,24 @@ class SimulatorNodelet : public nodelet::Nodelet {
         for (const auto& ti : topics) found = found || ti.name == name;
         if (!found) missing += (missing.empty() ? "" : ", ") + name;
       }
-      if (missing.empty()) return;
+      if (missing.empty()) {
+        // Our own lock-stepped subscriptions connected too, then a settling delay so that the
+        // other nodes' subscriptions to our outputs are connected before the first tick.
+        bool connected = true;
+        for (const auto& want : start_after_publishers_) {
+          if (want == "control/input") connected = connected && control_sub_.getNumPublishers() > 0;
+          if (want == "flow/status") connected = connected && flow_sub_.getNumPublishers() > 0;
+          if (want == "reference") connected = connected && reference_sub_.getNumPublishers() > 0;
+        }
+        if (connected) {
+          std::this_thread::sleep_for(std::chrono::duration<double>(start_delay_));
+          NODELET_INFO("simulator: every topic of ~start_after_publishers has a publisher; starting");
+          return;
+        }
+      }
       if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > start_timeout_) {
-        NODELET_WARN("simulator: no publisher of %s after %.1f s (wall); starting anyway", missing.c_str(),
-                     start_timeout_);
+        NODELET_WARN("simulator: %s not connected after %.1f s (wall); starting anyway",
+                     missing.empty() ? "a lock-stepped topic is" : (missing + " has no publisher,").c_str(), start_timeout_);
         return;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -285,6 +316,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         m->range_min = static_cast<float>(lc.range_min);
         m->range_max = static_cast<float>(lc.range_max);
         m->ranges = ranges;
+        ZeroCopyLedger::instance().notePublished(scan_pub_.getTopic(), m.get());
         scan_pub_.publish(m);
       }
       if (due.image) {
@@ -301,6 +333,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         sim_->render(view);
         sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo(camera_info_));
         info->header = img->header;
+        ZeroCopyLedger::instance().notePublished(image_pub_.getTopic(), img.get());
         image_pub_.publish(img);
         info_pub_.publish(info);
       }
@@ -385,7 +418,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   bool lockstep_ = true;
-  double lockstep_timeout_ = 2.0, duration_ = 0.0, rtf_limit_ = 0.0, start_timeout_ = 10.0;
+  double lockstep_timeout_ = 2.0, duration_ = 0.0, rtf_limit_ = 0.0, start_timeout_ = 10.0, start_delay_ = 1.0;
   std::vector<std::string> start_after_publishers_;
   sensor_msgs::CameraInfo camera_info_;
   ros::Publisher clock_pub_, imu_pub_, baro_pub_, image_pub_, info_pub_, scan_pub_, truth_pub_, clearance_pub_;
@@ -395,6 +428,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::mutex input_mutex_;
   model::StickInput input_;  // zero sticks: hover
   std::atomic<uint64_t> rejected_inputs_{0};
+  std::mutex warn_mutex_;
+  std::chrono::steady_clock::time_point last_reject_warning_;
   StampLatch flow_latch_, reference_latch_, control_latch_;
 };
 
