@@ -4,7 +4,11 @@
 // For tuning Q/R on simulator bags and for looking into a failed replay test.
 //   estimator_replay_offline BAG [--filter paper|bias] [--initial-height 1.5]
 //                            [--start-x X --start-y Y --start-yaw YAW] [--verbose]
+//   --max-gap S: IMU gap that resets (default 1 s; rosbag record can drop messages under load)
 //   --recorded: score the bag's own odom (recorded from a live flight) instead of replaying
+// Messages are fed in the lockstepped simulator's order, not rosbag record's receipt order
+// (which interleaves topics at random): by stamp, and at one instant flow, IMU, baro, truth;
+// a flow message (stamped at the middle of its frame interval) at its frame end.
 #include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -12,7 +16,11 @@
 #include <sensor_msgs/FluidPressure.h>
 #include <sensor_msgs/Imu.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <deque>
+#include <vector>
 #include <cstring>
 #include <map>
 #include <string>
@@ -44,6 +52,7 @@ int main(int argc, char** argv) {
     else if (a == "--start-yaw" && more) syaw = std::stod(argv[++i]);
     else if (a == "--verbose") verbose = true;
     else if (a == "--recorded") recorded = true;
+    else if (a == "--max-gap" && more) c.max_gap_s = std::stod(argv[++i]);  // e.g. across a recorder's drop
     else {
       std::fprintf(stderr, "estimator_replay_offline: unknown argument '%s'\n", a.c_str());
       return 2;
@@ -62,7 +71,42 @@ int main(int argc, char** argv) {
   const Eigen::Vector3d T(sx, sy, 0.0);
   std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> outs;
   std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> truths;
+  struct Item {
+    double key;
+    int order;
+    std::size_t seq;
+  };
+  std::vector<Item> items;
+  std::deque<rosbag::MessageInstance> msgs;
+  double last_flow = -1.0;
   for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
+    double key = m.getTime().toSec();
+    int order = 3;
+    if (auto i = m.instantiate<sensor_msgs::Imu>()) {
+      key = i->header.stamp.toSec();
+      order = 1;
+    } else if (auto b = m.instantiate<sensor_msgs::FluidPressure>()) {
+      key = b->header.stamp.toSec();
+      order = 2;
+    } else if (auto f = m.instantiate<geometry_msgs::TwistWithCovarianceStamped>()) {
+      const double st = f->header.stamp.toSec();
+      key = last_flow > 0.0 && st - last_flow < 0.1 ? st + 0.5 * (st - last_flow) : st + 1.0 / 60.0;
+      last_flow = st;
+      order = 0;
+    } else if (auto o = m.instantiate<nav_msgs::Odometry>()) {
+      key = o->header.stamp.toSec();
+    } else {
+      continue;
+    }
+    items.push_back({key, order, items.size()});
+    msgs.push_back(m);
+  }
+  std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
+    if (std::abs(a.key - b.key) > 1e-7) return a.key < b.key;
+    return a.order != b.order ? a.order < b.order : a.seq < b.seq;
+  });
+  for (const Item& it : items) {
+    const rosbag::MessageInstance& m = msgs[it.seq];
     if (recorded) {
       const auto o = m.instantiate<nav_msgs::Odometry>();
       if (o && o->header.frame_id == "odom") {
