@@ -452,8 +452,9 @@ class Metrics:
         m, truth, est = self.compute(sim_time, wall_time)
         os.makedirs(self.results_dir, exist_ok=True)
         path = os.path.join(self.results_dir, "metrics.json")
-        with open(path, "w") as f:
+        with open(path + ".tmp", "w") as f:  # readers see the whole file or none
             json.dump(m, f, indent=2)
+        os.replace(path + ".tmp", path)
         try:
             self.plot(os.path.join(self.results_dir, "trajectory.png"), truth, est)
         except Exception as e:  # noqa: BLE001

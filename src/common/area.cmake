@@ -1,6 +1,10 @@
 # common: frame conventions (header-only) and the zero-copy ledger (shared by all nodelets
 # of one manager process, so it must be a SHARED library). ROS-free.
 add_library(uav_common SHARED src/common/zero_copy_ledger.cpp)
+install(TARGETS uav_common
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_frames test/common/test_frames.cpp)
   uav_add_gtest(test_zero_copy_ledger test/common/test_zero_copy_ledger.cpp LIBS uav_common pthread)

@@ -12,4 +12,6 @@ catkin_install_python(PROGRAMS test/system/zero_copy_checker.py test/system/repl
 if(CATKIN_ENABLE_TESTING)
   add_rostest(test/system/zero_copy.test)
   add_rostest(test/system/replay.test)
+  add_rostest(test/system/flight_estimate.test)
+  add_rostest(test/system/hover_push_estimate.test)
 endif()

@@ -23,7 +23,7 @@ class CheckFlightMetrics(unittest.TestCase):
         while not os.path.exists(path) and time.time() < deadline and not rospy.is_shutdown():
             time.sleep(0.2)
         self.assertTrue(os.path.exists(path), "no %s within the timeout" % path)
-        time.sleep(0.2)  # the writer closes the file right after creating it
+        # metrics_node.py writes metrics.json by rename, so an existing file is complete.
         with open(path) as f:
             m = json.load(f)
         print("metrics: %s" % json.dumps(m, indent=1))
