@@ -3,7 +3,6 @@
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
 
 #include <cv_bridge/cv_bridge.h>
-#include "uav_indoor_nav/common/zero_copy_ledger.h"
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_eigen/tf2_eigen.h>
 
@@ -170,7 +169,6 @@ void FlowRos::updateMounting() {
 void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
   ZeroCopyLedger::instance().noteReceived(image_sub_.getTopic(), "flow", msg.get());
   const auto wall0 = std::chrono::steady_clock::now();
-  ZeroCopyLedger::instance().noteReceived(image_sub_.getTopic(), pnh_.getNamespace(), msg.get());
   uav_indoor_nav::FlowStatusPtr status(new uav_indoor_nav::FlowStatus);
   status->header = msg->header;
   std::lock_guard<std::mutex> lock(mutex_);

@@ -1,7 +1,7 @@
-<!-- An in-simulator accuracy flight of the flow sensor: sim.launch (simulator, controller,
-     metrics) plus flow.launch in the same manager, until sim.launch includes flow.launch itself.
-     metrics.json gets flow_velocity_rmse_mps and flow_valid_fraction.
-     roslaunch uav_indoor_nav flow_in_sim.launch (or the full path) floor_texture:=... push_at:=4 -->
+<!-- An in-simulator accuracy flight of the flow sensor: sim.launch (which loads flow.launch)
+     with the flow estimator's method and rotation source overridden. metrics.json gets
+     flow_velocity_rmse_mps and flow_valid_fraction.
+     roslaunch <full path>/test/flow/flow_in_sim.launch floor_texture:=... push_at:=4 -->
 <launch>
   <arg name="world" default="$(find uav_indoor_nav)/worlds/hall.yaml"/>
   <arg name="floor_texture" default=""/>
@@ -24,8 +24,7 @@
     <arg name="results_dir" value="$(arg results_dir)"/>
     <arg name="record" value="false"/>
   </include>
-  <include file="$(find uav_indoor_nav)/launch/flow.launch">
-    <arg name="method" value="$(arg method)"/>
-    <arg name="rotation_source" value="$(arg rotation_source)"/>
-  </include>
+  <!-- set after flow.launch's own, so these win -->
+  <param name="flow/method" value="$(arg method)"/>
+  <param name="flow/rotation_source" value="$(arg rotation_source)"/>
 </launch>
