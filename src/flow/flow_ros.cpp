@@ -168,6 +168,7 @@ void FlowRos::updateMounting() {
 
 void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
   const auto wall0 = std::chrono::steady_clock::now();
+  ZeroCopyLedger::instance().noteReceived(image_sub_.getTopic(), "flow", msg.get());
   uav_indoor_nav::FlowStatusPtr status(new uav_indoor_nav::FlowStatus);
   status->header = msg->header;
   std::lock_guard<std::mutex> lock(mutex_);

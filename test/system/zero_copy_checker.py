@@ -12,7 +12,7 @@ import rostest
 from std_msgs.msg import String
 
 # (topic, receiver): the deliveries that must be zero-copy.
-REQUIRED = [("/camera/image_raw", "/flow"), ("/scan", "planner")]
+REQUIRED = [("/camera/image_raw", "flow"), ("/scan", "planner")]
 
 
 class ZeroCopy(unittest.TestCase):
