@@ -1,6 +1,6 @@
 <!-- One wall-following flight on ground truth in the real simulator: sim.launch
-     state_source:=truth mode:=wall_follow plus the planner in the same manager (until sim.launch
-     includes planner.launch itself). Used by wall_follow_truth.test and run_loops.sh. -->
+     state_source:=truth mode:=wall_follow (it includes the planner). Used by
+     wall_follow_truth.test and run_loops.sh. -->
 <launch>
   <arg name="world" default="$(find uav_indoor_nav)/worlds/hall.yaml"/>
   <arg name="side" default="left"/>
@@ -16,11 +16,5 @@
     <arg name="record" value="false"/>
     <arg name="results_dir" value="$(arg results_dir)"/>
     <arg name="exit_when_done" value="$(arg exit_when_done)"/>
-  </include>
-  <include file="$(find uav_indoor_nav)/launch/planner.launch">
-    <arg name="manager" value="uav_manager"/>
-    <arg name="state" value="ground_truth/odom"/>
-    <arg name="mode" value="wall_follow"/>
-    <arg name="side" value="$(arg side)"/>
   </include>
 </launch>

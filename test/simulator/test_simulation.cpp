@@ -118,6 +118,7 @@ TEST(Simulation, PushKicksTheVelocityOnceAndTruthTwistIsInTheBody) {
   c.push_at = 0.5;
   c.push_speed = 1.0;
   c.push_direction = M_PI_2;
+  c.push_duration = 0.0;  // an instantaneous jump here; the 0.1 s shove is tested in test_model
   Simulation sim(World::load(kRoot + "/worlds/l_room.yaml"), CameraIntrinsics{}, c);
   int pushes = 0;
   for (int k = 0; k < 500; ++k) pushes += sim.step({}).push;
