@@ -57,6 +57,12 @@ if(CATKIN_ENABLE_TESTING)
               ARGS bag:=${CMAKE_CURRENT_SOURCE_DIR}/test/estimator/data/sim_hall_hover_push.bag
                    start_x:=2.5 start_y:=13.5 min_distance:=0.5 min_samples:=1900 name:=sim_hall
               DEPENDENCIES estimator_replay_check uav_estimator_nodelet)
+  # A simulator wall-following flight with FlowNodelet's flow (hall, planner and controller on
+  # truth, seed 7, 100 s, one loop): the drift check on real flow.
+  add_rostest(test/estimator/estimator_replay.test
+              ARGS bag:=${CMAKE_CURRENT_SOURCE_DIR}/test/estimator/data/sim_hall_wall_follow.bag
+                   start_x:=2.5 start_y:=13.5 min_distance:=75 min_samples:=4800 name:=sim_wall_follow
+              DEPENDENCIES estimator_replay_check uav_estimator_nodelet)
 endif()
 
 # Offline replay of a bag through the ROS-free estimator (no master), for analysis and tuning.

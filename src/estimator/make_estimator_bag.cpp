@@ -8,7 +8,8 @@
 // copies imu/data, baro/pressure, ground_truth/odom and adds flow/twist made from the ground
 // truth: per camera frame (camera/camera_info stamps), the mean true body velocity over the
 // frame interval plus the synthetic flow noise (white + outliers), stamped at the middle of the
-// interval and recorded at the frame end (as FlowNodelet would publish it).
+// interval and recorded at the frame end (as FlowNodelet would publish it). If the bag holds
+// FlowNodelet's own flow/twist, that is copied instead (recorded at its frame end).
 #include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -59,6 +60,7 @@ int flowFromBag(const std::string& in, const std::string& out, std::uint32_t see
   dst.setCompression(rosbag::compression::BZ2);
   std::vector<std::pair<double, Eigen::Vector3d>> truth_v;  // (stamp, body FLU velocity)
   std::vector<double> frames;
+  std::vector<geometry_msgs::TwistWithCovarianceStamped> recorded_flow;  // FlowNodelet's, if recorded
   std::size_t copied = 0;
   // Record times = the stamps, in the simulator's publishing order at one instant (flow, IMU,
   // baro, truth): the lockstepped simulator publishes each message at its stamp, while
@@ -83,10 +85,26 @@ int flowFromBag(const std::string& in, const std::string& out, std::uint32_t see
       truth_v.emplace_back(o->header.stamp.toSec(), Eigen::Vector3d(l.x, l.y, l.z));
     } else if (t == "camera/camera_info") {
       frames.push_back(m.instantiate<sensor_msgs::CameraInfo>()->header.stamp.toSec());
+    } else if (t == "flow/twist") {
+      recorded_flow.push_back(*m.instantiate<geometry_msgs::TwistWithCovarianceStamped>());
     }
   }
   std::sort(truth_v.begin(), truth_v.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::sort(frames.begin(), frames.end());
+  if (!recorded_flow.empty()) {
+    // The bag has FlowNodelet's own flow/twist: keep it, at the end of its frame interval
+    // (the first camera frame at or after the mid-frame stamp), before that frame's IMU.
+    for (const auto& f : recorded_flow) {
+      const double st = f.header.stamp.toSec();
+      const auto it = std::lower_bound(frames.begin(), frames.end(), st);
+      const double arrival = it == frames.end() ? st : *it;
+      dst.write("flow/twist", ros::Time(arrival) - us, f);
+    }
+    dst.close();
+    std::printf("make_estimator_bag: %zu messages and %zu recorded flow/twist copied -> %s\n", copied,
+                recorded_flow.size(), out.c_str());
+    return 0;
+  }
   std::mt19937 rng(seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
