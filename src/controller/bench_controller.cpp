@@ -9,24 +9,18 @@
 #include <vector>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/common/bench_report.h"
 #include "uav_indoor_nav/controller/closed_loop.h"
 
 using namespace uav_indoor_nav;
 using namespace uav_indoor_nav::controller;
 
 namespace {
-struct Row {
-  std::string stage, metric;
-  double value;
-  std::string unit, target;
-  bool pass;
-};
+using Row = uav_indoor_nav::BenchRow;
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::strcmp(argv[i], "--out") == 0) out = argv[i + 1];
+  const std::string out = benchOutPath(argc, argv);
   std::vector<Row> rows;
   const OuterLoopController c;
 
@@ -93,20 +87,7 @@ int main(int argc, char** argv) {
     rows.push_back({"controller", "push_1mps_recovery_0.2m", back, "s", "<= 6", back <= 6.0});
   }
 
-  std::printf("%-12s %-26s %10s %-4s %-14s %s\n", "stage", "metric", "value", "unit", "target", "ok");
-  for (const Row& row : rows)
-    std::printf("%-12s %-26s %10.4g %-4s %-14s %s\n", row.stage.c_str(), row.metric.c_str(), row.value,
-                row.unit.c_str(), row.target.c_str(), row.pass ? "yes" : "NO");
-  if (!out.empty()) {
-    std::ofstream f(out);
-    f << "[\n";
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const Row& row = rows[i];
-      f << "  {\"stage\": \"" << row.stage << "\", \"metric\": \"" << row.metric << "\", \"value\": " << row.value
-        << ", \"unit\": \"" << row.unit << "\", \"target\": \"" << row.target
-        << "\", \"pass\": " << (row.pass ? "true" : "false") << "}" << (i + 1 < rows.size() ? "," : "") << "\n";
-    }
-    f << "]\n";
-  }
+  printBenchRows(rows);
+  if (!out.empty() && !writeBenchRows(out, rows)) return 1;
   return sink == 12345.678 ? 2 : 0;  // keeps `sink` alive
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "uav_indoor_nav/estimator/kalman_filter.h"
+#include "uav_indoor_nav/common/bench_report.h"
 #include "uav_indoor_nav/estimator/state_estimator.h"
 #include "uav_indoor_nav/estimator/synthetic_flight.h"
 
@@ -18,12 +19,7 @@ using namespace uav_indoor_nav::estimator;
 
 namespace {
 
-struct Row {
-  std::string stage, metric;
-  double value;
-  std::string unit, target;
-  bool pass;
-};
+using Row = uav_indoor_nav::BenchRow;
 
 template <class Filter>
 double timePredictUpdate(int iterations) {
@@ -247,22 +243,6 @@ int main(int argc, char** argv) {
   const double tick_us = 1e6 * wall_s / std::max<std::uint64_t>(1, ticks);
   rows.push_back({"estimator", "tick_with_replay", tick_us, "us", "", true});
 
-  std::printf("%-26s %-24s %10s %-5s %-8s %s\n", "stage", "metric", "value", "unit", "target", "ok");
-  for (const Row& r : rows)
-    std::printf("%-26s %-24s %10.4g %-5s %-8s %s\n", r.stage.c_str(), r.metric.c_str(), r.value, r.unit.c_str(),
-                r.target.c_str(), r.pass ? "yes" : "NO");
-  std::ofstream f(out);
-  if (!f) {
-    std::fprintf(stderr, "bench_estimator: cannot write %s\n", out.c_str());
-    return 1;
-  }
-  f << "[\n";
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const Row& r = rows[i];
-    f << "  {\"stage\": \"" << r.stage << "\", \"metric\": \"" << r.metric << "\", \"value\": " << r.value
-      << ", \"unit\": \"" << r.unit << "\", \"target\": \"" << r.target << "\", \"pass\": "
-      << (r.pass ? "true" : "false") << "}" << (i + 1 < rows.size() ? ",\n" : "\n");
-  }
-  f << "]\n";
-  return 0;
+  uav_indoor_nav::printBenchRows(rows);
+  return uav_indoor_nav::writeBenchRows(out, rows) ? 0 : 1;
 }

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/common/bench_report.h"
 #include "uav_indoor_nav/flow/flow_velocity.h"
 #include "uav_indoor_nav/flow/stamped_buffer.h"
 #include "uav_indoor_nav/flow/synthetic_floor.h"
@@ -29,12 +30,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-struct Row {
-  std::string stage, metric;
-  double value;
-  std::string unit, target;
-  bool pass;
-};
+using Row = BenchRow;
 
 double ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
@@ -238,27 +234,10 @@ int main(int argc, char** argv) {
   rows.push_back({"flow", "pipeline_wall_median_640x480", lp, "ms", "info", true});
   rows.push_back({"flow", "bare_gftt_lk_wall_median_640x480", lb, "ms", "info", true});
 
-  std::printf("%-6s %-44s %10s %-5s %-8s %s\n", "stage", "metric", "value", "unit", "target", "pass");
+  printBenchRows(rows);
   bool all = true;
-  for (const Row& r : rows) {
-    std::printf("%-6s %-44s %10.4f %-5s %-8s %s\n", r.stage.c_str(), r.metric.c_str(), r.value,
-                r.unit.c_str(), r.target.c_str(), r.pass ? "yes" : "NO");
-    all = all && r.pass;
-  }
-  if (!out.empty()) {
-    std::ofstream f(out);
-    f << "[\n";
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const Row& r = rows[i];
-      char v[64];
-      std::snprintf(v, sizeof(v), "%.6g", std::isfinite(r.value) ? r.value : -1.0);
-      f << "  {\"stage\": \"" << r.stage << "\", \"metric\": \"" << r.metric << "\", \"value\": "
-        << v << ", \"unit\": \"" << r.unit << "\", \"target\": \"" << r.target
-        << "\", \"pass\": " << (r.pass ? "true" : "false") << "}" << (i + 1 < rows.size() ? "," : "")
-        << "\n";
-    }
-    f << "]\n";
-  }
+  for (const Row& r : rows) all = all && r.pass;
+  if (!out.empty() && !writeBenchRows(out, rows)) return 1;
   std::printf("bench_flow: %s\n", all ? "all targets met" : "some targets missed");
   return 0;
 }

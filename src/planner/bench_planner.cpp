@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "uav_indoor_nav/common/bench_report.h"
 #include "uav_indoor_nav/planner/wall_follow.h"
 
 using namespace uav_indoor_nav::planner;
@@ -36,9 +37,7 @@ std::vector<float> roomScan(double x, double y, double yaw, std::mt19937& rng) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string out;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (!std::strcmp(argv[i], "--out")) out = argv[i + 1];
+  const std::string out = uav_indoor_nav::benchOutPath(argc, argv);
   std::mt19937 rng(1);
   const int kScans = 200;
   std::vector<std::vector<float>> scans;
@@ -98,25 +97,15 @@ int main(int argc, char** argv) {
   stats(t_all, m_all, p_all);
   stats(t_fit, m_fit, p_fit);
   const bool pass = m_all <= 0.3;
-  std::printf("%-28s %-22s %10s %6s %10s %s\n", "stage", "metric", "value", "unit", "target", "pass");
-  std::printf("%-28s %-22s %10.4f %6s %10s %s\n", "planner (1081 beams)", "mean per scan", m_all, "ms", "<= 0.3", pass ? "yes" : "NO");
-  std::printf("%-28s %-22s %10.4f %6s %10s %s\n", "planner (1081 beams)", "p99 per scan", p_all, "ms", "-", "-");
-  std::printf("%-28s %-22s %10.4f %6s %10s %s\n", "line fit (RANSAC+LSQ)", "mean per fit", m_fit, "ms", "-", "-");
+  const std::vector<uav_indoor_nav::BenchRow> rows{
+      {"planner", "time_per_1081_beam_scan_mean", m_all, "ms", "<= 0.3", pass},
+      {"planner", "time_per_1081_beam_scan_p99", p_all, "ms", "info", true},
+      {"planner", "line_fit_ransac_lsq_mean_" + std::to_string(side_pts) + "_points", m_fit, "ms", "info", true},
+  };
+  uav_indoor_nav::printBenchRows(rows);
   std::printf("  (%zu timed scans, side line fitted in %zu, %.0f inliers on average; fit alone on %zu points)\n",
               t_all.size(), fitted, double(planner_side) / t_all.size(), side_pts);
   if (fitted < t_all.size() / 2) return 1;  // the bench must exercise the line fit
-  if (!out.empty()) {
-    FILE* f = std::fopen(out.c_str(), "w");
-    if (!f) return 1;
-    std::fprintf(f,
-                 "[\n {\"stage\": \"planner\", \"metric\": \"time per 1081-beam scan (mean)\", \"value\": %.5f, "
-                 "\"unit\": \"ms\", \"target\": \"<= 0.3\", \"pass\": %s},\n"
-                 " {\"stage\": \"planner\", \"metric\": \"time per 1081-beam scan (p99)\", \"value\": %.5f, "
-                 "\"unit\": \"ms\", \"target\": \"\", \"pass\": true},\n"
-                 " {\"stage\": \"planner\", \"metric\": \"line fit RANSAC+LSQ (mean, %zu points)\", \"value\": %.5f, "
-                 "\"unit\": \"ms\", \"target\": \"\", \"pass\": true}\n]\n",
-                 m_all, pass ? "true" : "false", p_all, side_pts, m_fit);
-    std::fclose(f);
-  }
+  if (!out.empty() && !uav_indoor_nav::writeBenchRows(out, rows)) return 1;
   return 0;
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "uav_indoor_nav/common/bench_report.h"
 #include "uav_indoor_nav/simulator/simulation.h"
 
 using namespace uav_indoor_nav;
@@ -22,12 +23,6 @@ double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
-struct Row {
-  std::string metric;
-  double value;
-  std::string unit, target;
-  bool pass;
-};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -73,31 +68,18 @@ int main(int argc, char** argv) {
     const double rtf = sim.time() / wall;
     const double scan_mean = scan_ms.empty() ? 0 : std::accumulate(scan_ms.begin(), scan_ms.end(), 0.0) / scan_ms.size();
     const double render_mean = render_ms.empty() ? 0 : std::accumulate(render_ms.begin(), render_ms.end(), 0.0) / render_ms.size();
-    const std::vector<Row> rows{
-        {"real_time_factor", rtf, "x", ">= 2.0", rtf >= 2.0},
-        {"laser_scan_time_mean", scan_mean, "ms", "<= 1.0", scan_mean <= 1.0},
-        {"laser_scan_time_p95", percentile(scan_ms, 0.95), "ms", "info", true},
-        {"camera_render_time_mean", render_mean, "ms", "<= 15.0", render_mean <= 15.0},
-        {"camera_render_time_p95", percentile(render_ms, 0.95), "ms", "info", true},
-        {"sim_seconds", sim.time(), "s", "info", true},
-        {"scans", static_cast<double>(scan_ms.size()), "count", "info", true},
-        {"frames", static_cast<double>(render_ms.size()), "count", "info", true},
+    std::vector<BenchRow> rows{
+        {"simulator", "real_time_factor", rtf, "x", ">= 2.0", rtf >= 2.0},
+        {"simulator", "laser_scan_time_mean", scan_mean, "ms", "<= 1.0", scan_mean <= 1.0},
+        {"simulator", "laser_scan_time_p95", percentile(scan_ms, 0.95), "ms", "info", true},
+        {"simulator", "camera_render_time_mean", render_mean, "ms", "<= 15.0", render_mean <= 15.0},
+        {"simulator", "camera_render_time_p95", percentile(render_ms, 0.95), "ms", "info", true},
+        {"simulator", "sim_seconds", sim.time(), "s", "info", true},
+        {"simulator", "scans", static_cast<double>(scan_ms.size()), "count", "info", true},
+        {"simulator", "frames", static_cast<double>(render_ms.size()), "count", "info", true},
     };
-    std::printf("%-10s %-26s %10s %-6s %-8s %s\n", "stage", "metric", "value", "unit", "target", "pass");
-    for (const Row& r : rows)
-      std::printf("%-10s %-26s %10.3f %-6s %-8s %s\n", "simulator", r.metric.c_str(), r.value, r.unit.c_str(),
-                  r.target.c_str(), r.pass ? "yes" : "NO");
-    if (!out.empty()) {
-      std::ofstream f(out);
-      f << "[\n";
-      for (size_t i = 0; i < rows.size(); ++i) {
-        const Row& r = rows[i];
-        f << "  {\"stage\": \"simulator\", \"metric\": \"" << r.metric << "\", \"value\": " << r.value
-          << ", \"unit\": \"" << r.unit << "\", \"target\": \"" << r.target << "\", \"pass\": "
-          << (r.pass ? "true" : "false") << "}" << (i + 1 < rows.size() ? "," : "") << "\n";
-      }
-      f << "]\n";
-    }
+    printBenchRows(rows);
+    if (!out.empty() && !writeBenchRows(out, rows)) return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_simulator: %s\n", e.what());
     return 1;
