@@ -8,12 +8,11 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra)
 
-set(UAV_CATKIN_DEPS
+find_package(catkin REQUIRED COMPONENTS
   camera_calibration_parsers cv_bridge diagnostic_msgs diagnostic_updater dynamic_reconfigure
-  geometry_msgs image_transport nav_msgs nodelet pcl_conversions pluginlib rosbag roscpp
-  rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_geometry_msgs tf2_ros
-  visualization_msgs)
-find_package(catkin REQUIRED COMPONENTS message_generation ${UAV_CATKIN_DEPS})
+  geometry_msgs image_transport message_generation nav_msgs nodelet pcl_conversions pluginlib
+  rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_geometry_msgs
+  tf2_ros visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d features2d)
 find_package(PCL REQUIRED COMPONENTS common sample_consensus)
@@ -28,13 +27,14 @@ find_package(mrpt-ros1bridge REQUIRED)
 add_message_files(FILES ControlInput.msg FlowStatus.msg Reference.msg)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
-# Each area adds its .cfg to cfg/; they are all generated here (before catkin_package).
-file(GLOB UAV_CFG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} cfg/*.cfg)
-if(UAV_CFG_FILES)
-  generate_dynamic_reconfigure_options(${UAV_CFG_FILES})
-endif()
+# dynamic_reconfigure definitions of the nodelets (generated before catkin_package).
+generate_dynamic_reconfigure_options(cfg/Controller.cfg cfg/Estimator.cfg cfg/Flow.cfg cfg/WallFollow.cfg)
 
-catkin_package(CATKIN_DEPENDS ${UAV_CATKIN_DEPS} message_runtime)
+catkin_package(CATKIN_DEPENDS
+  camera_calibration_parsers cv_bridge diagnostic_msgs diagnostic_updater dynamic_reconfigure
+  geometry_msgs image_transport message_runtime nav_msgs nodelet pcl_conversions pluginlib
+  rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_geometry_msgs
+  tf2_ros visualization_msgs)
 
 include_directories(include ${catkin_INCLUDE_DIRS})
 include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})

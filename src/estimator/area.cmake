@@ -6,8 +6,13 @@ add_library(uav_estimator src/estimator/baro_height.cpp src/estimator/kalman_fil
 # Synthetic logs from the identified model (Q/R identification, accuracy tests, bench, bags).
 add_library(uav_estimator_synth src/estimator/synthetic_flight.cpp)
 target_link_libraries(uav_estimator_synth uav_estimator uav_model)
+install(TARGETS uav_estimator_synth
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 
 add_executable(bench_estimator src/estimator/bench_estimator.cpp)
+install(TARGETS bench_estimator RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 target_link_libraries(bench_estimator uav_estimator_synth uav_estimator)
 
 if(CATKIN_ENABLE_TESTING)
@@ -26,6 +31,7 @@ install(TARGETS uav_estimator uav_estimator_nodelet
 # Writes a bag (imu/data, baro/pressure, flow/twist, ground_truth/odom, ENU/FLU as the simulator
 # publishes them) from a synthetic flight, for the replay rostest until simulator bags exist.
 add_executable(make_estimator_bag src/estimator/make_estimator_bag.cpp)
+install(TARGETS make_estimator_bag RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 add_dependencies(make_estimator_bag ${UAV_GENERATED_DEPS})
 target_link_libraries(make_estimator_bag uav_estimator_synth uav_estimator ${catkin_LIBRARIES})
 
@@ -44,6 +50,7 @@ if(CATKIN_ENABLE_TESTING)
                      DEPENDS make_estimator_bag COMMENT "estimator: writing the replay bag")
   add_custom_target(estimator_replay_bag DEPENDS ${UAV_EST_BAG})
   add_executable(estimator_replay_check test/estimator/estimator_replay_check.cpp)
+  install(TARGETS estimator_replay_check RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   add_dependencies(estimator_replay_check ${UAV_GENERATED_DEPS})
   target_link_libraries(estimator_replay_check uav_estimator_synth ${catkin_LIBRARIES} GTest::gtest)
   if(TARGET tests)
@@ -67,4 +74,5 @@ endif()
 
 # Offline replay of a bag through the ROS-free estimator (no master), for analysis and tuning.
 add_executable(estimator_replay_offline src/estimator/replay_bag_offline.cpp)
+install(TARGETS estimator_replay_offline RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 target_link_libraries(estimator_replay_offline uav_estimator_synth uav_estimator ${catkin_LIBRARIES})

@@ -26,6 +26,7 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   # Tuning / measuring tool on the same harness (not a test): planner_loop <world.yaml|hall|...>
   add_executable(planner_loop test/planner/planner_loop.cpp)
+  install(TARGETS planner_loop RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   target_link_libraries(planner_loop uav_planner uav_model ${OpenCV_LIBRARIES} yaml-cpp)
   add_rostest_gtest(test_wall_follow_nodelet test/planner/wall_follow_nodelet.test
     test/planner/test_wall_follow_nodelet.cpp)
