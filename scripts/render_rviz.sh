@@ -18,7 +18,7 @@ roslaunch -p "$PORT" uav_indoor_nav sim.launch rviz:=true headless:=false record
 launch=$!
 # Wait (bounded) for the metrics progress line at or past AT sim seconds.
 for _ in $(seq 1 600); do
-  t=$(grep -oE '^\[metrics\] t +[0-9.]+' "$work/launch.log" | tail -n 1 | awk '{print $3}')
+  t=$(grep -oE '^\[metrics\] t +[0-9.]+' "$work/launch.log" | tail -n 1 | awk '{print $3}' || true)
   if [ -n "$t" ] && awk -v t="$t" -v at="$AT" 'BEGIN{exit !(t >= at)}'; then break; fi
   kill -0 $launch 2>/dev/null || { echo "render_rviz: the flight ended early, see $work/launch.log" >&2; exit 1; }
   sleep 0.5

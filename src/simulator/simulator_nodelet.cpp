@@ -17,6 +17,7 @@
 
 #include <camera_calibration_parsers/parse.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -146,6 +147,9 @@ class SimulatorNodelet : public nodelet::Nodelet {
       camera_info_.header.frame_id = "camera_optical";
     }
 
+    // The world as a latched map (frame map) for rviz; the onboard nodelets never read it.
+    map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
+    map_pub_.publish(toOccupancyGrid(*world));
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
     imu_pub_ = nh.advertise<sensor_msgs::Imu>("imu/data", 10);
     baro_pub_ = nh.advertise<sensor_msgs::FluidPressure>("baro/pressure", 10);
@@ -421,6 +425,26 @@ class SimulatorNodelet : public nodelet::Nodelet {
   double lockstep_timeout_ = 2.0, duration_ = 0.0, rtf_limit_ = 0.0, start_timeout_ = 10.0, start_delay_ = 1.0;
   std::vector<std::string> start_after_publishers_;
   sensor_msgs::CameraInfo camera_info_;
+  static nav_msgs::OccupancyGridPtr toOccupancyGrid(const simulator::World& w) {
+    nav_msgs::OccupancyGridPtr m(new nav_msgs::OccupancyGrid);
+    m->header.frame_id = "map";
+    m->info.resolution = static_cast<float>(w.resolution());
+    m->info.width = static_cast<uint32_t>(w.widthCells());
+    m->info.height = static_cast<uint32_t>(w.heightCells());
+    m->info.origin.position.x = w.originX();
+    m->info.origin.position.y = w.originY();
+    m->info.origin.orientation.w = 1.0;
+    m->data.resize(m->info.width * m->info.height);
+    for (int r = 0; r < w.heightCells(); ++r)  // grid row 0 = bottom; image row 0 = top
+      for (int c = 0; c < w.widthCells(); ++c) {
+        const auto cell = static_cast<simulator::Cell>(w.cells().at<uchar>(w.heightCells() - 1 - r, c));
+        m->data[r * w.widthCells() + c] =
+            cell == simulator::Cell::Occupied ? 100 : cell == simulator::Cell::Free ? 0 : -1;
+      }
+    return m;
+  }
+
+  ros::Publisher map_pub_;
   ros::Publisher clock_pub_, imu_pub_, baro_pub_, image_pub_, info_pub_, scan_pub_, truth_pub_, clearance_pub_;
   ros::Subscriber control_sub_, flow_sub_, reference_sub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
