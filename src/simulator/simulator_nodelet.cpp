@@ -151,13 +151,16 @@ class SimulatorNodelet : public nodelet::Nodelet {
     map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
     map_pub_.publish(toOccupancyGrid(*world));
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
-    imu_pub_ = nh.advertise<sensor_msgs::Imu>("imu/data", 10);
-    baro_pub_ = nh.advertise<sensor_msgs::FluidPressure>("baro/pressure", 10);
-    image_pub_ = nh.advertise<sensor_msgs::Image>("camera/image_raw", 2);
-    info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("camera/camera_info", 2);
-    scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan", 5);
-    truth_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth/odom", 10);
-    clearance_pub_ = nh.advertise<std_msgs::Float64>("ground_truth/clearance", 10);
+    // Deep publisher queues: an out-of-process subscriber (rosbag record, rviz) that stalls for
+    // a moment while the simulator runs faster than real time must not lose messages (each
+    // queue only holds pointers; nodelets in this manager get the messages directly).
+    imu_pub_ = nh.advertise<sensor_msgs::Imu>("imu/data", 1000);
+    baro_pub_ = nh.advertise<sensor_msgs::FluidPressure>("baro/pressure", 500);
+    image_pub_ = nh.advertise<sensor_msgs::Image>("camera/image_raw", 30);
+    info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("camera/camera_info", 30);
+    scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan", 100);
+    truth_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth/odom", 500);
+    clearance_pub_ = nh.advertise<std_msgs::Float64>("ground_truth/clearance", 500);
     control_sub_ = nh.subscribe("control/input", 10, &SimulatorNodelet::onControl, this);
     flow_sub_ = nh.subscribe("flow/status", 10, &SimulatorNodelet::onFlowStatus, this);
     reference_sub_ = nh.subscribe("reference", 10, &SimulatorNodelet::onReference, this);

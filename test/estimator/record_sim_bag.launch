@@ -8,12 +8,14 @@
   <arg name="seed" default="5"/>
   <arg name="out" default="/tmp/estimator_sim.bag"/>
   <arg name="results_dir" default="/tmp/estimator_sim"/>
+  <arg name="real_time_factor_limit" default="1.0" doc="cap the simulator so rosbag record keeps every message (0: no cap)"/>
   <arg name="estimator" default="false" doc="also run EstimatorNodelet in the loop (lockstep check) and record odom"/>
   <param name="use_sim_time" value="true"/>
   <include file="$(find uav_indoor_nav)/launch/manager.launch"/>
   <include file="$(find uav_indoor_nav)/launch/simulator.launch">
     <arg name="seed" value="$(arg seed)"/>
     <arg name="push_at" value="$(arg push_at)"/>
+    <arg name="real_time_factor_limit" value="$(arg real_time_factor_limit)"/>
     <arg name="start_after_publishers" value="[control/input, metrics/progress]"/>
     <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>
   </include>

@@ -55,6 +55,14 @@ class ReplayMatchesLive(unittest.TestCase):
         replay_bag = os.path.join(replay_dir, "replay.bag")
         self.assertTrue(os.path.exists(replay_bag), "no replay.bag (exit %d); see %s/launch.log" % (rc, replay_dir))
 
+        # A recorder that lost messages makes the replay differ for a reason that is not ours:
+        # say so plainly.
+        with rosbag.Bag(bag) as b:
+            imu = sorted(m.header.stamp.to_sec() for _, m, _ in b.read_messages(topics=["/imu/data"]))
+        gaps = [t1 - t0 for t0, t1 in zip(imu, imu[1:])]
+        self.assertTrue(imu and max(gaps) < 0.015,
+                        "the live bag lost IMU messages (largest gap %.3f s): rosbag record did not keep up"
+                        % (max(gaps) if gaps else float("nan")))
         live = odom_by_stamp(bag, "/odom")
         replayed = odom_by_stamp(replay_bag, "/odom")
         common = sorted(set(live) & set(replayed))
