@@ -82,26 +82,28 @@ ControlOutput OuterLoopController::compute(const VehicleState& state, const Refe
   return out;
 }
 
-DesignLoop OuterLoopController::horizontalDesignLoop() const {
-  // H3: v' = -p2 v + k3 u, p' = v; states (position, velocity).
+namespace {
+// First-order velocity model v' = -pole v + gain u with position p' = v, under
+// u = f_position p + f_velocity v; states (position, velocity).
+DesignLoop integratorWithLag(double pole, double gain, double f_position, double f_velocity) {
   DesignLoop l;
   l.A = Eigen::Matrix2d::Zero();
   l.A(0, 1) = 1.0;
-  l.A(1, 1) = -p_.model.h2_pole;
-  l.B = Eigen::Vector2d(0.0, k3_);
-  l.F = Eigen::RowVector2d(p_.gains.f1, p_.gains.f2);
+  l.A(1, 1) = -pole;
+  l.B = Eigen::Vector2d(0.0, gain);
+  l.F = Eigen::RowVector2d(f_position, f_velocity);
   return l;
+}
+}  // namespace
+
+DesignLoop OuterLoopController::horizontalDesignLoop() const {
+  // H3: v' = -p2 v + k3 u, p' = v.
+  return integratorWithLag(p_.model.h2_pole, k3_, p_.gains.f1, p_.gains.f2);
 }
 
 DesignLoop OuterLoopController::heaveDesignLoop() const {
   // Climb rate c' = -p5 c + (-k5) u, h' = c; states (height, climb rate), UP positive.
-  DesignLoop l;
-  l.A = Eigen::Matrix2d::Zero();
-  l.A(0, 1) = 1.0;
-  l.A(1, 1) = -p_.model.h5_pole;
-  l.B = Eigen::Vector2d(0.0, -p_.model.h5_gain);
-  l.F = Eigen::RowVector2d(p_.gains.f3, p_.gains.f4);
-  return l;
+  return integratorWithLag(p_.model.h5_pole, -p_.model.h5_gain, p_.gains.f3, p_.gains.f4);
 }
 
 DesignLoop OuterLoopController::yawDesignLoop() const {
