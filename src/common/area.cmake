@@ -5,6 +5,8 @@ install(TARGETS uav_common
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+# Rate checks in sim time from header stamps (the rostests of several areas use it).
+catkin_install_python(PROGRAMS test/common/stamp_rate_checker.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_frames test/common/test_frames.cpp)
   uav_add_gtest(test_zero_copy_ledger test/common/test_zero_copy_ledger.cpp LIBS uav_common pthread)

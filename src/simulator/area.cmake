@@ -37,7 +37,7 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_sim_simulation)
     target_compile_definitions(test_sim_simulation PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endif()
-  # In a real nodelet manager: rates in sim time (hztest), lockstep and input rejection.
+  # In a real nodelet manager: rates in sim time (stamp_rate_checker.py), lockstep and input rejection.
   add_rostest(test/simulator/simulator_rates.test)
   add_rostest_gtest(test_sim_lockstep test/simulator/simulator_lockstep.test test/simulator/test_sim_lockstep.cpp)
   if(TARGET test_sim_lockstep)
