@@ -12,7 +12,7 @@ find_package(catkin REQUIRED COMPONENTS
   camera_calibration_parsers cv_bridge diagnostic_msgs diagnostic_updater dynamic_reconfigure
   geometry_msgs image_transport message_generation nav_msgs nodelet pcl_conversions pluginlib
   rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_geometry_msgs
-  tf2_ros visualization_msgs)
+  tf2_ros topic_tools visualization_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d features2d)
 find_package(PCL REQUIRED COMPONENTS common sample_consensus)
@@ -34,7 +34,7 @@ catkin_package(CATKIN_DEPENDS
   camera_calibration_parsers cv_bridge diagnostic_msgs diagnostic_updater dynamic_reconfigure
   geometry_msgs image_transport message_runtime nav_msgs nodelet pcl_conversions pluginlib
   rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_geometry_msgs
-  tf2_ros visualization_msgs)
+  tf2_ros topic_tools visualization_msgs)
 
 include_directories(include ${catkin_INCLUDE_DIRS})
 include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})

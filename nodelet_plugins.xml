@@ -41,6 +41,10 @@
 
   <!-- system -->
   <library path="lib/libuav_system_nodelet">
+    <class name="uav_indoor_nav/BagRecorderNodelet" type="uav_indoor_nav::BagRecorderNodelet" base_class_type="nodelet::Nodelet">
+      <description>Records topics to a bag from inside the manager, intra-process with unbounded queues: nothing is
+        dropped however fast the simulator steps (rosbag record's 100-message queues drop under load).</description>
+    </class>
     <class name="uav_indoor_nav/MountsNodelet" type="uav_indoor_nav::MountsNodelet" base_class_type="nodelet::Nodelet">
       <description>Static TFs base_link -> laser and base_link -> camera_optical from parameters (real vehicles).</description>
     </class>

@@ -40,6 +40,7 @@
   <depend>pcl_conversions</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>rosbag</depend>
+  <depend>topic_tools</depend>
   <depend>eigen</depend>
   <depend>libopencv-dev</depend>
   <depend>libpcl-all-dev</depend>

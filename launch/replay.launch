@@ -50,6 +50,9 @@
     <param name="seed" value="-1"/>
   </node>
 
-  <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
-        args="-O $(arg results_dir)/replay.bag /odom /live/odom /flow/twist /flow/status /ground_truth/odom"/>
+  <include if="$(arg record)" file="$(find uav_indoor_nav)/launch/record.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="path" value="$(arg results_dir)/replay.bag"/>
+    <arg name="topics" value="/odom /live/odom /flow/twist /flow/status /ground_truth/odom"/>
+  </include>
 </launch>

@@ -16,7 +16,7 @@
   <arg name="rviz" default="false" doc="start rviz"/>
   <arg name="results_dir" default="$(env HOME)/.ros/uav_indoor_nav/results" doc="where metrics.json etc. go"/>
   <arg name="record" default="true"
-       doc="rosbag record the flight to results_dir/flight.bag (lz4; about 0.2 MB per sim s without images; replay with rosbag play --clock)"/>
+       doc="record the flight to results_dir/flight.bag (in the manager, lz4; about 0.2 MB per sim s without images; replay with rosbag play --clock)"/>
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim s)"/>
   <arg name="manager" default="uav_manager"/>
   <arg name="exit_when_done" default="true"
@@ -37,8 +37,9 @@
     <arg name="floor_texture" value="$(arg floor_texture)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="push_at" value="$(arg push_at)"/>
-    <!-- Start stepping once every lock-stepped nodelet and the metrics node are up. -->
-    <arg name="start_after_publishers" value="[control/input, flow/status, odom, reference, metrics/progress]"/>
+    <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
+    <arg name="start_after_publishers" value="$(eval '[control/input, flow/status, odom, reference, metrics/progress'
+         + (', /record/bag]' if arg('record') else ']'))"/>
     <!-- Stop stepping a little after the metrics node ends the flight (exit_when_done:=false). -->
     <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>
   </include>
@@ -76,14 +77,17 @@
     <param name="push_at" value="$(arg push_at)"/>
   </node>
 
-  <!-- Absolute names: rosbag stores topic names as given, and replay.launch plays /name. -->
+  <!-- Absolute names: the bag stores topic names as given, and replay.launch plays /name.
+       Recorded in the manager (record.launch): rosbag record, out of process, drops messages
+       when the simulator outruns it on a loaded machine. -->
   <arg name="record_image_topic" value="$(eval '/camera/image_raw' if record_images else '')"/>
-  <!-- (the prefix creates results_dir before rosbag opens its file there) -->
-  <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="log"
-        launch-prefix="bash -c 'mkdir -p &quot;$(arg results_dir)&quot; &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"
-        args="-O $(arg results_dir)/flight.bag --lz4 /tf /tf_static /imu/data /baro/pressure /scan
-              /camera/camera_info /ground_truth/odom /ground_truth/clearance /odom /flow/twist /flow/status
-              /reference /control/input /planner/markers $(arg record_image_topic)"/>
+  <include if="$(arg record)" file="$(find uav_indoor_nav)/launch/record.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="path" value="$(arg results_dir)/flight.bag"/>
+    <arg name="topics" value="/tf /tf_static /imu/data /baro/pressure /scan /camera/camera_info /ground_truth/odom
+         /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers
+         $(arg record_image_topic)"/>
+  </include>
 
   <group if="$(arg rviz)">
     <node pkg="rviz" type="rviz" name="rviz" output="log" args="-d $(find uav_indoor_nav)/config/uav_indoor_nav.rviz"

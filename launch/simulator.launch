@@ -19,7 +19,7 @@
   <arg name="duration" default="0" doc="sim seconds after which stepping stops (0: never)"/>
   <arg name="real_time_factor_limit" default="0" doc="cap on sim/wall speed (0: as fast as the CPU allows)"/>
   <arg name="start_after_publishers" default="[]" doc="YAML list of topics that must have a publisher before stepping starts, e.g. [control/input, flow/status, reference]"/>
-  <arg name="start_timeout" default="10.0" doc="wall seconds to wait for start_after_publishers"/>
+  <arg name="start_timeout" default="30.0" doc="wall seconds to wait for start_after_publishers (loading every nodelet on a busy machine takes a while)"/>
   <arg name="start_delay" default="1.0" doc="wall seconds to wait after they appeared (connections settle)"/>
 
   <param name="/use_sim_time" value="true"/>

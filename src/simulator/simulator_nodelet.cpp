@@ -116,7 +116,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
     pnh.param("lockstep_timeout", lockstep_timeout_, 2.0);
     pnh.param("duration", duration_, 0.0);
     pnh.param("real_time_factor_limit", rtf_limit_, 0.0);
-    pnh.param("start_timeout", start_timeout_, 10.0);
+    pnh.param("start_timeout", start_timeout_, 30.0);
     pnh.param("start_delay", start_delay_, 1.0);
     pnh.getParam("start_after_publishers", start_after_publishers_);
 
@@ -425,7 +425,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   bool lockstep_ = true;
-  double lockstep_timeout_ = 2.0, duration_ = 0.0, rtf_limit_ = 0.0, start_timeout_ = 10.0, start_delay_ = 1.0;
+  double lockstep_timeout_ = 2.0, duration_ = 0.0, rtf_limit_ = 0.0, start_timeout_ = 30.0, start_delay_ = 1.0;
   std::vector<std::string> start_after_publishers_;
   sensor_msgs::CameraInfo camera_info_;
   static nav_msgs::OccupancyGridPtr toOccupancyGrid(const simulator::World& w) {

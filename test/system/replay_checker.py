@@ -61,8 +61,14 @@ class ReplayMatchesLive(unittest.TestCase):
             imu = sorted(m.header.stamp.to_sec() for _, m, _ in b.read_messages(topics=["/imu/data"]))
         gaps = [t1 - t0 for t0, t1 in zip(imu, imu[1:])]
         self.assertTrue(imu and max(gaps) < 0.015,
-                        "the live bag lost IMU messages (largest gap %.3f s): rosbag record did not keep up"
+                        "the live bag lost IMU messages (largest gap %.3f s): the recorder did not keep up"
                         % (max(gaps) if gaps else float("nan")))
+        self.assertLessEqual(imu[0], 0.0105, "the live bag starts at %.3f s: the recorder missed the first IMU samples"
+                             % imu[0])
+        with rosbag.Bag(bag) as b:
+            static = [(t.header.frame_id, t.child_frame_id) for _, m, _ in b.read_messages(topics=["/tf_static"])
+                      for t in m.transforms]
+        self.assertIn(("map", "odom"), static, "the live bag has no static TF map -> odom (/tf_static: %s)" % static)
         live = odom_by_stamp(bag, "/odom")
         replayed = odom_by_stamp(replay_bag, "/odom")
         common = sorted(set(live) & set(replayed))
@@ -77,6 +83,7 @@ class ReplayMatchesLive(unittest.TestCase):
         print("replay vs live: %d common stamps, horizontal position difference max %.4f m, rms %.4f m; "
               "replayed flow_velocity_rmse_mps %s, est_velocity_rmse_mps %s (results in %s)"
               % (len(common), worst, rms, m.get("flow_velocity_rmse_mps"), m.get("est_velocity_rmse_mps"), work))
+        self.assertIsNotNone(m.get("est_velocity_rmse_mps"), "the replay scored no estimate (no map -> odom?)")
         self.assertLessEqual(worst, tolerance)
 
 
