@@ -12,6 +12,7 @@ catkin_install_python(PROGRAMS test/system/zero_copy_checker.py test/system/repl
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   add_rostest(test/system/bag_recorder.test)
+  add_rostest(test/system/bag_recorder_sim_time.test)
   add_rostest(test/system/zero_copy.test)
   add_rostest(test/system/replay.test)
   add_rostest(test/system/flight_estimate.test)

@@ -13,6 +13,7 @@
 #include <std_msgs/String.h>
 #include <topic_tools/shape_shifter.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -101,10 +102,16 @@ class BagRecorderNodelet : public nodelet::Nodelet {
       auto header = event.getConnectionHeaderPtr() ? boost::make_shared<ros::M_string>(*event.getConnectionHeaderPtr())
                                                     : boost::make_shared<ros::M_string>();
       if (latched_.count(topic)) (*header)["latching"] = "1";
-      bag_.write(topic, event.getReceiptTime(), event.getConstMessage(), header);
+      // Before the first /clock, sim time is 0, which a bag cannot hold (the simulator's
+      // /tf_static comes then): such messages are written at the earliest time a bag can.
+      const ros::Time t = std::max(event.getReceiptTime(), ros::TIME_MIN);
+      bag_.write(topic, t, event.getConstMessage(), header);
       ++counts_[topic];
     } catch (const std::exception& e) {
-      NODELET_ERROR_THROTTLE(1.0, "bag_recorder: writing %s to %s failed: %s", topic.c_str(), path_.c_str(), e.what());
+      // Not throttled by ROS time: that stands still at 0 before the first /clock.
+      if (errors_++ == 0 || errors_ % 1000 == 0)
+        NODELET_ERROR("bag_recorder: writing %s to %s failed (%ld failures so far): %s", topic.c_str(), path_.c_str(),
+                      errors_, e.what());
     }
   }
 
@@ -116,7 +123,10 @@ class BagRecorderNodelet : public nodelet::Nodelet {
       total += n;
     }
     stat.add("path", path_ + (open_ ? ".active" : ""));
-    if (open_)
+    stat.add("write failures", errors_);
+    if (errors_ > 0)
+      stat.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR, "%ld messages could not be written", errors_);
+    else if (open_)
       stat.summaryf(diagnostic_msgs::DiagnosticStatus::OK, "recording: %ld messages", total);
     else
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "closed");
@@ -155,6 +165,7 @@ class BagRecorderNodelet : public nodelet::Nodelet {
   bool open_ = false;
   std::mutex mutex_;
   std::map<std::string, long> counts_;
+  long errors_ = 0;
   std::set<std::string> latched_;
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::WallTimer diag_timer_;
