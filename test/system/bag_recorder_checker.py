@@ -98,29 +98,24 @@ class BagRecorder(unittest.TestCase):
         self.assertEqual(conns["/tf_static"].header.get("latching"), b"1", "/tf_static not recorded as latched")
         self.assertNotEqual(conns["/burst"].header.get("latching"), b"1", "/burst recorded as latched")
 
-    def test_bad_compression_is_refused(self):
-        path = os.path.join(self.work, "zip.bag")
-        proc = load_recorder("record_zip", {"path": path, "topics": "/burst", "compression": "zip"})
-        wait_for(lambda: self.error_logged("~compression must be none, lz4 or bz2, not 'zip'"), 60,
-                 "the error about ~compression")
+    def assert_refused(self, name, params, error):
+        """The recorder loaded with params logs `error` and writes no bag."""
+        path = os.path.join(self.work, name + ".bag")
+        proc = load_recorder(name, dict(params, path=path))
+        wait_for(lambda: self.error_logged(error), 60, "the error '%s'" % error)
         unload(proc)
         self.assertFalse(os.path.exists(path) or os.path.exists(path + ".active"), "a bag was written anyway")
+
+    def test_bad_compression_is_refused(self):
+        self.assert_refused("record_zip", {"topics": "/burst", "compression": "zip"},
+                            "~compression must be none, lz4 or bz2, not 'zip'")
 
     def test_no_topics_is_refused(self):
-        path = os.path.join(self.work, "none.bag")
-        proc = load_recorder("record_none", {"path": path})
-        wait_for(lambda: self.error_logged("~path (the bag file) and ~topics (a list of names) are required"), 60,
-                 "the error about ~topics")
-        unload(proc)
-        self.assertFalse(os.path.exists(path) or os.path.exists(path + ".active"), "a bag was written anyway")
+        self.assert_refused("record_none", {}, "~path (the bag file) and ~topics (a list of names) are required")
 
     def test_bad_topic_name_is_refused(self):
-        path = os.path.join(self.work, "bad_name.bag")
-        proc = load_recorder("record_bad_name", {"path": path, "topics": "/imu/data bad!name"})
-        wait_for(lambda: self.error_logged("~topics: 'bad!name' is not a valid topic name"), 60,
-                 "the error about the topic name")
-        unload(proc)
-        self.assertFalse(os.path.exists(path) or os.path.exists(path + ".active"), "a bag was written anyway")
+        self.assert_refused("record_bad_name", {"topics": "/imu/data bad!name"},
+                            "~topics: 'bad!name' is not a valid topic name")
 
 
 if __name__ == "__main__":
