@@ -16,7 +16,7 @@ PKGS=(
   libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libvisualization-msgs-dev libdiagnostic-msgs-dev
   libdiagnostic-updater-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   libcv-bridge-dev libimage-transport-dev libcamera-calibration-parsers-dev libpcl-conversions-dev
-  libmessage-filters-dev python3-tf2-ros python3-sensor-msgs python3-nav-msgs python3-geometry-msgs python3-diagnostic-msgs
+  libmessage-filters-dev python3-tf2-ros python3-sensor-msgs python3-nav-msgs python3-geometry-msgs python3-diagnostic-msgs python3-tf2-msgs
   # algorithm libraries
   libeigen3-dev libyaml-cpp-dev libopencv-dev libpcl-dev libceres-dev libmrpt-dev libmrpt-ros1bridge-dev
   # headless rendering (EGL on Mesa's software renderer)
