@@ -305,6 +305,9 @@ ImuSimulator::ImuSimulator(const ImuConfig& cfg, double start_yaw_map)
     roll_bias_ = cfg_.roll_pitch_bias_max * u(rng_);
     pitch_bias_ = cfg_.roll_pitch_bias_max * u(rng_);
     yaw_drift_rate_ = u(rng_) < 0.0 ? -cfg_.yaw_drift_rate : cfg_.yaw_drift_rate;
+    // Its own generator, so that every other noise sequence stays what it was.
+    std::mt19937 gyro_rng(cfg.seed * 2654435761u + 17u);
+    gyro_bias_ = Eigen::Vector3d(cfg_.gyro_bias_max * u(gyro_rng), cfg_.gyro_bias_max * u(gyro_rng), yaw_drift_rate_);
   }
 }
 
@@ -319,7 +322,7 @@ ImuSample ImuSimulator::sample(const model::QuadrotorModel& m, double dt) {
     accel_bias_ += cfg_.accel_bias_walk * sdt * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
     yaw_drift_ += yaw_drift_rate_ * dt;
     s.linear_acceleration_flu += accel_bias_ + cfg_.accel_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
-    s.angular_velocity_flu += cfg_.gyro_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
+    s.angular_velocity_flu += gyro_bias_ + cfg_.gyro_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
     e.roll += roll_bias_ + cfg_.roll_pitch_sigma * n01_(rng_);
     e.pitch += pitch_bias_ + cfg_.roll_pitch_sigma * n01_(rng_);
     e.yaw = frames::wrapAngle(e.yaw + yaw_drift_ + cfg_.yaw_sigma * n01_(rng_));

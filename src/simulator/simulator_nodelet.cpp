@@ -364,7 +364,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         m->linear_acceleration.y = s.linear_acceleration_flu.y();
         m->linear_acceleration.z = s.linear_acceleration_flu.z();
         const double rp = std::pow(ic.roll_pitch_sigma + ic.roll_pitch_bias_max, 2), yw = std::pow(ic.yaw_sigma, 2);
-        const double a = std::pow(ic.accel_sigma, 2) + std::pow(ic.accel_bias_max, 2), g = std::pow(ic.gyro_sigma, 2);
+        const double a = std::pow(ic.accel_sigma, 2) + std::pow(ic.accel_bias_max, 2), g = std::pow(ic.gyro_sigma, 2) + std::pow(ic.gyro_bias_max, 2);
         m->orientation_covariance = {rp, 0, 0, 0, rp, 0, 0, 0, yw};
         m->angular_velocity_covariance = {g, 0, 0, 0, g, 0, 0, 0, g};
         m->linear_acceleration_covariance = {a, 0, 0, 0, a, 0, 0, 0, a};

@@ -305,6 +305,42 @@ TEST(Imu, AttitudeNoiseBiasAndYawDrift) {
   EXPECT_NEAR(std::abs(mean(yaw_last) - mean(yaw_first)), 0.5 * deg * 59.0 / 60.0, 0.06 * deg);
 }
 
+TEST(Imu, GyroBiasWithinItsBoundAndYawRateBiasIsTheYawDrift) {
+  model::QuadrotorModel m(model::ModelParams{}, 0.001);
+  m.reset(Eigen::Vector3d(0, 0, -1.5), 0.0);
+  const double deg = M_PI / 180.0;
+  int nonzero_xy = 0;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    ImuConfig cfg;
+    cfg.seed = seed;
+    ImuSimulator imu(cfg, 0.0);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), first = Eigen::Vector3d::Zero(), last = Eigen::Vector3d::Zero();
+    const int n = 4000;  // 40 s at rest
+    for (int k = 0; k < n; ++k) {
+      const ImuSample s = imu.sample(m, 0.01);
+      sum += s.angular_velocity_flu;
+      const double yaw = frames::matrixToEuler(s.orientation_odom_flu.toRotationMatrix()).yaw;
+      if (k < 100) first.z() += yaw / 100.0;
+      if (k >= n - 100) last.z() += yaw / 100.0;
+    }
+    const Eigen::Vector3d mean = sum / n;
+    const double sem = 0.003 / std::sqrt(double(n)) * 4.0;  // 4 standard errors of the white noise
+    EXPECT_LE(std::abs(mean.x()), 0.1 * deg + sem) << "seed " << seed;
+    EXPECT_LE(std::abs(mean.y()), 0.1 * deg + sem) << "seed " << seed;
+    nonzero_xy += std::abs(mean.x()) > sem || std::abs(mean.y()) > sem;
+    // The AHRS yaw drifts as the yaw-rate bias integrates: same sign, same rate.
+    const double drift_rate = (last.z() - first.z()) / ((n - 100) * 0.01);
+    EXPECT_NEAR(mean.z(), drift_rate, sem + 0.02 * deg / 60.0) << "seed " << seed;
+    EXPECT_NEAR(std::abs(mean.z()), 0.5 * deg / 60.0, sem) << "seed " << seed;
+  }
+  EXPECT_GE(nonzero_xy, 4);  // a bias, not just noise
+
+  ImuConfig quiet;
+  quiet.noise = false;
+  ImuSimulator exact(quiet, 0.0);
+  EXPECT_NEAR(exact.sample(m, 0.01).angular_velocity_flu.norm(), 0.0, 1e-12);
+}
+
 // ---------------------------------------------------------------- barometer
 TEST(Baro, Eq13RoundTrip) {
   const double p0 = 101325.0;

@@ -94,6 +94,9 @@ struct ImuConfig {
   double accel_bias_max = 0.05;       // [m/s^2] constant bias per axis, uniform in +-max
   double accel_bias_walk = 0.002;     // [m/s^2/sqrt(s)] slow random walk of the bias
   double gyro_sigma = 0.003;          // [rad/s] white
+  // [rad/s] constant roll/pitch-rate bias per axis, uniform in +-max (seeded); the yaw-rate bias
+  // is the AHRS yaw drift (yaw_drift_rate), as the AHRS integrates that gyro.
+  double gyro_bias_max = 0.1 * M_PI / 180.0;
   double roll_pitch_sigma = 0.1 * M_PI / 180.0;     // [rad] white
   double roll_pitch_bias_max = 0.2 * M_PI / 180.0;  // [rad] constant, uniform in +-max
   double yaw_sigma = 0.2 * M_PI / 180.0;            // [rad] white
@@ -124,6 +127,7 @@ class ImuSimulator {
   std::normal_distribution<double> n01_{0.0, 1.0};
   Eigen::Vector3d accel_bias_ = Eigen::Vector3d::Zero();
   double roll_bias_ = 0.0, pitch_bias_ = 0.0, yaw_drift_rate_ = 0.0, yaw_drift_ = 0.0;
+  Eigen::Vector3d gyro_bias_ = Eigen::Vector3d::Zero();  // FLU
 };
 
 // ---------------------------------------------------------------- barometer
