@@ -39,7 +39,7 @@ ReferenceState toReferenceState(const uav_indoor_nav::Reference& msg) {
 
 ControllerRos::ControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
     : nh_(nh), pnh_(pnh), name_(name) {
-  input_pub_ = nh_.advertise<uav_indoor_nav::ControlInput>("control/input", 10);
+  input_pub_ = nh_.advertise<uav_indoor_nav::ControlInput>("control/input", 100);
   reconfigure_server_.reset(
       new dynamic_reconfigure::Server<uav_indoor_nav::ControllerConfig>(reconfigure_mutex_, pnh_));
   reconfigure_server_->setCallback([this](uav_indoor_nav::ControllerConfig& c, uint32_t level) { reconfigure(c, level); });

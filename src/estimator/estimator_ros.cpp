@@ -44,7 +44,8 @@ EstimatorRos::EstimatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
   reconfigure_.reset(new dynamic_reconfigure::Server<uav_indoor_nav::EstimatorConfig>(pnh_));
   reconfigure_->setCallback([this](uav_indoor_nav::EstimatorConfig& c, uint32_t level) { reconfigure(c, level); });
 
-  odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
+  // Deep: out-of-process listeners (metrics, replay checks, rosbag) at several times real time.
+  odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 500);
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
   imu_sub_ = nh_.subscribe("imu/data", 200, &EstimatorRos::imuCallback, this, hints);
   baro_sub_ = nh_.subscribe("baro/pressure", 100, &EstimatorRos::baroCallback, this, hints);

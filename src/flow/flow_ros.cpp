@@ -31,8 +31,8 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   baro_height_ = ScalarBuffer(0.2, height_max_hold);
   flow_.reset(new FlowVelocity(cfg_, intrinsics_, CameraMounting::lookingDown()));
 
-  twist_pub_ = nh_.advertise<geometry_msgs::TwistWithCovarianceStamped>("flow/twist", 10);
-  status_pub_ = nh_.advertise<uav_indoor_nav::FlowStatus>("flow/status", 10);
+  twist_pub_ = nh_.advertise<geometry_msgs::TwistWithCovarianceStamped>("flow/twist", 100);
+  status_pub_ = nh_.advertise<uav_indoor_nav::FlowStatus>("flow/status", 100);
   reconfigure_.reset(
       new dynamic_reconfigure::Server<uav_indoor_nav::FlowConfig>(reconfigure_mutex_, pnh_));
   reconfigure_->setCallback(

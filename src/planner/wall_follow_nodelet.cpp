@@ -42,7 +42,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
     }
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
-    ref_pub_ = nh.advertise<uav_indoor_nav::Reference>("reference", 10);
+    ref_pub_ = nh.advertise<uav_indoor_nav::Reference>("reference", 100);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("planner/markers", 2);
     reconf_ = std::make_unique<dynamic_reconfigure::Server<WallFollowConfig>>(reconf_mutex_, pnh);
     reconf_->setCallback([this](WallFollowConfig& c, uint32_t) { configure(c); });
