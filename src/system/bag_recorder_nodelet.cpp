@@ -99,9 +99,12 @@ class BagRecorderNodelet : public nodelet::Nodelet {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!open_) return;
     try {
-      auto header = event.getConnectionHeaderPtr() ? boost::make_shared<ros::M_string>(*event.getConnectionHeaderPtr())
-                                                    : boost::make_shared<ros::M_string>();
-      if (latched_.count(topic)) (*header)["latching"] = "1";
+      // The bag copies the header itself; only a latched topic needs its own, marked, copy.
+      boost::shared_ptr<ros::M_string> header = event.getConnectionHeaderPtr();
+      if (header && latched_.count(topic)) {
+        header = boost::make_shared<ros::M_string>(*header);
+        (*header)["latching"] = "1";
+      }
       // Before the first /clock, sim time is 0, which a bag cannot hold (the simulator's
       // /tf_static comes then): such messages are written at the earliest time a bag can.
       const ros::Time t = std::max(event.getReceiptTime(), ros::TIME_MIN);
