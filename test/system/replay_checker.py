@@ -28,13 +28,28 @@ def launch(args, port, log_path, timeout_s):
                               stderr=subprocess.STDOUT, timeout=timeout_s).returncode
 
 
+def position(msg):
+    p = msg.pose.pose.position
+    return (p.x, p.y, p.z)
+
+
 def odom_by_stamp(bag_path, topic):
-    out = {}
     with rosbag.Bag(bag_path) as bag:
-        for _, msg, _ in bag.read_messages(topics=[topic]):
-            p = msg.pose.pose.position
-            out[msg.header.stamp.to_nsec()] = (p.x, p.y, p.z)
-    return out
+        return {msg.header.stamp.to_nsec(): position(msg) for _, msg, _ in bag.read_messages(topics=[topic])}
+
+
+def read_live(bag_path):
+    """One pass over the live bag (images make it large): IMU stamps, static TF pairs, odom."""
+    imu, static, odom = [], [], {}
+    with rosbag.Bag(bag_path) as bag:
+        for topic, msg, _ in bag.read_messages(topics=["/imu/data", "/tf_static", "/odom"]):
+            if topic == "/imu/data":
+                imu.append(msg.header.stamp.to_sec())
+            elif topic == "/tf_static":
+                static += [(t.header.frame_id, t.child_frame_id) for t in msg.transforms]
+            else:
+                odom[msg.header.stamp.to_nsec()] = position(msg)
+    return sorted(imu), static, odom
 
 
 class ReplayMatchesLive(unittest.TestCase):
@@ -57,19 +72,14 @@ class ReplayMatchesLive(unittest.TestCase):
 
         # A recorder that lost messages makes the replay differ for a reason that is not ours:
         # say so plainly.
-        with rosbag.Bag(bag) as b:
-            imu = sorted(m.header.stamp.to_sec() for _, m, _ in b.read_messages(topics=["/imu/data"]))
+        imu, static, live = read_live(bag)
         gaps = [t1 - t0 for t0, t1 in zip(imu, imu[1:])]
         self.assertTrue(imu and max(gaps) < 0.015,
                         "the live bag lost IMU messages (largest gap %.3f s): the recorder did not keep up"
                         % (max(gaps) if gaps else float("nan")))
         self.assertLessEqual(imu[0], 0.0105, "the live bag starts at %.3f s: the recorder missed the first IMU samples"
                              % imu[0])
-        with rosbag.Bag(bag) as b:
-            static = [(t.header.frame_id, t.child_frame_id) for _, m, _ in b.read_messages(topics=["/tf_static"])
-                      for t in m.transforms]
         self.assertIn(("map", "odom"), static, "the live bag has no static TF map -> odom (/tf_static: %s)" % static)
-        live = odom_by_stamp(bag, "/odom")
         replayed = odom_by_stamp(replay_bag, "/odom")
         common = sorted(set(live) & set(replayed))
         self.assertGreater(len(live), 40 * duration * 0.8, "live flight has too few odom samples")
