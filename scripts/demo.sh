@@ -7,8 +7,17 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="$ROOT/results/demo"
 mkdir -p "$OUT"
 echo "demo: flying the default hall (about 100 m, 130 sim s); results in $OUT"
-roslaunch uav_indoor_nav sim.launch headless:=true rviz:=false duration:=130 results_dir:="$OUT" "$@" 2>&1 |
-  grep --line-buffered -E '^\[metrics\]|ERROR|FATAL|WARN|simulator: t =' || true
+rm -f "$OUT/metrics.json"
+# scripts/fly: roslaunch with an exit code (non-zero when the simulator refused the world, etc.).
+set +e
+"$ROOT/scripts/fly" uav_indoor_nav sim.launch headless:=true rviz:=false duration:=130 results_dir:="$OUT" "$@" 2>&1 |
+  grep --line-buffered -E '^\[metrics\]|ERROR|FATAL|WARN|simulator: t =|^fly:'
+rc=${PIPESTATUS[0]}
+set -e
+if [ "$rc" -ne 0 ]; then
+  echo "demo: the flight failed (exit $rc); see the lines above and ~/.ros/log/latest/" >&2
+  exit "$rc"
+fi
 if [ ! -f "$OUT/metrics.json" ]; then
   echo "demo: the flight wrote no metrics.json; see ~/.ros/log/latest/" >&2
   exit 1

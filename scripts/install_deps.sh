@@ -33,14 +33,31 @@ if [ ${#missing[@]} -eq 0 ]; then
   echo "install_deps: all ${#PKGS[@]} packages present"
   exit 0
 fi
-echo "install_deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+echo "install_deps: installing ${#missing[@]} missing packages (with what they pull in): ${missing[*]}"
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/tmp/uav_indoor_nav_apt.log 2>&1 || {
-  echo "install_deps: apt-get install failed; last lines of /tmp/uav_indoor_nav_apt.log:" >&2
-  tail -n 30 /tmp/uav_indoor_nav_apt.log >&2
+LOG=/tmp/uav_indoor_nav_apt.log
+echo "install_deps: [1/3] apt-get update"
+$SUDO apt-get update -qq >"$LOG" 2>&1 || {
+  echo "install_deps: apt-get update failed; last lines of $LOG:" >&2
+  tail -n 30 "$LOG" >&2
   exit 1
 }
-echo "install_deps: done"
+total=$(apt-get install -s --no-install-recommends "${missing[@]}" 2>/dev/null | grep -c '^Inst ' || true)
+echo "install_deps: [2/3] downloading and [3/3] installing $total packages (log: $LOG)"
+$SUDO apt-get install -y --no-install-recommends "${missing[@]}" >>"$LOG" 2>&1 &
+apt_pid=$!
+# One progress line every 15 s: downloaded, unpacked and configured counts (apt's own lines).
+while kill -0 "$apt_pid" 2>/dev/null; do
+  sleep 15 & wait $! 2>/dev/null || true
+  kill -0 "$apt_pid" 2>/dev/null || break
+  echo "install_deps:   downloaded $(grep -c '^Get:' "$LOG" || true)/$total," \
+    "unpacked $(grep -c '^Unpacking ' "$LOG" || true)/$total, set up $(grep -c '^Setting up ' "$LOG" || true)/$total"
+done
+wait "$apt_pid" || {
+  echo "install_deps: apt-get install failed; last lines of $LOG:" >&2
+  tail -n 30 "$LOG" >&2
+  exit 1
+}
+echo "install_deps: done ($(grep -c '^Setting up ' "$LOG" || true) packages set up)"

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "uav_indoor_nav/ControlInput.h"
+#include "uav_indoor_nav/common/frames.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
 
 namespace uav_indoor_nav {
@@ -22,7 +23,7 @@ VehicleState toVehicleState(const nav_msgs::Odometry& msg) {
   // nav_msgs/Odometry: twist in the child (body FLU) frame -> world (the state's frame).
   const double n = q.norm();
   s.velocity = (n > 0.0 ? q.normalized() : q).toRotationMatrix() * Eigen::Vector3d(v.x, v.y, v.z);
-  s.yaw = std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
+  s.yaw = frames::quaternionToYaw(q);
   if (!(n > 0.0)) s.velocity.setConstant(std::nan(""));
   return s;
 }

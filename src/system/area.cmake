@@ -8,9 +8,11 @@ install(TARGETS uav_system_nodelet
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 catkin_install_python(PROGRAMS test/system/zero_copy_checker.py test/system/replay_checker.py
-  test/system/bag_recorder_checker.py
+  test/system/bag_recorder_checker.py test/system/fly_exit_code_checker.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS scripts/fly DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
+  add_rostest(test/system/fly_exit_code.test)
   add_rostest(test/system/bag_recorder.test)
   add_rostest(test/system/bag_recorder_sim_time.test)
   add_rostest(test/system/zero_copy.test)

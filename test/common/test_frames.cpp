@@ -56,3 +56,14 @@ TEST(Frames, PositivePitchNedIsNoseUp) {
   EXPECT_LT(nose_enu.z(), 0.0);
   EXPECT_NEAR(eulerEnuFluToNedFrd(e_enu).pitch, -0.2, 1e-12);
 }
+
+TEST(Frames, QuaternionToYawMatchesEulerAndIgnoresScale) {
+  for (double yaw : {-3.0, -1.2, 0.0, 0.4, 2.9}) {
+    const Euler e{0.1, -0.2, yaw};
+    const Eigen::Quaterniond q(eulerToMatrix(e));
+    EXPECT_NEAR(wrapAngle(quaternionToYaw(q) - yaw), 0.0, 1e-12);
+    const Eigen::Quaterniond scaled(2.5 * q.w(), 2.5 * q.x(), 2.5 * q.y(), 2.5 * q.z());
+    EXPECT_NEAR(wrapAngle(quaternionToYaw(scaled) - yaw), 0.0, 1e-12);
+  }
+  EXPECT_TRUE(std::isnan(quaternionToYaw(Eigen::Quaterniond(0, 0, 0, 0))));
+}

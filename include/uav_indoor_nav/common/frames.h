@@ -59,6 +59,11 @@ inline Euler matrixToEuler(const Eigen::Matrix3d& r) {
   e.yaw = std::atan2(r(1, 0), r(0, 0));
   return e;
 }
+/// Yaw (Z-Y-X Euler) of a rotation given as a quaternion, normalised or not; NaN for a zero one.
+inline double quaternionToYaw(const Eigen::Quaterniond& q) {
+  if (!(q.norm() > 0.0)) return std::nan("");
+  return std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), q.w() * q.w() + q.x() * q.x() - q.y() * q.y() - q.z() * q.z());
+}
 /// FLU/ENU Euler angles <-> FRD/NED Euler angles: roll kept, pitch negated, yaw = pi/2 - yaw.
 inline Euler eulerEnuFluToNedFrd(const Euler& e) { return {e.roll, -e.pitch, yawEnuToNed(e.yaw)}; }
 inline Euler eulerNedFrdToEnuFlu(const Euler& e) { return {e.roll, -e.pitch, yawNedToEnu(e.yaw)}; }
