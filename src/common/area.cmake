@@ -1,4 +1,4 @@
-# common: frame conventions (header-only) and the zero-copy ledger (shared by all nodelets
+# common: frame conventions and wall-clock log throttles (header-only) and the zero-copy ledger (shared by all nodelets
 # of one manager process, so it must be a SHARED library). ROS-free.
 add_library(uav_common SHARED src/common/zero_copy_ledger.cpp)
 install(TARGETS uav_common
@@ -9,5 +9,6 @@ install(TARGETS uav_common
 catkin_install_python(PROGRAMS test/common/stamp_rate_checker.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_frames test/common/test_frames.cpp)
+  uav_add_gtest(test_log_throttle test/common/test_log_throttle.cpp)
   uav_add_gtest(test_zero_copy_ledger test/common/test_zero_copy_ledger.cpp LIBS uav_common pthread)
 endif()

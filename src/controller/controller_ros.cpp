@@ -74,7 +74,7 @@ void ControllerRos::referenceCallback(const uav_indoor_nav::Reference::ConstPtr&
   const ReferenceState r = toReferenceState(*msg);
   if (!(r.position.allFinite() && r.velocity.allFinite() && r.acceleration.allFinite() &&
         std::isfinite(r.yaw) && std::isfinite(r.yaw_rate))) {
-    NODELET_WARN_THROTTLE(1.0, "controller: non-finite reference (stamp %.3f) ignored; keeping the previous one",
+    if (warn_throttle_.allow("reference_nonfinite")) NODELET_WARN("controller: non-finite reference (stamp %.3f) ignored; keeping the previous one",
                       msg->header.stamp.toSec());
     return;
   }
@@ -107,20 +107,20 @@ void ControllerRos::stateCallback(const nav_msgs::Odometry::ConstPtr& msg) {
         mismatch_hold_ = true;
       }
       out = controller_.compute(s, hold_reference_);
-      NODELET_WARN_THROTTLE(2.0, "controller: reference frame '%s' differs from the state frame '%s'; "
+      if (warn_throttle_.allow("frame_mismatch")) NODELET_WARN("controller: reference frame '%s' differs from the state frame '%s'; "
                             "holding position until they agree", reference_frame_.c_str(),
                             msg->header.frame_id.c_str());
     } else if (have_reference_ || holding_) {
       mismatch_hold_ = false;
       out = controller_.compute(s, reference_);
       if (have_reference_ && (msg->header.stamp - reference_stamp_).toSec() > stale_reference_s_) {
-        NODELET_WARN_THROTTLE(2.0, "controller: reference is stale (%.2f s behind the state); still tracking it",
+        if (warn_throttle_.allow("reference_stale")) NODELET_WARN("controller: reference is stale (%.2f s behind the state); still tracking it",
                           (msg->header.stamp - reference_stamp_).toSec());
       }
     }
     // else: a non-finite first state; neutral sticks until a usable one arrives.
     if (!out.state_finite || !state_ok) {
-      NODELET_WARN_THROTTLE(1.0, "controller: non-finite state (stamp %.3f); affected channels get neutral sticks",
+      if (warn_throttle_.allow("state_nonfinite")) NODELET_WARN("controller: non-finite state (stamp %.3f); affected channels get neutral sticks",
                         msg->header.stamp.toSec());
     }
   }

@@ -15,6 +15,7 @@
 
 #include "uav_indoor_nav/ControllerConfig.h"
 #include "uav_indoor_nav/Reference.h"
+#include "uav_indoor_nav/common/log_throttle.h"
 #include "uav_indoor_nav/controller/outer_loop_controller.h"
 
 namespace uav_indoor_nav {
@@ -52,6 +53,7 @@ class ControllerRos {
   ReferenceState hold_reference_;
   ReferenceState reference_;
   ros::Time reference_stamp_;
+  LogThrottle warn_throttle_{2.0};  // per message kind, on wall time (sim time may stand still)
   std::string reference_frame_;
 };
 
