@@ -51,6 +51,10 @@
     <class name="uav_indoor_nav/ZeroCopyCheckNodelet" type="uav_indoor_nav::ZeroCopyCheckNodelet" base_class_type="nodelet::Nodelet">
       <description>Publishes, from inside the manager, how many received messages were the very published buffers.</description>
     </class>
+    <class name="uav_indoor_nav/ImageThrottleNodelet" type="uav_indoor_nav::ImageThrottleNodelet" base_class_type="nodelet::Nodelet">
+      <description>The offboard camera stream: camera/image_raw at a lower rate and resolution on offboard/camera/image,
+        subscribed to the camera only while someone watches.</description>
+    </class>
   </library>
 
 </class_libraries>

@@ -9,21 +9,27 @@ ZeroCopyLedger& ZeroCopyLedger::instance() {
   return ledger;
 }
 
-void ZeroCopyLedger::notePublished(const std::string& topic, const void* msg) {
+void ZeroCopyLedger::notePublished(const std::string& topic, const boost::shared_ptr<const void>& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   auto& q = recent_[topic];
-  q.push_back(msg);
+  q.push_back(Published{msg, msg.get()});
   if (q.size() > kWindow) q.pop_front();
   ++published_[topic];
 }
 
-void ZeroCopyLedger::noteReceived(const std::string& topic, const std::string& receiver, const void* msg) {
+void ZeroCopyLedger::noteReceived(const std::string& topic, const std::string& receiver,
+                                  const boost::shared_ptr<const void>& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   Count& c = received_[{topic, receiver}];
   ++c.received;
   const auto it = recent_.find(topic);
-  if (it != recent_.end() && std::find(it->second.rbegin(), it->second.rend(), msg) != it->second.rend())
-    ++c.identical;
+  if (it == recent_.end() || !msg) return;
+  // Same control block (neither orders before the other), the same object within it, and
+  // alive (msg holds it, so a published weak_ptr sharing its block cannot have expired).
+  const bool same = std::any_of(it->second.rbegin(), it->second.rend(), [&](const Published& p) {
+    return !p.owner.owner_before(msg) && !msg.owner_before(p.owner) && p.address == msg.get() && !p.owner.expired();
+  });
+  if (same) ++c.identical;
 }
 
 std::size_t ZeroCopyLedger::published(const std::string& topic) const {

@@ -69,7 +69,7 @@ void ControllerRos::reconfigure(uav_indoor_nav::ControllerConfig& config, uint32
 }
 
 void ControllerRos::referenceCallback(const uav_indoor_nav::Reference::ConstPtr& msg) {
-  ZeroCopyLedger::instance().noteReceived(reference_sub_.getTopic(), name_, msg.get());
+  ZeroCopyLedger::instance().noteReceived(reference_sub_.getTopic(), name_, msg);
   const ReferenceState r = toReferenceState(*msg);
   if (!(r.position.allFinite() && r.velocity.allFinite() && r.acceleration.allFinite() &&
         std::isfinite(r.yaw) && std::isfinite(r.yaw_rate))) {
@@ -85,7 +85,7 @@ void ControllerRos::referenceCallback(const uav_indoor_nav::Reference::ConstPtr&
 }
 
 void ControllerRos::stateCallback(const nav_msgs::Odometry::ConstPtr& msg) {
-  ZeroCopyLedger::instance().noteReceived(state_sub_.getTopic(), name_, msg.get());
+  ZeroCopyLedger::instance().noteReceived(state_sub_.getTopic(), name_, msg);
   const VehicleState s = toVehicleState(*msg);
   ControlOutput out;
   {
@@ -130,7 +130,7 @@ void ControllerRos::stateCallback(const nav_msgs::Odometry::ConstPtr& msg) {
   input->lon = out.u.lon;
   input->col = out.u.col;
   input->ped = out.u.ped;
-  ZeroCopyLedger::instance().notePublished(input_pub_.getTopic(), input.get());
+  ZeroCopyLedger::instance().notePublished(input_pub_.getTopic(), input);
   input_pub_.publish(input);  // never touched after this
 }
 

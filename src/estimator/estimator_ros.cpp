@@ -194,7 +194,7 @@ void EstimatorRos::publish(const sensor_msgs::Imu& imu) {
     tf.transform.rotation = odom->pose.pose.orientation;
     tf_.sendTransform(tf);
   }
-  ZeroCopyLedger::instance().notePublished(odom_pub_.getTopic(), odom.get());
+  ZeroCopyLedger::instance().notePublished(odom_pub_.getTopic(), odom);
   odom_pub_.publish(odom);
 }
 

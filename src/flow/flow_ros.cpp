@@ -168,7 +168,7 @@ void FlowRos::updateMounting() {
 
 void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
   const auto wall0 = std::chrono::steady_clock::now();
-  ZeroCopyLedger::instance().noteReceived(image_sub_.getTopic(), "flow", msg.get());
+  ZeroCopyLedger::instance().noteReceived(image_sub_.getTopic(), "flow", msg);
   uav_indoor_nav::FlowStatusPtr status(new uav_indoor_nav::FlowStatus);
   status->header = msg->header;
   std::lock_guard<std::mutex> lock(mutex_);
@@ -177,7 +177,7 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
     status->message = why;
     status->latency_ms = static_cast<float>(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count());
-    ZeroCopyLedger::instance().notePublished(status_pub_.getTopic(), status.get());
+    ZeroCopyLedger::instance().notePublished(status_pub_.getTopic(), status);
     status_pub_.publish(status);
   };
   const double t = msg->header.stamp.toSec();
@@ -251,12 +251,12 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
   const double dt = 2.0 * (t - r.stamp);
   const double sw = std::sqrt(2.0) * cfg_.rotationSigma() / std::max(dt, 1e-3);
   for (int i = 3; i < 6; ++i) tw->twist.covariance[6 * i + i] = sw * sw;
-  ZeroCopyLedger::instance().notePublished(twist_pub_.getTopic(), tw.get());
+  ZeroCopyLedger::instance().notePublished(twist_pub_.getTopic(), tw);
   twist_pub_.publish(tw);  // before the status, so a lock-stepped reader sees both
   status->quality = static_cast<float>(r.quality);
   status->latency_ms = static_cast<float>(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count());
-  ZeroCopyLedger::instance().notePublished(status_pub_.getTopic(), status.get());
+  ZeroCopyLedger::instance().notePublished(status_pub_.getTopic(), status);
   status_pub_.publish(status);
 }
 

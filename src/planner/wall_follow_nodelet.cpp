@@ -132,7 +132,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
   }
 
   void onScan(const sensor_msgs::LaserScan::ConstPtr& scan) {
-    ZeroCopyLedger::instance().noteReceived(scan_sub_.getTopic(), "planner", scan.get());
+    ZeroCopyLedger::instance().noteReceived(scan_sub_.getTopic(), "planner", scan);
     std::lock_guard<std::mutex> lock(mutex_);
     const double t = scan->header.stamp.toSec();
     auto ref = boost::make_shared<uav_indoor_nav::Reference>();
@@ -195,7 +195,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
     ref->acceleration.z = r.acceleration.z();
     ref->yaw = r.yaw;
     ref->yaw_rate = r.yaw_rate;
-    ZeroCopyLedger::instance().notePublished(ref_pub_.getTopic(), ref.get());
+    ZeroCopyLedger::instance().notePublished(ref_pub_.getTopic(), ref);
     ref_pub_.publish(ref);
   }
 

@@ -323,7 +323,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         m->range_min = static_cast<float>(lc.range_min);
         m->range_max = static_cast<float>(lc.range_max);
         m->ranges = ranges;
-        ZeroCopyLedger::instance().notePublished(scan_pub_.getTopic(), m.get());
+        ZeroCopyLedger::instance().notePublished(scan_pub_.getTopic(), m);
         scan_pub_.publish(m);
       }
       if (due.image) {
@@ -340,7 +340,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         sim_->render(view);
         sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo(camera_info_));
         info->header = img->header;
-        ZeroCopyLedger::instance().notePublished(image_pub_.getTopic(), img.get());
+        ZeroCopyLedger::instance().notePublished(image_pub_.getTopic(), img);
         image_pub_.publish(img);
         info_pub_.publish(info);
       }

@@ -1,9 +1,13 @@
 # system: the whole-flight plumbing — the in-manager bag recorder, sensor mountings for real vehicles, the zero-copy check,
 # replay/onboard launch wiring and their rostests.
-add_library(uav_system_nodelet src/system/bag_recorder_nodelet.cpp src/system/mounts_nodelet.cpp src/system/zero_copy_check_nodelet.cpp)
+# The offboard camera stream (rate gate, downscale): ROS-free.
+add_library(uav_system src/system/image_throttle.cpp)
+target_link_libraries(uav_system ${OpenCV_LIBS})
+add_library(uav_system_nodelet src/system/bag_recorder_nodelet.cpp src/system/mounts_nodelet.cpp src/system/zero_copy_check_nodelet.cpp
+  src/system/image_throttle_ros.cpp src/system/image_throttle_nodelet.cpp)
 add_dependencies(uav_system_nodelet ${UAV_GENERATED_DEPS})
-target_link_libraries(uav_system_nodelet uav_common ${catkin_LIBRARIES})
-install(TARGETS uav_system_nodelet
+target_link_libraries(uav_system_nodelet uav_system uav_common ${catkin_LIBRARIES} ${OpenCV_LIBS})
+install(TARGETS uav_system uav_system_nodelet
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
@@ -11,6 +15,7 @@ catkin_install_python(PROGRAMS test/system/zero_copy_checker.py test/system/repl
   test/system/bag_recorder_checker.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
+  uav_add_gtest(test_image_throttle test/network/test_image_throttle.cpp LIBS uav_system ${OpenCV_LIBS})
   add_rostest(test/system/bag_recorder.test)
   add_rostest(test/system/bag_recorder_sim_time.test)
   add_rostest(test/system/zero_copy.test)
