@@ -53,6 +53,12 @@
     </include>
   </group>
 
+  <!-- The offboard camera stream for a laptop's rviz (offboard.launch); idle while nobody watches. -->
+  <include file="$(find uav_indoor_nav)/launch/offboard_stream.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="image_topic" value="$(arg image_topic)"/>
+  </include>
+
   <node if="$(arg mount_sensors)" pkg="nodelet" type="nodelet" name="mounts"
         args="load uav_indoor_nav/MountsNodelet $(arg manager)">
     <rosparam param="laser_mount" subst_value="true">$(arg laser_mount)</rosparam>

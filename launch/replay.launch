@@ -1,7 +1,8 @@
 <!-- Replays a recorded flight (rosbag play -clock) through the onboard flow and estimator
      (planner optional), in one nodelet manager, and writes the same metrics when the bag holds
      ground truth (a simulated flight). The bag's own estimate is played as live/odom for
-     comparison; its /tf is not played (the replayed estimator publishes odom -> base_link).
+     comparison; its /tf is not played (the replayed estimator publishes odom -> base_link), its
+     /tf_static always is (the bag's own sensor mountings).
        roslaunch uav_indoor_nav replay.launch bag:=/path/flight.bag duration:=60 results_dir:=/tmp/replay
      flow:=true needs camera/image_raw in the bag (sim.launch record_images:=true); flow:=false
      fuses the bag's recorded flow/twist instead. -->
@@ -16,6 +17,8 @@
   <arg name="metrics" default="true" doc="score against the bag's ground_truth/odom"/>
   <arg name="record" default="true" doc="record the replayed estimate to results_dir/replay.bag"/>
   <arg name="manager" default="uav_manager"/>
+  <arg name="rviz" default="false" doc="also start rviz (offboard.launch) and the offboard camera stream"/>
+  <arg name="headless" default="false" doc="rviz under xvfb-run"/>
 
   <param name="use_sim_time" value="true"/>
 
@@ -33,11 +36,14 @@
     <arg name="manager" value="$(arg manager)"/>
   </include>
 
-  <!-- Only topics somebody here subscribes to: rosbag play waits for a subscriber on each. -->
+  <!-- Only topics somebody here subscribes to: rosbag play waits for a subscriber on each.
+       /tf_static whenever something here reads TF (flow, planner, metrics, rviz): the bag's own
+       sensor mountings and map -> odom, not the defaults. -->
   <arg name="topics" value="$(eval '/imu/data /baro/pressure'
+       + (' /tf_static' if arg('flow') or arg('planner') or arg('metrics') or arg('rviz') else '')
        + (' /camera/image_raw /camera/camera_info' if arg('flow') else ' /flow/twist /flow/status')
        + (' /scan' if arg('planner') else '')
-       + (' /ground_truth/odom /ground_truth/clearance /tf_static' if arg('metrics') else '')
+       + (' /ground_truth/odom /ground_truth/clearance' if arg('metrics') else '')
        + (' /odom' if arg('record') else ''))"/>
   <node pkg="rosbag" type="play" name="play" output="log" required="$(eval not arg('metrics'))"
         args="--clock --rate $(arg rate) --wait-for-subscribers $(arg bag) --topics $(arg topics) /odom:=/live/odom"/>
@@ -49,6 +55,16 @@
     <param name="state_source" value="estimate"/>
     <param name="seed" value="-1"/>
   </node>
+
+  <!-- rviz on this (offboard) machine: the replayed estimate, scan, markers, the camera stream. -->
+  <group if="$(arg rviz)">
+    <include file="$(find uav_indoor_nav)/launch/offboard_stream.launch">
+      <arg name="manager" value="$(arg manager)"/>
+    </include>
+    <include file="$(find uav_indoor_nav)/launch/offboard.launch">
+      <arg name="headless" value="$(arg headless)"/>
+    </include>
+  </group>
 
   <include if="$(arg record)" file="$(find uav_indoor_nav)/launch/record.launch">
     <arg name="manager" value="$(arg manager)"/>

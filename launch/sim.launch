@@ -89,6 +89,11 @@
          $(arg record_image_topic)"/>
   </include>
 
+  <!-- The offboard camera stream (offboard/camera/image; lazy: idle while nobody watches). -->
+  <include file="$(find uav_indoor_nav)/launch/offboard_stream.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+
   <group if="$(arg rviz)">
     <node pkg="rviz" type="rviz" name="rviz" output="log" args="-d $(find uav_indoor_nav)/config/uav_indoor_nav.rviz"
           launch-prefix="$(eval 'xvfb-run -a -s \'-screen 0 1280x1024x24\'' if headless else '')"/>

@@ -8,12 +8,14 @@
 //   -> imu/data (10 ms), baro/pressure (20 ms), ground_truth/odom + clearance + TF (20 ms)
 //   -> after a 20 ms tick, wait for control/input(t).
 // Each wait only while that topic has a publisher connected; ~lockstep_timeout (wall) bounds it.
+#include <cmath>
 #include <atomic>
 #include <condition_variable>
 #include <chrono>
 #include <future>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include <camera_calibration_parsers/parse.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -125,6 +127,19 @@ class SimulatorNodelet : public nodelet::Nodelet {
       NODELET_FATAL_STREAM("simulator: " << what);
       throw std::runtime_error("simulator: " + what);
     };
+    // Optional sensor mountings, as onboard.launch's laser_mount / camera_mount: [x, y, z, roll,
+    // pitch, yaw] (m, rad; base_link FLU, fixed-axis RPY as tf2's setRPY); absent: the defaults.
+    auto mount = [&](const std::string& name, Eigen::Isometry3d& T) {
+      std::vector<double> v;
+      if (!pnh.getParam(name, v)) return;
+      bool ok = v.size() == 6;
+      for (double x : v) ok = ok && std::isfinite(x);
+      if (!ok) fatal("parameter ~" + name + " must be 6 finite numbers [x, y, z, roll, pitch, yaw] (m, rad)");
+      T = Eigen::Translation3d(v[0], v[1], v[2]) * Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX());
+    };
+    mount("laser_mount", cfg.base_to_laser);
+    mount("camera_mount", cfg.base_to_camera);
     if (world_path.empty()) fatal("parameter ~world (map_server YAML) is not set");
     std::unique_ptr<simulator::World> world;
     try {

@@ -23,3 +23,10 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/system/flight_estimate.test)
   add_rostest(test/system/hover_push_estimate.test)
 endif()
+# network: the two-machine set-up across two network namespaces (test/network/netns_test.py, as
+# root; skipped otherwise). A CMake test that writes its own JUnit file, skips included.
+catkin_install_python(PROGRAMS test/network/network_monitor.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+if(CATKIN_ENABLE_TESTING)
+  catkin_run_tests_target("network" "netns" "network-netns.xml"
+    COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/network/netns_test.py --xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/network-netns.xml")
+endif()
