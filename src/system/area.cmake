@@ -12,7 +12,7 @@ install(TARGETS uav_system uav_system_nodelet
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 catkin_install_python(PROGRAMS test/system/zero_copy_checker.py test/system/replay_checker.py
-  test/system/bag_recorder_checker.py
+  test/system/bag_recorder_checker.py test/system/replay_mounts_checker.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_image_throttle test/network/test_image_throttle.cpp LIBS uav_system ${OpenCV_LIBS})
@@ -20,6 +20,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/system/bag_recorder_sim_time.test)
   add_rostest(test/system/zero_copy.test)
   add_rostest(test/system/replay.test)
+  add_rostest(test/system/replay_mounts.test)
   add_rostest(test/system/flight_estimate.test)
   add_rostest(test/system/hover_push_estimate.test)
 endif()

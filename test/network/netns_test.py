@@ -313,7 +313,10 @@ class OffboardOverVeth(unittest.TestCase):
         R["ctl_all"] = stamp_rate(window(ctl, t_conn, time.time() + 1e9))
         cut = window(ctl, t_cut, t_up)
         R["ctl_cut"] = stamp_rate(cut)
-        R["ctl_cut_wall_gap"] = max((b[0] - a[0] for a, b in zip(cut, cut[1:])), default=float("inf"))
+        R["ctl_cut_wall_gap"], R["ctl_cut_wall_gap_at"] = max(((b[0] - a[0], a[0] - t_cut) for a, b in zip(cut, cut[1:])),
+                                                              default=(float("inf"), 0.0))
+        conn = window(ctl, t_conn, t_cut)
+        R["ctl_conn_wall_gap"] = max((b[0] - a[0] for a, b in zip(conn, conn[1:])), default=float("inf"))
         R["rtf_cut"] = (cut[-1][2] - cut[0][2]) / (cut[-1][0] - cut[0][0]) if len(cut) > 1 else float("nan")
         after = [e for e in ctl if e[0] > t_up + 0.5]
         R["ctl_after"] = len(after)
@@ -321,9 +324,10 @@ class OffboardOverVeth(unittest.TestCase):
         R["warnings"] = [w for w in on["rosout"] if w[0] >= t_conn - 5.0]
         R["lockstep_warnings"] = [w for w in R["warnings"] if "lockstep" in w[3]]
         lines.append("  control/input during the cut: %d msgs, %.3f Hz (stamps), largest stamp gap %.1f ms, "
-                     "largest wall gap %.0f ms, real-time factor %.2f (connected %.2f, after %.2f); whole run %.3f Hz, "
+                     "largest wall gap %.0f ms (%.1f s into the cut; connected: %.0f ms), real-time factor %.2f (connected %.2f, after %.2f); whole run %.3f Hz, "
                      "largest stamp gap %.1f ms; lock-step timeouts %d; %d messages after the link came back"
                      % (R["ctl_cut"][2], R["ctl_cut"][0], 1e3 * R["ctl_cut"][1], 1e3 * R["ctl_cut_wall_gap"],
+                        R["ctl_cut_wall_gap_at"], 1e3 * R["ctl_conn_wall_gap"],
                         R["rtf_cut"], R["rtf_connected"], R["rtf_after"], R["ctl_all"][0], 1e3 * R["ctl_all"][1],
                         len(R["lockstep_warnings"]), R["ctl_after"]))
         lines.append("  image stream reads the camera: before anyone watched %s; while watched %s"

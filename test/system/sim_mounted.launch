@@ -1,0 +1,17 @@
+<!-- A simulated flight with non-default sensor mountings (simulator ~camera_mount, ~laser_mount,
+     published on /tf_static and recorded), images recorded for the replay: test/system/replay_mounts.test. -->
+<launch>
+  <arg name="duration"/>
+  <arg name="results_dir"/>
+  <!-- Camera 5 cm ahead of the centre, image x towards the nose (the default: to the right);
+       laser 5 cm ahead, 12 cm up, turned 0.3 rad to the left. -->
+  <rosparam param="/simulator/camera_mount">[0.05, 0.0, 0.0, 3.14159265, 0.0, 0.0]</rosparam>
+  <rosparam param="/simulator/laser_mount">[0.05, 0.0, 0.12, 0.0, 0.0, 0.3]</rosparam>
+  <include file="$(find uav_indoor_nav)/launch/sim.launch">
+    <arg name="duration" value="$(arg duration)"/>
+    <arg name="results_dir" value="$(arg results_dir)"/>
+    <arg name="record" value="true"/>
+    <arg name="record_images" value="true"/>
+    <arg name="seed" value="3"/>
+  </include>
+</launch>
