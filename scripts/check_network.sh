@@ -73,10 +73,13 @@ def reach(host, port, timeout=2.0):
 
 
 def clock_offset(uri):
-    """Remote minus local clock [s] from the HTTP Date header's second edge (~RTT precise),
-    or None if the server sends no Date header (roscpp nodes)."""
+    """Remote minus local clock [s], as an interval (low, high), from the HTTP Date header's
+    second edge: the remote second ticked between the request before (sent at t0 of that one)
+    and this answer (received at t1), whatever the server's load. None: no Date header
+    (roscpp nodes) or no answer."""
     u = urllib.parse.urlparse(uri)
-    last, t_end = None, time.time() + 2.5
+    last, last_t0, t_end = None, None, time.time() + 3.0
+    best = None
     while time.time() < t_end:
         try:
             t0 = time.time()
@@ -88,16 +91,20 @@ def clock_offset(uri):
             t1 = time.time()
             s.close()
         except OSError:
-            return None
+            return best
         date = [l.split(":", 1)[1].strip() for l in head.split("\r\n") if l.lower().startswith("date:")]
         if not date:
             return None
         sec = email.utils.parsedate_to_datetime(date[0]).timestamp()
-        if last is not None and sec > last:  # the remote second just ticked
-            return sec - (t0 + t1) / 2.0
-        last = sec
-        time.sleep(0.01)
-    return None
+        if last is not None and sec > last:  # the remote second ticked in [last_t0, t1]
+            iv = (sec - t1, sec - last_t0)
+            if best is None or iv[1] - iv[0] < best[1] - best[0]:
+                best = iv
+            if best[1] - best[0] < 0.03:
+                return best
+        last, last_t0 = sec, t0
+        time.sleep(0.005)
+    return best
 
 
 master = os.environ.get("ROS_MASTER_URI", "")
@@ -197,15 +204,18 @@ for n, uri in sorted(nodes.items()) + ([("master", master)] if master_host else 
     addrs = resolve(host)
     if isinstance(addrs, str) or set(addrs) & here or host in checked:
         continue
-    off = clock_offset(uri)
-    if off is None:
+    iv = clock_offset(uri)
+    if iv is None:
         continue
     checked.add(host)
-    if abs(off) > MAX_CLOCK_OFFSET_S:
-        fail("clock of %s (%s) is %+.3f s from this one: TF across machines breaks; run chrony/NTP on both"
-             % (host, n, off))
+    off, err = (iv[0] + iv[1]) / 2.0, (iv[1] - iv[0]) / 2.0
+    if min(abs(iv[0]), abs(iv[1])) > MAX_CLOCK_OFFSET_S and iv[0] * iv[1] > 0:
+        fail("clock of %s (%s) is %+.3f +- %.3f s from this one: TF across machines breaks; run chrony/NTP on both"
+             % (host, n, off, err))
+    elif err > MAX_CLOCK_OFFSET_S:
+        print("note: clock of %s (%s) %+.3f +- %.3f s from this one: too loaded to tell better" % (host, n, off, err))
     else:
-        ok("clock of %s (%s) within %+.3f s of this one" % (host, n, off))
+        ok("clock of %s (%s) within %+.3f +- %.3f s of this one" % (host, n, off, err))
 if not checked:
     print("note: no other machine's clock compared (run `check_network.sh --hold 60` on the other machine first, "
           "then this again)")

@@ -23,6 +23,8 @@ PKGS=(
   libegl1 libgl1-mesa-dri
   # plots, rviz under Xvfb, screenshots
   python3-numpy python3-yaml python3-matplotlib python3-pil rviz xvfb xauth imagemagick
+  # network namespaces for the two-machine test (ip netns), scripts/check_network.sh
+  iproute2
 )
 
 missing=()

@@ -29,5 +29,5 @@ endif()
 catkin_install_python(PROGRAMS test/network/network_monitor.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("network" "netns" "network-netns.xml"
-    COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/network/netns_test.py --xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/network-netns.xml")
+    COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/network/netns_test.py --xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/network-netns.xml --artifacts ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/network_netns")
 endif()

@@ -194,9 +194,11 @@ def run_flight():
         first = all_arrived_at = None
         d = wait_for("every offboard topic and TF map -> base_link", 90, all_arrived, up)
         all_arrived_at = time.time()
+        checks = start_checks(ns, work)
         wait_for("%.0f s of offboard data" % CONNECTED_S, CONNECTED_S + 30,
                  lambda: time.time() - all_arrived_at >= CONNECTED_S, up)
         R["lazy_during"] = throttle_row(read(on_json))
+        R["checks"] = finish_checks(checks)
         if rviz:
             R["screenshot_connected"] = screenshot(ns, rviz, work, "rviz_connected.png")
         R["t_connected"] = all_arrived_at
@@ -228,6 +230,49 @@ def run_flight():
     finally:
         cleanup()
         R["left_over"] = ns.left_over()
+
+
+# scripts/check_network.sh on both sides, as set up (must pass) and set up wrong (must fail, naming it).
+CHECKS = {
+    "onboard": ("on", {}, ["--peer", OFF_IP], 0, "all checks passed"),
+    "offboard": ("off", {}, ["--peer", ON_IP], 0, "all checks passed"),
+    "offboard_no_ros_ip": ("off", {"ROS_IP": None}, ["--peer", ON_IP], 1, "neither ROS_IP nor ROS_HOSTNAME is set"),
+    "offboard_wrong_ros_ip": ("off", {"ROS_IP": "10.200.1.9"}, ["--peer", ON_IP], 1,
+                              "ROS_IP=10.200.1.9 is not an address of this machine"),
+    "offboard_localhost_master": ("off", {"ROS_MASTER_URI": "http://localhost:%d" % PORT}, ["--peer", ON_IP], 1,
+                                  "names this machine's loopback"),
+    "offboard_unresolvable_hostname": ("off", {"ROS_IP": None, "ROS_HOSTNAME": "uav-laptop.invalid"},
+                                       ["--peer", ON_IP], 1, "ROS_HOSTNAME=uav-laptop.invalid does not resolve"),
+}
+
+
+def start_checks(ns, work):
+    out = {}
+    for name, (side, change, args, _, _) in CHECKS.items():
+        env = dict(ros_env(OFF_IP if side == "off" else ON_IP))
+        unset = [k for k, v in change.items() if v is None]
+        env.update({k: v for k, v in change.items() if v is not None})
+        for k in unset:
+            env.pop(k, None)
+        log = os.path.join(ARGS.artifacts or work, "check_network_%s.txt" % name)
+        os.makedirs(os.path.dirname(log), exist_ok=True)
+        cmd = ["ip", "netns", "exec", ns.on if side == "on" else ns.off, "env", "-u", "ROS_HOSTNAME", "-u", "ROS_IP"]
+        cmd += ["%s=%s" % kv for kv in env.items()] + ["bash", os.path.join(ROOT, "scripts", "check_network.sh")] + args
+        out[name] = (subprocess.Popen(cmd, stdout=open(log, "w"), stderr=subprocess.STDOUT), log)
+    return out
+
+
+def finish_checks(checks):
+    res = {}
+    for name, (p, log) in checks.items():
+        try:
+            rc = p.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            rc = "timeout"
+        with open(log) as f:
+            res[name] = (rc, f.read(), log)
+    return res
 
 
 def start_rviz(ns, procs, work):
@@ -332,6 +377,8 @@ class OffboardOverVeth(unittest.TestCase):
                         len(R["lockstep_warnings"]), R["ctl_after"]))
         lines.append("  image stream reads the camera: before anyone watched %s; while watched %s"
                      % (R["lazy_before"], R["lazy_during"]))
+        for name, (rc, text, log) in R["checks"].items():
+            lines.append("  check_network.sh %s: exit %s, %s (%s)" % (name, rc, text.strip().splitlines()[-1], log))
         for k in ("screenshot_connected", "screenshot_recovered"):
             if k in R:
                 lines.append("  %s: %s" % (k, R[k]))
@@ -385,6 +432,12 @@ class OffboardOverVeth(unittest.TestCase):
         self.assertLess(R["ctl_cut_wall_gap"], LOCKSTEP_TIMEOUT_S,
                         "control/input stopped for %.2f s (wall) during the cut" % R["ctl_cut_wall_gap"])
         self.assertGreater(R["ctl_after"], 50, "control/input stopped after the link came back")
+
+    def test_9_check_network_script(self):
+        for name, (_, _, _, want_rc, want_text) in CHECKS.items():
+            rc, text, log = R["checks"][name]
+            self.assertEqual(rc, want_rc, "check_network.sh (%s) exit %s, expected %d:\n%s" % (name, rc, want_rc, text))
+            self.assertIn(want_text, text, "check_network.sh (%s) did not say '%s':\n%s" % (name, want_text, text))
 
     def test_8_offboard_receives_again(self):
         self.assertNotIn("recover_error", R, R.get("recover_error"))
