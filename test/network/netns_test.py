@@ -506,8 +506,8 @@ def main():
                 e.text = text
         os.makedirs(os.path.dirname(os.path.abspath(ARGS.xml)), exist_ok=True)
         ET.ElementTree(suite_el).write(ARGS.xml, encoding="utf-8", xml_declaration=True)
-    if res.skipped and not res.testsRun - len(res.skipped):
-        print("SKIPPED: %s" % res.skipped[0][1])
+    if res.skipped and all(c[2] == "skipped" for c in res.cases):
+        print("netns_test: SKIPPED, not passed (%d cases): %s" % (len(res.cases), res.skipped[0][1]))
     return 0 if res.wasSuccessful() else 1
 
 
