@@ -3,8 +3,8 @@
 # The offboard camera stream (rate gate, downscale): ROS-free.
 add_library(uav_system src/system/image_throttle.cpp)
 target_link_libraries(uav_system ${OpenCV_LIBS})
-add_library(uav_system_nodelet src/system/bag_recorder_nodelet.cpp src/system/mounts_nodelet.cpp src/system/zero_copy_check_nodelet.cpp
-  src/system/image_throttle_ros.cpp src/system/image_throttle_nodelet.cpp)
+add_library(uav_system_nodelet src/system/bag_recorder_nodelet.cpp src/system/image_throttle_nodelet.cpp
+  src/system/image_throttle_ros.cpp src/system/mounts_nodelet.cpp src/system/zero_copy_check_nodelet.cpp)
 add_dependencies(uav_system_nodelet ${UAV_GENERATED_DEPS})
 target_link_libraries(uav_system_nodelet uav_system uav_common ${catkin_LIBRARIES} ${OpenCV_LIBS})
 install(TARGETS uav_system uav_system_nodelet
