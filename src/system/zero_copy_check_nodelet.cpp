@@ -1,5 +1,6 @@
 // Reports, from inside the nodelet manager, how many of the messages that each nodelet received
-// were the very buffers a nodelet of this process published (ZeroCopyLedger). Publishes a JSON
+// were the very objects a nodelet of this process published (ZeroCopyLedger: the same
+// shared_ptr control block while the message is alive, not merely the same address). Publishes a JSON
 // line on zero_copy/report (std_msgs/String) every `period` seconds (ROS time). Diagnostic only:
 // not part of the lock-stepped data path.
 #include <nodelet/nodelet.h>
