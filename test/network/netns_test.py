@@ -382,7 +382,8 @@ class OffboardOverVeth(unittest.TestCase):
         for k in ("screenshot_connected", "screenshot_recovered"):
             if k in R:
                 lines.append("  %s: %s" % (k, R[k]))
-        print("\n".join(lines))
+        R["summary"] = "\n".join(lines)
+        print(R["summary"])
         sys.stdout.flush()
 
     def test_0_namespaces_removed(self):
@@ -504,6 +505,7 @@ def main():
             if kind:
                 e = ET.SubElement(c, kind, message=text.splitlines()[0] if text else kind)
                 e.text = text
+        ET.SubElement(suite_el, "system-out").text = R.get("summary", "")
         os.makedirs(os.path.dirname(os.path.abspath(ARGS.xml)), exist_ok=True)
         ET.ElementTree(suite_el).write(ARGS.xml, encoding="utf-8", xml_declaration=True)
     if res.skipped and all(c[2] == "skipped" for c in res.cases):
