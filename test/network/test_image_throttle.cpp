@@ -28,12 +28,14 @@ TEST(RateGate, ThirtyHertzToFiveIsEverySixthFrame) {
   EXPECT_EQ(passed, 50);
 }
 
-TEST(RateGate, NeverFasterThanTheRateOverAnySecond) {
+// No burst: any 6 passed frames of an irregular camera span at least 4 periods (one period may
+// be shortened by a late frame on the grid), and the long-run rate is the limit.
+TEST(RateGate, IrregularCameraNoBurstAndLongRunRate) {
   RateGate gate(5.0);
   std::vector<double> out;
   for (int k = 0; k < 1000; ++k)  // an irregular 37 Hz camera
     if (gate.pass(frameStamp(k, 37.0) + 0.004 * std::sin(k))) out.push_back(frameStamp(k, 37.0));
-  for (size_t i = 5; i < out.size(); ++i) EXPECT_GE(out[i] - out[i - 5], 0.8 - 1e-6);  // 6 frames span >= 5 periods - 1 frame
+  for (size_t i = 5; i < out.size(); ++i) EXPECT_GE(out[i] - out[i - 5], 0.8 - 1e-6);
   EXPECT_NEAR(out.size() / (frameStamp(999, 37.0)), 5.0, 0.2);
 }
 
