@@ -67,6 +67,7 @@ include(src/flow/area.cmake)
 include(src/estimator/area.cmake)
 include(src/planner/area.cmake)
 include(src/system/area.cmake)
+include(src/mavlink/area.cmake)
 
 if(CATKIN_ENABLE_TESTING)
   roslaunch_add_file_check(launch IGNORE_UNSET_ARGS)  # replay.launch requires bag:= and duration:=

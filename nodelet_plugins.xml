@@ -53,4 +53,12 @@
     </class>
   </library>
 
+  <!-- mavlink -->
+  <library path="lib/libuav_mavlink_nodelet">
+    <class name="uav_indoor_nav/MavlinkNodelet" type="uav_indoor_nav::MavlinkNodelet" base_class_type="nodelet::Nodelet">
+      <description>MAVLink 2 bridge to a PX4 / ArduPilot flight controller (serial or UDP): attitude, IMU, pressure -> imu/data,
+        baro/pressure in onboard time (TIMESYNC); control/input -> MANUAL_CONTROL or RC_CHANNELS_OVERRIDE; heartbeat watch -> failsafe/request.</description>
+    </class>
+  </library>
+
 </class_libraries>

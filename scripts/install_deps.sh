@@ -23,14 +23,31 @@ PKGS=(
   libegl1 libgl1-mesa-dri
   # plots, rviz under Xvfb, screenshots
   python3-numpy python3-yaml python3-matplotlib python3-pil rviz xvfb xauth imagemagick
+  # MAVLink bridge: a virtual environment for pymavlink (mavgen), see install_venv below
+  python3-venv
 )
 
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# MAVLink bridge: pymavlink (mavgen + the message definitions, and the tests' scripted autopilot)
+# from PyPI into catkin_ws/venv, never into the system Python. --system-site-packages lets the
+# venv's interpreter also import Debian's rospy. Idempotent: skipped when pymavlink imports.
+install_venv() {
+  local venv
+  venv="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/catkin_ws/venv"
+  if "$venv/bin/python" -c "import pymavlink" 2>/dev/null; then
+    echo "install_deps: $venv has pymavlink"
+    return 0
+  fi
+  /usr/bin/python3 -m venv --system-site-packages "$venv"
+  "$venv/bin/pip" install -q pymavlink
+  echo "install_deps: pymavlink installed into $venv"
+}
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install_deps: all ${#PKGS[@]} packages present"
+  install_venv
   exit 0
 fi
 echo "install_deps: installing ${#missing[@]} missing packages: ${missing[*]}"
@@ -43,4 +60,5 @@ $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/tmp/uav_i
   tail -n 30 /tmp/uav_indoor_nav_apt.log >&2
   exit 1
 }
+install_venv
 echo "install_deps: done"

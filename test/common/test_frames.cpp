@@ -56,3 +56,46 @@ TEST(Frames, PositivePitchNedIsNoseUp) {
   EXPECT_LT(nose_enu.z(), 0.0);
   EXPECT_NEAR(eulerEnuFluToNedFrd(e_enu).pitch, -0.2, 1e-12);
 }
+
+// MAVLink (PX4/ArduPilot) attitude: FRD body in NED world. Facing east (+90 deg NED yaw) is
+// REP-103 yaw 0; a nose-up pitch stays nose-up; a right roll is a positive roll about FLU x.
+TEST(Frames, MavlinkAttitudeToRep103) {
+  const Eigen::Quaterniond east_ned(Eigen::AngleAxisd(M_PI_2, Eigen::Vector3d::UnitZ()));
+  const Euler e = matrixToEuler(nedFrdToEnuFlu(east_ned).toRotationMatrix());
+  EXPECT_NEAR(e.yaw, 0.0, 1e-12);
+  EXPECT_NEAR(e.roll, 0.0, 1e-12);
+  EXPECT_NEAR(e.pitch, 0.0, 1e-12);
+  // Facing north (NED yaw 0) is REP-103 yaw +90 deg; facing west (NED -90) is 180.
+  EXPECT_NEAR(matrixToEuler(nedFrdToEnuFlu(Eigen::Quaterniond::Identity()).toRotationMatrix()).yaw, M_PI_2, 1e-12);
+  const Eigen::Quaterniond west_ned(Eigen::AngleAxisd(-M_PI_2, Eigen::Vector3d::UnitZ()));
+  EXPECT_NEAR(std::abs(matrixToEuler(nedFrdToEnuFlu(west_ned).toRotationMatrix()).yaw), M_PI, 1e-12);
+  // Roll right 0.2 and pitch up 0.1 in NED/FRD (Z-Y-X) -> roll 0.2, pitch -0.1 about FLU axes.
+  const Euler ned{0.2, 0.1, 0.7};
+  const Euler enu = matrixToEuler(nedFrdToEnuFlu(Eigen::Quaterniond(eulerToMatrix(ned))).toRotationMatrix());
+  EXPECT_NEAR(enu.roll, 0.2, 1e-12);
+  EXPECT_NEAR(enu.pitch, -0.1, 1e-12);
+  EXPECT_NEAR(enu.yaw, yawNedToEnu(0.7), 1e-12);
+  // Body rates: a clockwise (seen from above) yaw rate is +z FRD and -z FLU.
+  EXPECT_TRUE(frdToFlu(Eigen::Vector3d(0.1, 0.2, 0.3)).isApprox(Eigen::Vector3d(0.1, -0.2, -0.3)));
+}
+
+TEST(Frames, CovariancesToMavlink) {
+  Eigen::Matrix<double, 6, 6> c = Eigen::Matrix<double, 6, 6>::Zero();
+  c.diagonal() << 1, 2, 3, 4, 5, 6;
+  c(0, 1) = c(1, 0) = 0.5;  // east-north correlation stays a north-east one
+  c(3, 5) = c(5, 3) = 0.25;  // roll-yaw correlation changes sign (yaw axis flips)
+  const Eigen::Matrix<double, 6, 6> n = poseCovarianceEnuFluToNedFrd(c);
+  EXPECT_DOUBLE_EQ(n(0, 0), 2.0);  // north variance = ENU y variance
+  EXPECT_DOUBLE_EQ(n(1, 1), 1.0);
+  EXPECT_DOUBLE_EQ(n(2, 2), 3.0);
+  EXPECT_DOUBLE_EQ(n(0, 1), 0.5);
+  EXPECT_DOUBLE_EQ(n(3, 5), -0.25);
+  EXPECT_DOUBLE_EQ(n(5, 5), 6.0);
+  EXPECT_TRUE(n.isApprox(n.transpose()));
+  Eigen::Matrix<double, 6, 6> t = c;
+  t(0, 2) = t(2, 0) = 0.1;  // forward-up -> forward-down: sign flips
+  const Eigen::Matrix<double, 6, 6> f = twistCovarianceFluToFrd(t);
+  EXPECT_DOUBLE_EQ(f(0, 2), -0.1);
+  EXPECT_DOUBLE_EQ(f(1, 1), 2.0);
+  EXPECT_DOUBLE_EQ(f(3, 5), -0.25);
+}

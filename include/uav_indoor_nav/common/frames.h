@@ -42,6 +42,22 @@ inline Eigen::Quaterniond nedFrdToEnuFlu(const Eigen::Quaterniond& q_ned_frd) {
   return Eigen::Quaterniond(enuToNed().transpose() * q_ned_frd.toRotationMatrix() * fluToFrd());
 }
 
+/// 6x6 covariances (ROS order: x, y, z, then rotations about x, y, z) to MAVLink's frames.
+/// Pose: position ENU -> NED, attitude errors about FLU axes -> about FRD axes.
+inline Eigen::Matrix<double, 6, 6> poseCovarianceEnuFluToNedFrd(const Eigen::Matrix<double, 6, 6>& c) {
+  Eigen::Matrix<double, 6, 6> t = Eigen::Matrix<double, 6, 6>::Zero();
+  t.topLeftCorner<3, 3>() = enuToNed();
+  t.bottomRightCorner<3, 3>() = fluToFrd();
+  return t * c * t.transpose();
+}
+/// Body twist (linear, angular) FLU -> FRD.
+inline Eigen::Matrix<double, 6, 6> twistCovarianceFluToFrd(const Eigen::Matrix<double, 6, 6>& c) {
+  Eigen::Matrix<double, 6, 6> t = Eigen::Matrix<double, 6, 6>::Zero();
+  t.topLeftCorner<3, 3>() = fluToFrd();
+  t.bottomRightCorner<3, 3>() = fluToFrd();
+  return t * c * t.transpose();
+}
+
 /// Z-Y-X Euler angles (roll phi, pitch theta, yaw psi): R = Rz(psi) Ry(theta) Rx(phi).
 struct Euler {
   double roll{0.0}, pitch{0.0}, yaw{0.0};
