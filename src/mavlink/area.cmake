@@ -34,7 +34,7 @@ install(TARGETS uav_mavlink uav_mavlink_nodelet
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-catkin_install_python(PROGRAMS test/mavlink/autopilot_peer.py test/mavlink/serial_peer.py
+catkin_install_python(PROGRAMS test/mavlink/autopilot_peer.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

@@ -83,7 +83,7 @@ class FdTransport : public Transport {
     }
     if (r == 0) return 0;
     if (p[0].revents & (POLLERR | POLLNVAL)) {
-      *error = "device error";
+      *error = "device error or hang-up (unplugged?)";
       close();
       return -1;
     }
