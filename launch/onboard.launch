@@ -5,7 +5,10 @@
      Inputs: imu (sensor_msgs/Imu: orientation + linear_acceleration, FLU, orientation in a
      gravity-aligned ENU frame), barometer (sensor_msgs/FluidPressure, Pa), downward camera
      (sensor_msgs/Image + CameraInfo), laser (sensor_msgs/LaserScan). Output: control/input
-     (uav_indoor_nav/ControlInput) for the vehicle's stick-command interface; odom + TF. -->
+     (uav_indoor_nav/ControlInput) for the vehicle's stick-command interface; odom + TF.
+     With a PX4 / ArduPilot flight controller, let the MAVLink bridge be that interface and the
+     AHRS + barometer (docs/mavlink.md):
+       roslaunch uav_indoor_nav onboard.launch autopilot:=mavlink url:=serial:///dev/ttyACM0:921600 -->
 <launch>
   <arg name="manager" default="uav_manager"/>
   <arg name="imu_topic" default="imu/data"/>
@@ -14,6 +17,9 @@
   <arg name="camera_info_topic" default="camera/camera_info"/>
   <arg name="scan_topic" default="scan"/>
   <arg name="control_topic" default="control/input"/>
+  <arg name="autopilot" default="none" doc="none (your drivers on the *_topic args) | mavlink"/>
+  <arg name="url" default="udp://:14540" doc="mavlink: serial:///dev/ttyACM0:921600 or udp://:14540"/>
+  <arg name="stick_output" default="manual_control" doc="mavlink: manual_control (PX4) | rc_override (ArduPilot)"/>
   <arg name="mode" default="wall_follow" doc="wall_follow | hover"/>
   <arg name="side" default="left" doc="left | right"/>
   <arg name="height" default="1.5" doc="flight height [m]"/>
@@ -33,6 +39,13 @@
     <remap from="camera/camera_info" to="$(arg camera_info_topic)"/>
     <remap from="scan" to="$(arg scan_topic)"/>
     <remap from="control/input" to="$(arg control_topic)"/>
+    <!-- autopilot:=mavlink: the bridge publishes imu/data and baro/pressure and takes control/input
+         (inside the remaps, so the estimator and controller meet it on the same topics). -->
+    <include if="$(eval autopilot == 'mavlink')" file="$(find uav_indoor_nav)/launch/mavlink.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="url" value="$(arg url)"/>
+      <arg name="stick_output" value="$(arg stick_output)"/>
+    </include>
     <include file="$(find uav_indoor_nav)/launch/flow.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="baro_initial_height_m" value="$(arg initial_height)"/>

@@ -57,6 +57,8 @@ std::string BridgeConfig::check() const {
     for (int j = 0; j < i; ++j)
       if (rc_channels[i] == rc_channels[j]) return "parameter rc_channels uses channel " + std::to_string(rc_channels[i]) + " twice";
   }
+  if (!(imu_rate_hz >= 0.0 && imu_rate_hz <= 1000.0)) return bad("imu_rate_hz", imu_rate_hz, "[0, 1000]");
+  if (!(pressure_rate_hz >= 0.0 && pressure_rate_hz <= 1000.0)) return bad("pressure_rate_hz", pressure_rate_hz, "[0, 1000]");
   if (rc_pwm_min_us < 800 || rc_pwm_min_us > 2200) return bad("rc_pwm_min_us", rc_pwm_min_us, "[800, 2200]");
   if (rc_pwm_max_us < 800 || rc_pwm_max_us > 2200 || rc_pwm_max_us <= rc_pwm_min_us)
     return bad("rc_pwm_max_us", rc_pwm_max_us, "(rc_pwm_min_us, 2200]");
@@ -234,6 +236,19 @@ double BridgeCore::heartbeatAgeS(int64_t now_ns) const {
 }
 
 std::vector<uint8_t> BridgeCore::timesyncRequest(int64_t now_ns) { return codec_.timesync(0, now_ns); }
+
+std::vector<std::vector<uint8_t>> BridgeCore::streamRequests() {
+  std::vector<std::vector<uint8_t>> out;
+  const uint8_t sys = static_cast<uint8_t>(target_system_), comp = static_cast<uint8_t>(cfg_.target_component_id);
+  auto ask = [&](uint32_t id, double hz) {
+    if (hz > 0.0) out.push_back(codec_.setMessageInterval(sys, comp, id, static_cast<int32_t>(std::lround(1e6 / hz))));
+  };
+  ask(31, cfg_.imu_rate_hz);        // ATTITUDE_QUATERNION
+  ask(105, cfg_.imu_rate_hz);       // HIGHRES_IMU
+  ask(29, cfg_.pressure_rate_hz);   // SCALED_PRESSURE
+  ask(2, cfg_.imu_rate_hz > 0.0 ? 1.0 : 0.0);  // SYSTEM_TIME
+  return out;
+}
 
 bool BridgeCore::manualControlFrame(double lat, double lon, double col, double ped, std::vector<uint8_t>* out,
                                     std::string* error) {

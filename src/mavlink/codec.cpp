@@ -204,5 +204,17 @@ std::vector<uint8_t> Codec::odometry(const Odometry& o) {
   return toBytes(impl_->msg);
 }
 
+std::vector<uint8_t> Codec::setMessageInterval(uint8_t target_system, uint8_t target_component, uint32_t message_id,
+                                               int32_t interval_us) {
+  mavlink_command_long_t p{};
+  p.target_system = target_system;
+  p.target_component = target_component;
+  p.command = MAV_CMD_SET_MESSAGE_INTERVAL;
+  p.param1 = static_cast<float>(message_id);
+  p.param2 = static_cast<float>(interval_us);
+  mavlink_msg_command_long_encode_status(system_id_, component_id_, &impl_->tx_status, &impl_->msg, &p);
+  return toBytes(impl_->msg);
+}
+
 }  // namespace mavlink
 }  // namespace uav_indoor_nav

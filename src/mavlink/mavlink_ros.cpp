@@ -26,6 +26,8 @@ MavlinkRos::MavlinkRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   pnh_.param("rc_channels", rc, rc);
   pnh_.param("rc_pwm_min_us", cfg_.rc_pwm_min_us, cfg_.rc_pwm_min_us);
   pnh_.param("rc_pwm_max_us", cfg_.rc_pwm_max_us, cfg_.rc_pwm_max_us);
+  pnh_.param("imu_rate_hz", cfg_.imu_rate_hz, cfg_.imu_rate_hz);
+  pnh_.param("pressure_rate_hz", cfg_.pressure_rate_hz, cfg_.pressure_rate_hz);
   bool send_odometry = false;
   pnh_.param("send_odometry", send_odometry, false);
   double timesync_period_s = 0.5, orientation_sd = 0.01, yaw_sd = 0.05, gyro_sd = 0.005, accel_sd = 0.1, pressure_sd = 2.0;
@@ -239,17 +241,20 @@ void MavlinkRos::onLinkTimer(const ros::WallTimerEvent&) {
   uint64_t bad;
   mavlink::CodecCounters c;
   std::vector<std::string> mismatches;
+  std::vector<std::vector<uint8_t>> requests;
   bool heard;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const int64_t now = nowNs();
     ev = core_->updateLink(now);
+    if (ev == mavlink::LinkEvent::Up) requests = core_->streamRequests();
     age = core_->heartbeatAgeS(now);
     hb = core_->autopilotHeartbeat();
     c = core_->counters();
     mismatches = core_->mismatches();
     heard = core_->heardAutopilot();
   }
+  for (const auto& r : requests) send(r);  // (again) at every link-up: an autopilot reboot forgets them
   if (ev == mavlink::LinkEvent::Lost) {
     char text[160];
     std::snprintf(text, sizeof(text), "mavlink: autopilot heartbeat lost (%.2f s, limit %.2f s)", age,

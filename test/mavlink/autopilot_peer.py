@@ -144,6 +144,7 @@ class Autopilot:
         self.manual = []  # (receive wall time, x, y, z, r)
         self.bridge_heartbeats = []  # (wall time, type, autopilot, sysid, compid)
         self.timesync_answers = 0
+        self.intervals = {}  # message id -> interval [us] asked by the bridge
         self.last_heartbeat_wall = None
         self.stop = False
         self.threads = [threading.Thread(target=self.rx_loop, daemon=True),
@@ -173,6 +174,9 @@ class Autopilot:
                 elif t == "MANUAL_CONTROL":
                     with self.lock:
                         self.manual.append((now, m.x, m.y, m.z, m.r, m.target))
+                elif t == "COMMAND_LONG" and m.command == common.MAV_CMD_SET_MESSAGE_INTERVAL:
+                    with self.lock:
+                        self.intervals[int(m.param1)] = m.param2
                 elif t == "HEARTBEAT":
                     with self.lock:
                         self.bridge_heartbeats.append((now, m.type, m.autopilot, m.get_srcSystem(),
@@ -296,6 +300,9 @@ class UdpTest(unittest.TestCase):
         ap = Autopilot(UdpLink(port))
         wait_for(lambda: any(m.data for _, m in list(bridge.link_ok)), 20.0, "mavlink/link_ok true")
         wait_for(lambda: any(m.data for _, m in list(bridge.armed)), 5.0, "mavlink/armed true")
+        # At link-up the bridge asks for its streams (defaults: attitude + IMU 100 Hz, pressure 50 Hz).
+        wait_for(lambda: len(ap.intervals) >= 4, 5.0, "SET_MESSAGE_INTERVAL requests")
+        self.assertEqual(ap.intervals, {31: 10000.0, 105: 10000.0, 29: 20000.0, 2: 1000000.0})
         # Clock: wait for TIMESYNC round trips (the bridge asks every 0.1 s), then check 1.5 s of stream.
         wait_for(lambda: ap.timesync_answers >= 16, 10.0, "16 TIMESYNC round trips")
         wait_for(lambda: bridge.counter("clock source") == "TIMESYNC", 5.0, "clock source TIMESYNC in diagnostics")

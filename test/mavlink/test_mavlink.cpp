@@ -360,6 +360,21 @@ TEST(MavlinkBridge, SticksAndOdometryFrames) {
     }
   EXPECT_EQ(n, 1);
   EXPECT_FALSE(core.manualControlFrame(0, 0, INFINITY, 0, &f, &err));
+  // Stream requests: COMMAND_LONG SET_MESSAGE_INTERVAL to the learned autopilot.
+  const auto req = core.streamRequests();
+  ASSERT_EQ(req.size(), 4u);
+  n = 0;
+  for (uint8_t b : req[1])
+    if (mavlink_frame_char_buffer(&msg, &st, b, &rmsg, &rst) == MAVLINK_FRAMING_OK) {
+      mavlink_command_long_t c;
+      mavlink_msg_command_long_decode(&rmsg, &c);
+      EXPECT_EQ(c.command, MAV_CMD_SET_MESSAGE_INTERVAL);
+      EXPECT_EQ(c.target_system, 7);
+      EXPECT_FLOAT_EQ(c.param1, 105.0f);
+      EXPECT_FLOAT_EQ(c.param2, 10000.0f);
+      ++n;
+    }
+  EXPECT_EQ(n, 1);
   // ODOMETRY: 1 m east, 2 m north, 3 m up; facing north; flying forward 0.5 m/s.
   std::array<double, 36> pc{}, tc{};
   pc[0] = 0.01;

@@ -25,6 +25,8 @@ struct BridgeConfig {
   double attitude_max_age_s{0.1};   // attitude older than this at an IMU sample = no orientation (0, 1]
   std::array<int, 4> rc_channels{{1, 2, 3, 4}};  // RC override: roll, pitch, throttle, yaw channel [1, 18]
   int rc_pwm_min_us{1000}, rc_pwm_max_us{2000};  // RC override PWM range [800, 2200]
+  double imu_rate_hz{100.0};       // asked of the autopilot for attitude + IMU; 0 = leave its streams [0, 1000]
+  double pressure_rate_hz{50.0};   // asked for SCALED_PRESSURE; 0 = leave [0, 1000]
   /// One line naming the first bad parameter, or "" if all are fine.
   std::string check() const;
 };
@@ -80,6 +82,8 @@ class BridgeCore : private Handler {
 
   std::vector<uint8_t> heartbeatFrame() { return codec_.heartbeat(); }
   std::vector<uint8_t> timesyncRequest(int64_t now_ns);
+  /// SET_MESSAGE_INTERVAL requests for the streams the bridge reads (send when the link comes up).
+  std::vector<std::vector<uint8_t>> streamRequests();
   bool manualControlFrame(double lat, double lon, double col, double ped, std::vector<uint8_t>* out,
                           std::string* error);
   bool rcOverrideFrame(double lat, double lon, double col, double ped, std::vector<uint8_t>* out,

@@ -99,6 +99,9 @@ class Codec {
                                   const std::array<uint16_t, 18>& channels);
   std::vector<uint8_t> timesync(int64_t tc1, int64_t ts1);
   std::vector<uint8_t> odometry(const Odometry& o);
+  /// MAV_CMD_SET_MESSAGE_INTERVAL (COMMAND_LONG): stream message_id every interval_us.
+  std::vector<uint8_t> setMessageInterval(uint8_t target_system, uint8_t target_component, uint32_t message_id,
+                                          int32_t interval_us);
 
  private:
   struct Impl;
