@@ -1,8 +1,8 @@
 # mavlink: the bridge to a PX4 / ArduPilot flight controller. MAVLink 2 common-dialect C headers
 # are generated at build time by mavgen (pymavlink, from catkin_ws/venv made by
 # scripts/install_deps.sh) from the message definitions pymavlink ships; none are committed.
-set(UAV_MAVLINK_VENV "${PROJECT_SOURCE_DIR}/../../venv" CACHE PATH "virtual environment holding pymavlink")
-get_filename_component(UAV_MAVLINK_VENV "${UAV_MAVLINK_VENV}" ABSOLUTE)
+# catkin_ws/venv: catkin_ws/src/uav_indoor_nav is the package directory.
+get_filename_component(UAV_MAVLINK_VENV "${PROJECT_SOURCE_DIR}/../../venv" ABSOLUTE)
 set(UAV_MAVLINK_PYTHON "${UAV_MAVLINK_VENV}/bin/python")
 execute_process(
   COMMAND "${UAV_MAVLINK_PYTHON}" -c "import os, pymavlink; print(os.path.join(os.path.dirname(pymavlink.__file__), 'dialects', 'v20', 'common.xml'))"
@@ -21,10 +21,11 @@ add_custom_command(
 add_custom_target(uav_mavlink_headers DEPENDS "${UAV_MAVLINK_GEN_DIR}/common/mavlink.h")
 
 # ROS-free library: url, codec (the only user of the generated headers), clock offset, bridge core, transports.
-add_library(uav_mavlink src/mavlink/url.cpp src/mavlink/codec.cpp src/mavlink/clock_offset.cpp
-  src/mavlink/bridge_core.cpp src/mavlink/transport.cpp)
+add_library(uav_mavlink src/mavlink/bridge_core.cpp src/mavlink/clock_offset.cpp src/mavlink/codec.cpp
+  src/mavlink/transport.cpp src/mavlink/url.cpp)
 add_dependencies(uav_mavlink uav_mavlink_headers)
-target_include_directories(uav_mavlink SYSTEM PRIVATE "${UAV_MAVLINK_GEN_DIR}")
+# -isystem: the generated headers are not ours (no warnings from them); the directory exists only after mavgen.
+target_compile_options(uav_mavlink PRIVATE -isystem "${UAV_MAVLINK_GEN_DIR}")
 
 add_library(uav_mavlink_nodelet src/mavlink/mavlink_nodelet.cpp src/mavlink/mavlink_ros.cpp)
 target_link_libraries(uav_mavlink_nodelet uav_mavlink ${catkin_LIBRARIES} pthread)
@@ -41,7 +42,7 @@ if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_mavlink test/mavlink/test_mavlink.cpp LIBS uav_mavlink)
   if(TARGET test_mavlink)
     add_dependencies(test_mavlink uav_mavlink_headers)
-    target_include_directories(test_mavlink SYSTEM PRIVATE "${UAV_MAVLINK_GEN_DIR}")
+    target_compile_options(test_mavlink PRIVATE -isystem "${UAV_MAVLINK_GEN_DIR}")
   endif()
   add_rostest(test/mavlink/mavlink_udp.test)
   add_rostest(test/mavlink/mavlink_serial.test)
