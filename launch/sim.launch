@@ -19,6 +19,8 @@
        doc="record the flight to results_dir/flight.bag (in the manager, lz4; about 0.2 MB per sim s without images; replay with rosbag play --clock)"/>
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim s)"/>
   <arg name="manager" default="uav_manager"/>
+  <arg name="mavlink_loop" default="false"
+       doc="fly through the MAVLink bridge: the simulator as a pymavlink autopilot (docs/mavlink.md)"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
 
@@ -31,18 +33,36 @@
     <arg name="manager" value="$(arg manager)"/>
   </include>
 
-  <include file="$(find uav_indoor_nav)/launch/simulator.launch">
-    <arg name="manager" value="$(arg manager)"/>
-    <arg name="world" value="$(arg world)"/>
-    <arg name="floor_texture" value="$(arg floor_texture)"/>
-    <arg name="seed" value="$(arg seed)"/>
-    <arg name="push_at" value="$(arg push_at)"/>
-    <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
-    <arg name="start_after_publishers" value="$(eval '[control/input, flow/status, odom, reference, metrics/progress'
-         + (', /record/bag]' if arg('record') else ']'))"/>
-    <!-- Stop stepping a little after the metrics node ends the flight (exit_when_done:=false). -->
-    <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>
-  </include>
+  <!-- mavlink_loop: the simulator's IMU, baro and stick input go through sim/..., a pymavlink
+       autopilot shim and the MAVLink bridge (UDP on 127.0.0.1) instead of straight to the stack. -->
+  <arg name="sim_prefix" value="$(eval 'sim/' if mavlink_loop else '')"/>
+  <group>
+    <remap from="imu/data" to="$(arg sim_prefix)imu/data"/>
+    <remap from="baro/pressure" to="$(arg sim_prefix)baro/pressure"/>
+    <remap from="control/input" to="$(arg sim_prefix)control/input"/>
+    <include file="$(find uav_indoor_nav)/launch/simulator.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="world" value="$(arg world)"/>
+      <arg name="floor_texture" value="$(arg floor_texture)"/>
+      <arg name="seed" value="$(arg seed)"/>
+      <arg name="push_at" value="$(arg push_at)"/>
+      <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
+      <arg name="start_after_publishers" value="$(eval '[control/input, flow/status, odom, reference, metrics/progress'
+           + (', /record/bag]' if arg('record') else ']'))"/>
+      <!-- Stop stepping a little after the metrics node ends the flight (exit_when_done:=false). -->
+      <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>
+    </include>
+  </group>
+  <group if="$(arg mavlink_loop)">
+    <include file="$(find uav_indoor_nav)/launch/mavlink.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="url" value="udp://127.0.0.1:24541"/>
+    </include>
+    <node pkg="uav_indoor_nav" type="sim_autopilot_shim.py" name="sim_autopilot_shim" output="screen"
+          launch-prefix="$(find uav_indoor_nav)/../../venv/bin/python">
+      <param name="bridge_port" value="24541"/>
+    </node>
+  </group>
 
   <!-- Flow and estimator run and are scored whatever state_source is; the planner and the
        controller are fed state_topic. mode:=hover makes the planner hold position. -->

@@ -35,7 +35,7 @@ install(TARGETS uav_mavlink uav_mavlink_nodelet
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-catkin_install_python(PROGRAMS test/mavlink/autopilot_peer.py
+catkin_install_python(PROGRAMS test/mavlink/autopilot_peer.py test/mavlink/sim_autopilot_shim.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
@@ -46,4 +46,5 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   add_rostest(test/mavlink/mavlink_udp.test)
   add_rostest(test/mavlink/mavlink_serial.test)
+  add_rostest(test/mavlink/hover_push_mavlink.test)
 endif()
