@@ -57,6 +57,17 @@ TEST(Frames, PositivePitchNedIsNoseUp) {
   EXPECT_NEAR(eulerEnuFluToNedFrd(e_enu).pitch, -0.2, 1e-12);
 }
 
+TEST(Frames, QuaternionToYawMatchesEulerAndIgnoresScale) {
+  for (double yaw : {-3.0, -1.2, 0.0, 0.4, 2.9}) {
+    const Euler e{0.1, -0.2, yaw};
+    const Eigen::Quaterniond q(eulerToMatrix(e));
+    EXPECT_NEAR(wrapAngle(quaternionToYaw(q) - yaw), 0.0, 1e-12);
+    const Eigen::Quaterniond scaled(2.5 * q.w(), 2.5 * q.x(), 2.5 * q.y(), 2.5 * q.z());
+    EXPECT_NEAR(wrapAngle(quaternionToYaw(scaled) - yaw), 0.0, 1e-12);
+  }
+  EXPECT_TRUE(std::isnan(quaternionToYaw(Eigen::Quaterniond(0, 0, 0, 0))));
+}
+
 // MAVLink (PX4/ArduPilot) attitude: FRD body in NED world. Facing east (+90 deg NED yaw) is
 // REP-103 yaw 0; a nose-up pitch stays nose-up; a right roll is a positive roll about FLU x.
 TEST(Frames, MavlinkAttitudeToRep103) {
