@@ -14,10 +14,12 @@ if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_flow_geometry test/flow/test_flow_geometry.cpp LIBS uav_flow ${OpenCV_LIBS})
   uav_add_gtest(test_flow_pipeline test/flow/test_flow_pipeline.cpp
     LIBS uav_flow uav_flow_synthetic ${OpenCV_LIBS})
+  uav_add_gtest(test_flow_timing test/flow/test_flow_timing.cpp
+    LIBS uav_flow uav_flow_synthetic ${OpenCV_LIBS})
 endif()
 
 add_library(uav_flow_nodelet src/flow/flow_nodelet.cpp src/flow/flow_ros.cpp)
-target_link_libraries(uav_flow_nodelet uav_flow uav_common ${catkin_LIBRARIES} ${OpenCV_LIBS})
+target_link_libraries(uav_flow_nodelet uav_flow uav_estimator uav_common ${catkin_LIBRARIES} ${OpenCV_LIBS})
 add_dependencies(uav_flow_nodelet ${UAV_GENERATED_DEPS})
 
 install(TARGETS uav_flow uav_flow_nodelet uav_flow_synthetic
@@ -32,5 +34,14 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_flow_nodelet uav_flow_synthetic uav_flow ${catkin_LIBRARIES}
       ${OpenCV_LIBS} GTest::gtest)
     add_dependencies(test_flow_nodelet ${UAV_GENERATED_DEPS} uav_flow_nodelet)
+  endif()
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  add_rostest_gtest(test_flow_imu_delay test/flow/flow_imu_delay.test test/flow/test_flow_imu_delay.cpp)
+  if(TARGET test_flow_imu_delay)
+    target_link_libraries(test_flow_imu_delay uav_flow_synthetic uav_flow ${catkin_LIBRARIES}
+      ${OpenCV_LIBS} GTest::gtest)
+    add_dependencies(test_flow_imu_delay ${UAV_GENERATED_DEPS} uav_flow_nodelet)
   endif()
 endif()

@@ -46,7 +46,7 @@ void FeatureTracker::detect(const std::vector<cv::Mat>& pyramid, std::vector<cv:
   }
 }
 
-Correspondences FeatureTracker::track(const cv::Mat& gray, const cv::Matx33d* predict) {
+Correspondences FeatureTracker::track(const cv::Mat& gray, const std::vector<cv::Point2f>* predict) {
   CV_Assert(gray.type() == CV_8UC1);
   Correspondences out;
   const cv::Size win(cfg_.lk_window_px, cfg_.lk_window_px);
@@ -68,14 +68,8 @@ Correspondences FeatureTracker::track(const cv::Mat& gray, const cv::Matx33d* pr
     const cv::TermCriteria term(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                 cfg_.lk_iterations, 0.01);
     int flags = 0;
-    if (predict) {
-      fwd.resize(points_.size());
-      for (std::size_t i = 0; i < points_.size(); ++i) {
-        const cv::Vec3d y = (*predict) * cv::Vec3d(points_[i].x, points_[i].y, 1.0);
-        fwd[i] = std::abs(y[2]) > 1e-9 ? cv::Point2f(static_cast<float>(y[0] / y[2]),
-                                                     static_cast<float>(y[1] / y[2]))
-                                       : points_[i];
-      }
+    if (predict && predict->size() == points_.size()) {
+      fwd = *predict;
       flags = cv::OPTFLOW_USE_INITIAL_FLOW;
     }
     cv::calcOpticalFlowPyrLK(prev_pyramid_, pyramid, points_, fwd, st_f, err, win, cfg_.lk_levels,

@@ -6,8 +6,10 @@
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_eigen/tf2_eigen.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 namespace uav_indoor_nav {
@@ -15,21 +17,44 @@ namespace flow {
 
 namespace enc = sensor_msgs::image_encodings;
 
+namespace {
+// Reads a double parameter and range-checks it: one clear line naming a bad one, then the
+// default is used.
+double param(ros::NodeHandle& pnh, const std::string& name, double def, double lo, double hi) {
+  double v = def;
+  pnh.param(name, v, def);
+  if (!(v >= lo && v <= hi)) {
+    ROS_ERROR("flow: parameter ~%s = %g outside [%g, %g]: using %g", name.c_str(), v, lo, hi, def);
+    v = def;
+  }
+  return v;
+}
+}  // namespace
+
 FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_) {
+    : nh_(nh), pnh_(pnh), updater_(nh, pnh), tf_listener_(tf_buffer_) {
   pnh_.param<std::string>("base_frame", base_frame_, "base_link");
   pnh_.param<std::string>("camera_frame", camera_frame_, "camera_optical");
-  pnh_.param("mount_wait_s", mount_wait_s_, 1.0);
-  pnh_.param("baro_initial_height_m", baro_initial_height_, 1.5);
-  pnh_.param("baro_tau_s", baro_tau_s_, 0.5);
-  double imu_max_gap = 0.05, imu_max_extrapolation = 0.02, height_max_hold = 0.2;
-  pnh_.param("imu_max_gap_s", imu_max_gap, imu_max_gap);
-  pnh_.param("imu_max_extrapolation_s", imu_max_extrapolation, imu_max_extrapolation);
-  pnh_.param("height_max_hold_s", height_max_hold, height_max_hold);
+  mount_wait_s_ = param(pnh_, "mount_wait_s", 1.0, 0.0, 60.0);
+  baro_initial_height_ = param(pnh_, "baro_initial_height_m", 1.5, -100.0, 100.0);
+  baro_tau_s_ = param(pnh_, "baro_tau_s", 0.5, 1e-3, 60.0);
+  const int baro_samples = static_cast<int>(param(pnh_, "baro_init_samples", 25, 1, 10000));
+  baro_reference_ = estimator::BaroReference(static_cast<std::size_t>(baro_samples));
+  const double imu_max_gap = param(pnh_, "imu_max_gap_s", 0.05, 1e-3, 1.0);
+  const double imu_max_extrapolation = param(pnh_, "imu_max_extrapolation_s", 0.02, 0.0, 0.5);
+  const double height_max_hold = param(pnh_, "height_max_hold_s", 0.2, 1e-3, 10.0);
+  FrameQueueConfig qc;
+  qc.max_wait_s = param(pnh_, "imu_wait_s", 0.1, 0.0, 2.0);
+  qc.max_wait_wall_s = param(pnh_, "imu_wait_wall_s", 0.5, 0.0, 10.0);
+  qc.max_extrapolation_s = imu_max_extrapolation;
+  qc.max_frames = static_cast<std::size_t>(param(pnh_, "max_queued_frames", 10, 1, 100));
+  queue_.setConfig(qc);
+  time_offset_s_ = param(pnh_, "time_offset_s", 0.0, -0.5, 0.5);
   attitude_ = AttitudeBuffer(imu_max_gap, imu_max_extrapolation);
   odom_height_ = ScalarBuffer(0.2, height_max_hold);
   baro_height_ = ScalarBuffer(0.2, height_max_hold);
   flow_.reset(new FlowVelocity(cfg_, intrinsics_, CameraMounting::lookingDown()));
+  wait_ms_.reserve(1000);
 
   twist_pub_ = nh_.advertise<geometry_msgs::TwistWithCovarianceStamped>("flow/twist", 100);
   status_pub_ = nh_.advertise<uav_indoor_nav::FlowStatus>("flow/status", 100);
@@ -37,6 +62,16 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
       new dynamic_reconfigure::Server<uav_indoor_nav::FlowConfig>(reconfigure_mutex_, pnh_));
   reconfigure_->setCallback(
       [this](uav_indoor_nav::FlowConfig& c, uint32_t level) { reconfigureCb(c, level); });
+  updater_.setHardwareID("flow");
+  updater_.add("flow", this, &FlowRos::diagnose);
+  // Wall timers: the wait's safety net and diagnostics keep going when sim time stands still.
+  wait_timer_ = nh_.createWallTimer(ros::WallDuration(0.01), [this](const ros::WallTimerEvent&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    releaseFrames();
+  });
+  const double diag_period = param(pnh_, "diagnostic_period", 1.0, 0.01, 3600.0);
+  diag_timer_ = nh_.createWallTimer(ros::WallDuration(diag_period),
+                                    [this](const ros::WallTimerEvent&) { updater_.force_update(); });
 
   const auto nodelay = ros::TransportHints().tcpNoDelay();
   image_sub_ = nh_.subscribe("camera/image_raw", 5, &FlowRos::imageCb, this, nodelay);
@@ -44,6 +79,40 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   imu_sub_ = nh_.subscribe("imu/data", 200, &FlowRos::imuCb, this, nodelay);
   odom_sub_ = nh_.subscribe("odom", 50, &FlowRos::odomCb, this, nodelay);
   baro_sub_ = nh_.subscribe("baro/pressure", 50, &FlowRos::baroCb, this, nodelay);
+  ROS_INFO("flow: images wait up to %.0f ms (stamp time; %.0f ms wall) for imu/data covering "
+           "them; attitude extrapolated at most %.0f ms; camera-IMU time offset %.1f ms",
+           1e3 * qc.max_wait_s, 1e3 * qc.max_wait_wall_s, 1e3 * imu_max_extrapolation,
+           1e3 * time_offset_s_);
+}
+
+double FlowRos::wallNow() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void FlowRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  stat.add("images", n_images_);
+  stat.add("velocities", n_valid_);
+  stat.add("released covered by imu/data", n_covered_);
+  stat.add("released at stamp (imu not due yet)", n_at_stamp_);
+  stat.add("imu wait timed out", n_timed_out_);
+  stat.add("imu wait timed out, no attitude (lost)", n_timed_out_lost_);
+  stat.add("refused: stamp not after a processed frame", n_refused_order_);
+  stat.add("queued now", queue_.size());
+  std::vector<double> w = wait_ms_;
+  if (!w.empty()) {
+    std::sort(w.begin(), w.end());
+    stat.add("wait median [ms, wall]", w[w.size() / 2]);
+    stat.add("wait p99 [ms, wall]", w[std::min(w.size() - 1, w.size() * 99 / 100)]);
+  }
+  if (n_images_ == 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no images yet");
+  else if (n_timed_out_lost_ > 0 || n_refused_order_ > 0)
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN,
+                  "%zu frames lost to imu/data timeouts, %zu refused out of order",
+                  n_timed_out_lost_, n_refused_order_);
+  else
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "running");
 }
 
 void FlowRos::reconfigureCb(uav_indoor_nav::FlowConfig& c, uint32_t) {
@@ -87,11 +156,22 @@ void FlowRos::cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
                       k.width, k.height);
     return;
   }
-  for (double d : msg->D)
-    if (d != 0.0) {
-      ROS_WARN_THROTTLE(30.0, "flow: camera_info has distortion; images are taken as rectified");
-      break;
-    }
+  k.D.assign(msg->D.begin(), msg->D.end());
+  bool finite = true;
+  for (double d : k.D) finite = finite && std::isfinite(d);
+  const bool known_model = msg->distortion_model == "plumb_bob" ||
+                           msg->distortion_model == "rational_polynomial" ||
+                           msg->distortion_model.empty();
+  if (!finite || (k.distorted() && (!known_model || (k.D.size() != 4 && k.D.size() != 5 &&
+                                                    k.D.size() != 8 && k.D.size() != 12 &&
+                                                    k.D.size() != 14)))) {
+    ROS_WARN_THROTTLE(5.0, "flow: camera_info distortion '%s' with %zu coefficients%s ignored",
+                      msg->distortion_model.c_str(), k.D.size(), finite ? "" : " (not finite)");
+    return;
+  }
+  if (k.distorted() && (!have_info_ || !intrinsics_.distorted()))
+    ROS_INFO("flow: camera_info has %s distortion (k1 %.3f): tracked points are undistorted",
+             msg->distortion_model.c_str(), k.D[0]);
   intrinsics_ = k;
   have_info_ = true;
   flow_->setIntrinsics(k);
@@ -105,6 +185,7 @@ void FlowRos::imuCb(const sensor_msgs::ImuConstPtr& msg) {
                      Eigen::Vector3d(w.x, w.y, w.z)))
     ROS_WARN_THROTTLE(5.0, "flow: imu/data sample at %.3f ignored (stamp not increasing or not finite)",
                       msg->header.stamp.toSec());
+  releaseFrames();
 }
 
 void FlowRos::odomCb(const nav_msgs::OdometryConstPtr& msg) {
@@ -114,14 +195,16 @@ void FlowRos::odomCb(const nav_msgs::OdometryConstPtr& msg) {
 
 void FlowRos::baroCb(const sensor_msgs::FluidPressureConstPtr& msg) {
   const double t = msg->header.stamp.toSec(), p = msg->fluid_pressure;
-  if (!(p > 0.0)) return;
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (!baro_p0_set_) {
-    baro_p0_ = p;
-    baro_p0_set_ = true;
+  if (!(p > 0.0) || !std::isfinite(p)) {
+    ROS_WARN_THROTTLE(5.0, "flow: baro/pressure %.1f Pa at %.3f ignored (not a positive number)",
+                      p, t);
+    return;
   }
-  // eq. 13 (up positive), relative to the first sample, which is taken at the initial height.
-  const double h = baro_initial_height_ + 44307.0 * (1.0 - std::pow(p / baro_p0_, 0.1902));
+  std::lock_guard<std::mutex> lock(mutex_);
+  // eq. 13 and P0 as the estimator has them (the mean of the first pressures, taken at the
+  // initial height); up positive.
+  baro_reference_.addSample(p);
+  const double h = baro_initial_height_ - estimator::baroHeightNed(p, baro_reference_.p0());
   if (baro_last_t_ < 0.0 || t <= baro_last_t_) {
     baro_filtered_ = h;
   } else {
@@ -166,21 +249,68 @@ void FlowRos::updateMounting() {
   }
 }
 
+void FlowRos::publishStatus(uav_indoor_nav::FlowStatusPtr status, const std::string& why,
+                            std::chrono::steady_clock::time_point wall0) {
+  status->quality = 0.0f;
+  status->message = why;
+  status->latency_ms = static_cast<float>(
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count());
+  ZeroCopyLedger::instance().notePublished(status_pub_.getTopic(), status.get());
+  status_pub_.publish(status);
+}
+
 void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
   const auto wall0 = std::chrono::steady_clock::now();
   ZeroCopyLedger::instance().noteReceived(image_sub_.getTopic(), "flow", msg.get());
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++n_images_;
+  FrameQueue<Queued>::Frame f;
+  f.stamp = msg->header.stamp.toSec() + time_offset_s_;
+  f.arrival_clock = ros::Time::now().toSec();
+  f.arrival_wall = wallNow();
+  f.data = Queued{msg, wall0};
+  const auto pushed = queue_.push(f);
+  if (pushed != FrameQueue<Queued>::Push::kQueued) {
+    double last = 0.0;
+    queue_.lastReleased(&last);
+    char buf[160];
+    if (pushed == FrameQueue<Queued>::Push::kDuplicate)
+      std::snprintf(buf, sizeof(buf), "stamp %.6f already waiting: refused", msg->header.stamp.toSec());
+    else
+      std::snprintf(buf, sizeof(buf),
+                    "stamp %.6f not after the last processed frame %.6f: refused (out of order)",
+                    msg->header.stamp.toSec(), last - time_offset_s_);
+    ++n_refused_order_;
+    ROS_WARN_THROTTLE(2.0, "flow: %s", buf);
+    uav_indoor_nav::FlowStatusPtr status(new uav_indoor_nav::FlowStatus);
+    status->header = msg->header;
+    publishStatus(status, buf, wall0);
+    return;
+  }
+  releaseFrames();
+}
+
+void FlowRos::releaseFrames() {
+  FrameQueue<Queued>::Frame f;
+  Release why;
+  while (queue_.pop(attitude_.newestStamp(), wallNow(), &f, &why)) processFrame(f, why);
+}
+
+void FlowRos::processFrame(const FrameQueue<Queued>::Frame& f, Release why_released) {
+  const sensor_msgs::ImageConstPtr& msg = f.data.msg;
+  const auto wall0 = f.data.wall0;
+  const double waited_ms = 1e3 * (wallNow() - f.arrival_wall);
+  if (wait_ms_.size() < 1000) wait_ms_.push_back(waited_ms);
+  else wait_ms_[wait_next_++ % 1000] = waited_ms;
+  switch (why_released) {
+    case Release::kCovered: ++n_covered_; break;
+    case Release::kAtStamp: ++n_at_stamp_; break;
+    case Release::kTimedOut: ++n_timed_out_; break;
+  }
   uav_indoor_nav::FlowStatusPtr status(new uav_indoor_nav::FlowStatus);
   status->header = msg->header;
-  std::lock_guard<std::mutex> lock(mutex_);
-  auto finish = [&](const std::string& why) {
-    status->quality = 0.0f;
-    status->message = why;
-    status->latency_ms = static_cast<float>(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count());
-    ZeroCopyLedger::instance().notePublished(status_pub_.getTopic(), status.get());
-    status_pub_.publish(status);
-  };
-  const double t = msg->header.stamp.toSec();
+  auto finish = [&](const std::string& reason) { publishStatus(status, reason, wall0); };
+  const double t = f.stamp;  // on the IMU's clock
   cv_bridge::CvImageConstPtr shared;
   cv::Mat gray;
   try {
@@ -228,6 +358,16 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
   status->residual_px = static_cast<float>(r.residual_px);
   if (!r.valid) {
     std::string why = r.message;
+    if (why_released == Release::kTimedOut) {
+      ++n_timed_out_lost_;
+      char buf[200];
+      std::snprintf(buf, sizeof(buf),
+                    "imu/data wait timed out after %.0f ms (wall): newest sample %.1f ms before "
+                    "the stamp (extrapolation limit %.0f ms); ",
+                    waited_ms, 1e3 * (t - attitude_.newestStamp()),
+                    1e3 * attitude_.maxExtrapolation());
+      why = buf + why;
+    }
     if (!info.has_attitude) why += std::string("; imu/data: ") + lookupStatusName(a);
     if (cfg_.rotation_source == RotationSource::kGyro && !info.has_gyro_rotation)
       why += std::string("; gyro: ") + lookupStatusName(g);
@@ -253,7 +393,17 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
   for (int i = 3; i < 6; ++i) tw->twist.covariance[6 * i + i] = sw * sw;
   ZeroCopyLedger::instance().notePublished(twist_pub_.getTopic(), tw.get());
   twist_pub_.publish(tw);  // before the status, so a lock-stepped reader sees both
+  ++n_valid_;
   status->quality = static_cast<float>(r.quality);
+  if (why_released == Release::kTimedOut) {  // reported even though it gave a velocity
+    char buf[200];
+    std::snprintf(buf, sizeof(buf),
+                  "imu/data wait timed out after %.0f ms (wall): attitude extrapolated %.1f ms "
+                  "(limit %.0f ms)",
+                  waited_ms, 1e3 * std::max(0.0, t - attitude_.newestStamp()),
+                  1e3 * attitude_.maxExtrapolation());
+    status->message = buf;
+  }
   status->latency_ms = static_cast<float>(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count());
   ZeroCopyLedger::instance().notePublished(status_pub_.getTopic(), status.get());

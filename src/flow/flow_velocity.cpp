@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <opencv2/calib3d.hpp>
+
 #include "uav_indoor_nav/common/frames.h"
 
 namespace uav_indoor_nav {
@@ -42,6 +44,38 @@ Eigen::Vector3d bodyVelocity(const Eigen::Vector3d& T, const Eigen::Matrix3d& R,
   const Eigen::Vector3d v_w = v_cam_w - w_w.cross(r_w);  // lever arm
   if (omega_body) *omega_body = q_mid.inverse() * w_w;
   return q_mid.inverse() * v_w;
+}
+
+void normalizePoints(const std::vector<cv::Point2f>& px, const CameraIntrinsics& K, Points2d* xn) {
+  xn->resize(px.size());
+  if (px.empty()) return;
+  if (!K.distorted()) {
+    for (std::size_t i = 0; i < px.size(); ++i)
+      (*xn)[i] = {(px[i].x - K.cx) / K.fx, (px[i].y - K.cy) / K.fy};
+    return;
+  }
+  const cv::Matx33d Km(K.fx, 0, K.cx, 0, K.fy, K.cy, 0, 0, 1);
+  std::vector<cv::Point2f> out;
+  // More iterations than the default 5: a wide-angle k1 of -0.3 needs them at the corners.
+  cv::undistortPoints(px, out, Km, K.D, cv::noArray(), cv::noArray(),
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 1e-6));
+  for (std::size_t i = 0; i < out.size(); ++i) (*xn)[i] = {out[i].x, out[i].y};
+}
+
+void projectNormalized(const Points2d& xn, const CameraIntrinsics& K, std::vector<cv::Point2f>* px) {
+  px->resize(xn.size());
+  if (xn.empty()) return;
+  if (!K.distorted()) {
+    for (std::size_t i = 0; i < xn.size(); ++i)
+      (*px)[i] = cv::Point2f(static_cast<float>(K.fx * xn[i].x() + K.cx),
+                             static_cast<float>(K.fy * xn[i].y() + K.cy));
+    return;
+  }
+  std::vector<cv::Point3f> rays(xn.size());
+  for (std::size_t i = 0; i < xn.size(); ++i)
+    rays[i] = cv::Point3f(static_cast<float>(xn[i].x()), static_cast<float>(xn[i].y()), 1.0f);
+  const cv::Matx33d Km(K.fx, 0, K.cx, 0, K.fy, K.cy, 0, 0, 1);
+  cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), Km, K.D, *px);
 }
 
 void imageContrast(const cv::Mat& gray, double* mean, double* stddev) {
@@ -121,23 +155,30 @@ FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
   const bool have_height = have_prev_ && prev_.has_height && prev_.height_m > 0.0 &&
                            std::isfinite(prev_.height_m);
   FrameGeometry g{Eigen::Matrix3d::Identity(), Eigen::Vector3d::UnitZ(), 0.0};
-  cv::Matx33d predict;
+  std::vector<cv::Point2f> predicted;  // LK start of each previous feature in this frame
   bool use_predict = false;
   if (have_rotation && have_height && dt > 0.0 && dt <= cfg_.max_dt_s) {
     g = frameGeometry(prev_.q_wb, q_wb2, prev_.height_m, mount_);
     Eigen::Vector3d T_pred = Eigen::Vector3d::Zero();
     if (have_last_T_ && last_dt_ > 0.0) T_pred = last_T_ * (dt / last_dt_);
     if (g.d > cfg_.min_height_m) {
-      Eigen::Matrix3d K, Ki;
-      K << K_.fx, 0, K_.cx, 0, K_.fy, K_.cy, 0, 0, 1;
-      Ki = K.inverse();
-      const Eigen::Matrix3d Hp = K * planeHomography(g.R, T_pred, g.N, g.d) * Ki;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) predict(r, c) = Hp(r, c);
-      use_predict = Hp.allFinite();
+      // in normalized coordinates, through the lens model both ways
+      const Eigen::Matrix3d Hn = planeHomography(g.R, T_pred, g.N, g.d);
+      if (Hn.allFinite() && tracker_.trackCount() > 0) {
+        Points2d x1, x2;
+        normalizePoints(tracker_.points(), K_, &x1);
+        x2.resize(x1.size());
+        for (std::size_t i = 0; i < x1.size(); ++i) {
+          const Eigen::Vector3d y = Hn * Eigen::Vector3d(x1[i].x(), x1[i].y(), 1.0);
+          x2[i] = std::abs(y.z()) > 1e-9 ? Eigen::Vector2d(y.x() / y.z(), y.y() / y.z()) : x1[i];
+        }
+        projectNormalized(x2, K_, &predicted);
+        use_predict = true;
+        for (const auto& p : predicted) use_predict = use_predict && std::isfinite(p.x) && std::isfinite(p.y);
+      }
     }
   }
-  const Correspondences corr = tracker_.track(gray, use_predict ? &predict : nullptr);
+  const Correspondences corr = tracker_.track(gray, use_predict ? &predicted : nullptr);
   res.features = static_cast<int>(corr.curr.size());
   const bool had_prev = have_prev_ && corr.has_previous;
   const FrameInfo prev = prev_;
@@ -177,11 +218,9 @@ FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
     res.message = buf;
     return res;
   }
-  Points2d x1(corr.prev.size()), x2(corr.curr.size());
-  for (std::size_t i = 0; i < corr.prev.size(); ++i) {
-    x1[i] = {(corr.prev[i].x - K_.cx) / K_.fx, (corr.prev[i].y - K_.cy) / K_.fy};
-    x2[i] = {(corr.curr[i].x - K_.cx) / K_.fx, (corr.curr[i].y - K_.cy) / K_.fy};
-  }
+  Points2d x1, x2;  // undistorted, normalized (cv::undistortPoints when D is not zero)
+  normalizePoints(corr.prev, K_, &x1);
+  normalizePoints(corr.curr, K_, &x2);
   const double f = K_.fx;
   const MotionEstimate m = estimateMotion(x1, x2, g.R, g.N, g.d, f, cfg_, cfg_.method);
   res.inliers = m.inliers;

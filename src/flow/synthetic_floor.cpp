@@ -20,6 +20,29 @@ cv::Mat noiseLayer(int coarse, int size, cv::RNG& rng) {
 }
 }  // namespace
 
+const cv::Mat& undistortedGrid(const CameraIntrinsics& K) {
+  static thread_local CameraIntrinsics cached;
+  static thread_local cv::Mat grid;
+  const bool same = !grid.empty() && cached.fx == K.fx && cached.fy == K.fy && cached.cx == K.cx &&
+                    cached.cy == K.cy && cached.width == K.width && cached.height == K.height &&
+                    cached.D == K.D;
+  if (same) return grid;
+  std::vector<cv::Point2f> px;
+  px.reserve(static_cast<std::size_t>(K.width) * K.height);
+  for (int r = 0; r < K.height; ++r)
+    for (int c = 0; c < K.width; ++c) px.emplace_back(static_cast<float>(c), static_cast<float>(r));
+  Points2d xn;
+  normalizePoints(px, K, &xn);
+  grid.create(K.height, K.width, CV_32FC2);
+  for (int r = 0; r < K.height; ++r)
+    for (int c = 0; c < K.width; ++c) {
+      const Eigen::Vector2d& x = xn[static_cast<std::size_t>(r) * K.width + c];
+      grid.at<cv::Vec2f>(r, c) = cv::Vec2f(static_cast<float>(x.x()), static_cast<float>(x.y()));
+    }
+  cached = K;
+  return grid;
+}
+
 cv::Mat makeTexture(const std::string& kind, int size, unsigned seed) {
   cv::RNG rng(seed);
   cv::Mat out;
@@ -60,8 +83,24 @@ cv::Mat render(const Floor& floor, const CameraIntrinsics& K, const Eigen::Matri
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) g.at<double>(r, c) = G(r, c);
   cv::Mat img;
-  cv::warpPerspective(floor.texture, img, g, cv::Size(K.width, K.height), cv::INTER_LINEAR,
-                      cv::BORDER_REFLECT);
+  if (!K.distorted()) {
+    cv::warpPerspective(floor.texture, img, g, cv::Size(K.width, K.height), cv::INTER_LINEAR,
+                        cv::BORDER_REFLECT);
+  } else {
+    // Each (distorted) pixel's undistorted ray, through the inverse homography to the texture.
+    const cv::Mat& xn = undistortedGrid(K);
+    const Eigen::Matrix3d Gi = G.inverse();
+    cv::Mat mx(K.height, K.width, CV_32F), my(K.height, K.width, CV_32F);
+    for (int r = 0; r < K.height; ++r)
+      for (int c = 0; c < K.width; ++c) {
+        const cv::Vec2f n = xn.at<cv::Vec2f>(r, c);
+        const Eigen::Vector3d u(K.fx * n[0] + K.cx, K.fy * n[1] + K.cy, 1.0);
+        const Eigen::Vector3d x = Gi * u;
+        mx.at<float>(r, c) = static_cast<float>(x.x() / x.z());
+        my.at<float>(r, c) = static_cast<float>(x.y() / x.z());
+      }
+    cv::remap(floor.texture, img, mx, my, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  }
   if (noise_sigma > 0.0) {
     cv::Mat n(img.size(), CV_16S);
     rng.fill(n, cv::RNG::NORMAL, 0.0, noise_sigma);

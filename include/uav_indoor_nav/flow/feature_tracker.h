@@ -23,12 +23,14 @@ class FeatureTracker {
   explicit FeatureTracker(const FlowConfig& cfg = FlowConfig()) : cfg_(cfg) {}
   void setConfig(const FlowConfig& cfg);
   /// Tracks the previous frame's features into `gray` (CV_8UC1). A change of size resets.
-  /// predict (optional): a pixel homography previous -> this frame whose image of each
-  /// feature starts the LK search (rotation from the gyro, translation carried on), so fast
-  /// rotations stay inside the LK window.
-  Correspondences track(const cv::Mat& gray, const cv::Matx33d* predict = nullptr);
+  /// predict (optional): where each feature of points() is expected in this frame, the LK
+  /// search's start (rotation from the gyro, translation carried on), so fast rotations stay
+  /// inside the LK window. Ignored unless it has one point per feature.
+  Correspondences track(const cv::Mat& gray, const std::vector<cv::Point2f>* predict = nullptr);
   void reset();
   std::size_t trackCount() const { return points_.size(); }
+  /// Features of the previous frame (the ones the next track() follows) [px].
+  const std::vector<cv::Point2f>& points() const { return points_; }
   /// Frames on which goodFeaturesToTrack ran since construction.
   std::size_t detections() const { return detections_; }
 

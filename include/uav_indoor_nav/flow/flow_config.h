@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace uav_indoor_nav {
 namespace flow {
@@ -23,10 +24,18 @@ const char* rotationSourceName(RotationSource s);
 bool rotationSourceFromName(const std::string& name, RotationSource* s);
 bool methodFromName(const std::string& name, TranslationMethod* m);
 
-/// Pinhole intrinsics of the (rectified, undistorted) downward camera [px].
+/// Pinhole intrinsics of the downward camera [px] and its lens distortion: the plumb_bob
+/// (OpenCV) coefficients k1 k2 p1 p2 [k3 ...] of camera_info's D, empty or all zero for a
+/// rectified image. Tracked points are undistorted (cv::undistortPoints), not the image.
 struct CameraIntrinsics {
   double fx{457.0}, fy{457.0}, cx{319.5}, cy{239.5};
   int width{640}, height{480};
+  std::vector<double> D;
+  bool distorted() const {
+    for (double d : D)
+      if (d != 0.0) return true;
+    return false;
+  }
 };
 
 struct FlowConfig {
@@ -56,8 +65,13 @@ struct FlowConfig {
   int ceres_iterations{10};
   TranslationMethod method{TranslationMethod::kJoint};
   RotationSource rotation_source{RotationSource::kGyro};
-  double imu_rotation_sigma_rad{0.0025};  ///< sigma of the IMU relative rotation (joint prior)
-  double gyro_rotation_sigma_rad{0.0001};  ///< same, for the gyro-integrated rotation
+  /// sigma of the relative rotation between two frames from the AHRS attitude (joint prior):
+  /// a consumer AHRS's output steps by its filter corrections and quantisation, about 0.15 deg
+  /// between samples 33 ms apart (docs/flow.md); not the simulator's own noise figure.
+  double imu_rotation_sigma_rad{0.003};
+  /// same for the gyro-integrated rotation: MEMS gyro angle random walk and residual bias over
+  /// 33 ms are ~5e-5 rad, dominated by a camera-IMU sync residual of ~0.5 ms at 0.5 rad/s.
+  double gyro_rotation_sigma_rad{0.0003};
   double tracking_sigma_px{0.3};          ///< assumed LK point noise (joint prior weight)
   // Validity.
   int min_inliers{25};

@@ -65,6 +65,12 @@ Eigen::Vector3d bodyVelocity(const Eigen::Vector3d& T, const Eigen::Matrix3d& R,
                              const Eigen::Quaterniond& q_wb1, const Eigen::Quaterniond& q_wb2,
                              const CameraMounting& mount, Eigen::Vector3d* omega_body = nullptr);
 
+/// Pixels to undistorted normalized coordinates (x/z, y/z): cv::undistortPoints with K.D when
+/// the lens is distorted, else (u - cx) / fx, (v - cy) / fy.
+void normalizePoints(const std::vector<cv::Point2f>& px, const CameraIntrinsics& K, Points2d* xn);
+/// The inverse: normalized coordinates to (distorted) pixels (cv::projectPoints with K.D).
+void projectNormalized(const Points2d& xn, const CameraIntrinsics& K, std::vector<cv::Point2f>* px);
+
 /// Mean grey level and standard deviation of a CV_8UC1 image (every 2nd row and column).
 void imageContrast(const cv::Mat& gray, double* mean, double* stddev);
 

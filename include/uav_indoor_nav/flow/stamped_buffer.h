@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <deque>
+#include <limits>
 
 namespace uav_indoor_nav {
 namespace flow {
@@ -32,6 +33,11 @@ class AttitudeBuffer {
   LookupStatus integrateRates(double t1, double t2, Eigen::Quaterniond* q12) const;
   void clear() { samples_.clear(); }
   std::size_t size() const { return samples_.size(); }
+  /// Stamp of the newest sample (-inf when empty).
+  double newestStamp() const {
+    return samples_.empty() ? -std::numeric_limits<double>::infinity() : samples_.back().t;
+  }
+  double maxExtrapolation() const { return max_extrap_; }
 
  private:
   struct Sample {

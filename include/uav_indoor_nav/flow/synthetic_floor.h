@@ -25,9 +25,13 @@ struct Floor {
 };
 
 /// Renders the camera (camera_optical pose in the world: R_wc, position p_wc) into a
-/// CV_8UC1 image with additive Gaussian pixel noise of `noise_sigma` grey levels.
+/// CV_8UC1 image with additive Gaussian pixel noise of `noise_sigma` grey levels. With lens
+/// distortion in K.D, each pixel shows the floor along its undistorted ray (cv::remap).
 cv::Mat render(const Floor& floor, const CameraIntrinsics& K, const Eigen::Matrix3d& R_wc,
                const Eigen::Vector3d& p_wc, double noise_sigma, cv::RNG& rng);
+
+/// Undistorted normalized coordinates of every pixel (CV_32FC2), cached per intrinsics.
+const cv::Mat& undistortedGrid(const CameraIntrinsics& K);
 
 /// Ground truth of base_link at time t: a Lissajous path (speed up to about 1 m/s at
 /// speed_scale 1), roll/pitch swings of +-max_tilt, a slow yaw, height about `height`.
