@@ -7,6 +7,7 @@
 #include <tf2_eigen/tf2_eigen.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -74,7 +75,7 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
                                     [this](const ros::WallTimerEvent&) { updater_.force_update(); });
 
   const auto nodelay = ros::TransportHints().tcpNoDelay();
-  image_sub_ = nh_.subscribe("camera/image_raw", 5, &FlowRos::imageCb, this, nodelay);
+  image_sub_ = nh_.subscribe("camera/image_raw", 10, &FlowRos::imageCb, this, nodelay);
   info_sub_ = nh_.subscribe("camera/camera_info", 5, &FlowRos::cameraInfoCb, this, nodelay);
   imu_sub_ = nh_.subscribe("imu/data", 200, &FlowRos::imuCb, this, nodelay);
   odom_sub_ = nh_.subscribe("odom", 50, &FlowRos::odomCb, this, nodelay);
@@ -83,6 +84,24 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
            "them; attitude extrapolated at most %.0f ms; camera-IMU time offset %.1f ms",
            1e3 * qc.max_wait_s, 1e3 * qc.max_wait_wall_s, 1e3 * imu_max_extrapolation,
            1e3 * time_offset_s_);
+}
+
+// Warnings throttled per topic and reason, on wall time (sim time may stand still, and ROS-time
+// throttles are silent until the first /clock).
+bool FlowRos::warnDue(const std::string& key, double period_s) {
+  const double now = wallNow();
+  auto it = last_warn_.find(key);
+  if (it != last_warn_.end() && now - it->second < period_s) return false;
+  last_warn_[key] = now;
+  return true;
+}
+
+// A frame's reason without its numbers: one throttle per kind of failure.
+std::string FlowRos::reasonKey(const std::string& why) {
+  std::string k;
+  for (char c : why.substr(0, 80))
+    if (!std::isdigit(static_cast<unsigned char>(c)) && c != '.' && c != '-') k += c;
+  return k;
 }
 
 double FlowRos::wallNow() const {
@@ -152,7 +171,7 @@ void FlowRos::cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
   k.width = static_cast<int>(msg->width);
   k.height = static_cast<int>(msg->height);
   if (!(k.fx > 0.0) || !(k.fy > 0.0) || k.width <= 0 || k.height <= 0) {
-    ROS_WARN_THROTTLE(5.0, "flow: camera_info with fx %.1f fy %.1f size %dx%d ignored", k.fx, k.fy,
+    if (warnDue("camera_info intrinsics", 5.0)) ROS_WARN("flow: camera_info with fx %.1f fy %.1f size %dx%d ignored", k.fx, k.fy,
                       k.width, k.height);
     return;
   }
@@ -165,7 +184,7 @@ void FlowRos::cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
   if (!finite || (k.distorted() && (!known_model || (k.D.size() != 4 && k.D.size() != 5 &&
                                                     k.D.size() != 8 && k.D.size() != 12 &&
                                                     k.D.size() != 14)))) {
-    ROS_WARN_THROTTLE(5.0, "flow: camera_info distortion '%s' with %zu coefficients%s ignored",
+    if (warnDue("camera_info distortion", 5.0)) ROS_WARN("flow: camera_info distortion '%s' with %zu coefficients%s ignored",
                       msg->distortion_model.c_str(), k.D.size(), finite ? "" : " (not finite)");
     return;
   }
@@ -183,7 +202,7 @@ void FlowRos::imuCb(const sensor_msgs::ImuConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!attitude_.add(msg->header.stamp.toSec(), Eigen::Quaterniond(o.w, o.x, o.y, o.z),
                      Eigen::Vector3d(w.x, w.y, w.z)))
-    ROS_WARN_THROTTLE(5.0, "flow: imu/data sample at %.3f ignored (stamp not increasing or not finite)",
+    if (warnDue("imu/data stamp", 5.0)) ROS_WARN("flow: imu/data sample at %.3f ignored (stamp not increasing or not finite)",
                       msg->header.stamp.toSec());
   releaseFrames();
 }
@@ -196,7 +215,7 @@ void FlowRos::odomCb(const nav_msgs::OdometryConstPtr& msg) {
 void FlowRos::baroCb(const sensor_msgs::FluidPressureConstPtr& msg) {
   const double t = msg->header.stamp.toSec(), p = msg->fluid_pressure;
   if (!(p > 0.0) || !std::isfinite(p)) {
-    ROS_WARN_THROTTLE(5.0, "flow: baro/pressure %.1f Pa at %.3f ignored (not a positive number)",
+    if (warnDue("baro/pressure value", 5.0)) ROS_WARN("flow: baro/pressure %.1f Pa at %.3f ignored (not a positive number)",
                       p, t);
     return;
   }
@@ -220,7 +239,7 @@ bool FlowRos::heightAt(double t, double* h, std::string* why) {
   const LookupStatus b = baro_height_.lookup(t, h);
   if (b == LookupStatus::kOk) {
     if (!odom_height_.empty())
-      ROS_WARN_THROTTLE(5.0, "flow: odom height not available at %.3f: using barometer height", t);
+      if (warnDue("odom height", 5.0)) ROS_WARN("flow: odom height not available at %.3f: using barometer height", t);
     return true;
   }
   *why = std::string("no height from odom or baro/pressure (") + lookupStatusName(b) + ")";
@@ -242,7 +261,7 @@ void FlowRos::updateMounting() {
              camera_frame_.c_str(), m.t_bc.x(), m.t_bc.y(), m.t_bc.z());
   } catch (const tf2::TransformException& e) {
     if (latest_image_t_ - first_image_t_ < mount_wait_s_) return;  // static TF may be on its way
-    ROS_WARN_THROTTLE(10.0,
+    if (warnDue("tf mounting", 10.0)) ROS_WARN(
                       "flow: no TF %s -> %s (%s): using the default mounting, looking straight "
                       "down at the body origin",
                       base_frame_.c_str(), camera_frame_.c_str(), e.what());
@@ -281,7 +300,7 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
                     "stamp %.6f not after the last processed frame %.6f: refused (out of order)",
                     msg->header.stamp.toSec(), last - time_offset_s_);
     ++n_refused_order_;
-    ROS_WARN_THROTTLE(2.0, "flow: %s", buf);
+    if (warnDue("order", 2.0)) ROS_WARN("flow: %s", buf);
     uav_indoor_nav::FlowStatusPtr status(new uav_indoor_nav::FlowStatus);
     status->header = msg->header;
     publishStatus(status, buf, wall0);
@@ -293,7 +312,8 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
 void FlowRos::releaseFrames() {
   FrameQueue<Queued>::Frame f;
   Release why;
-  while (queue_.pop(attitude_.newestStamp(), wallNow(), &f, &why)) processFrame(f, why);
+  const double clock_now = ros::Time::now().toSec();
+  while (queue_.pop(attitude_.newestStamp(), clock_now, wallNow(), &f, &why)) processFrame(f, why);
 }
 
 void FlowRos::processFrame(const FrameQueue<Queued>::Frame& f, Release why_released) {
@@ -322,18 +342,18 @@ void FlowRos::processFrame(const FrameQueue<Queued>::Frame& f, Release why_relea
       cv::cvtColor(shared->image, gray,
                    msg->encoding == enc::BGR8 ? cv::COLOR_BGR2GRAY : cv::COLOR_RGB2GRAY);
     } else {
-      ROS_WARN_THROTTLE(5.0, "flow: image encoding '%s' not supported (mono8, bgr8, rgb8)",
+      if (warnDue("encoding", 5.0)) ROS_WARN("flow: image encoding '%s' not supported (mono8, bgr8, rgb8)",
                         msg->encoding.c_str());
       finish("unsupported encoding " + msg->encoding);
       return;
     }
   } catch (const cv_bridge::Exception& e) {
-    ROS_WARN_THROTTLE(5.0, "flow: cv_bridge: %s", e.what());
+    if (warnDue("cv_bridge", 5.0)) ROS_WARN("flow: cv_bridge: %s", e.what());
     finish(std::string("cv_bridge: ") + e.what());
     return;
   }
   if (!have_info_) {
-    ROS_WARN_THROTTLE(5.0, "flow: no camera/camera_info yet: no velocity");
+    if (warnDue("no camera_info", 5.0)) ROS_WARN("flow: no camera/camera_info yet: no velocity");
     finish("no camera_info");
     return;
   }
@@ -373,7 +393,7 @@ void FlowRos::processFrame(const FrameQueue<Queued>::Frame& f, Release why_relea
       why += std::string("; gyro: ") + lookupStatusName(g);
     if (!info.has_height) why += "; " + height_why;
     if (why.rfind("first frame", 0) != 0)
-      ROS_WARN_THROTTLE(2.0, "flow: frame at %.3f gave no velocity: %s", t, why.c_str());
+      if (warnDue(reasonKey(why), 2.0)) ROS_WARN("flow: frame at %.3f gave no velocity: %s", t, why.c_str());
     finish(why);
     return;
   }

@@ -104,17 +104,17 @@ TEST(FrameQueue, WaitsForTheImuAndReleasesInStampOrder) {
   Release why;
   // arrives 10 ms after its stamp, the IMU 40 ms behind: waits
   ASSERT_EQ(q.push(frame(1.000, 1.010, 0.0, 1)), Queue::Push::kQueued);
-  EXPECT_FALSE(q.pop(0.960, 0.01, &out, &why));
+  EXPECT_FALSE(q.pop(0.960, 1.010, 0.01, &out, &why));
   // a later frame arrives first... and an earlier one after it: stamp order is kept
   ASSERT_EQ(q.push(frame(1.066, 1.076, 0.02, 3)), Queue::Push::kQueued);
   ASSERT_EQ(q.push(frame(1.033, 1.080, 0.03, 2)), Queue::Push::kQueued);
-  EXPECT_FALSE(q.pop(0.990, 0.04, &out, &why));
-  ASSERT_TRUE(q.pop(1.040, 0.05, &out, &why));  // covered
+  EXPECT_FALSE(q.pop(0.990, 1.080, 0.04, &out, &why));
+  ASSERT_TRUE(q.pop(1.040, 1.085, 0.05, &out, &why));  // covered
   EXPECT_EQ(out.data, 1);
   EXPECT_EQ(why, Release::kCovered);
-  ASSERT_TRUE(q.pop(1.040, 0.05, &out, &why));
+  ASSERT_TRUE(q.pop(1.040, 1.085, 0.05, &out, &why));
   EXPECT_EQ(out.data, 2);
-  EXPECT_FALSE(q.pop(1.040, 0.05, &out, &why));  // 1.066 not covered yet
+  EXPECT_FALSE(q.pop(1.040, 1.085, 0.05, &out, &why));  // 1.066 not covered yet
   // older than one released, or a duplicate: refused
   EXPECT_EQ(q.push(frame(1.020, 1.09, 0.06, 9)), Queue::Push::kNotAfterReleased);
   EXPECT_EQ(q.push(frame(1.033, 1.09, 0.06, 9)), Queue::Push::kNotAfterReleased);
@@ -122,14 +122,16 @@ TEST(FrameQueue, WaitsForTheImuAndReleasesInStampOrder) {
   // timeout: an image stamped more than 100 ms later has arrived
   ASSERT_EQ(q.push(frame(1.100, 1.110, 0.07, 4)), Queue::Push::kQueued);
   ASSERT_EQ(q.push(frame(1.166, 1.176, 0.08, 5)), Queue::Push::kQueued);
-  EXPECT_FALSE(q.pop(1.040, 0.09, &out, &why));
+  EXPECT_FALSE(q.pop(1.040, 1.176, 0.09, &out, &why));
   ASSERT_EQ(q.push(frame(1.170, 1.180, 0.09, 6)), Queue::Push::kQueued);  // 104 ms after 1.066
-  ASSERT_TRUE(q.pop(1.040, 0.10, &out, &why));
+  // ...but had the images overtaken the IMU in transport (the clock only 50 ms on), it waits
+  EXPECT_FALSE(q.pop(1.040, 1.126, 0.10, &out, &why));
+  ASSERT_TRUE(q.pop(1.040, 1.180, 0.10, &out, &why));
   EXPECT_EQ(out.data, 3);
   EXPECT_EQ(why, Release::kTimedOut);
-  EXPECT_FALSE(q.pop(1.040, 0.10, &out, &why));  // 1.100: 70 ms, still waits
+  EXPECT_FALSE(q.pop(1.040, 1.180, 0.10, &out, &why));  // 1.100: 70 ms, still waits
   // wall-time safety net when nothing newer arrives
-  ASSERT_TRUE(q.pop(1.040, 0.07 + 0.51, &out, &why));
+  ASSERT_TRUE(q.pop(1.040, 1.180, 0.07 + 0.51, &out, &why));
   EXPECT_EQ(out.data, 4);
   EXPECT_EQ(why, Release::kTimedOut);
 }
@@ -143,17 +145,17 @@ TEST(FrameQueue, AtItsStampAndFull) {
   // delivered at its stamp (lock-stepped simulator): the IMU after it cannot exist yet; the
   // newest sample 7 ms before is within the 20 ms extrapolation limit: goes at once
   ASSERT_EQ(q.push(frame(2.033, 2.033, 0.0, 1)), Queue::Push::kQueued);
-  ASSERT_TRUE(q.pop(2.026, 0.0, &out, &why));
+  ASSERT_TRUE(q.pop(2.026, 2.033, 0.0, &out, &why));
   EXPECT_EQ(why, Release::kAtStamp);
   // at its stamp but the IMU 30 ms behind: waits
   ASSERT_EQ(q.push(frame(2.066, 2.066, 0.0, 2)), Queue::Push::kQueued);
-  EXPECT_FALSE(q.pop(2.036, 0.0, &out, &why));
+  EXPECT_FALSE(q.pop(2.036, 2.066, 0.0, &out, &why));
   // full: the oldest goes as timed out
   q.push(frame(2.100, 2.1, 0.0, 3));
   q.push(frame(2.133, 2.14, 0.0, 4));
-  EXPECT_FALSE(q.pop(2.036, 0.0, &out, &why));
+  EXPECT_FALSE(q.pop(2.036, 2.14, 0.0, &out, &why));
   q.push(frame(2.150, 2.16, 0.0, 5));
-  ASSERT_TRUE(q.pop(2.036, 0.0, &out, &why));
+  ASSERT_TRUE(q.pop(2.036, 2.16, 0.0, &out, &why));
   EXPECT_EQ(out.data, 2);
   EXPECT_EQ(why, Release::kTimedOut);
 }

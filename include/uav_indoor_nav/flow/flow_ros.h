@@ -20,6 +20,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <chrono>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -60,6 +61,8 @@ class FlowRos {
                      std::chrono::steady_clock::time_point wall0);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   double wallNow() const;
+  bool warnDue(const std::string& key, double period_s);
+  static std::string reasonKey(const std::string& why);
 
   ros::NodeHandle nh_, pnh_;
   ros::Subscriber image_sub_, info_sub_, imu_sub_, odom_sub_, baro_sub_;
@@ -83,6 +86,7 @@ class FlowRos {
       n_refused_order_{0}, n_valid_{0};
   std::vector<double> wait_ms_;  // ring of the last 1000 waits
   std::size_t wait_next_{0};
+  std::map<std::string, double> last_warn_;  // wall time of the last warning per key
   bool have_info_{false};
   CameraIntrinsics intrinsics_;
   bool have_mount_{false};

@@ -7,8 +7,10 @@
 //               the IMU after it); the attitude is carried on from the newest sample by the gyro,
 //               within the extrapolation limit, as before;
 //   - timed out: an image stamped more than max_wait_s after it has arrived (the camera's
-//               clock moved on), or max_wait_wall_s of wall time passed since its arrival (both
-//               streams stopped), or the queue is full. The flow then uses the attitude only if
+//               clock moved on) and the ROS clock has run max_wait_s since its arrival (so a
+//               burst of images that overtook the IMU in transport does not count as time);
+//               or max_wait_wall_s of wall time passed since its arrival (the streams or the
+//               clock stopped); or the queue is full. The flow then uses the attitude only if
 //               it lies within the extrapolation limit of the newest sample, else refuses it.
 // A frame stamped at or before one already released is refused at once. ROS-free, header-only;
 // T is the image (a shared pointer to the message in the nodelet, so the wait copies nothing).
@@ -67,15 +69,17 @@ class FrameQueue {
   }
 
   /// The oldest frame, if it may go now. imu_newest: stamp of the newest IMU sample (or
-  /// -inf); wall_now: wall clock [s]. Frames come out in stamp order only.
-  bool pop(double imu_newest, double wall_now, Frame* out, Release* why) {
+  /// -inf); clock_now: ROS clock [s]; wall_now: wall clock [s]. Frames come out in stamp
+  /// order only.
+  bool pop(double imu_newest, double clock_now, double wall_now, Frame* out, Release* why) {
     if (frames_.empty()) return false;
     const Frame& h = frames_.front();
     if (imu_newest >= h.stamp) {
       *why = Release::kCovered;
     } else if (h.arrival_clock <= h.stamp && h.stamp - imu_newest <= cfg_.max_extrapolation_s) {
       *why = Release::kAtStamp;
-    } else if (newest_stamp_ - h.stamp > cfg_.max_wait_s ||
+    } else if ((newest_stamp_ - h.stamp > cfg_.max_wait_s &&
+                clock_now - h.arrival_clock > cfg_.max_wait_s) ||
                wall_now - h.arrival_wall > cfg_.max_wait_wall_s ||
                frames_.size() > cfg_.max_frames) {
       *why = Release::kTimedOut;
