@@ -78,8 +78,8 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   image_sub_ = nh_.subscribe("camera/image_raw", 10, &FlowRos::imageCb, this, nodelay);
   info_sub_ = nh_.subscribe("camera/camera_info", 5, &FlowRos::cameraInfoCb, this, nodelay);
   imu_sub_ = nh_.subscribe("imu/data", 200, &FlowRos::imuCb, this, nodelay);
-  odom_sub_ = nh_.subscribe("odom", 50, &FlowRos::odomCb, this, nodelay);
-  baro_sub_ = nh_.subscribe("baro/pressure", 50, &FlowRos::baroCb, this, nodelay);
+  odom_sub_ = nh_.subscribe("odom", 200, &FlowRos::odomCb, this, nodelay);
+  baro_sub_ = nh_.subscribe("baro/pressure", 100, &FlowRos::baroCb, this, nodelay);
   ROS_INFO("flow: images wait up to %.0f ms (stamp time; %.0f ms wall) for imu/data covering "
            "them; attitude extrapolated at most %.0f ms; camera-IMU time offset %.1f ms",
            1e3 * qc.max_wait_s, 1e3 * qc.max_wait_wall_s, 1e3 * imu_max_extrapolation,
@@ -170,9 +170,11 @@ void FlowRos::cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
   k.cy = msg->K[5];
   k.width = static_cast<int>(msg->width);
   k.height = static_cast<int>(msg->height);
-  if (!(k.fx > 0.0) || !(k.fy > 0.0) || k.width <= 0 || k.height <= 0) {
-    if (warnDue("camera_info intrinsics", 5.0)) ROS_WARN("flow: camera_info with fx %.1f fy %.1f size %dx%d ignored", k.fx, k.fy,
-                      k.width, k.height);
+  if (!(k.fx > 0.0) || !(k.fy > 0.0) || !std::isfinite(k.fx) || !std::isfinite(k.fy) ||
+      !std::isfinite(k.cx) || !std::isfinite(k.cy) || k.width <= 0 || k.height <= 0) {
+    if (warnDue("camera_info intrinsics", 5.0))
+      ROS_WARN("flow: camera_info with fx %.1f fy %.1f size %dx%d ignored", k.fx, k.fy,
+               k.width, k.height);
     return;
   }
   k.D.assign(msg->D.begin(), msg->D.end());
@@ -184,8 +186,9 @@ void FlowRos::cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
   if (!finite || (k.distorted() && (!known_model || (k.D.size() != 4 && k.D.size() != 5 &&
                                                     k.D.size() != 8 && k.D.size() != 12 &&
                                                     k.D.size() != 14)))) {
-    if (warnDue("camera_info distortion", 5.0)) ROS_WARN("flow: camera_info distortion '%s' with %zu coefficients%s ignored",
-                      msg->distortion_model.c_str(), k.D.size(), finite ? "" : " (not finite)");
+    if (warnDue("camera_info distortion", 5.0))
+      ROS_WARN("flow: camera_info distortion '%s' with %zu coefficients%s ignored",
+               msg->distortion_model.c_str(), k.D.size(), finite ? "" : " (not finite)");
     return;
   }
   if (k.distorted() && (!have_info_ || !intrinsics_.distorted()))
@@ -202,8 +205,9 @@ void FlowRos::imuCb(const sensor_msgs::ImuConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!attitude_.add(msg->header.stamp.toSec(), Eigen::Quaterniond(o.w, o.x, o.y, o.z),
                      Eigen::Vector3d(w.x, w.y, w.z)))
-    if (warnDue("imu/data stamp", 5.0)) ROS_WARN("flow: imu/data sample at %.3f ignored (stamp not increasing or not finite)",
-                      msg->header.stamp.toSec());
+    if (warnDue("imu/data stamp", 5.0))
+      ROS_WARN("flow: imu/data sample at %.3f ignored (stamp not increasing or not finite)",
+               msg->header.stamp.toSec());
   releaseFrames();
 }
 
@@ -215,8 +219,9 @@ void FlowRos::odomCb(const nav_msgs::OdometryConstPtr& msg) {
 void FlowRos::baroCb(const sensor_msgs::FluidPressureConstPtr& msg) {
   const double t = msg->header.stamp.toSec(), p = msg->fluid_pressure;
   if (!(p > 0.0) || !std::isfinite(p)) {
-    if (warnDue("baro/pressure value", 5.0)) ROS_WARN("flow: baro/pressure %.1f Pa at %.3f ignored (not a positive number)",
-                      p, t);
+    if (warnDue("baro/pressure value", 5.0))
+      ROS_WARN("flow: baro/pressure %.1f Pa at %.3f ignored (not a positive number)",
+               p, t);
     return;
   }
   std::lock_guard<std::mutex> lock(mutex_);
@@ -235,14 +240,17 @@ void FlowRos::baroCb(const sensor_msgs::FluidPressureConstPtr& msg) {
 }
 
 bool FlowRos::heightAt(double t, double* h, std::string* why) {
-  if (odom_height_.lookup(t, h) == LookupStatus::kOk) return true;
+  const LookupStatus o = odom_height_.lookup(t, h);
+  if (o == LookupStatus::kOk) return true;
   const LookupStatus b = baro_height_.lookup(t, h);
   if (b == LookupStatus::kOk) {
     if (!odom_height_.empty())
-      if (warnDue("odom height", 5.0)) ROS_WARN("flow: odom height not available at %.3f: using barometer height", t);
+      if (warnDue("odom height", 5.0))
+        ROS_WARN("flow: odom height not available at %.3f: using barometer height", t);
     return true;
   }
-  *why = std::string("no height from odom or baro/pressure (") + lookupStatusName(b) + ")";
+  *why = std::string("no height: odom ") + lookupStatusName(o) + ", baro/pressure " +
+         lookupStatusName(b);
   return false;
 }
 
@@ -261,10 +269,10 @@ void FlowRos::updateMounting() {
              camera_frame_.c_str(), m.t_bc.x(), m.t_bc.y(), m.t_bc.z());
   } catch (const tf2::TransformException& e) {
     if (latest_image_t_ - first_image_t_ < mount_wait_s_) return;  // static TF may be on its way
-    if (warnDue("tf mounting", 10.0)) ROS_WARN(
-                      "flow: no TF %s -> %s (%s): using the default mounting, looking straight "
-                      "down at the body origin",
-                      base_frame_.c_str(), camera_frame_.c_str(), e.what());
+    if (warnDue("tf mounting", 10.0))
+      ROS_WARN("flow: no TF %s -> %s (%s): using the default mounting, looking straight down at "
+               "the body origin",
+               base_frame_.c_str(), camera_frame_.c_str(), e.what());
   }
 }
 
@@ -294,7 +302,8 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
     queue_.lastReleased(&last);
     char buf[160];
     if (pushed == FrameQueue<Queued>::Push::kDuplicate)
-      std::snprintf(buf, sizeof(buf), "stamp %.6f already waiting: refused", msg->header.stamp.toSec());
+      std::snprintf(buf, sizeof(buf), "stamp %.6f already waiting: refused",
+                    msg->header.stamp.toSec());
     else
       std::snprintf(buf, sizeof(buf),
                     "stamp %.6f not after the last processed frame %.6f: refused (out of order)",
@@ -342,8 +351,9 @@ void FlowRos::processFrame(const FrameQueue<Queued>::Frame& f, Release why_relea
       cv::cvtColor(shared->image, gray,
                    msg->encoding == enc::BGR8 ? cv::COLOR_BGR2GRAY : cv::COLOR_RGB2GRAY);
     } else {
-      if (warnDue("encoding", 5.0)) ROS_WARN("flow: image encoding '%s' not supported (mono8, bgr8, rgb8)",
-                        msg->encoding.c_str());
+      if (warnDue("encoding", 5.0))
+        ROS_WARN("flow: image encoding '%s' not supported (mono8, bgr8, rgb8)",
+                 msg->encoding.c_str());
       finish("unsupported encoding " + msg->encoding);
       return;
     }
@@ -393,7 +403,8 @@ void FlowRos::processFrame(const FrameQueue<Queued>::Frame& f, Release why_relea
       why += std::string("; gyro: ") + lookupStatusName(g);
     if (!info.has_height) why += "; " + height_why;
     if (why.rfind("first frame", 0) != 0)
-      if (warnDue(reasonKey(why), 2.0)) ROS_WARN("flow: frame at %.3f gave no velocity: %s", t, why.c_str());
+      if (warnDue(reasonKey(why), 2.0))
+        ROS_WARN("flow: frame at %.3f gave no velocity: %s", t, why.c_str());
     finish(why);
     return;
   }

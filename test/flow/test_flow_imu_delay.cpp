@@ -16,7 +16,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <deque>
+#include <iterator>
 #include <map>
+#include <set>
 #include <vector>
 
 #include "uav_indoor_nav/FlowStatus.h"
@@ -28,6 +30,7 @@ namespace {
 
 const double kVx = 0.3, kVy = 0.15, kHeight = 1.5;  // world ENU velocity, level flight
 const double kCameraDelay = 0.010;                  // image delivered after its stamp [s]
+const double kWait = 0.1;                           // the flow's imu_wait_s (default)
 
 struct Case {
   const char* name;
@@ -87,7 +90,7 @@ class Driver {
     flushImu();
     const int counted = static_cast<int>(seconds * 1000.0 + 0.5);
     const int steps = counted + static_cast<int>(tail_s * 1000.0 + 0.5);
-    const ros::WallTime wall0 = ros::WallTime::now();
+    ros::WallTime wall0 = ros::WallTime::now();
     for (int k = 0; k < steps && ros::ok(); ++k) {
       ++ms_;
       const double now = ms_ * 1e-3;
@@ -107,11 +110,19 @@ class Driver {
       // deliver IMU: the oldest burst once its newest sample is c.imu_delay_s old
       while (static_cast<int>(pending_imu_.size()) >= c.burst &&
              now + 1e-9 >= pending_imu_[c.burst - 1] + c.imu_delay_s) {
+        // A frame whose wait is over (a frame stamped 100 ms after it was published and the
+        // clock ran 100 ms since it arrived) must be reported timed out before the IMU that
+        // would cover it arrives: wait for its status first.
+        waitForTimedOut(pending_imu_[c.burst - 1], now);
         for (int i = 0; i < c.burst; ++i) {
           publishImu(pending_imu_.front());
           pending_imu_.pop_front();
         }
       }
+      // A frame the delivered IMU covers must be released now: before sim time moves on
+      // (which could time it out), wait for its status. The machine is shared and loaded; this
+      // keeps the outcome independent of how fast the flow's callbacks get the CPU.
+      if (waitForCovered()) wall0 = ros::WallTime::now() - ros::WallDuration((k + 1) * 1e-3);
       // camera frame n at round(n * 1000 / 30) ms, delivered kCameraDelay later
       const long n_next = frame_ + 1;
       const long stamp_ms = (n_next * 1000 + 15) / 30;
@@ -121,6 +132,8 @@ class Driver {
         publishImage(ts);
         if (k < counted) out.stamps.push_back(ts);
         published_wall_[ts] = ros::WallTime::now();
+        unanswered_.insert(ts);
+        newest_image_ = ts;
       }
       ros::spinOnce();
       const ros::WallTime due = wall0 + ros::WallDuration((k + 1) * 1e-3);  // real-time pacing
@@ -153,7 +166,37 @@ class Driver {
       pending_imu_.pop_front();
     }
   }
+  // Waits (wall, bounded) for the status of every published frame the delivered IMU covers.
+  // Returns whether it had to wait.
+  bool waitForCovered() {
+    bool waited = false;
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(10.0);
+    while (ros::ok() && ros::WallTime::now() < end) {
+      ros::spinOnce();
+      for (auto it = unanswered_.begin(); it != unanswered_.end();)
+        it = statuses_.count(*it) ? unanswered_.erase(it) : std::next(it);
+      if (unanswered_.empty() || *unanswered_.begin() > newest_imu_) return waited;
+      waited = true;
+      ros::WallDuration(0.0005).sleep();
+    }
+    return waited;
+  }
+  void waitForTimedOut(double imu_stamp, double now) {
+    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(10.0);
+    auto due = [&]() {
+      for (double t : unanswered_)
+        if (t <= imu_stamp && newest_image_ - t > kWait && now - (t + kCameraDelay) > kWait &&
+            !statuses_.count(t))
+          return true;
+      return false;
+    };
+    while (ros::ok() && ros::WallTime::now() < end && due()) {
+      ros::spinOnce();
+      ros::WallDuration(0.0005).sleep();
+    }
+  }
   void publishImu(double t) {
+    newest_imu_ = t;
     sensor_msgs::ImuPtr imu(new sensor_msgs::Imu);
     imu->header.stamp = ros::Time(t);
     imu->header.frame_id = "base_link";
@@ -189,6 +232,8 @@ class Driver {
   std::deque<double> pending_imu_;
   std::map<double, std::pair<uav_indoor_nav::FlowStatus, ros::WallTime>> statuses_;
   std::map<double, ros::WallTime> published_wall_;
+  std::set<double> unanswered_;  // published frames without a status yet
+  double newest_imu_{-1.0}, newest_image_{-1.0};
 };
 
 Driver* driver = nullptr;

@@ -15,6 +15,7 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <set>
+#include <vector>
 
 #include "uav_indoor_nav/FlowStatus.h"
 #include "uav_indoor_nav/flow/synthetic_floor.h"
@@ -50,14 +51,14 @@ class Feeder {
     return false;
   }
 
-  void publishInfo() {
+  void publishInfo(const std::vector<double>& D = {0, 0, 0, 0, 0}) {
     sensor_msgs::CameraInfoPtr ci(new sensor_msgs::CameraInfo);
     ci->width = K_.width;
     ci->height = K_.height;
     ci->K = {K_.fx, 0, K_.cx, 0, K_.fy, K_.cy, 0, 0, 1};
     ci->P = {K_.fx, 0, K_.cx, 0, 0, K_.fy, K_.cy, 0, 0, 0, 1, 0};
     ci->distortion_model = "plumb_bob";
-    ci->D = {0, 0, 0, 0, 0};
+    ci->D = D;
     info_pub_.publish(ci);
   }
 
@@ -277,6 +278,29 @@ TEST(FlowNodelet, ImuGap) {
     ASSERT_TRUE(feeder->feed(feeder->render(t), "mono8", t, &st));
   }
   expectGoodFrames("mono8", 3);
+}
+
+TEST(FlowNodelet, StampsOutOfOrderAreRefusedWithAReason) {
+  expectGoodFrames("mono8", 2);
+  uav_indoor_nav::FlowStatus st;
+  const double t_old = t_now - 0.25;  // older than frames already processed
+  ASSERT_TRUE(feeder->feed(feeder->render(t_old), "mono8", t_old, &st));
+  EXPECT_EQ(st.quality, 0.0f);
+  EXPECT_NE(st.message.find("out of order"), std::string::npos) << st.message;
+  expectGoodFrames("mono8", 3);
+}
+
+// A camera_info with a malformed distortion (NaN, or a length no model has) is refused: the
+// flow keeps the intrinsics it has and its frames stay good.
+TEST(FlowNodelet, MalformedDistortionIsIgnored) {
+  expectGoodFrames("mono8", 2);
+  for (const std::vector<double>& D : {std::vector<double>{-0.3, NAN, 0, 0, 0},
+                                       std::vector<double>{-0.3, 0.1, 0.01}}) {
+    feeder->publishInfo(D);
+    expectGoodFrames("mono8", 4);
+  }
+  feeder->publishInfo();
+  expectGoodFrames("mono8", 2);
 }
 
 TEST(FlowNodelet, NoTwistForBadFramesAndNoNaN) {

@@ -150,12 +150,15 @@ TEST(FrameQueue, AtItsStampAndFull) {
   // at its stamp but the IMU 30 ms behind: waits
   ASSERT_EQ(q.push(frame(2.066, 2.066, 0.0, 2)), Queue::Push::kQueued);
   EXPECT_FALSE(q.pop(2.036, 2.066, 0.0, &out, &why));
+  // and once the clock has passed its stamp it waits for the IMU to cover it, even when the
+  // newest sample comes within the extrapolation limit
+  EXPECT_FALSE(q.pop(2.050, 2.080, 0.0, &out, &why));
   // full: the oldest goes as timed out
   q.push(frame(2.100, 2.1, 0.0, 3));
   q.push(frame(2.133, 2.14, 0.0, 4));
-  EXPECT_FALSE(q.pop(2.036, 2.14, 0.0, &out, &why));
+  EXPECT_FALSE(q.pop(2.050, 2.14, 0.0, &out, &why));
   q.push(frame(2.150, 2.16, 0.0, 5));
-  ASSERT_TRUE(q.pop(2.036, 2.16, 0.0, &out, &why));
+  ASSERT_TRUE(q.pop(2.050, 2.16, 0.0, &out, &why));
   EXPECT_EQ(out.data, 2);
   EXPECT_EQ(why, Release::kTimedOut);
 }

@@ -2,8 +2,8 @@
 // (issue 18). A camera is stamped at exposure and delivered tens of ms later; an AHRS delivers
 // late and in bursts. A frame is released when
 //   - covered:  the newest IMU sample is at or after its stamp (attitude interpolated), or
-//   - at stamp: it arrived while the clock had not yet passed its stamp, so no IMU sample after
-//               it can exist yet (a lock-stepped simulator publishes the image at its stamp and
+//   - at stamp: it arrived, and is looked at, while the clock has not yet passed its stamp, so
+//               no IMU sample after it can exist yet (a lock-stepped simulator publishes the image at its stamp and
 //               the IMU after it); the attitude is carried on from the newest sample by the gyro,
 //               within the extrapolation limit, as before;
 //   - timed out: an image stamped more than max_wait_s after it has arrived (the camera's
@@ -76,7 +76,8 @@ class FrameQueue {
     const Frame& h = frames_.front();
     if (imu_newest >= h.stamp) {
       *why = Release::kCovered;
-    } else if (h.arrival_clock <= h.stamp && h.stamp - imu_newest <= cfg_.max_extrapolation_s) {
+    } else if (h.arrival_clock <= h.stamp && clock_now <= h.stamp &&
+               h.stamp - imu_newest <= cfg_.max_extrapolation_s) {
       *why = Release::kAtStamp;
     } else if ((newest_stamp_ - h.stamp > cfg_.max_wait_s &&
                 clock_now - h.arrival_clock > cfg_.max_wait_s) ||
