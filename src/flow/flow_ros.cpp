@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 namespace uav_indoor_nav {
@@ -197,6 +198,7 @@ void FlowRos::cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
   intrinsics_ = k;
   have_info_ = true;
   flow_->setIntrinsics(k);
+  releaseFrames();
 }
 
 void FlowRos::imuCb(const sensor_msgs::ImuConstPtr& msg) {
@@ -322,7 +324,11 @@ void FlowRos::releaseFrames() {
   FrameQueue<Queued>::Frame f;
   Release why;
   const double clock_now = ros::Time::now().toSec();
-  while (queue_.pop(attitude_.newestStamp(), clock_now, wallNow(), &f, &why)) processFrame(f, why);
+  // Without camera_info yet, frames wait for it as for the IMU (it comes with the images; a
+  // replay may deliver the first images before it); a timeout reports "no camera_info".
+  const double imu_newest =
+      have_info_ ? attitude_.newestStamp() : -std::numeric_limits<double>::infinity();
+  while (queue_.pop(imu_newest, clock_now, wallNow(), &f, &why)) processFrame(f, why);
 }
 
 void FlowRos::processFrame(const FrameQueue<Queued>::Frame& f, Release why_released) {

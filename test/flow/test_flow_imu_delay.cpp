@@ -1,6 +1,6 @@
 // rostest (issue 18): FlowNodelet in a real nodelet manager on sim time this test drives
 // (/clock, 1 ms steps, paced at real time). Images of a level camera moving at a known
-// velocity, 30 Hz, delivered 10 ms after their stamp; imu/data at 100 Hz delivered late by
+// velocity, 30 Hz, delivered 10 (30) ms after their stamp; imu/data at 100 Hz delivered late by
 // 0, 5, 20, 50 ms, in bursts of 10 samples, and later than the flow's wait bound (100 ms).
 // Within the bound no frame may be lost; beyond it every frame must be reported as timed
 // out and none may use attitude extrapolated past the 20 ms limit. Prints the added
@@ -21,6 +21,7 @@
 #include <set>
 #include <vector>
 
+#include "flow_test_io.h"
 #include "uav_indoor_nav/FlowStatus.h"
 #include "uav_indoor_nav/flow/synthetic_floor.h"
 
@@ -29,13 +30,16 @@ using namespace uav_indoor_nav::flow;
 namespace {
 
 const double kVx = 0.3, kVy = 0.15, kHeight = 1.5;  // world ENU velocity, level flight
-const double kCameraDelay = 0.010;                  // image delivered after its stamp [s]
+// Images are delivered 10 ms after their stamp within the bound (the flow must wait for the
+// IMU) and 30 ms after it beyond (as the realistic twin delivers them; a flow whose clock lags
+// the driver's by less than that under load still sees a frame that arrived after its stamp).
 const double kWait = 0.1;                           // the flow's imu_wait_s (default)
 
 struct Case {
   const char* name;
   double imu_delay_s;
-  int burst;  // samples delivered together (1 = one by one)
+  int burst;                   // samples delivered together (1 = one by one)
+  double camera_delay_s{0.010};  // image delivered after its stamp [s]
 };
 
 struct Outcome {
@@ -58,27 +62,18 @@ class Driver {
   }
 
   bool waitForConnections(double timeout) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
-    while (ros::ok() && ros::WallTime::now() < end) {
-      if (image_pub_.getNumSubscribers() > 0 && imu_pub_.getNumSubscribers() > 0 &&
-          odom_pub_.getNumSubscribers() > 0 && info_pub_.getNumSubscribers() > 0 &&
-          clock_pub_.getNumSubscribers() > 0 && status_sub_.getNumPublishers() > 0)
-        return true;
-      ros::WallDuration(0.01).sleep();  // polling a condition, not guessing at timing
-    }
-    return false;
+    auto connected = [this]() {
+      return image_pub_.getNumSubscribers() > 0 &&
+             imu_pub_.getNumSubscribers() > 0 &&
+             odom_pub_.getNumSubscribers() > 0 &&
+             info_pub_.getNumSubscribers() > 0 &&
+             clock_pub_.getNumSubscribers() > 0 &&
+             status_sub_.getNumPublishers() > 0;
+    };
+    return flow_test::waitFor(connected, timeout);
   }
 
-  void publishInfo() {
-    sensor_msgs::CameraInfoPtr ci(new sensor_msgs::CameraInfo);
-    ci->width = K_.width;
-    ci->height = K_.height;
-    ci->K = {K_.fx, 0, K_.cx, 0, K_.fy, K_.cy, 0, 0, 1};
-    ci->P = {K_.fx, 0, K_.cx, 0, 0, K_.fy, K_.cy, 0, 0, 0, 1, 0};
-    ci->distortion_model = "plumb_bob";
-    ci->D = {0, 0, 0, 0, 0};
-    info_pub_.publish(ci);
-  }
+  void publishInfo() { info_pub_.publish(flow_test::cameraInfo(K_)); }
 
   // Runs sim time for `seconds` under case c (1 ms steps paced at real time): images and odom
   // on time, IMU late by c.imu_delay_s and in bursts of c.burst.
@@ -88,6 +83,7 @@ class Driver {
     Outcome out;
     // IMU samples not yet delivered from the previous case go now (stamps stay in order).
     flushImu();
+    camera_delay_ = c.camera_delay_s;
     const int counted = static_cast<int>(seconds * 1000.0 + 0.5);
     const int steps = counted + static_cast<int>(tail_s * 1000.0 + 0.5);
     ros::WallTime wall0 = ros::WallTime::now();
@@ -123,10 +119,10 @@ class Driver {
       // (which could time it out), wait for its status. The machine is shared and loaded; this
       // keeps the outcome independent of how fast the flow's callbacks get the CPU.
       if (waitForCovered()) wall0 = ros::WallTime::now() - ros::WallDuration((k + 1) * 1e-3);
-      // camera frame n at round(n * 1000 / 30) ms, delivered kCameraDelay later
+      // camera frame n at round(n * 1000 / 30) ms, delivered c.camera_delay_s later
       const long n_next = frame_ + 1;
       const long stamp_ms = (n_next * 1000 + 15) / 30;
-      if (ms_ == stamp_ms + static_cast<long>(kCameraDelay * 1000.0 + 0.5)) {
+      if (ms_ >= stamp_ms + static_cast<long>(c.camera_delay_s * 1000.0 + 0.5)) {
         frame_ = n_next;
         const double ts = ros::Time(stamp_ms * 1e-3).toSec();  // as the status will carry it
         publishImage(ts);
@@ -185,7 +181,7 @@ class Driver {
     const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(10.0);
     auto due = [&]() {
       for (double t : unanswered_)
-        if (t <= imu_stamp && newest_image_ - t > kWait && now - (t + kCameraDelay) > kWait &&
+        if (t <= imu_stamp && newest_image_ - t > kWait && now - (t + camera_delay_) > kWait &&
             !statuses_.count(t))
           return true;
       return false;
@@ -233,7 +229,7 @@ class Driver {
   std::map<double, std::pair<uav_indoor_nav::FlowStatus, ros::WallTime>> statuses_;
   std::map<double, ros::WallTime> published_wall_;
   std::set<double> unanswered_;  // published frames without a status yet
-  double newest_imu_{-1.0}, newest_image_{-1.0};
+  double newest_imu_{-1.0}, newest_image_{-1.0}, camera_delay_{0.010};
 };
 
 Driver* driver = nullptr;
@@ -282,7 +278,8 @@ TEST(FlowImuDelay, WithinTheBoundNoFrameIsLost) {
 }
 
 TEST(FlowImuDelay, BeyondTheBoundEveryFrameTimesOut) {
-  for (const Case& c : {Case{"imu 150 ms late", 0.150, 1}, Case{"imu 400 ms late", 0.400, 1}}) {
+  for (const Case& c : {Case{"imu 150 ms late", 0.150, 1, 0.030},
+                        Case{"imu 400 ms late", 0.400, 1, 0.030}}) {
     const Outcome o = driver->run(c, 1.5);
     ASSERT_EQ(o.status.size(), o.stamps.size()) << c.name << ": a frame got no flow/status";
     const std::vector<double> frames = settled(o, 0.5);

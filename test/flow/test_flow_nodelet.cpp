@@ -17,6 +17,7 @@
 #include <set>
 #include <vector>
 
+#include "flow_test_io.h"
 #include "uav_indoor_nav/FlowStatus.h"
 #include "uav_indoor_nav/flow/synthetic_floor.h"
 
@@ -40,26 +41,19 @@ class Feeder {
   }
 
   bool waitForConnections(double timeout) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
-    while (ros::ok() && ros::WallTime::now() < end) {
-      if (image_pub_.getNumSubscribers() > 0 && imu_pub_.getNumSubscribers() > 0 &&
-          odom_pub_.getNumSubscribers() > 0 && info_pub_.getNumSubscribers() > 0 &&
-          status_sub_.getNumPublishers() > 0 && twist_sub_.getNumPublishers() > 0)
-        return true;
-      ros::WallDuration(0.01).sleep();  // polling a condition, not guessing at timing
-    }
-    return false;
+    auto connected = [this]() {
+      return image_pub_.getNumSubscribers() > 0 &&
+             imu_pub_.getNumSubscribers() > 0 &&
+             odom_pub_.getNumSubscribers() > 0 &&
+             info_pub_.getNumSubscribers() > 0 &&
+             status_sub_.getNumPublishers() > 0 &&
+             twist_sub_.getNumPublishers() > 0;
+    };
+    return flow_test::waitFor(connected, timeout);
   }
 
   void publishInfo(const std::vector<double>& D = {0, 0, 0, 0, 0}) {
-    sensor_msgs::CameraInfoPtr ci(new sensor_msgs::CameraInfo);
-    ci->width = K_.width;
-    ci->height = K_.height;
-    ci->K = {K_.fx, 0, K_.cx, 0, K_.fy, K_.cy, 0, 0, 1};
-    ci->P = {K_.fx, 0, K_.cx, 0, 0, K_.fy, K_.cy, 0, 0, 0, 1, 0};
-    ci->distortion_model = "plumb_bob";
-    ci->D = D;
-    info_pub_.publish(ci);
+    info_pub_.publish(flow_test::cameraInfo(K_, D));
   }
 
   // IMU (level, at rest in attitude) and odom height at 100 Hz up to t_end, skipping
