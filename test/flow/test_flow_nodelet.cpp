@@ -15,7 +15,9 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <set>
+#include <vector>
 
+#include "flow_test_io.h"
 #include "uav_indoor_nav/FlowStatus.h"
 #include "uav_indoor_nav/flow/synthetic_floor.h"
 
@@ -39,26 +41,19 @@ class Feeder {
   }
 
   bool waitForConnections(double timeout) {
-    const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
-    while (ros::ok() && ros::WallTime::now() < end) {
-      if (image_pub_.getNumSubscribers() > 0 && imu_pub_.getNumSubscribers() > 0 &&
-          odom_pub_.getNumSubscribers() > 0 && info_pub_.getNumSubscribers() > 0 &&
-          status_sub_.getNumPublishers() > 0 && twist_sub_.getNumPublishers() > 0)
-        return true;
-      ros::WallDuration(0.01).sleep();  // polling a condition, not guessing at timing
-    }
-    return false;
+    auto connected = [this]() {
+      return image_pub_.getNumSubscribers() > 0 &&
+             imu_pub_.getNumSubscribers() > 0 &&
+             odom_pub_.getNumSubscribers() > 0 &&
+             info_pub_.getNumSubscribers() > 0 &&
+             status_sub_.getNumPublishers() > 0 &&
+             twist_sub_.getNumPublishers() > 0;
+    };
+    return flow_test::waitFor(connected, timeout);
   }
 
-  void publishInfo() {
-    sensor_msgs::CameraInfoPtr ci(new sensor_msgs::CameraInfo);
-    ci->width = K_.width;
-    ci->height = K_.height;
-    ci->K = {K_.fx, 0, K_.cx, 0, K_.fy, K_.cy, 0, 0, 1};
-    ci->P = {K_.fx, 0, K_.cx, 0, 0, K_.fy, K_.cy, 0, 0, 0, 1, 0};
-    ci->distortion_model = "plumb_bob";
-    ci->D = {0, 0, 0, 0, 0};
-    info_pub_.publish(ci);
+  void publishInfo(const std::vector<double>& D = {0, 0, 0, 0, 0}) {
+    info_pub_.publish(flow_test::cameraInfo(K_, D));
   }
 
   // IMU (level, at rest in attitude) and odom height at 100 Hz up to t_end, skipping
@@ -277,6 +272,29 @@ TEST(FlowNodelet, ImuGap) {
     ASSERT_TRUE(feeder->feed(feeder->render(t), "mono8", t, &st));
   }
   expectGoodFrames("mono8", 3);
+}
+
+TEST(FlowNodelet, StampsOutOfOrderAreRefusedWithAReason) {
+  expectGoodFrames("mono8", 2);
+  uav_indoor_nav::FlowStatus st;
+  const double t_old = t_now - 0.25;  // older than frames already processed
+  ASSERT_TRUE(feeder->feed(feeder->render(t_old), "mono8", t_old, &st));
+  EXPECT_EQ(st.quality, 0.0f);
+  EXPECT_NE(st.message.find("out of order"), std::string::npos) << st.message;
+  expectGoodFrames("mono8", 3);
+}
+
+// A camera_info with a malformed distortion (NaN, or a length no model has) is refused: the
+// flow keeps the intrinsics it has and its frames stay good.
+TEST(FlowNodelet, MalformedDistortionIsIgnored) {
+  expectGoodFrames("mono8", 2);
+  for (const std::vector<double>& D : {std::vector<double>{-0.3, NAN, 0, 0, 0},
+                                       std::vector<double>{-0.3, 0.1, 0.01}}) {
+    feeder->publishInfo(D);
+    expectGoodFrames("mono8", 4);
+  }
+  feeder->publishInfo();
+  expectGoodFrames("mono8", 2);
 }
 
 TEST(FlowNodelet, NoTwistForBadFramesAndNoNaN) {
