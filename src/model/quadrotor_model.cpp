@@ -53,6 +53,7 @@ void QuadrotorModel::reset(const Eigen::Vector3d& position_ned, double yaw_ned) 
   last_u_ = StickInput{};
   kick_accel_.setZero();
   kick_left_ = 0.0;
+  external_accel_.setZero();
 }
 
 void QuadrotorModel::step(const StickInput& u_in) {
@@ -80,6 +81,10 @@ void QuadrotorModel::step(const StickInput& u_in) {
   position_.z() += w_inf * dt_ + (w0 - w_inf) * (1.0 - heave_a_) / p_.h5_pole;
   velocity_.z() = w1;
   yaw_ = frames::wrapAngle(yaw_ + p_.h4_gain * u.ped * dt_);
+  if (external_accel_.squaredNorm() > 0.0) {  // constant over the step (its effect on v decays
+    position_ += 0.5 * external_accel_ * dt_ * dt_;  // through the drag pole next step)
+    velocity_ += external_accel_ * dt_;
+  }
   if (kick_left_ > 0.0) {  // constant extra acceleration for tau <= dt of this step
     const double tau = std::min(dt_, kick_left_);
     position_ += kick_accel_ * tau * (dt_ - 0.5 * tau);
@@ -119,7 +124,7 @@ Eigen::Vector3d QuadrotorModel::accelerationNed() const {
   Eigen::Vector3d a;
   a.head<2>() = -p_.h2_pole * velocity_.head<2>() + p_.h2_gain * (angle(x_lon_) * fwd + angle(x_lat_) * right);
   a.z() = -p_.h5_pole * velocity_.z() + p_.h5_gain * last_u_.col;
-  return a + kick_accel_;
+  return a + kick_accel_ + external_accel_;
 }
 
 Eigen::Vector3d QuadrotorModel::specificForceFrd() const {

@@ -4,7 +4,7 @@ add_library(uav_world src/simulator/world.cpp)
 target_link_libraries(uav_world mrpt::maps yaml-cpp ${OpenCV_LIBRARIES})
 
 # Sensors: laser, camera (headless EGL), IMU/AHRS, barometer (ROS-free).
-add_library(uav_sim_sensors src/simulator/sensors.cpp)
+add_library(uav_sim_sensors src/simulator/sensors.cpp src/simulator/realism.cpp)
 target_link_libraries(uav_sim_sensors uav_world uav_model mrpt::maps mrpt::obs mrpt::opengl yaml-cpp ${OpenCV_LIBRARIES})
 
 if(CATKIN_ENABLE_TESTING)
@@ -34,6 +34,10 @@ install(TARGETS bench_simulator RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINA
 
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_sim_simulation test/simulator/test_simulation.cpp LIBS uav_sim_core)
+  uav_add_gtest(test_sim_realism test/simulator/test_realism.cpp LIBS uav_sim_core)
+  if(TARGET test_sim_realism)
+    target_compile_definitions(test_sim_realism PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endif()
   if(TARGET test_sim_simulation)
     target_compile_definitions(test_sim_simulation PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endif()

@@ -16,6 +16,7 @@
 #include <mrpt/opengl/CSetOfTriangles.h>
 #include <mrpt/poses/CPose2D.h>
 #include <mrpt/poses/CPose3D.h>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -56,6 +57,104 @@ void LaserSimulator::scan(const Pose2D& pose, std::vector<float>& ranges) {
     r = static_cast<float>(refineHit(pose, angleMin() + i * angleIncrement(), r));
     if (cfg_.noise) r += noise(rng_);
     ranges[i] = r > cfg_.range_max ? inf : (r < cfg_.range_min ? -inf : r);
+  }
+}
+
+double LaserSimulator::walk(double x, double y, double a, double t, double t_end, bool* x_face) const {
+  const double res = world_.resolution(), dx = std::cos(a), dy = std::sin(a);
+  const double gx = (x - world_.originX()) / res, gy = (y - world_.originY()) / res;
+  const cv::Mat& cells = world_.cells();
+  auto blocked = [&](int cx, int cy) {
+    if (cx < 0 || cy < 0 || cx >= cells.cols || cy >= cells.rows) return true;
+    return cells.at<unsigned char>(cells.rows - 1 - cy, cx) != static_cast<unsigned char>(Cell::Free);
+  };
+  const double px = gx + dx * t / res, py = gy + dy * t / res;
+  int cx = static_cast<int>(std::floor(px)), cy = static_cast<int>(std::floor(py));
+  const double inf = std::numeric_limits<double>::infinity();
+  if (blocked(cx, cy)) return t;
+  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+  const double tdx = std::abs(dx) > 1e-12 ? res / std::abs(dx) : inf, tdy = std::abs(dy) > 1e-12 ? res / std::abs(dy) : inf;
+  double tx = std::abs(dx) > 1e-12 ? t + ((sx > 0 ? (cx + 1 - px) : (px - cx)) * res) / std::abs(dx) : inf;
+  double ty = std::abs(dy) > 1e-12 ? t + ((sy > 0 ? (cy + 1 - py) : (py - cy)) * res) / std::abs(dy) : inf;
+  while (true) {
+    bool xf;
+    if (tx < ty) {
+      t = tx, tx += tdx, cx += sx, xf = true;
+    } else {
+      t = ty, ty += tdy, cy += sy, xf = false;
+    }
+    if (t > t_end) return inf;
+    if (blocked(cx, cy)) {
+      if (x_face) *x_face = xf;
+      return t;
+    }
+  }
+}
+
+void LaserSimulator::scan3d(const Eigen::Isometry3d& T, const LaserRealism& r, std::mt19937& rrng,
+                            std::vector<float>& ranges) {
+  const Eigen::Vector3d o = T.translation();
+  const Eigen::Vector3d xa = T.linear().col(0);
+  const double yaw = std::atan2(xa.y(), xa.x());
+  // The level scan at the projected heading gives a coarse horizontal range per azimuth.
+  std::vector<float> level;
+  {
+    auto& s = impl_->scan;
+    const mrpt::poses::CPose2D p(o.x() - world_.originX(), o.y() - world_.originY(), yaw);
+    world_.gridMap().laserScanSimulator(s, p, 0.6f, static_cast<size_t>(cfg_.beams), 0.0f);
+    level.resize(static_cast<size_t>(cfg_.beams));
+    for (size_t i = 0; i < level.size(); ++i)
+      level[i] = s.getScanRangeValidity(i) ? s.getScanRange(i) : std::numeric_limits<float>::infinity();
+  }
+  ranges.resize(static_cast<size_t>(cfg_.beams));
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const float inf = std::numeric_limits<float>::infinity();
+  const double res = world_.resolution(), H = world_.wall_height, C = std::max(r.ceiling_height_m, H);
+  const double cs = std::cos(r.grazing_start_deg * M_PI / 180.0), cf = std::cos(r.grazing_full_deg * M_PI / 180.0);
+  for (size_t i = 0; i < ranges.size(); ++i) {
+    const double b = angleMin() + i * angleIncrement();
+    const Eigen::Vector3d d = T.linear() * Eigen::Vector3d(std::cos(b), std::sin(b), 0.0);
+    const double c = std::hypot(d.x(), d.y());
+    double range = std::numeric_limits<double>::infinity(), cos_inc = 1.0;
+    if (c > 1e-6) {
+      const double az = std::atan2(d.y(), d.x());
+      const double rel = std::remainder(az - yaw - angleMin(), 2.0 * M_PI);
+      const long j = std::lround((rel < 0 ? rel + 2.0 * M_PI : rel) / angleIncrement());
+      const double t_max = cfg_.range_max * c;
+      bool xf = false;
+      double th = std::numeric_limits<double>::infinity();
+      if (j >= 0 && j < cfg_.beams && std::isfinite(level[j])) th = walk(o.x(), o.y(), az, std::max(0.0, level[j] - 8 * res), level[j] + 8 * res, &xf);
+      if (!std::isfinite(th)) th = walk(o.x(), o.y(), az, 0.0, t_max, &xf);
+      if (std::isfinite(th)) {
+        const double z = o.z() + d.z() * th / c;
+        if (z >= 0.0 && z <= H) {
+          range = th / c;
+          cos_inc = std::abs(xf ? d.x() : d.y());
+        }
+      }
+    }
+    if (!std::isfinite(range) || o.z() + d.z() * range > C || o.z() + d.z() * range < 0.0) {
+      // Above or below the walls: the floor or the ceiling.
+      if (d.z() < -1e-9) range = o.z() / -d.z(), cos_inc = -d.z();
+      else if (d.z() > 1e-9) range = (C - o.z()) / d.z(), cos_inc = d.z();
+      else range = std::numeric_limits<double>::infinity();
+    }
+    // Always two draws per beam, so the sequence does not depend on the geometry.
+    const double n = n01(rrng), u = u01(rrng);
+    if (!std::isfinite(range) || range > cfg_.range_max) {
+      ranges[i] = inf;
+      continue;
+    }
+    const double graze = std::min(1.0, std::max(0.0, (cs - cos_inc) / std::max(cs - cf, 1e-9)));
+    if (u < r.dropout_probability + (1.0 - r.dropout_probability) * graze * graze * (3.0 - 2.0 * graze)) {
+      ranges[i] = inf;  // no return
+      continue;
+    }
+    const double sigma = (cfg_.range_sigma + r.range_sigma_per_m * range) *
+                         std::min(5.0, 1.0 + r.grazing_sigma_gain * (1.0 / std::max(cos_inc, 1e-3) - 1.0));
+    const double v = range + (cfg_.noise ? sigma * n : 0.0);
+    ranges[i] = static_cast<float>(v < cfg_.range_min ? -inf : v);
   }
 }
 
@@ -142,6 +241,12 @@ struct CameraSimulator::Impl {
   std::unique_ptr<mrpt::opengl::CFBORender> fbo;
   mrpt::img::CImage rgb;
   std::vector<int16_t> noise_table;  // seeded Gaussian pixel noise, sampled at random offsets
+  // Realism: the pinhole canvas the distorted image is resampled from, and per-frame buffers.
+  CameraIntrinsics canvas;
+  cv::Mat map1, map2;     // output (distorted) pixel -> canvas pixel (cv::remap, fixed point)
+  cv::Mat vignetting;     // CV_32F gain per output pixel
+  cv::Mat grey, f32, blurred, noise;
+  cv::RNG noise_rng;
 };
 
 namespace {
@@ -241,10 +346,14 @@ mrpt::opengl::CSetOfTriangles::Ptr makeWalls(const World& w) {
 
 }  // namespace
 
-CameraSimulator::CameraSimulator(const World& world, const CameraIntrinsics& K, const CameraConfig& cfg)
+CameraSimulator::CameraSimulator(const World& world, const CameraIntrinsics& K, const CameraConfig& cfg,
+                                 const CameraRealism* realism, unsigned realism_seed)
     : K_(K), cfg_(cfg), rng_(cfg.seed), impl_(std::make_unique<Impl>()) {
+  impl_->canvas = K;
+  if (realism) setupRealism(*realism, realism_seed);
+  const CameraIntrinsics& C = impl_->canvas;  // the pinhole image rendered
   try {
-    impl_->fbo = std::make_unique<mrpt::opengl::CFBORender>(static_cast<unsigned>(K.width), static_cast<unsigned>(K.height));
+    impl_->fbo = std::make_unique<mrpt::opengl::CFBORender>(static_cast<unsigned>(C.width), static_cast<unsigned>(C.height));
   } catch (const std::exception& e) {
     std::string m = e.what();
     const auto nl = m.find('\n');
@@ -260,13 +369,13 @@ CameraSimulator::CameraSimulator(const World& world, const CameraIntrinsics& K, 
 
   auto& cam = impl_->fbo->getCamera(impl_->scene);
   mrpt::img::TCamera tc;
-  tc.ncols = static_cast<uint32_t>(K.width);
-  tc.nrows = static_cast<uint32_t>(K.height);
-  tc.setIntrinsicParamsFromValues(K.fx, K.fy, K.cx, K.cy);
+  tc.ncols = static_cast<uint32_t>(C.width);
+  tc.nrows = static_cast<uint32_t>(C.height);
+  tc.setIntrinsicParamsFromValues(C.fx, C.fy, C.cx, C.cy);
   cam.set6DOFMode(true);
   cam.setProjectiveFromPinhole(tc);
 
-  if (cfg_.noise) {
+  if (cfg_.noise && !real_) {
     const size_t n = static_cast<size_t>(K.width) * K.height;
     impl_->noise_table.resize(4 * n);
     std::normal_distribution<double> g(0.0, cfg_.pixel_sigma);
@@ -276,12 +385,17 @@ CameraSimulator::CameraSimulator(const World& world, const CameraIntrinsics& K, 
 
 CameraSimulator::~CameraSimulator() = default;
 
-void CameraSimulator::render(const Eigen::Isometry3d& T, cv::Mat& out) {
+void CameraSimulator::renderPinhole(const Eigen::Isometry3d& T, mrpt::img::CImage& rgb) {
   mrpt::math::CMatrixDouble44 m;
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) m(r, c) = T.matrix()(r, c);
   impl_->fbo->getCamera(impl_->scene).setPose(mrpt::poses::CPose3D(m));
-  impl_->fbo->render_RGB(impl_->scene, impl_->rgb);
+  impl_->fbo->render_RGB(impl_->scene, rgb);
+}
+
+void CameraSimulator::render(const Eigen::Isometry3d& T, cv::Mat& out) {
+  if (real_) throw std::logic_error("camera simulator: realism is on; call renderReal");
+  renderPinhole(T, impl_->rgb);
   const cv::Mat& bgr = impl_->rgb.asCvMatRef();
   out.create(K_.height, K_.width, CV_8UC1);
   if (bgr.channels() == 3)
@@ -294,6 +408,106 @@ void CameraSimulator::render(const Eigen::Isometry3d& T, cv::Mat& out) {
     const cv::Mat noise(K_.height, K_.width, CV_16SC1, impl_->noise_table.data() + offset);
     cv::add(out, noise, out, cv::noArray(), CV_8U);  // saturating
   }
+}
+
+void CameraSimulator::setupRealism(const CameraRealism& r, unsigned seed) {
+  real_ = true;
+  realism_ = r;
+  real_rng_.seed(seed);
+  impl_->noise_rng = cv::RNG(static_cast<uint64_t>(seed) * 2654435761ull + 1ull);
+  gain_ = GaussMarkov(r.exposure_gain_rms, r.exposure_gain_tau_s, real_rng_);
+  const cv::Matx33d K(K_.fx, 0, K_.cx, 0, K_.fy, K_.cy, 0, 0, 1);
+  const std::vector<double> D(r.distortion.begin(), r.distortion.end());
+  // Every output pixel's undistorted normalised point: where it looks through the lens.
+  std::vector<cv::Point2f> px, und;
+  px.reserve(static_cast<size_t>(K_.width) * K_.height);
+  for (int v = 0; v < K_.height; ++v)
+    for (int u = 0; u < K_.width; ++u) px.emplace_back(static_cast<float>(u), static_cast<float>(v));
+  cv::undistortPoints(px, und, K, D, cv::noArray(), cv::noArray(),
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-9));
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (const auto& p : und) {
+    x0 = std::min<double>(x0, p.x), x1 = std::max<double>(x1, p.x);
+    y0 = std::min<double>(y0, p.y), y1 = std::max<double>(y1, p.y);
+  }
+  CameraIntrinsics& C = impl_->canvas;
+  C = K_;
+  C.cx = -x0 * K_.fx + 2.0;
+  C.cy = -y0 * K_.fy + 2.0;
+  C.width = static_cast<int>(std::ceil((x1 - x0) * K_.fx)) + 5;
+  C.height = static_cast<int>(std::ceil((y1 - y0) * K_.fy)) + 5;
+  if (C.width > 4 * K_.width || C.height > 4 * K_.height)
+    throw std::runtime_error("camera simulator: distortion too strong (the lens would see past 4x the image)");
+  cv::Mat mx(K_.height, K_.width, CV_32FC1), my(K_.height, K_.width, CV_32FC1);
+  for (int v = 0, i = 0; v < K_.height; ++v)
+    for (int u = 0; u < K_.width; ++u, ++i) {
+      mx.at<float>(v, u) = static_cast<float>(C.fx * und[i].x + C.cx);
+      my.at<float>(v, u) = static_cast<float>(C.fy * und[i].y + C.cy);
+    }
+  cv::convertMaps(mx, my, impl_->map1, impl_->map2, CV_16SC2);
+  // Vignetting: 1 - loss (r / r_corner)^4 (close to a cos^4 fall-off of a wide lens).
+  impl_->vignetting.create(K_.height, K_.width, CV_32FC1);
+  const double rc2 = std::pow(std::max(K_.cx, K_.width - 1 - K_.cx), 2) + std::pow(std::max(K_.cy, K_.height - 1 - K_.cy), 2);
+  for (int v = 0; v < K_.height; ++v)
+    for (int u = 0; u < K_.width; ++u) {
+      const double q = (std::pow(u - K_.cx, 2) + std::pow(v - K_.cy, 2)) / rc2;
+      impl_->vignetting.at<float>(v, u) = static_cast<float>(1.0 - r.vignetting_corner_loss * q * q);
+    }
+}
+
+Eigen::Vector2d CameraSimulator::centreMotionPx(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const {
+  const Eigen::Vector3d o = a.translation(), d = a.linear().col(2);
+  if (!(d.z() < -1e-6) || !(o.z() > 0.0)) return Eigen::Vector2d::Zero();
+  const Eigen::Vector3d P = o + (-o.z() / d.z()) * d;  // floor point on the optical axis
+  const Eigen::Vector3d pa = a.inverse() * P, pb = b.inverse() * P;
+  if (!(pb.z() > 1e-6)) return Eigen::Vector2d::Zero();
+  return {K_.fx * (pb.x() / pb.z() - pa.x() / pa.z()), K_.fy * (pb.y() / pb.z() - pa.y() / pa.z())};
+}
+
+void CameraSimulator::renderReal(const Eigen::Isometry3d& T_start, const Eigen::Isometry3d& T_mid,
+                                 const Eigen::Isometry3d& T_end, double dt, cv::Mat& out) {
+  if (!real_) throw std::logic_error("camera simulator: realism is off; call render");
+  Impl& I = *impl_;
+  renderPinhole(T_mid, I.rgb);
+  const cv::Mat& bgr = I.rgb.asCvMatRef();
+  if (bgr.channels() == 3)
+    cv::cvtColor(bgr, I.grey, cv::COLOR_BGR2GRAY);
+  else
+    bgr.copyTo(I.grey);
+  cv::Mat lens;
+  cv::remap(I.grey, lens, I.map1, I.map2, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  lens.convertTo(I.f32, CV_32F);
+  // Motion blur: a line kernel along the image motion of the centre over the exposure.
+  if (realism_.motion_blur) {
+    const Eigen::Vector2d m = centreMotionPx(T_start, T_end);
+    const double L = m.norm();
+    if (L >= 0.5) {
+      const int h = static_cast<int>(std::ceil(0.5 * L)) + 1, n = std::max(2, static_cast<int>(std::ceil(4.0 * L)));
+      cv::Mat k = cv::Mat::zeros(2 * h + 1, 2 * h + 1, CV_32F);
+      for (int i = 0; i < n; ++i) {  // bilinear splats of n points spread evenly along the path
+        const double s = (i + 0.5) / n - 0.5, x = h + s * m.x(), y = h + s * m.y();
+        const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+        const double fx = x - x0, fy = y - y0;
+        k.at<float>(y0, x0) += static_cast<float>((1 - fx) * (1 - fy));
+        k.at<float>(y0, x0 + 1) += static_cast<float>(fx * (1 - fy));
+        k.at<float>(y0 + 1, x0) += static_cast<float>((1 - fx) * fy);
+        k.at<float>(y0 + 1, x0 + 1) += static_cast<float>(fx * fy);
+      }
+      k /= cv::sum(k)[0];
+      cv::filter2D(I.f32, I.blurred, CV_32F, k, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+      std::swap(I.f32, I.blurred);
+    }
+  }
+  // Auto-exposure gain and vignetting, then fresh sensor noise.
+  const double g = 1.0 + gain_.step(dt, real_rng_);
+  cv::multiply(I.f32, I.vignetting, I.f32, g);
+  if (cfg_.noise) {
+    I.noise.create(K_.height, K_.width, CV_32F);
+    I.noise_rng.fill(I.noise, cv::RNG::NORMAL, 0.0, cfg_.pixel_sigma);
+    I.f32 += I.noise;
+  }
+  out.create(K_.height, K_.width, CV_8UC1);
+  I.f32.convertTo(out, CV_8U);  // rounds and saturates
 }
 
 // ================================================================ IMU / AHRS
@@ -311,6 +525,21 @@ ImuSimulator::ImuSimulator(const ImuConfig& cfg, double start_yaw_map)
   }
 }
 
+void ImuSimulator::enableRealism(const AhrsRealism& r, unsigned tilt_seed, unsigned vibration_seed) {
+  real_ = true;
+  realism_ = r;
+  tilt_rng_.seed(tilt_seed);
+  vib_rng_.seed(vibration_seed);
+  const double sigma = r.tilt_error_rms_deg * M_PI / 180.0;
+  gm_roll_ = GaussMarkov(sigma, r.tilt_error_tau_s, tilt_rng_);
+  gm_pitch_ = GaussMarkov(sigma, r.tilt_error_tau_s, tilt_rng_);
+  freq_wander_ = GaussMarkov(r.rotor_frequency_jitter_hz, 2.0, vib_rng_);
+  std::uniform_real_distribution<double> ph(0.0, 2.0 * M_PI);
+  accel_phase_ = Eigen::Vector3d(ph(vib_rng_), ph(vib_rng_), ph(vib_rng_));
+  gyro_phase_ = Eigen::Vector3d(ph(vib_rng_), ph(vib_rng_), ph(vib_rng_));
+  phase_ = ph(vib_rng_);
+}
+
 ImuSample ImuSimulator::sample(const model::QuadrotorModel& m, double dt) {
   ImuSample s;
   frames::Euler e = frames::eulerNedFrdToEnuFlu({m.roll(), m.pitch(), m.yaw()});
@@ -323,9 +552,24 @@ ImuSample ImuSimulator::sample(const model::QuadrotorModel& m, double dt) {
     yaw_drift_ += yaw_drift_rate_ * dt;
     s.linear_acceleration_flu += accel_bias_ + cfg_.accel_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
     s.angular_velocity_flu += gyro_bias_ + cfg_.gyro_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
-    e.roll += roll_bias_ + cfg_.roll_pitch_sigma * n01_(rng_);
-    e.pitch += pitch_bias_ + cfg_.roll_pitch_sigma * n01_(rng_);
+    const double n_roll = n01_(rng_), n_pitch = n01_(rng_);  // drawn either way: same sequence
+    if (!real_) {
+      e.roll += roll_bias_ + cfg_.roll_pitch_sigma * n_roll;
+      e.pitch += pitch_bias_ + cfg_.roll_pitch_sigma * n_pitch;
+    }
     e.yaw = frames::wrapAngle(e.yaw + yaw_drift_ + cfg_.yaw_sigma * n01_(rng_));
+  }
+  if (real_) {
+    // The AHRS filter's error: slowly varying, correlated over tens of seconds.
+    e.roll += gm_roll_.step(dt, tilt_rng_);
+    e.pitch += gm_pitch_.step(dt, tilt_rng_);
+    // Rotor vibration at the blade-pass frequency, sampled (and so aliased) at the IMU rate.
+    const double f = realism_.rotor_frequency_hz + freq_wander_.step(dt, vib_rng_);
+    phase_ = std::fmod(phase_ + 2.0 * M_PI * f * dt, 2.0 * M_PI);
+    for (int i = 0; i < 3; ++i) {
+      s.linear_acceleration_flu[i] += realism_.accel_vibration_mps2 * std::sin(phase_ + accel_phase_[i]);
+      s.angular_velocity_flu[i] += realism_.gyro_vibration_radps * std::sin(phase_ + gyro_phase_[i]);
+    }
   }
   s.orientation_odom_flu = Eigen::Quaterniond(frames::eulerToMatrix(e)).normalized();
   return s;
@@ -340,6 +584,29 @@ double pressureFromBaroHeight(double height_up, double p0) {
 }
 
 BaroSimulator::BaroSimulator(const BaroConfig& cfg) : cfg_(cfg), rng_(cfg.seed) {}
+
+void BaroSimulator::enableRealism(const BaroRealism& r, unsigned seed) {
+  real_ = true;
+  realism_ = r;
+  real_rng_.seed(seed);
+  ventilation_ = GaussMarkov(r.ventilation_rms_pa, r.ventilation_tau_s, real_rng_);
+}
+
+double BaroSimulator::sample(double height_up, double dt, double horizontal_speed) {
+  double p = sample(height_up, dt);
+  if (real_) {
+    std::normal_distribution<double> n01(0.0, 1.0);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    temperature_ += realism_.temperature_drift_pa_per_s * dt;
+    door_ *= std::exp(-dt / realism_.door_decay_s);
+    if (u01(real_rng_) < realism_.door_events_per_min / 60.0 * dt) door_ += realism_.door_step_pa * n01(real_rng_);
+    // Rotor wash over the static port: a lower reading (higher apparent height) with speed.
+    real_offset_ = temperature_ + ventilation_.step(dt, real_rng_) + door_ -
+                   realism_.rotor_wash_pa_per_mps2 * horizontal_speed * horizontal_speed;
+    p += real_offset_;
+  }
+  return p;
+}
 
 double BaroSimulator::sample(double height_up, double dt) {
   double p = pressureFromBaroHeight(height_up, cfg_.p0);

@@ -27,7 +27,7 @@ Eigen::Isometry3d SimulationConfig::defaultCameraMount() {
 }
 
 Simulation::Simulation(World world, const CameraIntrinsics& intrinsics, const SimulationConfig& cfg)
-    : world_(std::move(world)), K_(intrinsics), cfg_(cfg), model_(model::ModelParams{}, cfg.dt) {
+    : world_(std::move(world)), K_(intrinsics), cfg_(cfg), model_(cfg.vehicle.model, cfg.dt) {
   if (!(cfg_.flight_height > 0.0)) throw std::invalid_argument("simulation: flight_height must be > 0");
   if (cfg_.imu_every < 1 || cfg_.baro_every < 1 || cfg_.truth_every < 1 || cfg_.scan_every < 1 || !(cfg_.camera_rate > 0.0))
     throw std::invalid_argument("simulation: sensor periods must be >= 1 step and the camera rate > 0");
@@ -40,16 +40,105 @@ Simulation::Simulation(World world, const CameraIntrinsics& intrinsics, const Si
   const Pose2D& s = world_.start_pose;
   model_.reset(frames::enuToNed(Eigen::Vector3d(s.x, s.y, cfg_.flight_height)), frames::yawEnuToNed(s.yaw));
   laser_ = std::make_unique<LaserSimulator>(world_, cfg_.laser);
-  if (cfg_.camera) camera_ = std::make_unique<CameraSimulator>(world_, K_, cfg_.camera_cfg);
+  if (cfg_.camera)
+    camera_ = std::make_unique<CameraSimulator>(world_, K_, cfg_.camera_cfg,
+                                                cfg_.realism.camera.enabled ? &cfg_.realism.camera : nullptr,
+                                                realismSeed(cfg_.seed, RealismPart::kCamera));
   imu_ = std::make_unique<ImuSimulator>(cfg_.imu, s.yaw);
   baro_ = std::make_unique<BaroSimulator>(cfg_.baro);
+
+  // Realism parts, each on its own generator (realism.h).
+  const RealismConfig& r = cfg_.realism;
+  const double delay_s = (r.timing.enabled ? r.timing.control_delay_s : 0.0) + cfg_.vehicle.actuator_delay_s;
+  command_delay_ns_ = std::llround(delay_s * 1e9);
+  if (r.ahrs.enabled)
+    imu_->enableRealism(r.ahrs, realismSeed(cfg_.seed, RealismPart::kAhrs), realismSeed(cfg_.seed, RealismPart::kVibration));
+  if (r.baro.enabled) baro_->enableRealism(r.baro, realismSeed(cfg_.seed, RealismPart::kBaro));
+  laser_rng_.seed(realismSeed(cfg_.seed, RealismPart::kLaser));
+  draft_rng_.seed(realismSeed(cfg_.seed, RealismPart::kDraft));
+  if (r.draft.enabled) {
+    draft_x_ = GaussMarkov(r.draft.speed_rms_mps, r.draft.tau_s, draft_rng_);
+    draft_y_ = GaussMarkov(r.draft.speed_rms_mps, r.draft.tau_s, draft_rng_);
+  }
+  onboard_laser_ = cfg_.base_to_laser;
+  onboard_camera_ = cfg_.base_to_camera;
+  onboard_K_ = K_;
+  if (r.calibration.enabled) {
+    calib_rng_.seed(realismSeed(cfg_.seed, RealismPart::kCalibration));
+    onboard_laser_ = perturbMount(cfg_.base_to_laser, r.calibration, calib_rng_);
+    onboard_camera_ = perturbMount(cfg_.base_to_camera, r.calibration, calib_rng_);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    onboard_K_.fx *= 1.0 + r.calibration.focal_error * n01(calib_rng_);
+    onboard_K_.fy *= 1.0 + r.calibration.focal_error * n01(calib_rng_);
+    onboard_K_.cx += r.calibration.principal_point_px * n01(calib_rng_);
+    onboard_K_.cy += r.calibration.principal_point_px * n01(calib_rng_);
+  }
+  history_.push_back(bodyPose());
+}
+
+std::array<double, 5> Simulation::distortion() const {
+  if (cfg_.realism.camera.enabled) return cfg_.realism.camera.distortion;
+  return {{0.0, 0.0, 0.0, 0.0, 0.0}};
+}
+
+void Simulation::command(const model::StickInput& u, int64_t stamp_ns) {
+  commands_.emplace_back(stamp_ns + command_delay_ns_, u);
+}
+
+Due Simulation::step() {
+  const int64_t now = static_cast<int64_t>(timeNs());
+  while (!commands_.empty() && commands_.front().first <= now) {
+    applied_ = commands_.front().second;
+    commands_.pop_front();
+  }
+  return step(applied_);
+}
+
+FrameTiming Simulation::frameTiming() const {
+  const TimingRealism& t = cfg_.realism.timing;
+  FrameTiming f;
+  const int64_t now = static_cast<int64_t>(timeNs());
+  if (!t.enabled) {
+    f.mid_exposure_ns = f.stamp_ns = f.release_ns = now;
+    return f;
+  }
+  // The frame tick is the end of the exposure.
+  f.mid_exposure_ns = now - std::llround(0.5 * t.exposure_s * 1e9);
+  f.stamp_ns = f.mid_exposure_ns + std::llround(t.camera_clock_offset_s * 1e9);
+  f.release_ns = f.mid_exposure_ns + std::llround(t.camera_latency_s * 1e9);
+  return f;
+}
+
+int64_t Simulation::imuLatencyNs() const {
+  return cfg_.realism.timing.enabled ? std::llround(cfg_.realism.timing.ahrs_latency_s * 1e9) : 0;
+}
+
+Eigen::Isometry3d Simulation::bodyPoseAgo(double age_s) const {
+  const long k = std::max(0L, std::lround(age_s / cfg_.dt));
+  const size_t i = static_cast<size_t>(std::min<long>(k, static_cast<long>(history_.size()) - 1));
+  return history_[history_.size() - 1 - i];
 }
 
 Simulation::~Simulation() = default;
 
 Due Simulation::step(const model::StickInput& u) {
+  const RealismConfig& r = cfg_.realism;
+  if (r.draft.enabled || cfg_.vehicle.drag_quadratic_per_m > 0.0) {
+    // Draft through the linear drag the model already has, and the quadratic drag of the air
+    // speed: a = p2 w - c |v - w| (v - w), horizontal.
+    Eigen::Vector2d w_enu = Eigen::Vector2d::Zero();
+    if (r.draft.enabled) w_enu = Eigen::Vector2d(draft_x_.step(cfg_.dt, draft_rng_), draft_y_.step(cfg_.dt, draft_rng_));
+    const Eigen::Vector3d w_ned = frames::enuToNed(Eigen::Vector3d(w_enu.x(), w_enu.y(), 0.0));
+    Eigen::Vector3d v_air = model_.velocityNed() - w_ned;
+    v_air.z() = 0.0;
+    Eigen::Vector3d a = cfg_.vehicle.model.h2_pole * w_ned - cfg_.vehicle.drag_quadratic_per_m * v_air.norm() * v_air;
+    a.z() = 0.0;
+    model_.setExternalAccelerationNed(a);
+  }
   model_.step(u);
   ++steps_;
+  history_.push_back(bodyPose());
+  if (history_.size() > 101) history_.pop_front();
   Due d;
   const uint64_t k = steps_;
   if (!pushed_ && cfg_.push_at >= 0.0 && time() >= cfg_.push_at - 1e-9) {
@@ -75,6 +164,8 @@ Due Simulation::step(const model::StickInput& u) {
 ImuSample Simulation::imu() { return imu_->sample(model_, cfg_.imu_every * cfg_.dt); }
 
 double Simulation::pressure() {
+  if (cfg_.realism.baro.enabled)
+    return baro_->sample(-model_.positionNed().z(), cfg_.baro_every * cfg_.dt, model_.velocityNed().head<2>().norm());
   return baro_->sample(-model_.positionNed().z(), cfg_.baro_every * cfg_.dt);
 }
 
@@ -86,6 +177,10 @@ Eigen::Isometry3d Simulation::bodyPose() const {
 }
 
 void Simulation::scan(std::vector<float>& ranges) {
+  if (cfg_.realism.laser.enabled) {
+    laser_->scan3d(bodyPose() * cfg_.base_to_laser, cfg_.realism.laser, laser_rng_, ranges);
+    return;
+  }
   // The laser is a 2D scanner: its planar pose (walls are vertical, tilt is ignored).
   const Eigen::Isometry3d T = bodyPose() * cfg_.base_to_laser;
   const Eigen::Vector3d x_axis = T.linear().col(0);
@@ -94,7 +189,16 @@ void Simulation::scan(std::vector<float>& ranges) {
 
 void Simulation::render(cv::Mat& out) {
   if (!camera_) throw std::logic_error("simulation: camera disabled");
-  camera_->render(bodyPose() * cfg_.base_to_camera, out);
+  if (!cfg_.realism.camera.enabled) {
+    camera_->render(bodyPose() * cfg_.base_to_camera, out);
+    return;
+  }
+  // Exposure e ends at the frame tick; rendered at mid-exposure, blurred over it.
+  const TimingRealism& t = cfg_.realism.timing;
+  const double e = t.exposure_s, mid = t.enabled ? 0.5 * e : 0.0;
+  const Eigen::Isometry3d& M = cfg_.base_to_camera;
+  camera_->renderReal(bodyPoseAgo(mid + 0.5 * e) * M, bodyPoseAgo(mid) * M, bodyPoseAgo(std::max(0.0, mid - 0.5 * e)) * M,
+                      1.0 / cfg_.camera_rate, out);
 }
 
 Truth Simulation::truth() const {

@@ -46,6 +46,9 @@ class QuadrotorModel {
   /// constant extra acceleration over `duration` [s] (so the accelerometer feels it, as it
   /// would feel a real shove); duration <= 0: an instantaneous jump no sensor feels.
   void applyVelocityKick(const Eigen::Vector3d& dv_ned, double duration = 0.0);
+  /// An extra world acceleration [m/s^2] (draft, quadratic drag), held constant over the
+  /// following steps until set again; felt by the accelerometer. Zero by default.
+  void setExternalAccelerationNed(const Eigen::Vector3d& a_ned) { external_accel_ = a_ned; }
 
   double dt() const { return dt_; }
   double time() const { return time_; }
@@ -83,6 +86,7 @@ class QuadrotorModel {
   StickInput last_u_;
   Eigen::Vector3d kick_accel_ = Eigen::Vector3d::Zero();  // [m/s^2], while kick_left_ > 0
   double kick_left_ = 0.0;                                 // [s]
+  Eigen::Vector3d external_accel_ = Eigen::Vector3d::Zero();  // [m/s^2]
   double heave_a_ = 0.0, heave_b_ = 0.0;
 };
 

@@ -12,7 +12,14 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+namespace mrpt {
+namespace img {
+class CImage;
+}
+}  // namespace mrpt
+
 #include "uav_indoor_nav/model/quadrotor_model.h"
+#include "uav_indoor_nav/simulator/realism.h"
 #include "uav_indoor_nav/simulator/world.h"
 
 namespace uav_indoor_nav {
@@ -36,12 +43,21 @@ class LaserSimulator {
   /// Fills ranges (resized to beams) [m]: no return within range_max -> +inf,
   /// closer than range_min -> -inf (REP-117).
   void scan(const Pose2D& laser_pose_map, std::vector<float>& ranges);
+  /// Realism (LaserRealism): every beam cast in 3-D from the tilted scan plane at the laser
+  /// frame's full pose in the map; walls from the floor (z = 0) to wall_height, a floor and a
+  /// ceiling; grazing-incidence dropouts (+inf, no return) and range-growing noise from the
+  /// part's own generator (seed).
+  void scan3d(const Eigen::Isometry3d& T_map_laser, const LaserRealism& realism, std::mt19937& realism_rng,
+              std::vector<float>& ranges);
   double angleMin() const { return -0.5 * cfg_.fov; }
   double angleIncrement() const { return cfg_.fov / (cfg_.beams - 1); }
   const LaserConfig& config() const { return cfg_; }
 
  private:
   double refineHit(const Pose2D& pose, double beam_angle, double coarse) const;
+  /// Exact cell walk along azimuth a from horizontal distance t0 to t1; the hit distance, or
+  /// +inf; *x_face: the face crossed was normal to x.
+  double walk(double x, double y, double a, double t0, double t1, bool* x_face) const;
   const World& world_;
   LaserConfig cfg_;
   std::mt19937 rng_;
@@ -50,7 +66,8 @@ class LaserSimulator {
 };
 
 // ---------------------------------------------------------------- camera
-/// Pinhole intrinsics (no distortion is simulated).
+/// Pinhole intrinsics of the camera file (its distortion must be zero: the lens distortion of
+/// the twin is a realism part, CameraRealism::distortion).
 struct CameraIntrinsics {
   int width = 640, height = 480;
   double fx = 457.0, fy = 457.0, cx = 319.5, cy = 239.5;
@@ -73,17 +90,36 @@ struct CameraConfig {
 class CameraSimulator {
  public:
   /// Throws std::runtime_error if the EGL context cannot be created.
-  CameraSimulator(const World& world, const CameraIntrinsics& intrinsics, const CameraConfig& cfg);
+  /// realism (optional): CameraRealism on, from its own generator seeded with realism_seed.
+  CameraSimulator(const World& world, const CameraIntrinsics& intrinsics, const CameraConfig& cfg,
+                  const CameraRealism* realism = nullptr, unsigned realism_seed = 0);
   ~CameraSimulator();
   /// pose: camera optical frame in the map (T_map_optical). out: CV_8UC1 of width x height,
   /// written in place (it may wrap a message buffer).
   void render(const Eigen::Isometry3d& T_map_optical, cv::Mat& out);
   const CameraIntrinsics& intrinsics() const { return K_; }
 
+  /// A realistic frame: rendered at the mid-exposure pose, blurred along the image motion from
+  /// exposure start to end (if motion_blur), distorted (plumb_bob), auto-exposure gain and
+  /// vignetting, fresh pixel noise. dt: time since the previous frame [s].
+  void renderReal(const Eigen::Isometry3d& T_start, const Eigen::Isometry3d& T_mid, const Eigen::Isometry3d& T_end,
+                  double dt, cv::Mat& out);
+  /// Image motion of the image centre [px] between two optical poses, for the floor (z = 0) seen
+  /// along the optical axis of `a`; zero if it does not look at the floor.
+  Eigen::Vector2d centreMotionPx(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const;
+  /// Last auto-exposure gain applied (1 = nominal).
+  double exposureGain() const { return gain_.value() + 1.0; }
+
  private:
+  void renderPinhole(const Eigen::Isometry3d& T, mrpt::img::CImage& rgb);
+  void setupRealism(const CameraRealism& r, unsigned seed);  // before the renderer exists
   CameraIntrinsics K_;
   CameraConfig cfg_;
   std::mt19937 rng_;
+  bool real_ = false;
+  CameraRealism realism_;
+  std::mt19937 real_rng_;
+  GaussMarkov gain_;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
@@ -119,8 +155,19 @@ class ImuSimulator {
   ImuSimulator(const ImuConfig& cfg, double start_yaw_map);
   /// dt: time since the previous sample [s] (drives the bias walk and yaw drift).
   ImuSample sample(const model::QuadrotorModel& m, double dt);
+  /// Realism (AhrsRealism): Gauss-Markov tilt error instead of constant bias + white noise, and
+  /// rotor vibration; each from its own generator (seeds), before the first sample.
+  void enableRealism(const AhrsRealism& r, unsigned tilt_seed, unsigned vibration_seed);
+  /// Current tilt error (roll, pitch) [rad] the realism adds.
+  Eigen::Vector2d tiltError() const { return {gm_roll_.value(), gm_pitch_.value()}; }
 
  private:
+  bool real_ = false;
+  AhrsRealism realism_;
+  std::mt19937 tilt_rng_, vib_rng_;
+  GaussMarkov gm_roll_, gm_pitch_, freq_wander_;
+  Eigen::Vector3d accel_phase_ = Eigen::Vector3d::Zero(), gyro_phase_ = Eigen::Vector3d::Zero();
+  double phase_ = 0.0;  // [rad] rotor phase
   ImuConfig cfg_;
   double start_yaw_;
   std::mt19937 rng_;
@@ -148,8 +195,18 @@ class BaroSimulator {
   explicit BaroSimulator(const BaroConfig& cfg);
   /// height_up: height above the floor [m]; dt since the previous sample [s]. Returns Pa.
   double sample(double height_up, double dt);
+  /// With realism: also the horizontal speed [m/s] for the rotor-wash offset.
+  double sample(double height_up, double dt, double horizontal_speed);
+  void enableRealism(const BaroRealism& r, unsigned seed);
+  /// Pressure the realism adds at the last sample [Pa].
+  double realismOffset() const { return real_offset_; }
 
  private:
+  bool real_ = false;
+  BaroRealism realism_;
+  std::mt19937 real_rng_;
+  GaussMarkov ventilation_;
+  double temperature_ = 0.0, door_ = 0.0, real_offset_ = 0.0;
   BaroConfig cfg_;
   std::mt19937 rng_;
   std::normal_distribution<double> n01_{0.0, 1.0};

@@ -4,6 +4,9 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
+#include <random>
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -11,6 +14,8 @@
 #include <opencv2/core.hpp>
 
 #include "uav_indoor_nav/model/quadrotor_model.h"
+#include "uav_indoor_nav/model/vehicle.h"
+#include "uav_indoor_nav/simulator/realism.h"
 #include "uav_indoor_nav/simulator/sensors.h"
 #include "uav_indoor_nav/simulator/world.h"
 
@@ -37,6 +42,10 @@ struct SimulationConfig {
   CameraConfig camera_cfg;
   ImuConfig imu;
   BaroConfig baro;
+  /// The airframe flown (config/vehicles/<name>.yaml); default: the paper's model exactly.
+  model::VehicleParams vehicle;
+  /// Realism parts (config/realism/<profile>.yaml); default: all off (the ideal twin).
+  RealismConfig realism;
 
   static Eigen::Isometry3d defaultLaserMount();
   static Eigen::Isometry3d defaultCameraMount();
@@ -45,6 +54,13 @@ struct SimulationConfig {
 /// What became due at the current time, after a step.
 struct Due {
   bool imu = false, baro = false, truth = false, scan = false, image = false, push = false;
+};
+
+/// When a camera frame exists and what the onboard side is told: stamps in the IMU's clock [ns].
+struct FrameTiming {
+  int64_t mid_exposure_ns = 0;  // true mid-exposure time
+  int64_t stamp_ns = 0;         // header stamp: mid-exposure in the camera's clock (offset hidden)
+  int64_t release_ns = 0;       // when the image reaches the onboard side
 };
 
 /// Ground truth in ROS conventions: pose of base_link_truth (FLU) in the map (ENU), twist in
@@ -65,6 +81,17 @@ class Simulation {
 
   /// Advances one dt with the stick input held; returns what is due at the new time.
   Due step(const model::StickInput& u);
+  /// A control input computed from the state stamped stamp_ns; it acts from
+  /// stamp + control delay (TimingRealism) + the vehicle's actuator delay on.
+  void command(const model::StickInput& u, int64_t stamp_ns);
+  /// Advances one dt with the latest commanded input that is due (hover sticks before any).
+  Due step();
+  /// The input step() applies next and the total command-to-rotor delay [ns].
+  const model::StickInput& appliedInput() const { return applied_; }
+  int64_t commandDelayNs() const { return command_delay_ns_; }
+  /// Timing of the frame due now (call when due.image) and the AHRS delivery delay [ns].
+  FrameTiming frameTiming() const;
+  int64_t imuLatencyNs() const;
 
   uint64_t steps() const { return steps_; }
   double time() const { return steps_ * cfg_.dt; }  // [s]
@@ -76,6 +103,16 @@ class Simulation {
   void scan(std::vector<float>& ranges);  // when due.scan
   void render(cv::Mat& out);              // when due.image; out CV_8UC1, may wrap a buffer
   Truth truth() const;
+  /// What the onboard side is told (CalibrationRealism): mountings and intrinsics, and the
+  /// camera's distortion (plumb_bob k1 k2 p1 p2 k3; zero without camera realism).
+  const Eigen::Isometry3d& onboardLaserMount() const { return onboard_laser_; }
+  const Eigen::Isometry3d& onboardCameraMount() const { return onboard_camera_; }
+  const CameraIntrinsics& onboardIntrinsics() const { return onboard_K_; }
+  std::array<double, 5> distortion() const;
+  /// The draft (air velocity) in the map, ENU [m/s].
+  Eigen::Vector2d draft() const { return {draft_x_.value(), draft_y_.value()}; }
+  /// Body pose (FLU in ENU) at t - age_s, from the last 100 ms (clamped).
+  Eigen::Isometry3d bodyPoseAgo(double age_s) const;
 
   const World& world() const { return world_; }
   const model::QuadrotorModel& model() const { return model_; }
@@ -96,6 +133,15 @@ class Simulation {
   std::unique_ptr<BaroSimulator> baro_;
   uint64_t steps_ = 0;
   bool pushed_ = false;
+  // Realism state.
+  int64_t command_delay_ns_ = 0;
+  std::deque<std::pair<int64_t, model::StickInput>> commands_;  // (acts at [ns], input)
+  model::StickInput applied_;
+  std::deque<Eigen::Isometry3d> history_;  // body poses, newest last, one per step
+  std::mt19937 laser_rng_, draft_rng_, calib_rng_;
+  GaussMarkov draft_x_, draft_y_;
+  Eigen::Isometry3d onboard_laser_, onboard_camera_;
+  CameraIntrinsics onboard_K_;
 };
 
 }  // namespace simulator
