@@ -434,8 +434,13 @@ void CameraSimulator::setupRealism(const CameraRealism& r, unsigned seed) {
   C = K_;
   C.cx = -x0 * K_.fx + 2.0;
   C.cy = -y0 * K_.fy + 2.0;
-  C.width = static_cast<int>(std::ceil((x1 - x0) * K_.fx)) + 5;
-  C.height = static_cast<int>(std::ceil((y1 - y0) * K_.fy)) + 5;
+  // Multiples of 16 (the renderer's read-back assumes aligned rows), centred on the view.
+  const int w = (static_cast<int>(std::ceil((x1 - x0) * K_.fx)) + 5 + 15) / 16 * 16;
+  const int h = (static_cast<int>(std::ceil((y1 - y0) * K_.fy)) + 5 + 15) / 16 * 16;
+  C.cx += 0.5 * (w - (std::ceil((x1 - x0) * K_.fx) + 5));
+  C.cy += 0.5 * (h - (std::ceil((y1 - y0) * K_.fy) + 5));
+  C.width = w;
+  C.height = h;
   if (C.width > 4 * K_.width || C.height > 4 * K_.height)
     throw std::runtime_error("camera simulator: distortion too strong (the lens would see past 4x the image)");
   cv::Mat mx(K_.height, K_.width, CV_32FC1), my(K_.height, K_.width, CV_32FC1);
