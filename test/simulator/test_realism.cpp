@@ -329,7 +329,7 @@ TEST(LaserRealism, PitchedForwardSeesTheFloorAndGrazingBeamsDrop) {
   EXPECT_NEAR(pitched[left], 14.8, 0.05);
   // Grazing incidence: near a wall, the beams along it (incidence > grazing_full) are lost.
   T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(15.0, 0.5, 1.5);  // 0.3 m from the wall y = 0.2
+  T.translation() = Eigen::Vector3d(15.0, 0.25, 1.5);  // 0.05 m from the wall y = 0.2
   std::vector<float> near;
   laser.scan3d(T, lr, rng, near);
   int lost_grazing = 0, grazing = 0, lost_normal = 0, normal = 0;
@@ -337,7 +337,7 @@ TEST(LaserRealism, PitchedForwardSeesTheFloorAndGrazingBeamsDrop) {
     const double b = laser.angleMin() + i * laser.angleIncrement();
     if (std::sin(b) >= -1e-9) continue;  // only the beams towards the wall y = 0.2
     const double inc = std::acos(std::abs(std::sin(b))) * 180.0 / M_PI;
-    if (0.3 / std::abs(std::sin(b)) > 14.7 / std::abs(std::cos(b))) continue;  // the end walls come first
+    if (0.05 / std::abs(std::sin(b)) > 14.7 / std::abs(std::cos(b))) continue;  // the end walls come first
     if (inc > lr.grazing_full_deg) ++grazing, lost_grazing += !std::isfinite(near[i]);
     if (inc < lr.grazing_start_deg) ++normal, lost_normal += !std::isfinite(near[i]);
   }
