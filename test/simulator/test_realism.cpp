@@ -7,6 +7,7 @@
 #include <cmath>
 #include <complex>
 #include <fstream>
+#include <limits>
 #include <numeric>
 
 #include <opencv2/calib3d.hpp>
@@ -338,8 +339,8 @@ TEST(LaserRealism, PitchedForwardSeesTheFloorAndGrazingBeamsDrop) {
     if (std::sin(b) >= -1e-9) continue;  // only the beams towards the wall y = 0.2
     const double inc = std::acos(std::abs(std::sin(b))) * 180.0 / M_PI;
     if (0.05 / std::abs(std::sin(b)) > 14.7 / std::abs(std::cos(b))) continue;  // the end walls come first
-    if (inc > lr.grazing_full_deg) ++grazing, lost_grazing += !std::isfinite(near[i]);
-    if (inc < lr.grazing_start_deg) ++normal, lost_normal += !std::isfinite(near[i]);
+    if (inc > lr.grazing_full_deg) ++grazing, lost_grazing += near[i] == std::numeric_limits<float>::infinity();
+    if (inc < lr.grazing_start_deg) ++normal, lost_normal += near[i] == std::numeric_limits<float>::infinity();
   }
   ASSERT_GE(grazing, 5);
   EXPECT_EQ(lost_grazing, grazing);
