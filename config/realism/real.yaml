@@ -22,6 +22,7 @@ camera:
   exposure_gain_tau_s: 4.0
   vignetting_corner_loss: 0.30
   fresh_noise: true
+  render_scale: 0.8             # undistorted view at 0.8 fx: 0.55 x the pixels of a full-resolution one
 laser:
   ceiling_height_m: 3.0
   grazing_start_deg: 70.0       # UTM-30LX class: returns fade beyond ~70 deg incidence

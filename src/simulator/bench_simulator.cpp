@@ -2,6 +2,8 @@
 // 30 Hz, laser 1081 beams at 40 Hz, IMU, baro, ground truth), laser scan time, camera frame time.
 // ROS-free: drives the libraries directly. Usage: bench_simulator [--out file.json]
 //   [--world worlds/hall.yaml] [--camera config/camera_down.yaml] [--seconds 20]
+//   [--realism config/realism/real.yaml] [--vehicle config/vehicles/airframe_a.yaml] (default:
+//   both, the default twin; --realism "" --vehicle "" for the ideal one)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,6 +30,8 @@ double percentile(std::vector<double> v, double p) {
 int main(int argc, char** argv) {
   std::string out, world_path = std::string(UAV_SOURCE_DIR) + "/worlds/hall.yaml",
                    camera_path = std::string(UAV_SOURCE_DIR) + "/config/camera_down.yaml";
+  std::string realism = std::string(UAV_SOURCE_DIR) + "/config/realism/real.yaml",
+              vehicle = std::string(UAV_SOURCE_DIR) + "/config/vehicles/airframe_a.yaml";
   double seconds = 20.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -35,11 +39,17 @@ int main(int argc, char** argv) {
     else if (a == "--world") world_path = argv[i + 1];
     else if (a == "--camera") camera_path = argv[i + 1];
     else if (a == "--seconds") seconds = std::stod(argv[i + 1]);
+    else if (a == "--realism") realism = argv[i + 1];
+    else if (a == "--vehicle") vehicle = argv[i + 1];
   }
   try {
     simulator::World world = simulator::World::load(world_path);
     const simulator::CameraIntrinsics K = simulator::readCameraIntrinsics(camera_path);
-    simulator::Simulation sim(std::move(world), K, simulator::SimulationConfig{});
+    simulator::SimulationConfig cfg;
+    if (!realism.empty()) cfg.realism = simulator::readRealism(realism);
+    if (!vehicle.empty()) cfg.vehicle = model::readVehicle(vehicle);
+    const std::string stage = "simulator (realism " + cfg.realism.profile + ")";
+    simulator::Simulation sim(std::move(world), K, cfg);
     std::vector<float> ranges;
     cv::Mat image(K.height, K.width, CV_8UC1);
     std::vector<double> scan_ms, render_ms;
@@ -69,14 +79,14 @@ int main(int argc, char** argv) {
     const double scan_mean = scan_ms.empty() ? 0 : std::accumulate(scan_ms.begin(), scan_ms.end(), 0.0) / scan_ms.size();
     const double render_mean = render_ms.empty() ? 0 : std::accumulate(render_ms.begin(), render_ms.end(), 0.0) / render_ms.size();
     std::vector<BenchRow> rows{
-        {"simulator", "real_time_factor", rtf, "x", ">= 2.0", rtf >= 2.0},
-        {"simulator", "laser_scan_time_mean", scan_mean, "ms", "<= 1.0", scan_mean <= 1.0},
-        {"simulator", "laser_scan_time_p95", percentile(scan_ms, 0.95), "ms", "info", true},
-        {"simulator", "camera_render_time_mean", render_mean, "ms", "<= 15.0", render_mean <= 15.0},
-        {"simulator", "camera_render_time_p95", percentile(render_ms, 0.95), "ms", "info", true},
-        {"simulator", "sim_seconds", sim.time(), "s", "info", true},
-        {"simulator", "scans", static_cast<double>(scan_ms.size()), "count", "info", true},
-        {"simulator", "frames", static_cast<double>(render_ms.size()), "count", "info", true},
+        {stage, "real_time_factor", rtf, "x", ">= 2.0", rtf >= 2.0},
+        {stage, "laser_scan_time_mean", scan_mean, "ms", "<= 1.0", scan_mean <= 1.0},
+        {stage, "laser_scan_time_p95", percentile(scan_ms, 0.95), "ms", "info", true},
+        {stage, "camera_render_time_mean", render_mean, "ms", "<= 15.0", render_mean <= 15.0},
+        {stage, "camera_render_time_p95", percentile(render_ms, 0.95), "ms", "info", true},
+        {stage, "sim_seconds", sim.time(), "s", "info", true},
+        {stage, "scans", static_cast<double>(scan_ms.size()), "count", "info", true},
+        {stage, "frames", static_cast<double>(render_ms.size()), "count", "info", true},
     };
     printBenchRows(rows);
     if (!out.empty() && !writeBenchRows(out, rows)) return 1;

@@ -109,6 +109,7 @@ RealismConfig readRealism(const std::string& path) {
     r.num(s, "camera", "exposure_gain_tau_s", p.exposure_gain_tau_s, 0.1, 1000.0);
     r.num(s, "camera", "vignetting_corner_loss", p.vignetting_corner_loss, 0.0, 0.9);
     r.flag(s, "camera", "fresh_noise", p.fresh_noise);
+    r.num(s, "camera", "render_scale", p.render_scale, 0.3, 2.0);
   }
   {
     auto& p = c.laser;

@@ -375,7 +375,7 @@ CameraSimulator::CameraSimulator(const World& world, const CameraIntrinsics& K, 
   cam.set6DOFMode(true);
   cam.setProjectiveFromPinhole(tc);
 
-  if (cfg_.noise && !real_) {
+  if (cfg_.noise && (!real_ || !realism_.fresh_noise)) {
     const size_t n = static_cast<size_t>(K.width) * K.height;
     impl_->noise_table.resize(4 * n);
     std::normal_distribution<double> g(0.0, cfg_.pixel_sigma);
@@ -432,15 +432,14 @@ void CameraSimulator::setupRealism(const CameraRealism& r, unsigned seed) {
   }
   CameraIntrinsics& C = impl_->canvas;
   C = K_;
-  C.cx = -x0 * K_.fx + 2.0;
-  C.cy = -y0 * K_.fy + 2.0;
+  C.fx = r.render_scale * K_.fx;
+  C.fy = r.render_scale * K_.fy;
   // Multiples of 16 (the renderer's read-back assumes aligned rows), centred on the view.
-  const int w = (static_cast<int>(std::ceil((x1 - x0) * K_.fx)) + 5 + 15) / 16 * 16;
-  const int h = (static_cast<int>(std::ceil((y1 - y0) * K_.fy)) + 5 + 15) / 16 * 16;
-  C.cx += 0.5 * (w - (std::ceil((x1 - x0) * K_.fx) + 5));
-  C.cy += 0.5 * (h - (std::ceil((y1 - y0) * K_.fy) + 5));
-  C.width = w;
-  C.height = h;
+  const double wx = (x1 - x0) * C.fx + 5.0, wy = (y1 - y0) * C.fy + 5.0;
+  C.width = (static_cast<int>(std::ceil(wx)) + 15) / 16 * 16;
+  C.height = (static_cast<int>(std::ceil(wy)) + 15) / 16 * 16;
+  C.cx = -x0 * C.fx + 2.0 + 0.5 * (C.width - wx);
+  C.cy = -y0 * C.fy + 2.0 + 0.5 * (C.height - wy);
   if (C.width > 4 * K_.width || C.height > 4 * K_.height)
     throw std::runtime_error("camera simulator: distortion too strong (the lens would see past 4x the image)");
   cv::Mat mx(K_.height, K_.width, CV_32FC1), my(K_.height, K_.width, CV_32FC1);
@@ -506,9 +505,14 @@ void CameraSimulator::renderReal(const Eigen::Isometry3d& T_start, const Eigen::
   // Auto-exposure gain and vignetting, then fresh sensor noise.
   const double g = 1.0 + gain_.step(dt, real_rng_);
   cv::multiply(I.f32, I.vignetting, I.f32, g);
-  if (cfg_.noise) {
+  if (cfg_.noise && realism_.fresh_noise) {
     I.noise.create(K_.height, K_.width, CV_32F);
     I.noise_rng.fill(I.noise, cv::RNG::NORMAL, 0.0, cfg_.pixel_sigma);
+    I.f32 += I.noise;
+  } else if (cfg_.noise && !I.noise_table.empty()) {  // the ideal twin's table, cut at random offsets
+    const size_t n = static_cast<size_t>(K_.width) * K_.height;
+    const size_t offset = std::uniform_int_distribution<size_t>(0, I.noise_table.size() - n)(rng_);
+    cv::Mat(K_.height, K_.width, CV_16SC1, I.noise_table.data() + offset).convertTo(I.noise, CV_32F);
     I.f32 += I.noise;
   }
   out.create(K_.height, K_.width, CV_8UC1);

@@ -7,10 +7,20 @@
 //   -> wait for reference(t) after a scan and flow/status(t) after an image
 //   -> imu/data (10 ms), baro/pressure (20 ms), ground_truth/odom + clearance + TF (20 ms)
 //   -> after a 20 ms tick, wait for control/input(t).
-// Each wait only while that topic has a publisher connected; ~lockstep_timeout (wall) bounds it.
+// Each wait only while that topic has a publisher connected; ~lockstep_timeout (wall) bounds it,
+// and every wait that times out is counted on simulator/lockstep_timeouts (latched UInt32).
+// Realism (~realism_file, config/realism/<profile>.yaml): images are released camera_latency
+// after mid-exposure (stamped at mid-exposure + the hidden camera clock offset), imu/data
+// ahrs_latency after its stamp, and a control/input stamped t acts from t + control delay +
+// the vehicle's actuator delay (~vehicle_file). The flow wait follows each image's release,
+// the control wait the release of the IMU sample of its 20 ms tick. The onboard side gets the
+// calibration (static TF, camera_info with plumb_bob D) the realism's calibration part gives.
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <chrono>
+#include <deque>
+#include <functional>
 #include <future>
 #include <mutex>
 #include <thread>
@@ -30,6 +40,7 @@
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/image_encodings.h>
 #include <std_msgs/Float64.h>
+#include <std_msgs/UInt32.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
@@ -111,6 +122,9 @@ class SimulatorNodelet : public nodelet::Nodelet {
     pnh.param("push_direction", cfg.push_direction, cfg.push_direction);
     pnh.param("push_duration", cfg.push_duration, cfg.push_duration);
     pnh.param("noise", cfg.noise, cfg.noise);
+    std::string realism_file, vehicle_file;
+    pnh.param<std::string>("realism_file", realism_file, "");
+    pnh.param<std::string>("vehicle_file", vehicle_file, "");
     pnh.param("camera", cfg.camera, cfg.camera);
     pnh.param("lockstep", lockstep_, true);
     pnh.param("lockstep_timeout", lockstep_timeout_, 2.0);
@@ -126,6 +140,12 @@ class SimulatorNodelet : public nodelet::Nodelet {
       throw std::runtime_error("simulator: " + what);
     };
     if (world_path.empty()) fatal("parameter ~world (map_server YAML) is not set");
+    try {
+      if (!realism_file.empty()) cfg.realism = simulator::readRealism(realism_file);
+      if (!vehicle_file.empty()) cfg.vehicle = model::readVehicle(vehicle_file);
+    } catch (const std::runtime_error& e) {
+      fatal(e.what());
+    }
     std::unique_ptr<simulator::World> world;
     try {
       world = std::make_unique<simulator::World>(simulator::World::load(world_path, texture_override));
@@ -161,6 +181,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
     scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan", 100);
     truth_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth/odom", 500);
     clearance_pub_ = nh.advertise<std_msgs::Float64>("ground_truth/clearance", 500);
+    timeouts_pub_ = nh.advertise<std_msgs::UInt32>("simulator/lockstep_timeouts", 1, true);
+    publishTimeouts();
     control_sub_ = nh.subscribe("control/input", 10, &SimulatorNodelet::onControl, this);
     flow_sub_ = nh.subscribe("flow/status", 10, &SimulatorNodelet::onFlowStatus, this);
     reference_sub_ = nh.subscribe("reference", 10, &SimulatorNodelet::onReference, this);
@@ -179,10 +201,11 @@ class SimulatorNodelet : public nodelet::Nodelet {
         return;
       }
       const simulator::Pose2D& s = sim_->world().start_pose;
-      NODELET_INFO("simulator: world %s (%.1f x %.1f m), start (%.2f, %.2f, %.1f deg) at %.2f m, seed %u, lockstep %s%s",
+      NODELET_INFO("simulator: world %s (%.1f x %.1f m), start (%.2f, %.2f, %.1f deg) at %.2f m, seed %u, lockstep %s%s, "
+                   "realism %s, vehicle %s",
                    sim_->world().yaml_path.c_str(), sim_->world().widthM(), sim_->world().heightM(), s.x, s.y,
                    s.yaw * 180.0 / M_PI, cfg.flight_height, cfg.seed, lockstep_ ? "on" : "off",
-                   cfg.noise ? "" : ", NOISE OFF");
+                   cfg.noise ? "" : ", NOISE OFF", cfg.realism.profile.c_str(), cfg.vehicle.name.c_str());
       p.set_value("");
       run();
       sim_.reset();  // the renderer's EGL context goes with the thread that made it
@@ -201,7 +224,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
     model::StickInput u{m->lat, m->lon, m->col, m->ped};
     if (u.valid()) {
       std::lock_guard<std::mutex> l(input_mutex_);
-      input_ = u;
+      inputs_.emplace_back(static_cast<int64_t>(m->header.stamp.toNSec()), u);
     } else {
       const uint64_t n = ++rejected_inputs_;
       // Throttled on the wall clock (the first one at once; ROS throttling would use sim time).
@@ -224,9 +247,20 @@ class SimulatorNodelet : public nodelet::Nodelet {
     std::unique_lock<std::mutex> l(latch.m);
     const bool ok = latch.cv.wait_for(l, std::chrono::duration<double>(lockstep_timeout_),
                                       [&] { return stop_ || latch.latest >= t; });
-    if (!ok)
-      NODELET_WARN("simulator: lockstep: no %s with stamp %.3f within %.1f s (wall); continuing without it",
-                   topic, t.toSec(), lockstep_timeout_);
+    if (!ok) {
+      ++lockstep_timeouts_;
+      NODELET_WARN("simulator: lockstep: no %s with stamp %.3f within %.1f s (wall); continuing without it "
+                   "(%u lockstep timeouts: this flight is not deterministic)",
+                   topic, t.toSec(), lockstep_timeout_, lockstep_timeouts_);
+      l.unlock();
+      publishTimeouts();
+    }
+  }
+
+  void publishTimeouts() {
+    std_msgs::UInt32Ptr m(new std_msgs::UInt32);
+    m->data = lockstep_timeouts_;
+    timeouts_pub_.publish(m);
   }
 
   // Waits (wall clock, bounded by ~start_timeout) until every topic of ~start_after_publishers
@@ -276,8 +310,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
     map_odom.translation() = Eigen::Vector3d(s.x, s.y, 0.0);
     map_odom.linear() = Eigen::AngleAxisd(s.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     std::vector<geometry_msgs::TransformStamped> st{
-        toTf(map_odom, "map", "odom", t0), toTf(sim_->config().base_to_laser, "base_link", "laser", t0),
-        toTf(sim_->config().base_to_camera, "base_link", "camera_optical", t0)};
+        toTf(map_odom, "map", "odom", t0), toTf(sim_->onboardLaserMount(), "base_link", "laser", t0),
+        toTf(sim_->onboardCameraMount(), "base_link", "camera_optical", t0)};
     static_tf_->sendTransform(st);
   }
 
@@ -288,17 +322,37 @@ class SimulatorNodelet : public nodelet::Nodelet {
       rosgraph_msgs::ClockPtr c(new rosgraph_msgs::Clock);
       clock_pub_.publish(c);  // time 0
     }
+    // camera_info as the onboard side is told: the calibration's intrinsics, the lens's D.
+    if (sim_->config().camera) {
+      const simulator::CameraIntrinsics& K = sim_->onboardIntrinsics();
+      camera_info_.K = {K.fx, 0.0, K.cx, 0.0, K.fy, K.cy, 0.0, 0.0, 1.0};
+      camera_info_.P = {K.fx, 0.0, K.cx, 0.0, 0.0, K.fy, K.cy, 0.0, 0.0, 0.0, 1.0, 0.0};
+      camera_info_.distortion_model = "plumb_bob";
+      const std::array<double, 5> D = sim_->distortion();
+      camera_info_.D.assign(D.begin(), D.end());
+    }
     const auto wall0 = std::chrono::steady_clock::now();
     double last_report = 0.0;
     std::vector<float> ranges;
     const simulator::ImuConfig& ic = sim_->config().imu;
+    const simulator::RealismConfig& rc = sim_->config().realism;
+    // Messages on their way to the onboard side: (release time [ns], publish).
+    struct Pending {
+      int64_t release_ns;
+      std::function<void()> publish;
+      ros::Time wait_stamp;  // flow/status (images) or control/input (IMU of a 20 ms tick) to wait for
+      bool wait = false;
+    };
+    std::deque<Pending> images, imus;
+    std::deque<std::pair<int64_t, ros::Time>> control_waits;  // (release of the tick's IMU, stamp)
     while (!stop_ && ros::ok()) {
-      model::StickInput u;
       {
         std::lock_guard<std::mutex> l(input_mutex_);
-        u = input_;
+        for (const auto& in : inputs_) sim_->command(in.second, in.first);
+        inputs_.clear();
       }
-      const simulator::Due due = sim_->step(u);
+      const simulator::Due due = sim_->step();
+      const int64_t now_ns = static_cast<int64_t>(sim_->timeNs());
       ros::Time t;
       t.fromNSec(sim_->timeNs());
       {
@@ -328,8 +382,9 @@ class SimulatorNodelet : public nodelet::Nodelet {
       }
       if (due.image) {
         const simulator::CameraIntrinsics& K = sim_->intrinsics();
+        const simulator::FrameTiming ft = sim_->frameTiming();
         sensor_msgs::ImagePtr img(new sensor_msgs::Image);
-        img->header.stamp = t;
+        img->header.stamp.fromNSec(static_cast<uint64_t>(std::max<int64_t>(ft.stamp_ns, 0)));
         img->header.frame_id = "camera_optical";
         img->width = static_cast<uint32_t>(K.width);
         img->height = static_cast<uint32_t>(K.height);
@@ -340,12 +395,25 @@ class SimulatorNodelet : public nodelet::Nodelet {
         sim_->render(view);
         sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo(camera_info_));
         info->header = img->header;
-        ZeroCopyLedger::instance().notePublished(image_pub_.getTopic(), img.get());
-        image_pub_.publish(img);
-        info_pub_.publish(info);
+        Pending p;
+        p.release_ns = ft.release_ns;
+        p.wait_stamp = img->header.stamp;
+        p.wait = true;
+        p.publish = [this, img, info]() {
+          ZeroCopyLedger::instance().notePublished(image_pub_.getTopic(), img.get());
+          image_pub_.publish(img);
+          info_pub_.publish(info);
+        };
+        images.push_back(std::move(p));
+      }
+      std::vector<ros::Time> flow_waits;
+      while (!images.empty() && images.front().release_ns <= now_ns) {
+        images.front().publish();
+        flow_waits.push_back(images.front().wait_stamp);
+        images.pop_front();
       }
       if (due.scan) await(reference_latch_, reference_sub_, t, "reference");
-      if (due.image) await(flow_latch_, flow_sub_, t, "flow/status");
+      for (const ros::Time& s : flow_waits) await(flow_latch_, flow_sub_, s, "flow/status");
 
       // 2) proprioceptive data and ground truth; the estimator's tick, then the controller's.
       if (due.imu) {
@@ -363,12 +431,26 @@ class SimulatorNodelet : public nodelet::Nodelet {
         m->linear_acceleration.x = s.linear_acceleration_flu.x();
         m->linear_acceleration.y = s.linear_acceleration_flu.y();
         m->linear_acceleration.z = s.linear_acceleration_flu.z();
-        const double rp = std::pow(ic.roll_pitch_sigma + ic.roll_pitch_bias_max, 2), yw = std::pow(ic.yaw_sigma, 2);
-        const double a = std::pow(ic.accel_sigma, 2) + std::pow(ic.accel_bias_max, 2), g = std::pow(ic.gyro_sigma, 2) + std::pow(ic.gyro_bias_max, 2);
+        // Covariances: the white floor plus the bias bound; with AHRS realism its tilt RMS and
+        // the vibration's RMS (a/sqrt 2).
+        double rp = std::pow(ic.roll_pitch_sigma + ic.roll_pitch_bias_max, 2), yw = std::pow(ic.yaw_sigma, 2);
+        double a = std::pow(ic.accel_sigma, 2) + std::pow(ic.accel_bias_max, 2), g = std::pow(ic.gyro_sigma, 2) + std::pow(ic.gyro_bias_max, 2);
+        if (rc.ahrs.enabled) {
+          rp = std::pow(rc.ahrs.tilt_error_rms_deg * M_PI / 180.0, 2);
+          a += 0.5 * std::pow(rc.ahrs.accel_vibration_mps2, 2);
+          g += 0.5 * std::pow(rc.ahrs.gyro_vibration_radps, 2);
+        }
         m->orientation_covariance = {rp, 0, 0, 0, rp, 0, 0, 0, yw};
         m->angular_velocity_covariance = {g, 0, 0, 0, g, 0, 0, 0, g};
         m->linear_acceleration_covariance = {a, 0, 0, 0, a, 0, 0, 0, a};
-        imu_pub_.publish(m);
+        Pending p;
+        p.release_ns = now_ns + sim_->imuLatencyNs();
+        p.publish = [this, m]() { imu_pub_.publish(m); };
+        imus.push_back(std::move(p));
+      }
+      while (!imus.empty() && imus.front().release_ns <= now_ns) {
+        imus.front().publish();
+        imus.pop_front();
       }
       if (due.baro) {
         sensor_msgs::FluidPressurePtr m(new sensor_msgs::FluidPressure);
@@ -376,6 +458,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         m->header.frame_id = "base_link";
         m->fluid_pressure = sim_->pressure();
         m->variance = std::pow(sim_->config().baro.sigma, 2);
+        if (rc.baro.enabled) m->variance += std::pow(rc.baro.ventilation_rms_pa, 2);
         baro_pub_.publish(m);
       }
       if (due.truth) {
@@ -402,9 +485,13 @@ class SimulatorNodelet : public nodelet::Nodelet {
         c->data = tr.clearance;
         clearance_pub_.publish(c);
         tf_->sendTransform(toTf(sim_->bodyPose(), "map", "base_link_truth", t));
-        await(control_latch_, control_sub_, t, "control/input");
+        control_waits.emplace_back(now_ns + sim_->imuLatencyNs(), t);
       }
-
+      // The controller answers the tick once the estimator has had the tick's IMU sample.
+      while (!control_waits.empty() && control_waits.front().first <= now_ns) {
+        await(control_latch_, control_sub_, control_waits.front().second, "control/input");
+        control_waits.pop_front();
+      }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
       const double sim_s = sim_->time();
       if (rtf_limit_ > 0.0 && sim_s / rtf_limit_ > wall)
@@ -453,7 +540,9 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_tf_;
   std::mutex input_mutex_;
-  model::StickInput input_;  // zero sticks: hover
+  std::vector<std::pair<int64_t, model::StickInput>> inputs_;  // (stamp [ns], input) not yet handed to sim_
+  ros::Publisher timeouts_pub_;
+  uint32_t lockstep_timeouts_ = 0;
   std::atomic<uint64_t> rejected_inputs_{0};
   std::mutex warn_mutex_;
   std::chrono::steady_clock::time_point last_reject_warning_;

@@ -46,6 +46,9 @@ struct CameraRealism {
   double exposure_gain_tau_s = 4.0;
   double vignetting_corner_loss = 0.30; // brightness lost at the image corners (cos^4-like)
   bool fresh_noise = true;              // new pixel noise every frame (ideal: a 4-frame table)
+  // The undistorted view is rendered at this fraction of the output's focal length (the lens
+  // sees past the pinhole frame; 1 renders 1.7x the pixels, the renderer's main cost).
+  double render_scale = 0.8;
 };
 
 /// Laser rays in 3-D from the tilted scan plane, grazing-incidence dropouts, range noise.
