@@ -19,6 +19,9 @@
        doc="record the flight to results_dir/flight.bag (in the manager, lz4; about 0.2 MB per sim s without images; replay with rosbag play --clock)"/>
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim s)"/>
   <arg name="manager" default="uav_manager"/>
+  <!-- Realism of the twin (docs/realism.md): real (default) | ideal; the airframe flown. -->
+  <arg name="realism" default="real" doc="config/realism/$(arg realism).yaml: real | ideal (the ideal twin of the first rounds)"/>
+  <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/$(arg vehicle).yaml"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
 
@@ -37,6 +40,8 @@
     <arg name="floor_texture" value="$(arg floor_texture)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="push_at" value="$(arg push_at)"/>
+    <arg name="realism" value="$(arg realism)"/>
+    <arg name="vehicle" value="$(arg vehicle)"/>
     <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
     <arg name="start_after_publishers" value="$(eval '[control/input, flow/status, odom, reference, metrics/progress'
          + (', /record/bag]' if arg('record') else ']'))"/>

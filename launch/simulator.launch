@@ -11,6 +11,10 @@
   <arg name="push_direction" default="1.5707963" doc="map-frame (ENU) direction of the kick [rad]"/>
   <arg name="push_duration" default="0.1" doc="[s] the kick is a shove this long, felt by the IMU (0: an instantaneous jump)"/>
   <arg name="camera_info_url" default="file://$(find uav_indoor_nav)/config/camera_down.yaml" doc="camera_calibration_parsers YAML (file:// or a path)"/>
+  <arg name="realism" default="real" doc="realism profile: config/realism/$(arg realism).yaml (real | ideal)"/>
+  <arg name="realism_file" default="$(find uav_indoor_nav)/config/realism/$(arg realism).yaml" doc="realism profile YAML (overrides realism)"/>
+  <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="airframe flown: config/vehicles/$(arg vehicle).yaml (default: airframe_a, paper with realism:=ideal)"/>
+  <arg name="vehicle_file" default="$(find uav_indoor_nav)/config/vehicles/$(arg vehicle).yaml" doc="vehicle YAML (overrides vehicle)"/>
   <arg name="lockstep" default="true" doc="wait for flow/status, reference, control/input while they have publishers"/>
   <arg name="lockstep_timeout" default="2.0" doc="wall-clock seconds before a lockstep wait gives up with a warning"/>
   <arg name="flight_height" default="1.5" doc="start height [m], hovering"/>
@@ -34,6 +38,8 @@
     <param name="push_direction" value="$(arg push_direction)"/>
     <param name="push_duration" value="$(arg push_duration)"/>
     <param name="camera_info_url" value="$(arg camera_info_url)"/>
+    <param name="realism_file" value="$(arg realism_file)"/>
+    <param name="vehicle_file" value="$(arg vehicle_file)"/>
     <param name="lockstep" value="$(arg lockstep)"/>
     <param name="lockstep_timeout" value="$(arg lockstep_timeout)"/>
     <param name="flight_height" value="$(arg flight_height)"/>

@@ -23,6 +23,8 @@ Definitions (keys of metrics.json):
   sim_time_s            sim seconds from t_start to the last ground-truth stamp
   wall_time_s           wall seconds from the first ground truth to the end; real_time_factor =
                         sim / wall
+  lockstep_timeouts     simulator lockstep waits that timed out (simulator/lockstep_timeouts);
+                        any > 0: the flight is not deterministic; null if never received
   distance_flown_m      sum of the horizontal (x, y) ground-truth position increments
   collisions            contact events: times the clearance went from >= body_radius (0.43 m)
                         to < body_radius (a contact lasting many samples counts once)
@@ -67,7 +69,7 @@ import yaml
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from tf2_msgs.msg import TFMessage
-from std_msgs.msg import Float64, String
+from std_msgs.msg import Float64, String, UInt32
 from uav_indoor_nav.msg import FlowStatus
 
 
@@ -228,6 +230,7 @@ class Metrics:
         self.finished = False
 
         self.static_tf = {}       # (parent, child) -> (R, p), from /tf_static
+        self.lockstep_timeouts = None
         self.latest_truth_t = None
         # Queues long enough that a busy CPU delays but never drops a sample.
         q = 5000
@@ -238,6 +241,8 @@ class Metrics:
             rospy.Subscriber("flow/twist", TwistWithCovarianceStamped, self.on_flow, queue_size=q),
             rospy.Subscriber("flow/status", FlowStatus, self.on_flow_status, queue_size=q),
             rospy.Subscriber("/tf_static", TFMessage, self.on_tf_static, queue_size=100),
+            # Latched count of simulator lockstep waits that timed out (any: not deterministic).
+            rospy.Subscriber("simulator/lockstep_timeouts", UInt32, self.on_lockstep_timeouts, queue_size=10),
         ]
         # Advertised once the ground-truth topics are connected (bounded wait): the simulator
         # waits for this publisher (start_after_publishers), so the flight starts with this node
@@ -265,6 +270,9 @@ class Metrics:
         # newest ground-truth stamp (only the order within the clearance series matters).
         with self.lock:
             self.clearance.append((self.latest_truth_t if self.latest_truth_t is not None else 0.0, msg.data))
+
+    def on_lockstep_timeouts(self, msg):
+        self.lockstep_timeouts = int(msg.data)
 
     def on_tf_static(self, msg):
         with self.lock:
@@ -374,6 +382,7 @@ class Metrics:
             "sim_time_s": round(sim_time, 3),
             "wall_time_s": round(wall_time, 3),
             "real_time_factor": round(sim_time / wall_time, 3) if wall_time > 0 else None,
+            "lockstep_timeouts": self.lockstep_timeouts,
             "distance_flown_m": None, "collisions": None, "min_clearance_m": None,
             "loop_closed": None, "flow_velocity_rmse_mps": None, "flow_valid_fraction": None,
             "est_velocity_rmse_mps": None, "est_height_rmse_m": None, "position_drift_m": None,
