@@ -20,8 +20,8 @@
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim s)"/>
   <arg name="manager" default="uav_manager"/>
   <!-- Realism of the twin (docs/realism.md): real (default) | ideal; the airframe flown. -->
-  <arg name="realism" default="real" doc="config/realism/$(arg realism).yaml: real | ideal (the ideal twin of the first rounds)"/>
-  <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/$(arg vehicle).yaml"/>
+  <arg name="realism" default="real" doc="config/realism/NAME.yaml: real | ideal (the ideal twin of the first rounds)"/>
+  <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/NAME.yaml (default airframe_a; paper with realism:=ideal)"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
 

@@ -11,9 +11,9 @@
   <arg name="push_direction" default="1.5707963" doc="map-frame (ENU) direction of the kick [rad]"/>
   <arg name="push_duration" default="0.1" doc="[s] the kick is a shove this long, felt by the IMU (0: an instantaneous jump)"/>
   <arg name="camera_info_url" default="file://$(find uav_indoor_nav)/config/camera_down.yaml" doc="camera_calibration_parsers YAML (file:// or a path)"/>
-  <arg name="realism" default="real" doc="realism profile: config/realism/$(arg realism).yaml (real | ideal)"/>
+  <arg name="realism" default="real" doc="realism profile: config/realism/NAME.yaml (real | ideal)"/>
   <arg name="realism_file" default="$(find uav_indoor_nav)/config/realism/$(arg realism).yaml" doc="realism profile YAML (overrides realism)"/>
-  <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="airframe flown: config/vehicles/$(arg vehicle).yaml (default: airframe_a, paper with realism:=ideal)"/>
+  <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="airframe flown: config/vehicles/NAME.yaml (default: airframe_a, paper with realism:=ideal)"/>
   <arg name="vehicle_file" default="$(find uav_indoor_nav)/config/vehicles/$(arg vehicle).yaml" doc="vehicle YAML (overrides vehicle)"/>
   <arg name="lockstep" default="true" doc="wait for flow/status, reference, control/input while they have publishers"/>
   <arg name="lockstep_timeout" default="2.0" doc="wall-clock seconds before a lockstep wait gives up with a warning"/>
