@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Runs every stage benchmark (devel/lib/uav_indoor_nav/bench_*), then merges their rows
-# into results/bench.json and prints one table. Flight benchmarks are in scripts/bench_flights.sh.
+# into results/bench.json and prints one table. Flight benchmarks are in scripts/bench_flights.sh:
+# every world, both sides, BENCH_SEEDS (default 10) seeds, realism real and ideal (see there
+# for BENCH_SEEDS, BENCH_WORLDS, BENCH_SIDES, BENCH_REALISM, BENCH_HOVER; BENCH_FLIGHTS=0 skips them).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="$ROOT/results"
@@ -16,6 +18,9 @@ for b in "${benches[@]}"; do
   name=$(basename "$b")
   echo "==== $name"
   "$b" --out "$OUT/$name.json"
+  if [ "$name" = bench_simulator ]; then  # the default twin above; the ideal one for comparison
+    "$b" --realism "" --vehicle "" --out "$OUT/${name}_ideal.json"
+  fi
 done
 if [ -f "$ROOT/scripts/bench_flights.sh" ] && [ "${BENCH_FLIGHTS:-1}" = "1" ]; then
   bash "$ROOT/scripts/bench_flights.sh" "$OUT"

@@ -19,12 +19,20 @@ def main(out_dir):
         rows.extend(part)
     with open(os.path.join(out_dir, "bench.json"), "w") as f:
         json.dump(rows, f, indent=1)
-    w = max([len(r["stage"]) for r in rows] + [5])
-    m = max([len(r["metric"]) for r in rows] + [6])
+    # Flight rows (median and worst over seeds) get their own compact table.
+    flights = [r for r in rows if r["stage"].startswith("flight ")]
+    stages = [r for r in rows if not r["stage"].startswith("flight ")]
+    w = max([len(r["stage"]) for r in stages] + [5])
+    m = max([len(r["metric"]) for r in stages] + [6])
     print("%-*s  %-*s  %12s  %-6s  %-10s  %s" % (w, "stage", m, "metric", "value", "unit", "target", "ok"))
-    for r in rows:
+    for r in stages:
         print("%-*s  %-*s  %12.4g  %-6s  %-10s  %s" % (w, r["stage"], m, r["metric"], r["value"], r["unit"],
                                                      r.get("target", ""), "yes" if r.get("pass", True) else "NO"))
+    if flights:
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import flight_rows
+        print()
+        flight_rows.print_tables(flights)
     failed = [r for r in rows if not r.get("pass", True)]
     print("bench: %d rows, %d missed their target -> %s" % (len(rows), len(failed),
                                                            os.path.join(out_dir, "bench.json")))
