@@ -4,7 +4,7 @@ add_library(uav_world src/simulator/world.cpp)
 target_link_libraries(uav_world mrpt::maps yaml-cpp ${OpenCV_LIBRARIES})
 
 # Sensors: laser, camera (headless EGL), IMU/AHRS, barometer (ROS-free).
-add_library(uav_sim_sensors src/simulator/sensors.cpp src/simulator/realism.cpp)
+add_library(uav_sim_sensors src/simulator/realism.cpp src/simulator/sensors.cpp)
 target_link_libraries(uav_sim_sensors uav_world uav_model mrpt::maps mrpt::obs mrpt::opengl yaml-cpp ${OpenCV_LIBRARIES})
 
 if(CATKIN_ENABLE_TESTING)
