@@ -162,9 +162,10 @@ double GaussMarkov::step(double dt, std::mt19937& rng) {
 
 Eigen::Isometry3d perturbMount(const Eigen::Isometry3d& T, const CalibrationRealism& c, std::mt19937& rng) {
   std::normal_distribution<double> n01(0.0, 1.0);
-  const double a = c.mount_angle_deg * M_PI / 180.0;
+  // Per axis sigma / sqrt 3: the total angle and offset have the part's RMS.
+  const double a = c.mount_angle_deg * M_PI / 180.0 / std::sqrt(3.0), o = c.mount_offset_m / std::sqrt(3.0);
   const Eigen::Vector3d rot(a * n01(rng), a * n01(rng), a * n01(rng));
-  const Eigen::Vector3d off(c.mount_offset_m * n01(rng), c.mount_offset_m * n01(rng), c.mount_offset_m * n01(rng));
+  const Eigen::Vector3d off(o * n01(rng), o * n01(rng), o * n01(rng));
   Eigen::Isometry3d P = T;
   if (rot.norm() > 0.0) P.linear() = Eigen::AngleAxisd(rot.norm(), rot.normalized()).toRotationMatrix() * T.linear();
   P.translation() += off;

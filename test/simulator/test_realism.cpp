@@ -415,8 +415,8 @@ TEST(CalibrationRealism, OnboardMountsAndIntrinsicsDifferByTheirRms) {
     Simulation sim(hall(), CameraIntrinsics{}, cfg);
     for (const auto& pr : {std::make_pair(sim.onboardLaserMount(), cfg.base_to_laser),
                            std::make_pair(sim.onboardCameraMount(), cfg.base_to_camera)}) {
-      ang.push_back(Eigen::AngleAxisd(pr.first.linear() * pr.second.linear().transpose()).angle() / std::sqrt(3.0));
-      off.push_back((pr.first.translation() - pr.second.translation()).norm() / std::sqrt(3.0));
+      ang.push_back(Eigen::AngleAxisd(pr.first.linear() * pr.second.linear().transpose()).angle());
+      off.push_back((pr.first.translation() - pr.second.translation()).norm());
     }
     focal.push_back(sim.onboardIntrinsics().fx / CameraIntrinsics{}.fx - 1.0);
   }

@@ -77,8 +77,8 @@ struct BaroRealism {
 /// Calibration the onboard side is given vs. the truth the simulator uses.
 struct CalibrationRealism {
   bool enabled = false;
-  double mount_angle_deg = 1.0;     // RMS error per axis of each mounting's rotation
-  double mount_offset_m = 0.01;     // RMS error per axis of each mounting's translation
+  double mount_angle_deg = 1.0;     // RMS of each mounting's rotation error (total angle)
+  double mount_offset_m = 0.01;     // RMS of each mounting's translation error (length)
   double focal_error = 0.01;        // relative RMS error of fx, fy
   double principal_point_px = 2.0;  // RMS error of cx, cy
 };
