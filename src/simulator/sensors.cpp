@@ -246,7 +246,10 @@ struct CameraSimulator::Impl {
   cv::Mat map1, map2;     // output (distorted) pixel -> canvas pixel (cv::remap, fixed point)
   cv::Mat vignetting;     // CV_32F gain per output pixel
   cv::Mat grey, f32, blurred, noise;
-  cv::RNG noise_rng;
+  // Fresh noise: two independent slices of a 16-frame table of N(0, sigma^2 / 2), each at its
+  // own random offset, summed (N(0, sigma^2)); two frames share noise (even shifted) only if
+  // both offsets repeat together. As random as per-pixel draws for the flow, 10x cheaper.
+  std::vector<float> fresh_table;
 };
 
 namespace {
@@ -414,7 +417,11 @@ void CameraSimulator::setupRealism(const CameraRealism& r, unsigned seed) {
   real_ = true;
   realism_ = r;
   real_rng_.seed(seed);
-  impl_->noise_rng = cv::RNG(static_cast<uint64_t>(seed) * 2654435761ull + 1ull);
+  if (cfg_.noise && r.fresh_noise) {
+    impl_->fresh_table.resize(16 * static_cast<size_t>(K_.width) * K_.height);
+    std::normal_distribution<float> g(0.0f, static_cast<float>(cfg_.pixel_sigma / std::sqrt(2.0)));
+    for (auto& v : impl_->fresh_table) v = g(real_rng_);
+  }
   gain_ = GaussMarkov(r.exposure_gain_rms, r.exposure_gain_tau_s, real_rng_);
   const cv::Matx33d K(K_.fx, 0, K_.cx, 0, K_.fy, K_.cy, 0, 0, 1);
   const std::vector<double> D(r.distortion.begin(), r.distortion.end());
@@ -506,9 +513,9 @@ void CameraSimulator::renderReal(const Eigen::Isometry3d& T_start, const Eigen::
   const double g = 1.0 + gain_.step(dt, real_rng_);
   cv::multiply(I.f32, I.vignetting, I.f32, g);
   if (cfg_.noise && realism_.fresh_noise) {
-    I.noise.create(K_.height, K_.width, CV_32F);
-    I.noise_rng.fill(I.noise, cv::RNG::NORMAL, 0.0, cfg_.pixel_sigma);
-    I.f32 += I.noise;
+    const size_t n = static_cast<size_t>(K_.width) * K_.height;
+    std::uniform_int_distribution<size_t> off(0, I.fresh_table.size() - n);
+    for (int k = 0; k < 2; ++k) I.f32 += cv::Mat(K_.height, K_.width, CV_32F, I.fresh_table.data() + off(real_rng_));
   } else if (cfg_.noise && !I.noise_table.empty()) {  // the ideal twin's table, cut at random offsets
     const size_t n = static_cast<size_t>(K_.width) * K_.height;
     const size_t offset = std::uniform_int_distribution<size_t>(0, I.noise_table.size() - n)(rng_);
