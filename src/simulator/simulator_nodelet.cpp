@@ -16,6 +16,7 @@
 // the control wait the release of the IMU sample of its 20 ms tick. The onboard side gets the
 // calibration (static TF, camera_info with plumb_bob D) the realism's calibration part gives.
 #include <array>
+#include <cmath>
 #include <atomic>
 #include <condition_variable>
 #include <chrono>
@@ -24,6 +25,7 @@
 #include <future>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include <camera_calibration_parsers/parse.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -139,6 +141,19 @@ class SimulatorNodelet : public nodelet::Nodelet {
       NODELET_FATAL_STREAM("simulator: " << what);
       throw std::runtime_error("simulator: " + what);
     };
+    // Optional sensor mountings, as onboard.launch's laser_mount / camera_mount: [x, y, z, roll,
+    // pitch, yaw] (m, rad; base_link FLU, fixed-axis RPY as tf2's setRPY); absent: the defaults.
+    auto mount = [&](const std::string& name, Eigen::Isometry3d& T) {
+      std::vector<double> v;
+      if (!pnh.getParam(name, v)) return;
+      bool ok = v.size() == 6;
+      for (double x : v) ok = ok && std::isfinite(x);
+      if (!ok) fatal("parameter ~" + name + " must be 6 finite numbers [x, y, z, roll, pitch, yaw] (m, rad)");
+      T = Eigen::Translation3d(v[0], v[1], v[2]) * Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX());
+    };
+    mount("laser_mount", cfg.base_to_laser);
+    mount("camera_mount", cfg.base_to_camera);
     if (world_path.empty()) fatal("parameter ~world (map_server YAML) is not set");
     try {
       if (!realism_file.empty()) cfg.realism = simulator::readRealism(realism_file);
@@ -377,7 +392,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         m->range_min = static_cast<float>(lc.range_min);
         m->range_max = static_cast<float>(lc.range_max);
         m->ranges = ranges;
-        ZeroCopyLedger::instance().notePublished(scan_pub_.getTopic(), m.get());
+        ZeroCopyLedger::instance().notePublished(scan_pub_.getTopic(), m);
         scan_pub_.publish(m);
       }
       if (due.image) {
@@ -400,7 +415,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         p.wait_stamp = img->header.stamp;
         p.wait = true;
         p.publish = [this, img, info]() {
-          ZeroCopyLedger::instance().notePublished(image_pub_.getTopic(), img.get());
+          ZeroCopyLedger::instance().notePublished(image_pub_.getTopic(), img);
           image_pub_.publish(img);
           info_pub_.publish(info);
         };
