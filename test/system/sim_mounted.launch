@@ -13,5 +13,9 @@
     <arg name="record" value="true"/>
     <arg name="record_images" value="true"/>
     <arg name="seed" value="3"/>
+    <!-- Ideal twin: the checker compares the bag's /tf_static with the mountings above to 1e-6;
+         realism:=real's calibration part gives the onboard side mountings ~1 deg / 1 cm off the
+         true ones on purpose (docs/realism.md). -->
+    <arg name="realism" value="ideal"/>
   </include>
 </launch>
