@@ -21,6 +21,9 @@
   <arg name="manager" default="uav_manager"/>
   <arg name="mavlink_loop" default="false"
        doc="fly through the MAVLink bridge: the simulator as a pymavlink autopilot (docs/mavlink.md)"/>
+  <!-- Realism of the twin (docs/realism.md): real (default) | ideal; the airframe flown. -->
+  <arg name="realism" default="real" doc="config/realism/NAME.yaml: real | ideal (the ideal twin of the first rounds)"/>
+  <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/NAME.yaml (default airframe_a; paper with realism:=ideal)"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
 
@@ -46,6 +49,8 @@
       <arg name="floor_texture" value="$(arg floor_texture)"/>
       <arg name="seed" value="$(arg seed)"/>
       <arg name="push_at" value="$(arg push_at)"/>
+      <arg name="realism" value="$(arg realism)"/>
+      <arg name="vehicle" value="$(arg vehicle)"/>
       <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
       <arg name="start_after_publishers" value="$(eval '[control/input, flow/status, odom, reference, metrics/progress'
            + (', /record/bag]' if arg('record') else ']'))"/>
