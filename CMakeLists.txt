@@ -24,7 +24,8 @@ find_package(mrpt-obs REQUIRED)
 find_package(mrpt-slam REQUIRED)
 find_package(mrpt-ros1bridge REQUIRED)
 
-add_message_files(FILES ControlInput.msg FlowStatus.msg Reference.msg)
+add_message_files(FILES ControlInput.msg FlightState.msg FlowStatus.msg Reference.msg)
+add_service_files(FILES FlightCommand.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
 # dynamic_reconfigure definitions of the nodelets (generated before catkin_package).
@@ -67,6 +68,7 @@ include(src/flow/area.cmake)
 include(src/estimator/area.cmake)
 include(src/planner/area.cmake)
 include(src/system/area.cmake)
+include(src/flight/area.cmake)
 
 if(CATKIN_ENABLE_TESTING)
   roslaunch_add_file_check(launch IGNORE_UNSET_ARGS)  # replay.launch requires bag:= and duration:=

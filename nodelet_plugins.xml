@@ -53,4 +53,12 @@
     </class>
   </library>
 
+  <!-- flight -->
+  <library path="lib/libuav_flight_nodelet">
+    <class name="uav_indoor_nav/FlightManagerNodelet" type="uav_indoor_nav::FlightManagerNodelet" base_class_type="nodelet::Nodelet">
+      <description>Flight manager: arming, take-off, landing, health checks and failsafes; planner/reference -> reference,
+        controller/input -> control/input; flight/state (latched), /diagnostics, flight/* services.</description>
+    </class>
+  </library>
+
 </class_libraries>

@@ -1,0 +1,126 @@
+// The flight manager's state machine, ROS-free: who may move the vehicle and how.
+//   disarmed -> armed -> taking_off -> hovering <-> mission -> landing -> landed -> disarmed
+// Every request is checked against the current state, its stamp and its values; a refused
+// request changes nothing and says why. Failsafes escalate (hover < land < open-loop land).
+// Heights are up [m] in the estimate's world frame (ENU odom); times are seconds on one clock.
+#pragma once
+
+#include <string>
+
+#include "uav_indoor_nav/controller/outer_loop_controller.h"
+#include "uav_indoor_nav/model/quadrotor_model.h"
+
+namespace uav_indoor_nav {
+namespace flight {
+
+enum class FlightMode { kDisarmed = 0, kArmed = 1, kTakingOff = 2, kHovering = 3, kMission = 4, kLanding = 5, kLanded = 6 };
+const char* toString(FlightMode m);
+
+enum class Command { kArm, kTakeoff, kMissionStart, kMissionStop, kLand, kDisarm };
+const char* toString(Command c);
+/// "arm", "takeoff", "mission_start", "mission_stop", "land", "disarm"; false if unknown.
+bool parseCommand(const std::string& s, Command* c);
+
+/// Ordered by severity: a failsafe only ever raises the action in force.
+enum class FailsafeAction { kNone = 0, kHover = 1, kLand = 2, kLandOpenLoop = 3 };
+const char* toString(FailsafeAction a);
+
+struct FlightConfig {
+  double flight_height_m = 1.5;                      // take-off target (default)
+  double min_flight_height_m = 0.5, max_flight_height_m = 4.0;  // accepted take-off targets
+  double climb_speed_mps = 0.4;                      // peak speed of the smooth (quintic) climb
+  double takeoff_tolerance_m = 0.15;                 // hovering once within this of the target
+  double land_speed_mps = 0.4;                       // descent rate above land_slow_height_m
+  double land_slow_speed_mps = 0.2;                  // descent rate below it (touchdown)
+  double land_slow_height_m = 0.6;                   // [m above ground_height_m]
+  double ground_height_m = 0.0;                      // estimated height when standing on the floor
+  double touchdown_height_m = 0.4;                   // [m above ground_height_m] touchdown only below
+  double touchdown_speed_mps = 0.08;                 // |climb rate| below this ...
+  double touchdown_time_s = 0.6;                     // ... for this long while descending = landed
+  double disarm_after_landed_s = 1.0;                // landed -> disarmed
+  double request_max_age_s = 1.0;                    // older requests are stale
+  double open_loop_descent_col = -0.035;             // collective of the open-loop descent
+  double open_loop_descent_speed_mps = 0.2;          // what that collective gives (for the timer)
+  double open_loop_margin_s = 3.0;                   // extra time before an open-loop descent ends
+  /// Empty if every value is in range, else one line naming the bad parameter.
+  std::string validate() const;
+};
+
+/// Answer to a request: accepted or refused, with the reason either way.
+struct Decision {
+  bool accepted = false;
+  std::string reason;
+};
+
+/// Where the sticks come from in the current state.
+enum class StickSource { kIdle, kController, kManual, kOpenLoop };
+
+class FlightStateMachine {
+ public:
+  explicit FlightStateMachine(const FlightConfig& cfg = {});
+
+  /// A client's request at `now`, sent at `stamp` (its own clock reading, same clock).
+  /// height_m: take-off target (NaN = the configured flight height); ignored by other commands.
+  Decision request(Command c, double now, double stamp, double height_m = std::nan(""));
+  /// Start in the air (a flight that begins airborne, e.g. the simulator's air start): armed and
+  /// hovering at the current estimate. Refused unless disarmed and the estimate is finite.
+  Decision startAirborne(double now, const controller::VehicleState& s);
+
+  /// Pre-flight health: arming and take-off are refused while not ok (reason kept).
+  void setPreflight(bool ok, const std::string& reason);
+  /// A health verdict. Raises the action in force (never lowers it); kHover pauses the mission
+  /// (resumed by clearHover()). Returns true if the state changed.
+  bool failsafe(FailsafeAction a, const std::string& reason, double now);
+  /// The hover failsafe's cause went away: resume the mission if it had paused one.
+  bool clearHover(const std::string& reason, double now);
+
+  /// Latest estimate (finite or not) at `now`: advances take-off, landing and touchdown.
+  void update(double now, const controller::VehicleState& s, bool estimate_ok);
+  /// Time only (no estimate, e.g. the IMU is gone): advances an open-loop descent.
+  void tick(double now);
+
+  /// The reference for the controller at `now`; `planner` is the planner's latest (used in
+  /// mission only; nullptr if none or not finite).
+  controller::ReferenceState reference(double now, const controller::ReferenceState* planner) const;
+  /// The sticks to send: controller's, manual (always wins while armed), idle or open loop.
+  model::StickInput sticks(const model::StickInput& controller, const model::StickInput* manual) const;
+  StickSource stickSource(bool manual_active) const;
+
+  FlightMode mode() const { return mode_; }
+  const std::string& reason() const { return reason_; }
+  double timeInMode(double now) const { return now - since_; }
+  FailsafeAction failsafeInForce() const { return failsafe_; }
+  bool openLoop() const { return open_loop_; }
+  bool airborne() const;  // taking off, hovering, mission or landing
+  const FlightConfig& config() const { return cfg_; }
+  /// Idle sticks (motors at idle: collective fully down, nothing else).
+  static model::StickInput idleSticks() { return model::StickInput{0.0, 0.0, -1.0, 0.0}; }
+
+ private:
+  void enter(FlightMode m, const std::string& reason, double now);
+  void startLanding(const std::string& reason, double now, bool open_loop);
+  void holdHere(double now);
+  double landingHeightAt(double now) const;
+  Decision refuse(const std::string& why) const;
+
+  FlightConfig cfg_;
+  FlightMode mode_ = FlightMode::kDisarmed;
+  std::string reason_ = "start";
+  double since_ = 0.0;
+  bool preflight_ok_ = true;
+  std::string preflight_reason_;
+  FailsafeAction failsafe_ = FailsafeAction::kNone;
+  bool mission_paused_ = false;  // a hover failsafe interrupted the mission
+  bool open_loop_ = false;
+
+  controller::VehicleState last_;  // latest finite estimate
+  bool have_estimate_ = false;
+  // Take-off: quintic from z0 to target over duration, holding xy and yaw.
+  double takeoff_t0_ = 0.0, takeoff_z0_ = 0.0, takeoff_target_ = 1.5, takeoff_duration_ = 1.0;
+  controller::ReferenceState hold_;  // hover / landing hold point
+  double land_t0_ = 0.0, land_z0_ = 0.0, open_loop_end_ = 0.0;
+  double touchdown_since_ = -1.0;
+};
+
+}  // namespace flight
+}  // namespace uav_indoor_nav

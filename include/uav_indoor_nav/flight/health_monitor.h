@@ -1,0 +1,73 @@
+// Health checks of the flight manager, ROS-free: each input's age or validity against limits,
+// and the failsafe action each failure calls for (PX4's estimator checks and COM_POS_FS_DELAY,
+// ArduPilot's EKF failsafe, in this system's terms). Times in seconds on one clock.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "uav_indoor_nav/flight/flight_state_machine.h"
+
+namespace uav_indoor_nav {
+namespace flight {
+
+enum class Check { kImu = 0, kEstimateStale, kEstimateDiverged, kFlow, kLaser, kBaro, kSaturation, kCount };
+const char* toString(Check c);
+
+struct HealthConfig {
+  double imu_timeout_s = 0.2;             // no IMU for longer: land at once, open loop
+  double odom_timeout_s = 0.3;            // no estimate for longer: land at once, open loop
+  double max_position_sigma_m = 5.0;      // horizontal position sigma above this: diverged
+  double max_velocity_sigma_mps = 0.8;    // horizontal velocity sigma above this: diverged
+  double diverged_time_s = 1.0;           // ... for this long: land open loop
+  double flow_invalid_hover_s = 1.0;      // no valid flow frame for longer: hover (level, hold height)
+  double flow_invalid_land_s = 6.0;       // ... for longer still: land
+  double laser_timeout_s = 0.5;           // no scan, or no beam in range, for longer: hover
+  double laser_lost_land_s = 6.0;         // ... for longer still: land
+  double baro_timeout_s = 0.5;            // no barometer for longer: land
+  double saturation_time_s = 3.0;         // a stick at its limit for longer: land
+  std::string validate() const;
+};
+
+struct CheckStatus {
+  bool ok = true;
+  FailsafeAction action = FailsafeAction::kNone;
+  std::string message = "ok";
+};
+
+struct HealthVerdict {
+  std::array<CheckStatus, static_cast<size_t>(Check::kCount)> checks;
+  FailsafeAction action = FailsafeAction::kNone;  // the most severe of the checks
+  std::string reason;                             // that check's name and message
+  bool hover_clear = true;                        // no check asks for hover or more
+  bool all_ok() const;
+};
+
+class HealthMonitor {
+ public:
+  explicit HealthMonitor(const HealthConfig& cfg = {});
+  /// The clock reading the monitor starts from (inputs not yet seen count from here).
+  void start(double now);
+
+  void imu(double t) { last_imu_ = t; }
+  void baro(double t) { last_baro_ = t; }
+  /// Estimate with its horizontal position and velocity sigmas (from the covariance).
+  void estimate(double t, double position_sigma_m, double velocity_sigma_mps);
+  void flow(double t, bool valid);
+  void scan(double t, bool any_beam_in_range);
+  void control(double t, bool saturated);
+
+  /// flying: judge the in-flight checks (flow, laser, saturation) too.
+  HealthVerdict evaluate(double now, bool flying) const;
+  const HealthConfig& config() const { return cfg_; }
+
+ private:
+  HealthConfig cfg_;
+  double last_imu_ = 0.0, last_baro_ = 0.0, last_odom_ = 0.0, last_flow_valid_ = 0.0, last_scan_ok_ = 0.0;
+  double diverged_since_ = -1.0, saturated_since_ = -1.0;
+  double position_sigma_ = 0.0, velocity_sigma_ = 0.0;
+  bool started_ = false;
+};
+
+}  // namespace flight
+}  // namespace uav_indoor_nav

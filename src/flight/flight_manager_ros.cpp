@@ -1,0 +1,415 @@
+#include "uav_indoor_nav/flight/flight_manager_ros.h"
+
+#include <nodelet/nodelet.h>  // NODELET_* logging macros (use getName())
+
+#include <boost/make_shared.hpp>
+#include <cmath>
+
+#include "uav_indoor_nav/FlightState.h"
+#include "uav_indoor_nav/controller/controller_ros.h"
+
+namespace uav_indoor_nav {
+namespace flight {
+
+namespace {
+
+FlightConfig readFlightConfig(ros::NodeHandle& pnh) {
+  FlightConfig c;
+  pnh.param("flight_height_m", c.flight_height_m, c.flight_height_m);
+  pnh.param("min_flight_height_m", c.min_flight_height_m, c.min_flight_height_m);
+  pnh.param("max_flight_height_m", c.max_flight_height_m, c.max_flight_height_m);
+  pnh.param("climb_speed_mps", c.climb_speed_mps, c.climb_speed_mps);
+  pnh.param("takeoff_tolerance_m", c.takeoff_tolerance_m, c.takeoff_tolerance_m);
+  pnh.param("land_speed_mps", c.land_speed_mps, c.land_speed_mps);
+  pnh.param("land_slow_speed_mps", c.land_slow_speed_mps, c.land_slow_speed_mps);
+  pnh.param("land_slow_height_m", c.land_slow_height_m, c.land_slow_height_m);
+  pnh.param("ground_height_m", c.ground_height_m, c.ground_height_m);
+  pnh.param("touchdown_height_m", c.touchdown_height_m, c.touchdown_height_m);
+  pnh.param("touchdown_speed_mps", c.touchdown_speed_mps, c.touchdown_speed_mps);
+  pnh.param("touchdown_time_s", c.touchdown_time_s, c.touchdown_time_s);
+  pnh.param("disarm_after_landed_s", c.disarm_after_landed_s, c.disarm_after_landed_s);
+  pnh.param("request_max_age_s", c.request_max_age_s, c.request_max_age_s);
+  pnh.param("open_loop_descent_col", c.open_loop_descent_col, c.open_loop_descent_col);
+  pnh.param("open_loop_descent_speed_mps", c.open_loop_descent_speed_mps, c.open_loop_descent_speed_mps);
+  pnh.param("open_loop_margin_s", c.open_loop_margin_s, c.open_loop_margin_s);
+  return c;
+}
+
+HealthConfig readHealthConfig(ros::NodeHandle& pnh) {
+  HealthConfig c;
+  pnh.param("imu_timeout_s", c.imu_timeout_s, c.imu_timeout_s);
+  pnh.param("odom_timeout_s", c.odom_timeout_s, c.odom_timeout_s);
+  pnh.param("max_position_sigma_m", c.max_position_sigma_m, c.max_position_sigma_m);
+  pnh.param("max_velocity_sigma_mps", c.max_velocity_sigma_mps, c.max_velocity_sigma_mps);
+  pnh.param("diverged_time_s", c.diverged_time_s, c.diverged_time_s);
+  pnh.param("flow_invalid_hover_s", c.flow_invalid_hover_s, c.flow_invalid_hover_s);
+  pnh.param("flow_invalid_land_s", c.flow_invalid_land_s, c.flow_invalid_land_s);
+  pnh.param("laser_timeout_s", c.laser_timeout_s, c.laser_timeout_s);
+  pnh.param("laser_lost_land_s", c.laser_lost_land_s, c.laser_lost_land_s);
+  pnh.param("baro_timeout_s", c.baro_timeout_s, c.baro_timeout_s);
+  pnh.param("saturation_time_s", c.saturation_time_s, c.saturation_time_s);
+  return c;
+}
+
+// Validates before the members are built, so a bad parameter is one clear FATAL line.
+template <class C>
+C checked(const C& c, const std::string& name) {
+  const std::string err = c.validate();
+  if (!err.empty()) {
+    ROS_FATAL_STREAM_NAMED(name, err);
+    throw std::invalid_argument(err);
+  }
+  return c;
+}
+
+}  // namespace
+
+FlightManagerRos::FlightManagerRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
+    : nh_(nh), pnh_(pnh), name_(name),
+      machine_(checked(readFlightConfig(pnh_), name)), health_(checked(readHealthConfig(pnh_), name)) {
+  pnh_.param("auto_takeoff_at_s", auto_takeoff_at_s_, -1.0);
+  pnh_.param("auto_mission", auto_mission_, false);
+  pnh_.param("auto_land_at_s", auto_land_at_s_, -1.0);
+  pnh_.param("start_airborne", start_airborne_, false);
+  pnh_.param("manual_timeout_s", manual_timeout_s_, 0.5);
+  if (!(manual_timeout_s_ > 0.0 && manual_timeout_s_ <= 10.0)) {
+    NODELET_FATAL("flight: parameter manual_timeout_s = %g is out of range (0, 10]", manual_timeout_s_);
+    throw std::invalid_argument("flight: manual_timeout_s");
+  }
+  double tick_hz = 50.0;
+  pnh_.param("tick_rate_hz", tick_hz, tick_hz);
+  if (!(tick_hz >= 5.0 && tick_hz <= 1000.0)) {
+    NODELET_FATAL("flight: parameter tick_rate_hz = %g is out of range [5, 1000]", tick_hz);
+    throw std::invalid_argument("flight: tick_rate_hz");
+  }
+
+  // Deep queues, as the other lock-stepped publishers: nothing may be lost in the loop.
+  reference_pub_ = nh_.advertise<Reference>("reference", 100);
+  control_pub_ = nh_.advertise<ControlInput>("control/input", 100);
+  state_pub_ = nh_.advertise<FlightState>("flight/state", 10, true);
+  diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+  const auto nodelay = ros::TransportHints().tcpNoDelay();
+  state_sub_ = nh_.subscribe("state", 10, &FlightManagerRos::onState, this, nodelay);
+  estimate_sub_ = nh_.subscribe("odom", 10, &FlightManagerRos::onEstimate, this, nodelay);
+  imu_sub_ = nh_.subscribe("imu/data", 10, &FlightManagerRos::onImu, this, nodelay);
+  baro_sub_ = nh_.subscribe("baro/pressure", 10, &FlightManagerRos::onBaro, this, nodelay);
+  flow_sub_ = nh_.subscribe("flow/status", 10, &FlightManagerRos::onFlow, this, nodelay);
+  scan_sub_ = nh_.subscribe("scan", 10, &FlightManagerRos::onScan, this, nodelay);
+  planner_sub_ = nh_.subscribe("planner/reference", 10, &FlightManagerRos::onPlannerReference, this, nodelay);
+  controller_sub_ = nh_.subscribe("controller/input", 10, &FlightManagerRos::onController, this, nodelay);
+  manual_sub_ = nh_.subscribe("manual/input", 10, &FlightManagerRos::onManual, this, nodelay);
+  command_srv_ = nh_.advertiseService("flight/command", &FlightManagerRos::onCommand, this);
+  for (Command c : {Command::kArm, Command::kTakeoff, Command::kMissionStart, Command::kMissionStop, Command::kLand,
+                    Command::kDisarm}) {
+    boost::function<bool(std_srvs::Trigger::Request&, std_srvs::Trigger::Response&)> f =
+        [this, c](std_srvs::Trigger::Request& q, std_srvs::Trigger::Response& r) { return onTrigger(c, q, r); };
+    trigger_srvs_.push_back(nh_.advertiseService(std::string("flight/") + toString(c), f));
+  }
+  // Simulation: tick on the 20 ms grid of /clock, so that the sticks are there when the
+  // lock-stepped simulator waits for them; otherwise a steady timer.
+  bool sim_time = false;
+  ros::param::get("/use_sim_time", sim_time);
+  tick_period_s_ = 1.0 / tick_hz;
+  if (sim_time)
+    clock_sub_ = nh_.subscribe("/clock", 100, &FlightManagerRos::onClock, this, nodelay);
+  else
+    timer_ = nh_.createTimer(ros::Duration(tick_period_s_), &FlightManagerRos::onTimer, this);
+  {
+    std::lock_guard<std::mutex> l(mutex_);
+    publishStateIfChanged(ros::Time::now().toSec(), true);
+  }
+  NODELET_INFO("flight: state %s, planner %s -> %s, controller %s -> %s; %s%s", state_sub_.getTopic().c_str(),
+               planner_sub_.getTopic().c_str(), reference_pub_.getTopic().c_str(), controller_sub_.getTopic().c_str(),
+               control_pub_.getTopic().c_str(), start_airborne_ ? "airborne start" : "disarmed on the ground",
+               auto_takeoff_at_s_ >= 0.0 ? ", auto take-off" : "");
+}
+
+bool FlightManagerRos::manualActive(double now) const {
+  return manual_stamp_ >= 0.0 && now - manual_stamp_ <= manual_timeout_s_ && now >= manual_stamp_ - 0.05;
+}
+
+void FlightManagerRos::onState(const nav_msgs::Odometry::ConstPtr& m) {
+  const controller::VehicleState s = controller::toVehicleState(*m);
+  std::lock_guard<std::mutex> l(mutex_);
+  const double now = m->header.stamp.toSec();
+  state_frame_ = m->header.frame_id;
+  const bool finite = s.position.allFinite() && s.velocity.allFinite() && std::isfinite(s.yaw);
+  if (!finite) NODELET_WARN_THROTTLE(1.0, "flight: non-finite state (stamp %.3f) ignored", now);
+  if (start_airborne_ && machine_.mode() == FlightMode::kDisarmed && finite && !started_) {
+    const Decision d = machine_.startAirborne(now, s);
+    NODELET_INFO("flight: %s", d.reason.c_str());
+  }
+  machine_.update(now, s, finite && last_verdict_.checks[static_cast<size_t>(Check::kEstimateDiverged)].ok);
+  started_ = true;
+  publishStateIfChanged(now, false);
+}
+
+void FlightManagerRos::onEstimate(const nav_msgs::Odometry::ConstPtr& m) {
+  const auto& p = m->pose.covariance;
+  const auto& v = m->twist.covariance;
+  const double ps = std::sqrt(std::max(p[0], p[7])), vs = std::sqrt(std::max(v[0], v[7]));
+  std::lock_guard<std::mutex> l(mutex_);
+  health_.estimate(m->header.stamp.toSec(), ps, vs);
+}
+
+void FlightManagerRos::onImu(const sensor_msgs::Imu::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(mutex_);
+  health_.imu(m->header.stamp.toSec());
+}
+
+void FlightManagerRos::onBaro(const sensor_msgs::FluidPressure::ConstPtr& m) {
+  if (!(std::isfinite(m->fluid_pressure) && m->fluid_pressure > 0.0)) return;  // not a reading
+  std::lock_guard<std::mutex> l(mutex_);
+  health_.baro(m->header.stamp.toSec());
+}
+
+void FlightManagerRos::onFlow(const FlowStatus::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(mutex_);
+  health_.flow(m->header.stamp.toSec(), m->quality > 0.0f);
+}
+
+void FlightManagerRos::onScan(const sensor_msgs::LaserScan::ConstPtr& m) {
+  bool any = false;
+  for (float r : m->ranges)
+    if (std::isfinite(r) && r >= m->range_min && r <= m->range_max) {
+      any = true;
+      break;
+    }
+  std::lock_guard<std::mutex> l(mutex_);
+  health_.scan(m->header.stamp.toSec(), any);
+}
+
+void FlightManagerRos::onPlannerReference(const Reference::ConstPtr& m) {
+  const controller::ReferenceState r = controller::toReferenceState(*m);
+  const bool finite = r.position.allFinite() && r.velocity.allFinite() && r.acceleration.allFinite() &&
+                      std::isfinite(r.yaw) && std::isfinite(r.yaw_rate);
+  ReferencePtr out = boost::make_shared<Reference>();
+  {
+    std::lock_guard<std::mutex> l(mutex_);
+    const double now = m->header.stamp.toSec();
+    if (finite) {
+      planner_ = r;
+      have_planner_ = true;
+    } else {
+      NODELET_WARN_THROTTLE(1.0, "flight: non-finite planner reference (stamp %.3f) ignored; keeping the last one", now);
+    }
+    const controller::ReferenceState x = machine_.reference(now, have_planner_ ? &planner_ : nullptr);
+    out->header.stamp = m->header.stamp;  // lockstep: one reference per planner reference
+    out->header.frame_id = machine_.mode() == FlightMode::kMission ? m->header.frame_id : state_frame_;
+    out->position.x = x.position.x();
+    out->position.y = x.position.y();
+    out->position.z = x.position.z();
+    out->velocity.x = x.velocity.x();
+    out->velocity.y = x.velocity.y();
+    out->velocity.z = x.velocity.z();
+    out->acceleration.x = x.acceleration.x();
+    out->acceleration.y = x.acceleration.y();
+    out->acceleration.z = x.acceleration.z();
+    out->yaw = x.yaw;
+    out->yaw_rate = x.yaw_rate;
+  }
+  reference_pub_.publish(out);
+}
+
+void FlightManagerRos::onController(const ControlInput::ConstPtr& m) {
+  std::lock_guard<std::mutex> l(mutex_);
+  const double now = m->header.stamp.toSec();
+  last_controller_ = now;
+  const model::StickInput u{m->lat, m->lon, m->col, m->ped};
+  if (machine_.stickSource(manualActive(now)) == StickSource::kController) {
+    const bool sat = !u.valid() || std::fabs(u.lat) >= saturation_level_ || std::fabs(u.lon) >= saturation_level_ ||
+                     std::fabs(u.col) >= saturation_level_ || std::fabs(u.ped) >= saturation_level_;
+    health_.control(now, sat);
+  } else {
+    health_.control(now, false);
+  }
+  publishSticks(u, m->header.stamp, m->header.frame_id);
+}
+
+void FlightManagerRos::onManual(const ControlInput::ConstPtr& m) {
+  const model::StickInput u{m->lat, m->lon, m->col, m->ped};
+  std::lock_guard<std::mutex> l(mutex_);
+  if (!u.valid()) {
+    NODELET_WARN_THROTTLE(1.0, "flight: manual/input (lat %g, lon %g, col %g, ped %g) refused: each must be finite "
+                          "and in [-1, 1]", m->lat, m->lon, m->col, m->ped);
+    return;
+  }
+  const double now = ros::Time::now().toSec();
+  const double t = m->header.stamp.toSec();
+  if (now - t > manual_timeout_s_ || t > now + 0.05) {
+    NODELET_WARN_THROTTLE(1.0, "flight: manual/input refused: stale stamp %.3f s (now %.3f s, timeout %.2f s)", t, now,
+                          manual_timeout_s_);
+    return;
+  }
+  const bool was = manualActive(now);
+  manual_ = u;
+  manual_stamp_ = t;
+  if (!was) NODELET_WARN("flight: manual override (state %s)", toString(machine_.mode()));
+}
+
+void FlightManagerRos::publishSticks(const model::StickInput& controller, const ros::Time& stamp,
+                                     const std::string& frame) {
+  const double now = stamp.toSec();
+  const bool manual = manualActive(now);
+  model::StickInput u = machine_.sticks(controller, manual ? &manual_ : nullptr);
+  if (level_attitude_ && machine_.stickSource(manual) == StickSource::kController) u.lat = u.lon = 0.0;
+  ControlInputPtr out = boost::make_shared<ControlInput>();
+  out->header.stamp = stamp;
+  out->header.frame_id = frame;
+  out->lat = u.lat;
+  out->lon = u.lon;
+  out->col = u.col;
+  out->ped = u.ped;
+  control_pub_.publish(out);
+}
+
+void FlightManagerRos::onClock(const rosgraph_msgs::Clock::ConstPtr& m) {
+  const double now = m->clock.toSec();
+  std::lock_guard<std::mutex> l(mutex_);
+  // On the tick grid only (k * period, to the ns), so that lock-stepped sticks line up.
+  const int64_t ns = static_cast<int64_t>(m->clock.toNSec()), period_ns = std::llround(tick_period_s_ * 1e9);
+  if (ns % period_ns != 0) return;
+  tick(now);
+  // The controller is silent (no estimate): the manager answers the tick itself.
+  if (started_ && now - last_controller_ > 1.5 * tick_period_s_) publishSticks(model::StickInput{}, m->clock, "base_link");
+}
+
+void FlightManagerRos::onTimer(const ros::TimerEvent& e) {
+  std::lock_guard<std::mutex> l(mutex_);
+  const double now = e.current_real.toSec();
+  tick(now);
+  if (started_ && now - last_controller_ > 1.5 * tick_period_s_) publishSticks(model::StickInput{}, e.current_real, "base_link");
+}
+
+void FlightManagerRos::tick(double now) {
+  if (!std::isfinite(now) || now <= 0.0) return;
+  if (last_tick_ < 0.0) health_.start(now);
+  last_tick_ = now;
+  const bool flying = machine_.mode() == FlightMode::kHovering || machine_.mode() == FlightMode::kMission;
+  const HealthVerdict v = health_.evaluate(now, flying);
+  last_verdict_ = v;
+  machine_.setPreflight(v.all_ok(), v.reason.empty() ? "" : v.reason);
+  if (v.action != FailsafeAction::kNone) {
+    if (machine_.failsafe(v.action, v.reason, now))
+      NODELET_WARN("flight: %s -> %s (%s)", toString(v.action), toString(machine_.mode()), machine_.reason().c_str());
+  } else if (v.hover_clear && machine_.failsafeInForce() == FailsafeAction::kHover) {
+    if (machine_.clearHover("checks ok", now)) NODELET_INFO("flight: %s", machine_.reason().c_str());
+  }
+  level_attitude_ = v.checks[static_cast<size_t>(Check::kFlow)].action == FailsafeAction::kHover;
+  machine_.tick(now);
+  autoSequence(now);
+  publishStateIfChanged(now, false);
+  if (last_diag_ < 0.0 || now - last_diag_ >= 1.0) {
+    last_diag_ = now;
+    publishDiagnostics(now, v);
+  }
+}
+
+void FlightManagerRos::autoSequence(double now) {
+  if (auto_takeoff_at_s_ >= 0.0 && !auto_takeoff_done_ && now >= auto_takeoff_at_s_) {
+    if (machine_.mode() == FlightMode::kDisarmed) {
+      const Decision d = machine_.request(Command::kArm, now, now);
+      if (!d.accepted) NODELET_WARN_THROTTLE(2.0, "flight: auto arm: %s", d.reason.c_str());
+    }
+    if (machine_.mode() == FlightMode::kArmed) {
+      const Decision d = machine_.request(Command::kTakeoff, now, now);
+      if (d.accepted) auto_takeoff_done_ = true;
+      else NODELET_WARN_THROTTLE(2.0, "flight: auto take-off: %s", d.reason.c_str());
+    }
+  }
+  if (auto_mission_ && !auto_mission_done_ && machine_.mode() == FlightMode::kHovering &&
+      machine_.failsafeInForce() == FailsafeAction::kNone) {
+    if (machine_.request(Command::kMissionStart, now, now).accepted) auto_mission_done_ = true;
+  }
+  if (auto_land_at_s_ >= 0.0 && !auto_land_done_ && now >= auto_land_at_s_ && machine_.airborne()) {
+    if (machine_.request(Command::kLand, now, now).accepted) auto_land_done_ = true;
+  }
+}
+
+Decision FlightManagerRos::handle(Command c, double now, double stamp, double height) {
+  const Decision d = machine_.request(c, now, stamp, height);
+  if (d.accepted)
+    NODELET_INFO("flight: %s: %s", toString(c), d.reason.c_str());
+  else
+    NODELET_WARN("flight: %s", d.reason.c_str());
+  publishStateIfChanged(now, false);
+  return d;
+}
+
+bool FlightManagerRos::onCommand(FlightCommand::Request& req, FlightCommand::Response& res) {
+  std::lock_guard<std::mutex> l(mutex_);
+  const double now = ros::Time::now().toSec();
+  Command c;
+  if (!parseCommand(req.command, &c)) {
+    res.accepted = false;
+    res.reason = "unknown command '" + req.command + "' (arm, takeoff, mission_start, mission_stop, land, disarm)";
+    NODELET_WARN("flight: %s", res.reason.c_str());
+  } else {
+    const Decision d = handle(c, now, req.stamp.toSec(), req.height == 0.0 ? std::nan("") : req.height);
+    res.accepted = d.accepted;
+    res.reason = d.reason;
+  }
+  res.state = toString(machine_.mode());
+  return true;
+}
+
+bool FlightManagerRos::onTrigger(Command c, std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::lock_guard<std::mutex> l(mutex_);
+  const double now = ros::Time::now().toSec();
+  const Decision d = handle(c, now, now, std::nan(""));
+  res.success = d.accepted;
+  res.message = d.reason;
+  return true;
+}
+
+void FlightManagerRos::publishStateIfChanged(double now, bool force) {
+  const bool changed = machine_.mode() != published_mode_ || machine_.reason() != published_reason_;
+  if (!force && !changed && now - last_state_pub_ < 1.0) return;
+  if (changed) NODELET_INFO("flight: state %s (%s)", toString(machine_.mode()), machine_.reason().c_str());
+  published_mode_ = machine_.mode();
+  published_reason_ = machine_.reason();
+  last_state_pub_ = now;
+  FlightStatePtr m = boost::make_shared<FlightState>();
+  m->header.stamp = ros::Time(std::max(0.0, now));
+  m->state = static_cast<uint8_t>(machine_.mode());
+  m->state_name = toString(machine_.mode());
+  m->reason = machine_.reason();
+  m->time_in_state = machine_.timeInMode(now);
+  m->armed = machine_.mode() != FlightMode::kDisarmed;
+  m->failsafe = toString(machine_.failsafeInForce());
+  m->manual_override = manualActive(now);
+  static const char* sources[] = {"idle", "controller", "manual", "open_loop"};
+  m->stick_source = sources[static_cast<int>(machine_.stickSource(m->manual_override))];
+  state_pub_.publish(m);
+}
+
+void FlightManagerRos::publishDiagnostics(double now, const HealthVerdict& v) {
+  diagnostic_msgs::DiagnosticArrayPtr a = boost::make_shared<diagnostic_msgs::DiagnosticArray>();
+  a->header.stamp = ros::Time(now);
+  for (size_t i = 0; i < v.checks.size(); ++i) {
+    diagnostic_msgs::DiagnosticStatus s;
+    const CheckStatus& c = v.checks[i];
+    s.name = std::string("flight: ") + toString(static_cast<Check>(i));
+    s.hardware_id = "uav";
+    s.level = c.ok ? diagnostic_msgs::DiagnosticStatus::OK
+                   : c.action >= FailsafeAction::kLand ? diagnostic_msgs::DiagnosticStatus::ERROR
+                                                       : diagnostic_msgs::DiagnosticStatus::WARN;
+    s.message = c.message;
+    diagnostic_msgs::KeyValue kv;
+    kv.key = "failsafe_action";
+    kv.value = toString(c.action);
+    s.values.push_back(kv);
+    a->status.push_back(s);
+  }
+  diagnostic_msgs::DiagnosticStatus s;
+  s.name = "flight: state";
+  s.hardware_id = "uav";
+  s.level = machine_.failsafeInForce() == FailsafeAction::kNone ? diagnostic_msgs::DiagnosticStatus::OK
+                                                                : diagnostic_msgs::DiagnosticStatus::WARN;
+  s.message = std::string(toString(machine_.mode())) + ": " + machine_.reason();
+  a->status.push_back(s);
+  diag_pub_.publish(a);
+}
+
+}  // namespace flight
+}  // namespace uav_indoor_nav

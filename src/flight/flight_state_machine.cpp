@@ -1,0 +1,375 @@
+#include "uav_indoor_nav/flight/flight_state_machine.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace uav_indoor_nav {
+namespace flight {
+
+const char* toString(FlightMode m) {
+  switch (m) {
+    case FlightMode::kDisarmed: return "disarmed";
+    case FlightMode::kArmed: return "armed";
+    case FlightMode::kTakingOff: return "taking_off";
+    case FlightMode::kHovering: return "hovering";
+    case FlightMode::kMission: return "mission";
+    case FlightMode::kLanding: return "landing";
+    case FlightMode::kLanded: return "landed";
+  }
+  return "?";
+}
+
+const char* toString(Command c) {
+  switch (c) {
+    case Command::kArm: return "arm";
+    case Command::kTakeoff: return "takeoff";
+    case Command::kMissionStart: return "mission_start";
+    case Command::kMissionStop: return "mission_stop";
+    case Command::kLand: return "land";
+    case Command::kDisarm: return "disarm";
+  }
+  return "?";
+}
+
+bool parseCommand(const std::string& s, Command* c) {
+  for (Command k : {Command::kArm, Command::kTakeoff, Command::kMissionStart, Command::kMissionStop, Command::kLand,
+                    Command::kDisarm})
+    if (s == toString(k)) {
+      *c = k;
+      return true;
+    }
+  return false;
+}
+
+const char* toString(FailsafeAction a) {
+  switch (a) {
+    case FailsafeAction::kNone: return "none";
+    case FailsafeAction::kHover: return "hover";
+    case FailsafeAction::kLand: return "land";
+    case FailsafeAction::kLandOpenLoop: return "land_open_loop";
+  }
+  return "?";
+}
+
+std::string FlightConfig::validate() const {
+  auto bad = [](const char* name, double v, const char* range) {
+    std::ostringstream s;
+    s << "flight: parameter " << name << " = " << v << " is out of range (" << range << ")";
+    return s.str();
+  };
+  auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!(std::isfinite(min_flight_height_m) && min_flight_height_m > 0.0)) return bad("min_flight_height_m", min_flight_height_m, "> 0");
+  if (!(std::isfinite(max_flight_height_m) && max_flight_height_m > min_flight_height_m && max_flight_height_m <= 20.0))
+    return bad("max_flight_height_m", max_flight_height_m, "> min_flight_height_m, <= 20");
+  if (!(flight_height_m >= min_flight_height_m && flight_height_m <= max_flight_height_m))
+    return bad("flight_height_m", flight_height_m, "[min_flight_height_m, max_flight_height_m]");
+  if (!(pos(climb_speed_mps) && climb_speed_mps <= 3.0)) return bad("climb_speed_mps", climb_speed_mps, "(0, 3]");
+  if (!(pos(takeoff_tolerance_m) && takeoff_tolerance_m <= 1.0)) return bad("takeoff_tolerance_m", takeoff_tolerance_m, "(0, 1]");
+  if (!(pos(land_speed_mps) && land_speed_mps <= 2.0)) return bad("land_speed_mps", land_speed_mps, "(0, 2]");
+  if (!(pos(land_slow_speed_mps) && land_slow_speed_mps <= land_speed_mps))
+    return bad("land_slow_speed_mps", land_slow_speed_mps, "(0, land_speed_mps]");
+  if (!(land_slow_height_m >= 0.0 && land_slow_height_m <= 5.0)) return bad("land_slow_height_m", land_slow_height_m, "[0, 5]");
+  if (!(std::isfinite(ground_height_m) && std::fabs(ground_height_m) <= 1.0)) return bad("ground_height_m", ground_height_m, "[-1, 1]");
+  if (!(pos(touchdown_height_m) && touchdown_height_m <= 2.0)) return bad("touchdown_height_m", touchdown_height_m, "(0, 2]");
+  if (!(pos(touchdown_speed_mps) && touchdown_speed_mps < land_slow_speed_mps))
+    return bad("touchdown_speed_mps", touchdown_speed_mps, "(0, land_slow_speed_mps)");
+  if (!(pos(touchdown_time_s) && touchdown_time_s <= 10.0)) return bad("touchdown_time_s", touchdown_time_s, "(0, 10]");
+  if (!(disarm_after_landed_s >= 0.0 && disarm_after_landed_s <= 60.0)) return bad("disarm_after_landed_s", disarm_after_landed_s, "[0, 60]");
+  if (!(pos(request_max_age_s) && request_max_age_s <= 60.0)) return bad("request_max_age_s", request_max_age_s, "(0, 60]");
+  if (!(open_loop_descent_col < 0.0 && open_loop_descent_col >= -0.5)) return bad("open_loop_descent_col", open_loop_descent_col, "[-0.5, 0)");
+  if (!(pos(open_loop_descent_speed_mps) && open_loop_descent_speed_mps <= 2.0))
+    return bad("open_loop_descent_speed_mps", open_loop_descent_speed_mps, "(0, 2]");
+  if (!(open_loop_margin_s >= 0.0 && open_loop_margin_s <= 60.0)) return bad("open_loop_margin_s", open_loop_margin_s, "[0, 60]");
+  return "";
+}
+
+FlightStateMachine::FlightStateMachine(const FlightConfig& cfg) : cfg_(cfg) {
+  const std::string err = cfg_.validate();
+  if (!err.empty()) throw std::invalid_argument(err);
+}
+
+bool FlightStateMachine::airborne() const {
+  return mode_ == FlightMode::kTakingOff || mode_ == FlightMode::kHovering || mode_ == FlightMode::kMission ||
+         mode_ == FlightMode::kLanding;
+}
+
+void FlightStateMachine::enter(FlightMode m, const std::string& reason, double now) {
+  mode_ = m;
+  reason_ = reason;
+  since_ = now;
+}
+
+Decision FlightStateMachine::refuse(const std::string& why) const {
+  return Decision{false, why + " (state " + toString(mode_) + ")"};
+}
+
+void FlightStateMachine::setPreflight(bool ok, const std::string& reason) {
+  preflight_ok_ = ok;
+  preflight_reason_ = reason;
+}
+
+Decision FlightStateMachine::request(Command c, double now, double stamp, double height_m) {
+  const std::string name = toString(c);
+  if (!std::isfinite(now)) return refuse(name + " refused: the manager's clock is not finite");
+  if (!std::isfinite(stamp) || stamp > now + 0.05 || now - stamp > cfg_.request_max_age_s) {
+    std::ostringstream s;
+    s << name << " refused: stale request (stamp " << stamp << " s, now " << now << " s, max age "
+      << cfg_.request_max_age_s << " s)";
+    return refuse(s.str());
+  }
+  switch (c) {
+    case Command::kArm:
+      if (mode_ != FlightMode::kDisarmed) return refuse("arm refused: already armed");
+      if (!preflight_ok_) return refuse("arm refused: pre-flight check failed: " + preflight_reason_);
+      if (!have_estimate_) return refuse("arm refused: no finite estimate yet");
+      failsafe_ = FailsafeAction::kNone;
+      open_loop_ = false;
+      enter(FlightMode::kArmed, "armed on request", now);
+      return Decision{true, reason_};
+    case Command::kTakeoff: {
+      if (mode_ == FlightMode::kDisarmed) return refuse("takeoff refused: disarmed (arm first)");
+      if (mode_ != FlightMode::kArmed) return refuse("takeoff refused: not on the ground and armed");
+      if (!preflight_ok_) return refuse("takeoff refused: pre-flight check failed: " + preflight_reason_);
+      const double target = std::isnan(height_m) ? cfg_.flight_height_m : height_m;
+      if (!(std::isfinite(target) && target >= cfg_.min_flight_height_m && target <= cfg_.max_flight_height_m)) {
+        std::ostringstream s;
+        s << "takeoff refused: height " << height_m << " m is not in [" << cfg_.min_flight_height_m << ", "
+          << cfg_.max_flight_height_m << "] m";
+        return refuse(s.str());
+      }
+      if (!have_estimate_) return refuse("takeoff refused: no finite estimate");
+      takeoff_t0_ = now;
+      takeoff_z0_ = last_.position.z();
+      takeoff_target_ = target;
+      // Quintic s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 peaks at 1.875 (dz / T).
+      takeoff_duration_ = std::max(1.0, 1.875 * std::fabs(target - takeoff_z0_) / cfg_.climb_speed_mps);
+      hold_ = controller::ReferenceState::holdAt(last_);
+      hold_.position.z() = target;
+      std::ostringstream s;
+      s << "take-off to " << target << " m on request";
+      enter(FlightMode::kTakingOff, s.str(), now);
+      return Decision{true, reason_};
+    }
+    case Command::kMissionStart:
+      if (mode_ == FlightMode::kMission) return refuse("mission_start refused: mission already running");
+      if (mode_ != FlightMode::kHovering) return refuse("mission_start refused: not hovering (take off first)");
+      if (failsafe_ != FailsafeAction::kNone) return refuse(std::string("mission_start refused: failsafe ") + toString(failsafe_) + " in force");
+      enter(FlightMode::kMission, "mission started on request", now);
+      return Decision{true, reason_};
+    case Command::kMissionStop:
+      if (mode_ != FlightMode::kMission) return refuse("mission_stop refused: no mission running");
+      holdHere(now);
+      enter(FlightMode::kHovering, "mission stopped on request", now);
+      return Decision{true, reason_};
+    case Command::kLand:
+      if (mode_ == FlightMode::kLanding) return refuse("land refused: already landing");
+      if (!airborne()) return refuse("land refused: not flying");
+      startLanding("landing on request", now, false);
+      return Decision{true, reason_};
+    case Command::kDisarm:
+      if (airborne()) return refuse("disarm refused: flying (land first)");
+      if (mode_ == FlightMode::kDisarmed) return refuse("disarm refused: already disarmed");
+      enter(FlightMode::kDisarmed, "disarmed on request", now);
+      return Decision{true, reason_};
+  }
+  return refuse("unknown command");
+}
+
+Decision FlightStateMachine::startAirborne(double now, const controller::VehicleState& s) {
+  if (mode_ != FlightMode::kDisarmed) return refuse("airborne start refused: not disarmed");
+  if (!(s.position.allFinite() && s.velocity.allFinite() && std::isfinite(s.yaw)))
+    return refuse("airborne start refused: estimate not finite");
+  last_ = s;
+  have_estimate_ = true;
+  hold_ = controller::ReferenceState::holdAt(s);
+  enter(FlightMode::kHovering, "airborne start", now);
+  return Decision{true, reason_};
+}
+
+void FlightStateMachine::holdHere(double now) {
+  (void)now;
+  if (have_estimate_) {
+    const double z = hold_.position.z();
+    hold_ = controller::ReferenceState::holdAt(last_);
+    // Hold the flight height that was commanded, not a momentary dip.
+    if (mode_ == FlightMode::kMission || mode_ == FlightMode::kHovering) hold_.position.z() = z;
+  }
+}
+
+void FlightStateMachine::startLanding(const std::string& reason, double now, bool open_loop) {
+  holdHere(now);
+  land_t0_ = now;
+  land_z0_ = have_estimate_ ? last_.position.z() : hold_.position.z();
+  if (mode_ == FlightMode::kTakingOff) land_z0_ = std::min(land_z0_, reference(now, nullptr).position.z());
+  open_loop_ = open_loop;
+  const double h = std::max(0.0, land_z0_ - cfg_.ground_height_m);
+  open_loop_end_ = now + h / cfg_.open_loop_descent_speed_mps + cfg_.open_loop_margin_s;
+  touchdown_since_ = -1.0;
+  mission_paused_ = false;
+  enter(FlightMode::kLanding, reason, now);
+}
+
+bool FlightStateMachine::failsafe(FailsafeAction a, const std::string& reason, double now) {
+  if (a <= failsafe_ && !(a == FailsafeAction::kLandOpenLoop && !open_loop_ && mode_ == FlightMode::kLanding))
+    return false;
+  if (a == FailsafeAction::kNone) return false;
+  const FailsafeAction before = failsafe_;
+  failsafe_ = a;
+  const std::string why = "failsafe: " + reason;
+  switch (mode_) {
+    case FlightMode::kDisarmed:
+    case FlightMode::kLanded:
+      return false;  // on the ground: nothing to do (arming is refused by the pre-flight check)
+    case FlightMode::kArmed:
+      enter(FlightMode::kDisarmed, why, now);
+      return true;
+    case FlightMode::kTakingOff:
+    case FlightMode::kHovering:
+    case FlightMode::kMission:
+      if (a == FailsafeAction::kHover) {
+        if (mode_ == FlightMode::kMission) {
+          mission_paused_ = true;
+          holdHere(now);
+          enter(FlightMode::kHovering, why, now);
+          return true;
+        }
+        if (mode_ == FlightMode::kHovering) {
+          reason_ = why;  // already holding
+          return before != a;
+        }
+        return false;  // take-off continues to its hover
+      }
+      startLanding(why, now, a == FailsafeAction::kLandOpenLoop);
+      return true;
+    case FlightMode::kLanding:
+      if (a == FailsafeAction::kLandOpenLoop && !open_loop_) {
+        startLanding(why, now, true);
+        return true;
+      }
+      return false;
+  }
+  return false;
+}
+
+bool FlightStateMachine::clearHover(const std::string& reason, double now) {
+  if (failsafe_ != FailsafeAction::kHover) return false;
+  failsafe_ = FailsafeAction::kNone;
+  if (mode_ == FlightMode::kHovering && mission_paused_) {
+    mission_paused_ = false;
+    enter(FlightMode::kMission, "mission resumed: " + reason, now);
+    return true;
+  }
+  return false;
+}
+
+double FlightStateMachine::landingHeightAt(double now) const {
+  // Piecewise constant descent rate: fast down to the slow height, then slow, below the floor
+  // (the controller keeps pressing down until touchdown is detected).
+  const double slow_z = cfg_.ground_height_m + cfg_.land_slow_height_m;
+  const double t = std::max(0.0, now - land_t0_);
+  if (land_z0_ > slow_z) {
+    const double t_fast = (land_z0_ - slow_z) / cfg_.land_speed_mps;
+    if (t < t_fast) return land_z0_ - cfg_.land_speed_mps * t;
+    return std::max(slow_z - cfg_.land_slow_speed_mps * (t - t_fast), cfg_.ground_height_m - 0.3);
+  }
+  return std::max(land_z0_ - cfg_.land_slow_speed_mps * t, cfg_.ground_height_m - 0.3);
+}
+
+void FlightStateMachine::update(double now, const controller::VehicleState& s, bool estimate_ok) {
+  const bool finite = s.position.allFinite() && s.velocity.allFinite() && std::isfinite(s.yaw);
+  if (finite && estimate_ok) {
+    last_ = s;
+    have_estimate_ = true;
+  }
+  switch (mode_) {
+    case FlightMode::kTakingOff:
+      if (now - takeoff_t0_ >= takeoff_duration_ && std::fabs(last_.position.z() - takeoff_target_) < cfg_.takeoff_tolerance_m)
+        enter(FlightMode::kHovering, "take-off complete", now);
+      break;
+    case FlightMode::kLanding: {
+      if (open_loop_) {
+        tick(now);
+        break;
+      }
+      const bool low = last_.position.z() < cfg_.ground_height_m + cfg_.touchdown_height_m;
+      const bool still = std::fabs(last_.velocity.z()) < cfg_.touchdown_speed_mps;
+      const bool pressing = landingHeightAt(now) < last_.position.z();
+      if (finite && estimate_ok && low && still && pressing) {
+        if (touchdown_since_ < 0.0) touchdown_since_ = now;
+        if (now - touchdown_since_ >= cfg_.touchdown_time_s) {
+          enter(FlightMode::kLanded, "touchdown (" + reason_ + ")", now);
+        }
+      } else {
+        touchdown_since_ = -1.0;
+      }
+      break;
+    }
+    default:
+      tick(now);
+  }
+}
+
+void FlightStateMachine::tick(double now) {
+  if (mode_ == FlightMode::kLanding && open_loop_ && now >= open_loop_end_)
+    enter(FlightMode::kLanded, "open-loop descent complete (" + reason_ + ")", now);
+  if (mode_ == FlightMode::kLanded && now - since_ >= cfg_.disarm_after_landed_s)
+    enter(FlightMode::kDisarmed, "disarmed after landing", now);
+}
+
+controller::ReferenceState FlightStateMachine::reference(double now, const controller::ReferenceState* planner) const {
+  controller::ReferenceState r = hold_;
+  switch (mode_) {
+    case FlightMode::kTakingOff: {
+      const double tau = std::min(1.0, std::max(0.0, (now - takeoff_t0_) / takeoff_duration_));
+      const double dz = takeoff_target_ - takeoff_z0_, T = takeoff_duration_;
+      const double s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+      const double ds = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau);
+      const double dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau);
+      r.position.z() = takeoff_z0_ + dz * s;
+      r.velocity.z() = dz * ds / T;
+      r.acceleration.z() = dz * dds / (T * T);
+      break;
+    }
+    case FlightMode::kMission:
+      if (planner) r = *planner;
+      break;
+    case FlightMode::kLanding: {
+      r.position.z() = landingHeightAt(now);
+      const double slow_z = cfg_.ground_height_m + cfg_.land_slow_height_m;
+      const bool floor_reached = r.position.z() <= cfg_.ground_height_m - 0.3 + 1e-9;
+      r.velocity.z() = floor_reached ? 0.0 : (r.position.z() > slow_z ? -cfg_.land_speed_mps : -cfg_.land_slow_speed_mps);
+      break;
+    }
+    case FlightMode::kHovering:
+      break;
+    default:
+      // On the ground: hold where the vehicle is (the sticks are idle anyway).
+      if (have_estimate_) r = controller::ReferenceState::holdAt(last_);
+  }
+  return r;
+}
+
+StickSource FlightStateMachine::stickSource(bool manual_active) const {
+  if (mode_ == FlightMode::kDisarmed) return StickSource::kIdle;
+  if (manual_active) return StickSource::kManual;
+  if (mode_ == FlightMode::kArmed || mode_ == FlightMode::kLanded) return StickSource::kIdle;
+  if (mode_ == FlightMode::kLanding && open_loop_) return StickSource::kOpenLoop;
+  return StickSource::kController;
+}
+
+model::StickInput FlightStateMachine::sticks(const model::StickInput& controller, const model::StickInput* manual) const {
+  switch (stickSource(manual != nullptr && manual->valid())) {
+    case StickSource::kIdle: return idleSticks();
+    case StickSource::kManual: return *manual;
+    case StickSource::kOpenLoop: return model::StickInput{0.0, 0.0, cfg_.open_loop_descent_col, 0.0};
+    case StickSource::kController:
+      // A non-finite or out-of-range controller output never reaches the vehicle.
+      if (!controller.valid()) return model::StickInput{0.0, 0.0, 0.0, 0.0};
+      return controller;
+  }
+  return idleSticks();
+}
+
+}  // namespace flight
+}  // namespace uav_indoor_nav

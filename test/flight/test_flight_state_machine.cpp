@@ -1,0 +1,295 @@
+// Flight state machine and health monitor (ROS-free): every transition, every refused request.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "uav_indoor_nav/flight/flight_state_machine.h"
+#include "uav_indoor_nav/flight/health_monitor.h"
+
+using namespace uav_indoor_nav;
+using namespace uav_indoor_nav::flight;
+
+namespace {
+
+controller::VehicleState at(double z, double vz = 0.0) {
+  controller::VehicleState s;
+  s.position = Eigen::Vector3d(1.0, 2.0, z);
+  s.velocity = Eigen::Vector3d(0.0, 0.0, vz);
+  s.yaw = 0.3;
+  return s;
+}
+
+// The observable output of the machine: state, reference, sticks.
+struct Snapshot {
+  FlightMode mode;
+  std::string reason;
+  controller::ReferenceState ref;
+  model::StickInput u;
+};
+Snapshot snap(const FlightStateMachine& m, double now) {
+  const model::StickInput ctrl{0.1, 0.2, 0.3, 0.4};
+  return {m.mode(), m.reason(), m.reference(now, nullptr), m.sticks(ctrl, nullptr)};
+}
+void expectUnchanged(const Snapshot& a, const Snapshot& b) {
+  EXPECT_EQ(a.mode, b.mode);
+  EXPECT_EQ(a.reason, b.reason);
+  EXPECT_TRUE(a.ref.position.isApprox(b.ref.position) || (a.ref.position - b.ref.position).norm() < 1e-12);
+  EXPECT_EQ(a.u.lat, b.u.lat);
+  EXPECT_EQ(a.u.col, b.u.col);
+}
+
+// Expects `c` to be refused with a reason containing `why`, and nothing to change.
+void expectRefusedAt(FlightStateMachine& m, Command c, double now, double stamp, const std::string& why,
+                     double height = NAN) {
+  const Snapshot before = snap(m, now);
+  const Decision d = m.request(c, now, stamp, height);
+  EXPECT_FALSE(d.accepted) << toString(c);
+  EXPECT_NE(d.reason.find(why), std::string::npos) << "reason: " << d.reason;
+  expectUnchanged(before, snap(m, now));
+}
+void expectRefused(FlightStateMachine& m, Command c, double now, const std::string& why, double height = NAN) {
+  expectRefusedAt(m, c, now, now, why, height);
+}
+
+// Flies take-off on a perfect follower of the reference until hovering; returns the time.
+double flyTakeoff(FlightStateMachine& m, double t) {
+  for (int i = 0; i < 5000 && m.mode() == FlightMode::kTakingOff; ++i) {
+    t += 0.02;
+    const auto r = m.reference(t, nullptr);
+    m.update(t, at(r.position.z(), r.velocity.z()), true);
+  }
+  return t;
+}
+
+}  // namespace
+
+TEST(FlightStateMachine, WholeFlight) {
+  FlightStateMachine m;
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+  m.update(0.0, at(0.0), true);
+  // Disarmed: idle sticks whatever the controller says.
+  EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, nullptr).col, -1.0);
+  ASSERT_TRUE(m.request(Command::kArm, 1.0, 1.0).accepted);
+  EXPECT_EQ(m.mode(), FlightMode::kArmed);
+  EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, nullptr).col, -1.0);  // armed, idle
+  ASSERT_TRUE(m.request(Command::kTakeoff, 2.0, 2.0).accepted);
+  EXPECT_EQ(m.mode(), FlightMode::kTakingOff);
+  EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, nullptr).col, 0.5);  // the controller flies
+  // The climb reference is smooth: starts at rest, monotonic, ends at rest at the target.
+  double prev = m.reference(2.0, nullptr).position.z();
+  EXPECT_NEAR(prev, 0.0, 1e-9);
+  EXPECT_NEAR(m.reference(2.0, nullptr).velocity.z(), 0.0, 1e-9);
+  for (double t = 2.1; t < 12.0; t += 0.1) {
+    const double z = m.reference(t, nullptr).position.z();
+    EXPECT_GE(z, prev - 1e-12);
+    EXPECT_LE(m.reference(t, nullptr).velocity.z(), m.config().climb_speed_mps + 1e-9);
+    prev = z;
+  }
+  double t = flyTakeoff(m, 2.0);
+  ASSERT_EQ(m.mode(), FlightMode::kHovering);
+  EXPECT_EQ(m.reason(), "take-off complete");
+  EXPECT_NEAR(m.reference(t, nullptr).position.z(), 1.5, 1e-9);
+  EXPECT_NEAR(m.reference(t, nullptr).position.x(), 1.0, 1e-9);  // holds where it took off
+  // Mission: the planner's reference passes through.
+  ASSERT_TRUE(m.request(Command::kMissionStart, t, t).accepted);
+  controller::ReferenceState planner;
+  planner.position = Eigen::Vector3d(5.0, 6.0, 1.5);
+  EXPECT_NEAR(m.reference(t, &planner).position.x(), 5.0, 1e-12);
+  ASSERT_TRUE(m.request(Command::kMissionStop, t, t).accepted);
+  EXPECT_EQ(m.mode(), FlightMode::kHovering);
+  EXPECT_NEAR(m.reference(t, &planner).position.x(), 1.0, 1e-12);  // planner ignored
+  ASSERT_TRUE(m.request(Command::kMissionStart, t, t).accepted);
+  // Landing at the set rates, then touchdown when still, low and pressing down.
+  ASSERT_TRUE(m.request(Command::kLand, t, t).accepted);
+  EXPECT_EQ(m.mode(), FlightMode::kLanding);
+  const double t_land = t;
+  EXPECT_NEAR(m.reference(t_land + 1.0, nullptr).velocity.z(), -m.config().land_speed_mps, 1e-12);
+  // The descent near the floor is the slow rate.
+  const double z_land = m.reference(t_land, nullptr).position.z();
+  EXPECT_NEAR(m.reference(t_land + (z_land - 0.6) / 0.4 + 0.5, nullptr).velocity.z(), -m.config().land_slow_speed_mps, 1e-12);
+  double z = 1.5;
+  for (int i = 0; i < 3000 && m.mode() == FlightMode::kLanding; ++i) {
+    t += 0.02;
+    const auto r = m.reference(t, nullptr);
+    const double zn = std::max(0.0, r.position.z());  // the floor stops it
+    m.update(t, at(zn, (zn - z) / 0.02), true);
+    z = zn;
+  }
+  ASSERT_EQ(m.mode(), FlightMode::kLanded);
+  EXPECT_NE(m.reason().find("touchdown"), std::string::npos);
+  EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, nullptr).col, -1.0);
+  for (int i = 0; i < 100; ++i) m.tick(t += 0.02);
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+  EXPECT_EQ(m.reason(), "disarmed after landing");
+}
+
+TEST(FlightStateMachine, InvalidRequestsRefusedNothingMoves) {
+  FlightStateMachine m;
+  expectRefused(m, Command::kArm, 0.0, "no finite estimate");
+  m.update(0.0, at(0.0), true);
+  expectRefused(m, Command::kTakeoff, 0.5, "disarmed (arm first)");
+  expectRefused(m, Command::kMissionStart, 0.5, "take off first");
+  expectRefused(m, Command::kMissionStop, 0.5, "no mission");
+  expectRefused(m, Command::kLand, 0.5, "not flying");
+  expectRefused(m, Command::kDisarm, 0.5, "already disarmed");
+  // Stale, future and non-finite stamps.
+  expectRefusedAt(m, Command::kArm, 10.0, 8.0, "stale request");
+  expectRefusedAt(m, Command::kArm, 10.0, 11.0, "stale request");
+  expectRefusedAt(m, Command::kArm, 10.0, NAN, "stale request");
+  m.setPreflight(false, "imu: no IMU");
+  expectRefused(m, Command::kArm, 1.0, "pre-flight check failed: imu: no IMU");
+  m.setPreflight(true, "");
+  ASSERT_TRUE(m.request(Command::kArm, 1.0, 1.0).accepted);
+  expectRefused(m, Command::kArm, 1.0, "already armed");
+  expectRefused(m, Command::kMissionStart, 1.0, "take off first");
+  // NaN and out-of-range take-off heights.
+  expectRefused(m, Command::kTakeoff, 1.0, "height", INFINITY);
+  expectRefused(m, Command::kTakeoff, 1.0, "is not in [0.5, 4]", 10.0);
+  expectRefused(m, Command::kTakeoff, 1.0, "is not in", 0.1);
+  ASSERT_TRUE(m.request(Command::kTakeoff, 1.0, 1.0, 2.0).accepted);
+  // Flying: arm, take off again and disarm are refused.
+  expectRefused(m, Command::kArm, 1.5, "already armed");
+  expectRefused(m, Command::kTakeoff, 1.5, "not on the ground");
+  expectRefused(m, Command::kDisarm, 1.5, "flying (land first)");
+  expectRefused(m, Command::kMissionStart, 1.5, "not hovering");
+  const double t = flyTakeoff(m, 1.0);
+  ASSERT_EQ(m.mode(), FlightMode::kHovering);
+  EXPECT_NEAR(m.reference(t, nullptr).position.z(), 2.0, 1e-9);
+  expectRefused(m, Command::kDisarm, t, "flying (land first)");
+  ASSERT_TRUE(m.request(Command::kMissionStart, t, t).accepted);
+  expectRefused(m, Command::kMissionStart, t, "already running");
+  ASSERT_TRUE(m.request(Command::kLand, t, t).accepted);
+  expectRefused(m, Command::kLand, t, "already landing");
+  expectRefused(m, Command::kMissionStart, t, "not hovering");
+}
+
+TEST(FlightStateMachine, ManualAlwaysWinsWhileArmedAndBadOutputsNeverPass) {
+  FlightStateMachine m;
+  m.update(0.0, at(0.0), true);
+  const model::StickInput manual{0.2, -0.2, 0.1, 0.0}, bad{NAN, 0.0, 0.0, 0.0}, big{0.0, 0.0, 2.0, 0.0};
+  EXPECT_EQ(m.sticks({}, &manual).col, -1.0);  // disarmed: nothing moves, not even manually
+  ASSERT_TRUE(m.request(Command::kArm, 0.1, 0.1).accepted);
+  EXPECT_EQ(m.sticks({}, &manual).lat, 0.2);  // armed: manual wins
+  EXPECT_EQ(m.sticks({}, &bad).col, -1.0);    // a bad manual input is no manual input
+  ASSERT_TRUE(m.request(Command::kTakeoff, 0.1, 0.1).accepted);
+  EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, &manual).lon, -0.2);
+  // Non-finite or out-of-range controller output: neutral sticks, never the bad value.
+  EXPECT_EQ(m.sticks(bad, nullptr).lat, 0.0);
+  EXPECT_EQ(m.sticks(big, nullptr).col, 0.0);
+  m.failsafe(FailsafeAction::kLandOpenLoop, "imu: gone", 0.5);
+  EXPECT_EQ(m.sticks({}, &manual).lat, 0.2);  // over a failsafe too
+  EXPECT_EQ(m.stickSource(false), StickSource::kOpenLoop);
+}
+
+TEST(FlightStateMachine, FailsafesEscalateAndHoverResumesMission) {
+  FlightStateMachine m;
+  m.update(0.0, at(0.0), true);
+  ASSERT_TRUE(m.request(Command::kArm, 0.0, 0.0).accepted);
+  // Armed on the ground: a failsafe disarms.
+  EXPECT_TRUE(m.failsafe(FailsafeAction::kHover, "laser: lost", 0.1));
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+  EXPECT_NE(m.reason().find("failsafe: laser: lost"), std::string::npos);
+  ASSERT_TRUE(m.request(Command::kArm, 0.2, 0.2).accepted);  // arming clears the failsafe
+  ASSERT_TRUE(m.request(Command::kTakeoff, 0.2, 0.2).accepted);
+  double t = flyTakeoff(m, 0.2);
+  ASSERT_TRUE(m.request(Command::kMissionStart, t, t).accepted);
+  // Hover pauses the mission; clearing resumes it.
+  EXPECT_TRUE(m.failsafe(FailsafeAction::kHover, "laser: lost", t));
+  EXPECT_EQ(m.mode(), FlightMode::kHovering);
+  expectRefused(m, Command::kMissionStart, t, "failsafe hover in force");
+  EXPECT_FALSE(m.failsafe(FailsafeAction::kHover, "laser: lost", t));  // no re-entry
+  EXPECT_TRUE(m.clearHover("laser back", t + 1.0));
+  EXPECT_EQ(m.mode(), FlightMode::kMission);
+  // Land, then open loop: escalation; a hover request afterwards changes nothing.
+  EXPECT_TRUE(m.failsafe(FailsafeAction::kLand, "baro: gone", t + 2.0));
+  EXPECT_EQ(m.mode(), FlightMode::kLanding);
+  EXPECT_FALSE(m.openLoop());
+  EXPECT_FALSE(m.failsafe(FailsafeAction::kHover, "flow", t + 2.1));
+  EXPECT_FALSE(m.clearHover("flow back", t + 2.1));
+  EXPECT_EQ(m.mode(), FlightMode::kLanding);
+  EXPECT_TRUE(m.failsafe(FailsafeAction::kLandOpenLoop, "imu: gone", t + 3.0));
+  EXPECT_TRUE(m.openLoop());
+  const model::StickInput u = m.sticks({0.5, 0.5, 0.5, 0.5}, nullptr);
+  EXPECT_EQ(u.lat, 0.0);
+  EXPECT_LT(u.col, 0.0);
+  // Open-loop descent ends on time (no estimate needed), then disarms.
+  for (int i = 0; i < 2000; ++i) m.tick(t += 0.02);
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+}
+
+TEST(FlightStateMachine, AirborneStartAndBadConfig) {
+  FlightStateMachine m;
+  EXPECT_FALSE(m.startAirborne(0.0, at(NAN)).accepted);
+  EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
+  ASSERT_TRUE(m.startAirborne(0.0, at(1.5)).accepted);
+  EXPECT_EQ(m.mode(), FlightMode::kHovering);
+  EXPECT_FALSE(m.startAirborne(0.0, at(1.5)).accepted);
+  FlightConfig c;
+  c.flight_height_m = NAN;
+  EXPECT_NE(c.validate().find("flight_height_m"), std::string::npos);
+  EXPECT_THROW(FlightStateMachine{c}, std::invalid_argument);
+  c = FlightConfig{};
+  c.touchdown_speed_mps = 0.5;
+  EXPECT_NE(c.validate().find("touchdown_speed_mps"), std::string::npos);
+  HealthConfig h;
+  h.imu_timeout_s = -1.0;
+  EXPECT_NE(h.validate().find("imu_timeout_s"), std::string::npos);
+  EXPECT_THROW(HealthMonitor{h}, std::invalid_argument);
+}
+
+TEST(HealthMonitor, EachCheckHasItsAction) {
+  HealthMonitor h;
+  h.start(0.0);
+  auto feed = [&](double t, bool imu, bool odom, bool flow, bool scan, bool baro, bool sat, double vel_sigma = 0.05) {
+    if (imu) h.imu(t);
+    if (odom) h.estimate(t, 0.5, vel_sigma);
+    h.flow(t, flow);
+    h.scan(t, scan);
+    if (baro) h.baro(t);
+    h.control(t, sat);
+  };
+  double t = 0.0;
+  for (; t < 1.0; t += 0.02) feed(t, true, true, true, true, true, false);
+  EXPECT_TRUE(h.evaluate(t, true).all_ok());
+  const double t0 = t;
+  struct Case {
+    Check check;
+    double after;
+    FailsafeAction want;
+  };
+  auto run = [&](int which, std::initializer_list<Case> cases) {
+    HealthMonitor m;
+    m.start(0.0);
+    h = m;
+    double tt = 0.0;
+    for (; tt < t0; tt += 0.02) feed(tt, true, true, true, true, true, false);
+    const double start = tt;
+    for (const Case& c : cases) {
+      for (; tt < start + c.after; tt += 0.02)
+        feed(tt, which != 0, which != 1, which != 2, which != 3, which != 4, which == 5, which == 6 ? 2.0 : 0.05);
+      const HealthVerdict v = h.evaluate(tt, true);
+      EXPECT_EQ(v.checks[static_cast<size_t>(c.check)].action, c.want) << toString(c.check) << " after " << c.after;
+      EXPECT_FALSE(v.checks[static_cast<size_t>(c.check)].ok);
+      EXPECT_EQ(v.action, c.want);
+      EXPECT_EQ(v.reason.rfind(toString(c.check), 0), 0u) << v.reason;
+    }
+  };
+  run(0, {{Check::kImu, 0.3, FailsafeAction::kLandOpenLoop}});
+  run(1, {{Check::kEstimateStale, 0.4, FailsafeAction::kLandOpenLoop}});
+  run(2, {{Check::kFlow, 1.5, FailsafeAction::kHover}, {Check::kFlow, 6.5, FailsafeAction::kLand}});
+  run(3, {{Check::kLaser, 0.7, FailsafeAction::kHover}, {Check::kLaser, 6.5, FailsafeAction::kLand}});
+  run(4, {{Check::kBaro, 0.7, FailsafeAction::kLand}});
+  run(5, {{Check::kSaturation, 3.5, FailsafeAction::kLand}});
+  run(6, {{Check::kEstimateDiverged, 1.5, FailsafeAction::kLandOpenLoop}});
+  // On the ground the in-flight checks are not judged.
+  HealthMonitor g;
+  g.start(0.0);
+  for (double tt = 0.0; tt < 10.0; tt += 0.02) {
+    g.imu(tt);
+    g.baro(tt);
+    g.estimate(tt, 0.1, 0.01);
+    g.flow(tt, false);
+  }
+  EXPECT_TRUE(g.evaluate(10.0, false).all_ok());
+  EXPECT_FALSE(g.evaluate(10.0, true).all_ok());
+}
