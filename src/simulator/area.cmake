@@ -13,7 +13,7 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # Core simulation (model + world + sensor schedule), ROS-free; shared by the nodelet and the bench.
-add_library(uav_sim_core src/simulator/simulation.cpp)
+add_library(uav_sim_core src/simulator/simulation.cpp src/simulator/ground.cpp)
 target_link_libraries(uav_sim_core uav_sim_sensors uav_world uav_model)
 
 # SimulatorNodelet (thin ROS shell).
@@ -32,7 +32,15 @@ install(TARGETS uav_sim_core uav_sim_sensors uav_simulator_nodelet uav_world
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(TARGETS bench_simulator RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# Scripted sensor faults (sim.launch faults:=<yaml>), ROS-free.
+add_library(uav_sim_faults src/simulator/fault_injector.cpp)
+target_link_libraries(uav_sim_faults yaml-cpp ${OpenCV_LIBRARIES})
+target_link_libraries(uav_simulator_nodelet uav_sim_faults)
+install(TARGETS uav_sim_faults ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION} RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+
 if(CATKIN_ENABLE_TESTING)
+  uav_add_gtest(test_sim_faults test/simulator/test_fault_injector.cpp LIBS uav_sim_faults uav_sim_core)
   uav_add_gtest(test_sim_simulation test/simulator/test_simulation.cpp LIBS uav_sim_core)
   if(TARGET test_sim_simulation)
     target_compile_definitions(test_sim_simulation PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

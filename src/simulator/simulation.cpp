@@ -49,6 +49,8 @@ Simulation::~Simulation() = default;
 
 Due Simulation::step(const model::StickInput& u) {
   model_.step(u);
+  applyGroundContact();
+  last_col_ = u.col;
   ++steps_;
   Due d;
   const uint64_t k = steps_;
@@ -75,7 +77,15 @@ Due Simulation::step(const model::StickInput& u) {
 ImuSample Simulation::imu() { return imu_->sample(model_, cfg_.imu_every * cfg_.dt); }
 
 double Simulation::pressure() {
-  return baro_->sample(-model_.positionNed().z(), cfg_.baro_every * cfg_.dt);
+  const double h = -model_.positionNed().z();
+  return baro_->sample(h, cfg_.baro_every * cfg_.dt) + groundEffectPa(h, last_col_, cfg_.ground);
+}
+
+void Simulation::applyGroundContact() {
+  // Standing on the floor: at rest and level at the standing height (heading kept).
+  const Eigen::Vector3d p = model_.positionNed();
+  if (inGroundContact(-p.z(), cfg_.ground) && model_.velocityNed().z() >= 0.0)
+    model_.reset(Eigen::Vector3d(p.x(), p.y(), -cfg_.ground.contact_height_m), model_.yaw());
 }
 
 Eigen::Isometry3d Simulation::bodyPose() const {

@@ -37,6 +37,7 @@
 #include "uav_indoor_nav/FlowStatus.h"
 #include "uav_indoor_nav/Reference.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
+#include "uav_indoor_nav/simulator/fault_injector.h"
 #include "uav_indoor_nav/simulator/simulation.h"
 
 namespace uav_indoor_nav {
@@ -126,6 +127,12 @@ class SimulatorNodelet : public nodelet::Nodelet {
       throw std::runtime_error("simulator: " + what);
     };
     if (world_path.empty()) fatal("parameter ~world (map_server YAML) is not set");
+    std::string faults_path;  // scripted sensor faults (fault_injector.h)
+    if (pnh.getParam("faults", faults_path) && !faults_path.empty()) try {
+        faults_ = simulator::FaultInjector::load(faults_path, cfg.seed);
+      } catch (const simulator::FaultError& e) {
+        fatal(e.what());
+      }
     std::unique_ptr<simulator::World> world;
     try {
       world = std::make_unique<simulator::World>(simulator::World::load(world_path, texture_override));
@@ -298,7 +305,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         std::lock_guard<std::mutex> l(input_mutex_);
         u = input_;
       }
-      const simulator::Due due = sim_->step(u);
+      simulator::Due due = sim_->step(u);
       ros::Time t;
       t.fromNSec(sim_->timeNs());
       {
@@ -306,11 +313,16 @@ class SimulatorNodelet : public nodelet::Nodelet {
         c->clock = t;
         clock_pub_.publish(c);
       }
+      const double ft = sim_->time();  // scripted faults: what is not published, and what is altered
+      for (const std::string& e : faults_.events(ft - sim_->config().dt, ft)) NODELET_WARN("simulator: %s", e.c_str());
+      due.scan = due.scan && !faults_.suppressed("scan", ft);
+      due.image = due.image && !faults_.suppressed("camera/image_raw", ft);
       if (due.push) NODELET_INFO("simulator: push of %.2f m/s at t = %.3f s", sim_->config().push_speed, t.toSec());
 
       // 1) exteroceptive data, answered by the planner and the flow nodelet.
       if (due.scan) {
         sim_->scan(ranges);
+        faults_.applyScan(ft, ranges, 0.5f * static_cast<float>(sim_->laser().config().range_min));
         sensor_msgs::LaserScanPtr m(new sensor_msgs::LaserScan);
         m->header.stamp = t;
         m->header.frame_id = "laser";
@@ -338,6 +350,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         img->data.resize(static_cast<size_t>(K.width) * K.height);
         cv::Mat view(K.height, K.width, CV_8UC1, img->data.data());  // rendered in place
         sim_->render(view);
+        faults_.applyImage(ft, view);
         sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo(camera_info_));
         info->header = img->header;
         ZeroCopyLedger::instance().notePublished(image_pub_.getTopic(), img.get());
@@ -368,15 +381,15 @@ class SimulatorNodelet : public nodelet::Nodelet {
         m->orientation_covariance = {rp, 0, 0, 0, rp, 0, 0, 0, yw};
         m->angular_velocity_covariance = {g, 0, 0, 0, g, 0, 0, 0, g};
         m->linear_acceleration_covariance = {a, 0, 0, 0, a, 0, 0, 0, a};
-        imu_pub_.publish(m);
+        if (!faults_.suppressed("imu/data", ft)) imu_pub_.publish(m);
       }
       if (due.baro) {
         sensor_msgs::FluidPressurePtr m(new sensor_msgs::FluidPressure);
         m->header.stamp = t;
         m->header.frame_id = "base_link";
-        m->fluid_pressure = sim_->pressure();
+        m->fluid_pressure = sim_->pressure() + faults_.baroOffsetPa(ft);
         m->variance = std::pow(sim_->config().baro.sigma, 2);
-        baro_pub_.publish(m);
+        if (!faults_.suppressed("baro/pressure", ft)) baro_pub_.publish(m);
       }
       if (due.truth) {
         const simulator::Truth tr = sim_->truth();
@@ -422,6 +435,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   }
 
   std::unique_ptr<simulator::Simulation> sim_;
+  simulator::FaultInjector faults_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
   bool lockstep_ = true;

@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "uav_indoor_nav/model/quadrotor_model.h"
+#include "uav_indoor_nav/simulator/ground.h"
 #include "uav_indoor_nav/simulator/sensors.h"
 #include "uav_indoor_nav/simulator/world.h"
 
@@ -37,6 +38,7 @@ struct SimulationConfig {
   CameraConfig camera_cfg;
   ImuConfig imu;
   BaroConfig baro;
+  GroundConfig ground;  // floor contact and baro ground effect (flight_height >= its contact height)
 
   static Eigen::Isometry3d defaultLaserMount();
   static Eigen::Isometry3d defaultCameraMount();
@@ -96,6 +98,8 @@ class Simulation {
   std::unique_ptr<BaroSimulator> baro_;
   uint64_t steps_ = 0;
   bool pushed_ = false;
+  double last_col_ = -1.0;  // collective of the last step (ground effect)
+  void applyGroundContact();
 };
 
 }  // namespace simulator
