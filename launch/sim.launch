@@ -7,6 +7,11 @@
   <arg name="floor_texture" default="" doc="floor image; overrides the world's floor_texture"/>
   <arg name="mode" default="wall_follow" doc="wall_follow | hover"/>
   <arg name="side" default="left" doc="wall to follow: left | right"/>
+  <arg name="start" default="floor"
+       doc="floor: on the floor, disarmed; the flight manager arms, takes off, flies the mission and lands before duration. air: hovering at 1.5 m in mission from t = 0 (the earlier flights)"/>
+  <arg name="faults" default="" doc="YAML of scripted sensor faults (docs/flight.md); empty: none"/>
+  <arg name="takeoff_at" default="1.0" doc="start:=floor: arm and take off at this sim time [s]"/>
+  <arg name="land_at" default="$(eval float(arg('duration')) - 12.0)" doc="start:=floor: land at this sim time [s]"/>
   <arg name="state_source" default="estimate"
        doc="what the planner and controller are fed: estimate (odom) | truth (ground_truth/odom)"/>
   <arg name="duration" default="300" doc="flight length [sim s]; the launch exits after it"/>
@@ -25,6 +30,8 @@
   <arg if="$(eval state_source == 'truth')" name="state_topic" value="ground_truth/odom"/>
   <arg if="$(eval state_source == 'estimate')" name="state_topic" value="odom"/>
 
+  <!-- Start height: standing on the floor (the body centre 0.1 m up on its legs) or hovering. -->
+  <arg name="start_height" value="$(eval 0.1 if start == 'floor' else 1.5)"/>
   <param name="use_sim_time" value="true"/>
 
   <include file="$(find uav_indoor_nav)/launch/manager.launch">
@@ -37,8 +44,10 @@
     <arg name="floor_texture" value="$(arg floor_texture)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="push_at" value="$(arg push_at)"/>
+    <arg name="flight_height" value="$(arg start_height)"/>
+    <arg name="faults" value="$(arg faults)"/>
     <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
-    <arg name="start_after_publishers" value="$(eval '[control/input, flow/status, odom, reference, metrics/progress'
+    <arg name="start_after_publishers" value="$(eval '[control/input, controller/input, flow/status, odom, reference, planner/reference, flight/state, metrics/progress'
          + (', /record/bag]' if arg('record') else ']'))"/>
     <!-- Stop stepping a little after the metrics node ends the flight (exit_when_done:=false). -->
     <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>
@@ -48,21 +57,42 @@
        controller are fed state_topic. mode:=hover makes the planner hold position. -->
   <include file="$(find uav_indoor_nav)/launch/flow.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="baro_initial_height_m" value="$(arg start_height)"/>
   </include>
   <include file="$(find uav_indoor_nav)/launch/estimator.launch">
     <arg name="manager" value="$(arg manager)"/>
-    <arg name="initial_height" value="1.5"/>
+    <arg name="initial_height" value="$(arg start_height)"/>
   </include>
-  <include file="$(find uav_indoor_nav)/launch/planner.launch">
-    <arg name="manager" value="$(arg manager)"/>
-    <arg name="state" value="$(arg state_topic)"/>
-    <arg name="mode" value="$(arg mode)"/>
-    <arg name="side" value="$(arg side)"/>
-  </include>
+  <!-- Planner and controller talk through the flight manager (planner/reference -> reference,
+       controller/input -> control/input). -->
+  <group>
+    <remap from="reference" to="planner/reference"/>
+    <include file="$(find uav_indoor_nav)/launch/planner.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="state" value="$(arg state_topic)"/>
+      <arg name="mode" value="$(arg mode)"/>
+      <arg name="side" value="$(arg side)"/>
+    </include>
+  </group>
 
-  <include file="$(find uav_indoor_nav)/launch/controller.launch">
+  <group>
+    <remap from="control/input" to="controller/input"/>
+    <include file="$(find uav_indoor_nav)/launch/controller.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="state" value="$(arg state_topic)"/>
+    </include>
+  </group>
+
+  <!-- Flight manager: start:=floor arms at takeoff_at, climbs to 1.5 m, starts the mission and
+       lands at land_at; start:=air begins hovering in mission. -->
+  <include file="$(find uav_indoor_nav)/launch/flight_manager.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="state" value="$(arg state_topic)"/>
+    <arg name="ground_height" value="$(eval arg('start_height') if start == 'floor' else 0.0)"/>
+    <arg name="start_airborne" value="$(eval start == 'air')"/>
+    <arg name="auto_takeoff_at" value="$(eval arg('takeoff_at') if start == 'floor' else -1)"/>
+    <arg name="auto_mission" value="true"/>
+    <arg name="auto_land_at" value="$(eval arg('land_at') if start == 'floor' else -1)"/>
   </include>
 
   <node pkg="uav_indoor_nav" type="metrics_node.py" name="metrics" output="screen" required="$(arg exit_when_done)">
@@ -75,6 +105,10 @@
     <param name="state_source" value="$(arg state_source)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="push_at" value="$(arg push_at)"/>
+    <param name="start" value="$(arg start)"/>
+    <param name="faults" value="$(arg faults)"/>
+    <param name="flight_height" value="1.5"/>
+    <param name="ground_height" value="0.1"/>
   </node>
 
   <!-- Absolute names: the bag stores topic names as given, and replay.launch plays /name.
@@ -85,7 +119,7 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="path" value="$(arg results_dir)/flight.bag"/>
     <arg name="topics" value="/tf /tf_static /imu/data /baro/pressure /scan /camera/camera_info /ground_truth/odom
-         /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers
+         /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers /planner/reference /controller/input /flight/state
          $(arg record_image_topic)"/>
   </include>
 

@@ -51,6 +51,23 @@ Definitions (keys of metrics.json):
                         the truth is back within 0.2 m of the hold point and stays within it
                         to the end; null if no push, or if it never got back (see
                         push_recovered)
+Flight manager (flight/state, uav_indoor_nav/FlightState; functions flight_state_figures and
+fault_reactions below):
+  failsafes             list of {time, reason, state}: every state change whose reason is a failsafe
+  takeoff_time_s        seconds from entering taking_off until the truth height first reaches
+                        ~flight_height - 0.1 m; null if no take-off
+  takeoff_overshoot_m   max truth height from take-off until 10 s after reaching it, minus
+                        ~flight_height (>= 0)
+  touchdown_speed_mps   the largest truth descent speed in the 0.2 s before the truth first
+                        reaches the floor (standing height ~ground_height + 0.01 m) after landing
+                        began; null if it never did
+  landed                true if the last state is landed or disarmed after a take-off or an
+                        airborne start, and the truth stands on the floor at the end
+  fault_reactions       per scripted fault (~faults): what, at, reaction_s (first failsafe at or
+                        after it, minus at), excursion_m (max horizontal truth distance from the
+                        position at `at`, over the fault and until that failsafe's reaction
+                        settled, i.e. [at, at + duration + 5 s])
+  The flight ends early (~end_when_disarmed) once disarmed after having flown.
 Publishes its progress lines on metrics/progress (std_msgs/String).
 Extra keys: mode, state_source, seed, world, push_at, push_recovered, counts of each input.
 """
@@ -68,7 +85,7 @@ from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from tf2_msgs.msg import TFMessage
 from std_msgs.msg import Float64, String
-from uav_indoor_nav.msg import FlowStatus
+from uav_indoor_nav.msg import FlightState, FlowStatus
 
 
 def quat_to_matrix(q):
@@ -154,6 +171,53 @@ def hover_figures(t, r, d):
     return hover_rms, None, False
 
 
+def flight_state_figures(states, truth, flight_height, ground_height):
+    """failsafes, takeoff_time_s, takeoff_overshoot_m, touchdown_speed_mps, landed (module doc).
+    states: [(t, state_name, reason)] in order; truth: rows (t, x, y, z, vx, vy, vz, ...)."""
+    m = {"failsafes": [{"time": round(t, 3), "reason": r, "state": n} for t, n, r in states
+                       if r.startswith("failsafe")],
+         "takeoff_time_s": None, "takeoff_overshoot_m": None, "touchdown_speed_mps": None, "landed": False}
+    if truth.shape[0] == 0:
+        return m
+    t, z = truth[:, 0], truth[:, 3]
+    t_takeoff = next((s[0] for s in states if s[1] == "taking_off"), None)
+    if t_takeoff is not None:
+        up = np.nonzero((t >= t_takeoff) & (z >= flight_height - 0.1))[0]
+        if up.size:
+            t_up = t[up[0]]
+            m["takeoff_time_s"] = round(float(t_up - t_takeoff), 3)
+            win = (t >= t_takeoff) & (t <= t_up + 10.0)
+            m["takeoff_overshoot_m"] = round(max(0.0, float(np.max(z[win])) - flight_height), 4)
+    t_land = next((s[0] for s in states if s[1] == "landing"), None)
+    if t_land is not None:
+        down = np.nonzero((t >= t_land) & (z <= ground_height + 0.01))[0]
+        if down.size:
+            t_down = t[down[0]]
+            win = (t >= t_down - 0.2) & (t <= t_down)
+            m["touchdown_speed_mps"] = round(max(0.0, float(np.max(-truth[win, 6]))), 4)
+    flew = t_takeoff is not None or any(s[2] == "airborne start" for s in states)
+    last = states[-1][1] if states else None
+    m["landed"] = bool(flew and last in ("landed", "disarmed") and z[-1] <= ground_height + 0.01)
+    return m
+
+
+def fault_reactions(faults, failsafes, truth):
+    """Per scripted fault: reaction time to the first failsafe and the horizontal excursion."""
+    out = []
+    for f in faults:
+        at, dur = float(f.get("at", 0.0)), float(f.get("duration", 0.0))
+        react = next((x["time"] - at for x in failsafes if x["time"] >= at - 1e-6), None)
+        exc = None
+        if truth.shape[0]:
+            i0 = int(np.searchsorted(truth[:, 0], at))
+            win = (truth[:, 0] >= at) & (truth[:, 0] <= at + dur + 5.0)
+            if i0 < truth.shape[0] and np.any(win):
+                exc = round(float(np.max(np.linalg.norm(truth[win, 1:3] - truth[i0, 1:3], axis=1))), 4)
+        out.append({"what": f.get("what"), "at": at, "duration": dur,
+                    "reaction_s": round(react, 3) if react is not None else None, "excursion_m": exc})
+    return out
+
+
 def flight_metrics(truth, est_map, clr, flow, frames, valid, start, d):
     """Every figure but the timing ones, from the records (rows as in Metrics; truth sorted by
     time; est_map = estimate rows (t, position, velocity) in map, or None). Returns
@@ -215,6 +279,11 @@ class Metrics:
         self.start = None
         # The flight is sim time [t_start, t_start + duration]; the simulator starts its clock at 0.
         self.t_start = float(rospy.get_param("~t_start", 0.0))
+        self.flight_height = float(rospy.get_param("~flight_height", 1.5))
+        self.ground_height = float(rospy.get_param("~ground_height", 0.1))
+        self.end_when_disarmed = bool(rospy.get_param("~end_when_disarmed", True))
+        self.faults = self.read_faults(rospy.get_param("~faults", ""))
+        self.states = []  # (t, state_name, reason) from flight/state
 
         self.lock = threading.Lock()
         self.truth = []      # (t, x, y, z, vx, vy, vz world, vbx, vby body)
@@ -238,6 +307,7 @@ class Metrics:
             rospy.Subscriber("flow/twist", TwistWithCovarianceStamped, self.on_flow, queue_size=q),
             rospy.Subscriber("flow/status", FlowStatus, self.on_flow_status, queue_size=q),
             rospy.Subscriber("/tf_static", TFMessage, self.on_tf_static, queue_size=100),
+            rospy.Subscriber("flight/state", FlightState, self.on_flight_state, queue_size=q),
         ]
         # Advertised once the ground-truth topics are connected (bounded wait): the simulator
         # waits for this publisher (start_after_publishers), so the flight starts with this node
@@ -289,6 +359,30 @@ class Metrics:
         with self.lock:
             self.flow_frames += 1
             self.flow_valid += 1 if msg.quality > 0.0 else 0
+
+    def on_flight_state(self, msg):
+        with self.lock:
+            entry = (msg.header.stamp.to_sec(), msg.state_name, msg.reason)
+            if not self.states or self.states[-1][1:] != entry[1:]:
+                self.states.append(entry)
+
+    @staticmethod
+    def read_faults(path):
+        """The scripted faults' {what, at, duration} (the simulator validates the file)."""
+        if not path:
+            return []
+        try:
+            with open(path) as f:
+                y = yaml.safe_load(f) or []
+            return list(y.get("faults", []) if isinstance(y, dict) else y)
+        except (OSError, yaml.YAMLError, AttributeError) as e:
+            rospy.logerr("metrics: faults %s: %s", path, e)
+            return []
+
+    def flown_and_disarmed(self):
+        with self.lock:
+            names = [s[1] for s in self.states]
+        return "disarmed" in names[1:] and any(n in ("taking_off", "hovering", "mission") for n in names)
 
     # ---- helpers ----
     def lookup_map_T_odom(self):
@@ -395,6 +489,12 @@ class Metrics:
                   "hover_rms_m"):
             if m[k] is not None:
                 m[k] = round(m[k], 4)
+        with self.lock:
+            states = list(self.states)
+        fs = flight_state_figures(states, truth, self.flight_height, self.ground_height)
+        m.update(fs)
+        if self.faults:
+            m["fault_reactions"] = fault_reactions(self.faults, fs["failsafes"], truth)
         m.update(extra)
         return m, truth, est
 
@@ -492,6 +592,9 @@ class Metrics:
                 self.progress(now)
                 next_progress += self.progress_period
             if now >= end - 1e-9:
+                break
+            if self.end_when_disarmed and self.flown_and_disarmed():
+                rospy.loginfo("metrics: disarmed after the flight at sim %.3f s; ending it", now)
                 break
             if now != last_t:
                 last_t, last_change = now, time.time()
