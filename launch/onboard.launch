@@ -5,7 +5,8 @@
      Inputs: imu (sensor_msgs/Imu: orientation + linear_acceleration, FLU, orientation in a
      gravity-aligned ENU frame), barometer (sensor_msgs/FluidPressure, Pa), downward camera
      (sensor_msgs/Image + CameraInfo), laser (sensor_msgs/LaserScan). Output: control/input
-     (uav_indoor_nav/ControlInput) for the vehicle's stick-command interface; odom + TF. -->
+     (uav_indoor_nav/ControlInput) for the vehicle's stick-command interface (idle sticks,
+     collective -1, while disarmed; manual/input overrides while fresh); odom + TF; flight/state. -->
 <launch>
   <arg name="manager" default="uav_manager"/>
   <arg name="imu_topic" default="imu/data"/>
@@ -41,15 +42,29 @@
       <arg name="manager" value="$(arg manager)"/>
       <arg name="initial_height" value="$(arg initial_height)"/>
     </include>
-    <include file="$(find uav_indoor_nav)/launch/planner.launch">
+    <!-- Planner and controller talk through the flight manager: it owns arming, take-off,
+         landing and failsafes (call flight/arm, flight/takeoff, flight/mission_start,
+         flight/land, flight/disarm; watch flight/state). Nothing moves until armed. -->
+    <group>
+      <remap from="reference" to="planner/reference"/>
+      <include file="$(find uav_indoor_nav)/launch/planner.launch">
+        <arg name="manager" value="$(arg manager)"/>
+        <arg name="mode" value="$(arg mode)"/>
+        <arg name="side" value="$(arg side)"/>
+        <arg name="height" value="$(arg height)"/>
+        <arg name="scan_topic" value="$(arg scan_topic)"/>
+      </include>
+    </group>
+    <group>
+      <remap from="control/input" to="controller/input"/>
+      <include file="$(find uav_indoor_nav)/launch/controller.launch">
+        <arg name="manager" value="$(arg manager)"/>
+      </include>
+    </group>
+    <include file="$(find uav_indoor_nav)/launch/flight_manager.launch">
       <arg name="manager" value="$(arg manager)"/>
-      <arg name="mode" value="$(arg mode)"/>
-      <arg name="side" value="$(arg side)"/>
-      <arg name="height" value="$(arg height)"/>
-      <arg name="scan_topic" value="$(arg scan_topic)"/>
-    </include>
-    <include file="$(find uav_indoor_nav)/launch/controller.launch">
-      <arg name="manager" value="$(arg manager)"/>
+      <arg name="flight_height" value="$(arg height)"/>
+      <arg name="ground_height" value="$(arg initial_height)"/>
     </include>
   </group>
 

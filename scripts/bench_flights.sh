@@ -31,7 +31,7 @@ for f in "${FLIGHTS[@]}"; do
   rm -rf "$dir" && mkdir -p "$dir"
   echo "---- flight $name: sim.launch $args"
   # shellcheck disable=SC2086
-  ROS_MASTER_URI="http://localhost:$port" roslaunch -p "$port" uav_indoor_nav sim.launch \
+  ROS_MASTER_URI="http://localhost:$port" roslaunch -p "$port" uav_indoor_nav sim.launch start:=air \
       headless:=true rviz:=false record:=false results_dir:="$dir" $args > "$dir/launch.log" 2>&1 || true
   if [ ! -f "$dir/metrics.json" ]; then
     echo "flight $name: no metrics.json (see $dir/launch.log)" >&2

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "uav_indoor_nav/FlightState.h"
+#include "uav_indoor_nav/common/zero_copy_ledger.h"
 #include "uav_indoor_nav/controller/controller_ros.h"
 
 namespace uav_indoor_nav {
@@ -180,6 +181,7 @@ void FlightManagerRos::onScan(const sensor_msgs::LaserScan::ConstPtr& m) {
 }
 
 void FlightManagerRos::onPlannerReference(const Reference::ConstPtr& m) {
+  ZeroCopyLedger::instance().noteReceived(planner_sub_.getTopic(), name_, m.get());
   const controller::ReferenceState r = controller::toReferenceState(*m);
   const bool finite = r.position.allFinite() && r.velocity.allFinite() && r.acceleration.allFinite() &&
                       std::isfinite(r.yaw) && std::isfinite(r.yaw_rate);
@@ -208,10 +210,12 @@ void FlightManagerRos::onPlannerReference(const Reference::ConstPtr& m) {
     out->yaw = x.yaw;
     out->yaw_rate = x.yaw_rate;
   }
-  reference_pub_.publish(out);
+  ZeroCopyLedger::instance().notePublished(reference_pub_.getTopic(), out.get());
+  reference_pub_.publish(out);  // never touched after this
 }
 
 void FlightManagerRos::onController(const ControlInput::ConstPtr& m) {
+  ZeroCopyLedger::instance().noteReceived(controller_sub_.getTopic(), name_, m.get());
   std::lock_guard<std::mutex> l(mutex_);
   const double now = m->header.stamp.toSec();
   last_controller_ = now;
@@ -260,6 +264,7 @@ void FlightManagerRos::publishSticks(const model::StickInput& controller, const 
   out->lon = u.lon;
   out->col = u.col;
   out->ped = u.ped;
+  ZeroCopyLedger::instance().notePublished(control_pub_.getTopic(), out.get());
   control_pub_.publish(out);
 }
 

@@ -14,6 +14,7 @@
   <arg name="method" default="joint"/>
   <arg name="rotation_source" default="gyro"/>
   <include file="$(find uav_indoor_nav)/launch/sim.launch">
+    <arg name="start" value="air"/>  <!-- hovering from t = 0 (no take-off) -->
     <arg name="world" value="$(arg world)"/>
     <arg name="floor_texture" value="$(arg floor_texture)"/>
     <arg name="mode" value="$(arg mode)"/>

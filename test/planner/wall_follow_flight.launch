@@ -8,6 +8,7 @@
   <arg name="results_dir" default="/tmp/uav_wall_follow"/>
   <arg name="exit_when_done" default="true"/>
   <include file="$(find uav_indoor_nav)/launch/sim.launch">
+    <arg name="start" value="air"/>  <!-- hovering from t = 0 (no take-off) -->
     <arg name="world" value="$(arg world)"/>
     <arg name="mode" value="wall_follow"/>
     <arg name="side" value="$(arg side)"/>

@@ -61,7 +61,7 @@ class ReplayMatchesLive(unittest.TestCase):
         os.makedirs(live_dir)
         os.makedirs(replay_dir)
         port = free_port()
-        rc = launch(["sim.launch", "duration:=%g" % duration, "record:=true", "record_images:=true",
+        rc = launch(["sim.launch", "start:=air", "duration:=%g" % duration, "record:=true", "record_images:=true",
                      "results_dir:=" + live_dir, "seed:=3"], port, os.path.join(live_dir, "launch.log"), 600)
         bag = os.path.join(live_dir, "flight.bag")
         self.assertTrue(os.path.exists(bag), "no flight.bag recorded (exit %d); see %s/launch.log" % (rc, live_dir))
