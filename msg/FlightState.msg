@@ -12,6 +12,6 @@ string state_name       # disarmed | armed | taking_off | hovering | mission | l
 string reason           # why the state was entered (request, failsafe: <check>: <message>, ...)
 float64 time_in_state   # [s]
 bool armed              # motors may turn (every state but disarmed)
-string failsafe         # action in force: none | hover | land | land_open_loop
+string failsafe         # action in force: none | hover | land | land_no_height | land_open_loop
 bool manual_override    # a fresh manual/input is flying the vehicle
 string stick_source     # idle | controller | manual | open_loop

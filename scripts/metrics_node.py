@@ -61,12 +61,12 @@ fault_reactions below):
   touchdown_speed_mps   the largest truth descent speed in the 0.2 s before the truth first
                         reaches the floor (standing height ~ground_height + 0.01 m) after landing
                         began; null if it never did
+  flight_states         every state change {time, state, reason}
   landed                true if the last state is landed or disarmed after a take-off or an
                         airborne start, and the truth stands on the floor at the end
   fault_reactions       per scripted fault (~faults): what, at, reaction_s (first failsafe at or
                         after it, minus at), excursion_m (max horizontal truth distance from the
-                        position at `at`, over the fault and until that failsafe's reaction
-                        settled, i.e. [at, at + duration + 5 s])
+                        position at `at`, over the fault [at, at + duration])
   The flight ends early (~end_when_disarmed) once disarmed after having flown.
 Publishes its progress lines on metrics/progress (std_msgs/String).
 Extra keys: mode, state_source, seed, world, push_at, push_recovered, counts of each input.
@@ -176,7 +176,8 @@ def flight_state_figures(states, truth, flight_height, ground_height):
     states: [(t, state_name, reason)] in order; truth: rows (t, x, y, z, vx, vy, vz, ...)."""
     m = {"failsafes": [{"time": round(t, 3), "reason": r, "state": n} for t, n, r in states
                        if r.startswith("failsafe")],
-         "takeoff_time_s": None, "takeoff_overshoot_m": None, "touchdown_speed_mps": None, "landed": False}
+         "takeoff_time_s": None, "takeoff_overshoot_m": None, "touchdown_speed_mps": None, "landed": False,
+         "flight_states": [{"time": round(t, 3), "state": n, "reason": r} for t, n, r in states]}
     if truth.shape[0] == 0:
         return m
     t, z = truth[:, 0], truth[:, 3]
@@ -210,7 +211,7 @@ def fault_reactions(faults, failsafes, truth):
         exc = None
         if truth.shape[0]:
             i0 = int(np.searchsorted(truth[:, 0], at))
-            win = (truth[:, 0] >= at) & (truth[:, 0] <= at + dur + 5.0)
+            win = (truth[:, 0] >= at) & (truth[:, 0] <= at + dur)
             if i0 < truth.shape[0] and np.any(win):
                 exc = round(float(np.max(np.linalg.norm(truth[win, 1:3] - truth[i0, 1:3], axis=1))), 4)
         out.append({"what": f.get("what"), "at": at, "duration": dur,

@@ -15,3 +15,11 @@ install(TARGETS uav_flight uav_flight_nodelet
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_flight_state_machine test/flight/test_flight_state_machine.cpp LIBS uav_flight)
 endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # Whole flights from the floor with one scripted fault each (sim.launch faults:=).
+  add_rostest(test/flight/fault_imu_gap.test)
+  add_rostest(test/flight/fault_camera_black.test)
+  add_rostest(test/flight/fault_laser_blocked.test)
+  add_rostest(test/flight/fault_baro_stop.test)
+endif()

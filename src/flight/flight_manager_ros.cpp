@@ -255,7 +255,7 @@ void FlightManagerRos::publishSticks(const model::StickInput& controller, const 
                                      const std::string& frame) {
   const double now = stamp.toSec();
   const bool manual = manualActive(now);
-  model::StickInput u = machine_.sticks(controller, manual ? &manual_ : nullptr);
+  model::StickInput u = machine_.sticks(controller, manual ? &manual_ : nullptr, now);
   if (level_attitude_ && machine_.stickSource(manual) == StickSource::kController) u.lat = u.lon = 0.0;
   ControlInputPtr out = boost::make_shared<ControlInput>();
   out->header.stamp = stamp;

@@ -47,6 +47,7 @@ const char* toString(FailsafeAction a) {
     case FailsafeAction::kNone: return "none";
     case FailsafeAction::kHover: return "hover";
     case FailsafeAction::kLand: return "land";
+    case FailsafeAction::kLandNoHeight: return "land_no_height";
     case FailsafeAction::kLandOpenLoop: return "land_open_loop";
   }
   return "?";
@@ -81,6 +82,11 @@ std::string FlightConfig::validate() const {
   if (!(pos(open_loop_descent_speed_mps) && open_loop_descent_speed_mps <= 2.0))
     return bad("open_loop_descent_speed_mps", open_loop_descent_speed_mps, "(0, 2]");
   if (!(open_loop_margin_s >= 0.0 && open_loop_margin_s <= 60.0)) return bad("open_loop_margin_s", open_loop_margin_s, "[0, 60]");
+  if (!(pos(open_loop_brake_s) && open_loop_brake_s <= 10.0)) return bad("open_loop_brake_s", open_loop_brake_s, "(0, 10]");
+  if (!(pos(open_loop_accel_per_stick_mps2) && open_loop_accel_per_stick_mps2 <= 100.0))
+    return bad("open_loop_accel_per_stick_mps2", open_loop_accel_per_stick_mps2, "(0, 100]");
+  if (!(open_loop_brake_max_stick >= 0.0 && open_loop_brake_max_stick <= 1.0))
+    return bad("open_loop_brake_max_stick", open_loop_brake_max_stick, "[0, 1]");
   return "";
 }
 
@@ -124,7 +130,7 @@ Decision FlightStateMachine::request(Command c, double now, double stamp, double
       if (!preflight_ok_) return refuse("arm refused: pre-flight check failed: " + preflight_reason_);
       if (!have_estimate_) return refuse("arm refused: no finite estimate yet");
       failsafe_ = FailsafeAction::kNone;
-      open_loop_ = false;
+      open_loop_ = vertical_open_loop_ = false;
       enter(FlightMode::kArmed, "armed on request", now);
       return Decision{true, reason_};
     case Command::kTakeoff: {
@@ -197,12 +203,24 @@ void FlightStateMachine::holdHere(double now) {
   }
 }
 
-void FlightStateMachine::startLanding(const std::string& reason, double now, bool open_loop) {
+void FlightStateMachine::startLanding(const std::string& reason, double now, bool open_loop, bool vertical_open_loop) {
   holdHere(now);
   land_t0_ = now;
   land_z0_ = have_estimate_ ? last_.position.z() : hold_.position.z();
   if (mode_ == FlightMode::kTakingOff) land_z0_ = std::min(land_z0_, reference(now, nullptr).position.z());
   open_loop_ = open_loop;
+  vertical_open_loop_ = vertical_open_loop || open_loop;
+  brake_lat_ = brake_lon_ = 0.0;
+  if (open_loop && have_estimate_) {
+    // Brake the last known velocity: body FLU (forward, left) -> sticks (lon > 0 flies forward,
+    // lat > 0 flies right), constant over open_loop_brake_s on the design model.
+    const double c = std::cos(last_.yaw), s = std::sin(last_.yaw);
+    const double v_fwd = c * last_.velocity.x() + s * last_.velocity.y();
+    const double v_left = -s * last_.velocity.x() + c * last_.velocity.y();
+    const double k = 1.0 / (cfg_.open_loop_accel_per_stick_mps2 * cfg_.open_loop_brake_s), m = cfg_.open_loop_brake_max_stick;
+    brake_lon_ = std::max(-m, std::min(m, -k * v_fwd));
+    brake_lat_ = std::max(-m, std::min(m, k * v_left));
+  }
   const double h = std::max(0.0, land_z0_ - cfg_.ground_height_m);
   open_loop_end_ = now + h / cfg_.open_loop_descent_speed_mps + cfg_.open_loop_margin_s;
   touchdown_since_ = -1.0;
@@ -211,8 +229,7 @@ void FlightStateMachine::startLanding(const std::string& reason, double now, boo
 }
 
 bool FlightStateMachine::failsafe(FailsafeAction a, const std::string& reason, double now) {
-  if (a <= failsafe_ && !(a == FailsafeAction::kLandOpenLoop && !open_loop_ && mode_ == FlightMode::kLanding))
-    return false;
+  if (a <= failsafe_) return false;
   if (a == FailsafeAction::kNone) return false;
   const FailsafeAction before = failsafe_;
   failsafe_ = a;
@@ -240,11 +257,15 @@ bool FlightStateMachine::failsafe(FailsafeAction a, const std::string& reason, d
         }
         return false;  // take-off continues to its hover
       }
-      startLanding(why, now, a == FailsafeAction::kLandOpenLoop);
+      startLanding(why, now, a == FailsafeAction::kLandOpenLoop, a == FailsafeAction::kLandNoHeight);
       return true;
     case FlightMode::kLanding:
       if (a == FailsafeAction::kLandOpenLoop && !open_loop_) {
         startLanding(why, now, true);
+        return true;
+      }
+      if (a == FailsafeAction::kLandNoHeight && !vertical_open_loop_) {
+        startLanding(why, now, false, true);
         return true;
       }
       return false;
@@ -288,7 +309,7 @@ void FlightStateMachine::update(double now, const controller::VehicleState& s, b
         enter(FlightMode::kHovering, "take-off complete", now);
       break;
     case FlightMode::kLanding: {
-      if (open_loop_) {
+      if (vertical_open_loop_) {
         tick(now);
         break;
       }
@@ -311,7 +332,7 @@ void FlightStateMachine::update(double now, const controller::VehicleState& s, b
 }
 
 void FlightStateMachine::tick(double now) {
-  if (mode_ == FlightMode::kLanding && open_loop_ && now >= open_loop_end_)
+  if (mode_ == FlightMode::kLanding && vertical_open_loop_ && now >= open_loop_end_)
     enter(FlightMode::kLanded, "open-loop descent complete (" + reason_ + ")", now);
   if (mode_ == FlightMode::kLanded && now - since_ >= cfg_.disarm_after_landed_s)
     enter(FlightMode::kDisarmed, "disarmed after landing", now);
@@ -358,14 +379,20 @@ StickSource FlightStateMachine::stickSource(bool manual_active) const {
   return StickSource::kController;
 }
 
-model::StickInput FlightStateMachine::sticks(const model::StickInput& controller, const model::StickInput* manual) const {
+model::StickInput FlightStateMachine::sticks(const model::StickInput& controller, const model::StickInput* manual,
+                                            double now) const {
   switch (stickSource(manual != nullptr && manual->valid())) {
     case StickSource::kIdle: return idleSticks();
     case StickSource::kManual: return *manual;
-    case StickSource::kOpenLoop: return model::StickInput{0.0, 0.0, cfg_.open_loop_descent_col, 0.0};
+    case StickSource::kOpenLoop: {
+      const bool braking = std::isfinite(now) && now - land_t0_ < cfg_.open_loop_brake_s;
+      return model::StickInput{braking ? brake_lat_ : 0.0, braking ? brake_lon_ : 0.0, cfg_.open_loop_descent_col, 0.0};
+    }
     case StickSource::kController:
       // A non-finite or out-of-range controller output never reaches the vehicle.
-      if (!controller.valid()) return model::StickInput{0.0, 0.0, 0.0, 0.0};
+      if (!controller.valid()) return model::StickInput{0.0, 0.0, vertical_open_loop_ ? cfg_.open_loop_descent_col : 0.0, 0.0};
+      if (mode_ == FlightMode::kLanding && vertical_open_loop_)
+        return model::StickInput{controller.lat, controller.lon, cfg_.open_loop_descent_col, controller.ped};
       return controller;
   }
   return idleSticks();

@@ -109,7 +109,7 @@ HealthVerdict HealthMonitor::evaluate(double now, bool flying) const {
         now - diverged_since_ > cfg_.diverged_time_s ? FailsafeAction::kLandOpenLoop : FailsafeAction::kNone, s.str());
   }
   if (now - last_baro_ > cfg_.baro_timeout_s)
-    set(Check::kBaro, FailsafeAction::kLand, "no barometer for " + age(last_baro_) + " s");
+    set(Check::kBaro, FailsafeAction::kLandNoHeight, "no barometer for " + age(last_baro_) + " s");
   if (flying) {
     const double flow_age = now - last_flow_valid_;
     if (flow_age > cfg_.flow_invalid_hover_s)

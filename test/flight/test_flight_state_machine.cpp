@@ -207,6 +207,11 @@ TEST(FlightStateMachine, FailsafesEscalateAndHoverResumesMission) {
   EXPECT_FALSE(m.failsafe(FailsafeAction::kHover, "flow", t + 2.1));
   EXPECT_FALSE(m.clearHover("flow back", t + 2.1));
   EXPECT_EQ(m.mode(), FlightMode::kLanding);
+  EXPECT_TRUE(m.failsafe(FailsafeAction::kLandNoHeight, "baro: gone", t + 2.5));
+  const model::StickInput nh = m.sticks({0.3, 0.3, 0.5, 0.1}, nullptr, t + 2.6);
+  EXPECT_EQ(nh.lat, 0.3);  // horizontal control kept
+  EXPECT_EQ(nh.col, m.config().open_loop_descent_col);
+  EXPECT_FALSE(m.openLoop());
   EXPECT_TRUE(m.failsafe(FailsafeAction::kLandOpenLoop, "imu: gone", t + 3.0));
   EXPECT_TRUE(m.openLoop());
   const model::StickInput u = m.sticks({0.5, 0.5, 0.5, 0.5}, nullptr);
@@ -278,7 +283,7 @@ TEST(HealthMonitor, EachCheckHasItsAction) {
   run(1, {{Check::kEstimateStale, 0.4, FailsafeAction::kLandOpenLoop}});
   run(2, {{Check::kFlow, 1.5, FailsafeAction::kHover}, {Check::kFlow, 6.5, FailsafeAction::kLand}});
   run(3, {{Check::kLaser, 0.7, FailsafeAction::kHover}, {Check::kLaser, 6.5, FailsafeAction::kLand}});
-  run(4, {{Check::kBaro, 0.7, FailsafeAction::kLand}});
+  run(4, {{Check::kBaro, 0.7, FailsafeAction::kLandNoHeight}});
   run(5, {{Check::kSaturation, 3.5, FailsafeAction::kLand}});
   run(6, {{Check::kEstimateDiverged, 1.5, FailsafeAction::kLandOpenLoop}});
   // On the ground the in-flight checks are not judged.
@@ -292,4 +297,22 @@ TEST(HealthMonitor, EachCheckHasItsAction) {
   }
   EXPECT_TRUE(g.evaluate(10.0, false).all_ok());
   EXPECT_FALSE(g.evaluate(10.0, true).all_ok());
+}
+
+TEST(FlightStateMachine, OpenLoopBrakesTheLastVelocity) {
+  FlightStateMachine m;
+  controller::VehicleState s = at(1.5);
+  s.yaw = 0.0;
+  s.velocity = Eigen::Vector3d(0.5, 0.2, 0.0);  // forward and left
+  ASSERT_TRUE(m.startAirborne(0.0, s).accepted);
+  m.update(0.0, s, true);
+  ASSERT_TRUE(m.failsafe(FailsafeAction::kLandOpenLoop, "imu: gone", 1.0));
+  const model::StickInput u = m.sticks({}, nullptr, 1.2);
+  EXPECT_LT(u.lon, 0.0);  // pitch back against forward motion
+  EXPECT_GT(u.lat, 0.0);  // roll right against leftward motion
+  EXPECT_NEAR(u.lon, -0.5 / 5.33, 1e-9);
+  const model::StickInput later = m.sticks({}, nullptr, 2.5);
+  EXPECT_EQ(later.lon, 0.0);
+  EXPECT_EQ(later.lat, 0.0);
+  EXPECT_LT(later.col, 0.0);
 }

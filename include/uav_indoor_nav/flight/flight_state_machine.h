@@ -22,7 +22,10 @@ const char* toString(Command c);
 bool parseCommand(const std::string& s, Command* c);
 
 /// Ordered by severity: a failsafe only ever raises the action in force.
-enum class FailsafeAction { kNone = 0, kHover = 1, kLand = 2, kLandOpenLoop = 3 };
+///   kHover: hold position (mission paused); kLand: closed-loop landing; kLandNoHeight: no height
+///   source: horizontal control kept, open-loop descent on a timer; kLandOpenLoop: no estimate:
+///   brake, level, open-loop descent on a timer.
+enum class FailsafeAction { kNone = 0, kHover = 1, kLand = 2, kLandNoHeight = 3, kLandOpenLoop = 4 };
 const char* toString(FailsafeAction a);
 
 struct FlightConfig {
@@ -42,6 +45,9 @@ struct FlightConfig {
   double open_loop_descent_col = -0.035;             // collective of the open-loop descent
   double open_loop_descent_speed_mps = 0.2;          // what that collective gives (for the timer)
   double open_loop_margin_s = 3.0;                   // extra time before an open-loop descent ends
+  double open_loop_brake_s = 1.0;                    // open loop: brake the last known velocity over this
+  double open_loop_accel_per_stick_mps2 = 5.33;      // horizontal acceleration per stick (design model H3)
+  double open_loop_brake_max_stick = 0.2;            // largest braking stick
   /// Empty if every value is in range, else one line naming the bad parameter.
   std::string validate() const;
 };
@@ -83,7 +89,8 @@ class FlightStateMachine {
   /// mission only; nullptr if none or not finite).
   controller::ReferenceState reference(double now, const controller::ReferenceState* planner) const;
   /// The sticks to send: controller's, manual (always wins while armed), idle or open loop.
-  model::StickInput sticks(const model::StickInput& controller, const model::StickInput* manual) const;
+  model::StickInput sticks(const model::StickInput& controller, const model::StickInput* manual,
+                           double now = std::nan("")) const;
   StickSource stickSource(bool manual_active) const;
 
   FlightMode mode() const { return mode_; }
@@ -98,7 +105,7 @@ class FlightStateMachine {
 
  private:
   void enter(FlightMode m, const std::string& reason, double now);
-  void startLanding(const std::string& reason, double now, bool open_loop);
+  void startLanding(const std::string& reason, double now, bool open_loop, bool vertical_open_loop = false);
   void holdHere(double now);
   double landingHeightAt(double now) const;
   Decision refuse(const std::string& why) const;
@@ -111,7 +118,8 @@ class FlightStateMachine {
   std::string preflight_reason_;
   FailsafeAction failsafe_ = FailsafeAction::kNone;
   bool mission_paused_ = false;  // a hover failsafe interrupted the mission
-  bool open_loop_ = false;
+  bool open_loop_ = false;           // every channel open loop (no estimate)
+  bool vertical_open_loop_ = false;  // collective open loop (no height source)
 
   controller::VehicleState last_;  // latest finite estimate
   bool have_estimate_ = false;
@@ -119,6 +127,7 @@ class FlightStateMachine {
   double takeoff_t0_ = 0.0, takeoff_z0_ = 0.0, takeoff_target_ = 1.5, takeoff_duration_ = 1.0;
   controller::ReferenceState hold_;  // hover / landing hold point
   double land_t0_ = 0.0, land_z0_ = 0.0, open_loop_end_ = 0.0;
+  double brake_lat_ = 0.0, brake_lon_ = 0.0;  // open-loop braking sticks, for open_loop_brake_s
   double touchdown_since_ = -1.0;
 };
 

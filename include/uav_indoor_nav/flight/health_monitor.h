@@ -24,7 +24,7 @@ struct HealthConfig {
   double flow_invalid_land_s = 6.0;       // ... for longer still: land
   double laser_timeout_s = 0.5;           // no scan, or no beam in range, for longer: hover
   double laser_lost_land_s = 6.0;         // ... for longer still: land
-  double baro_timeout_s = 0.5;            // no barometer for longer: land
+  double baro_timeout_s = 0.5;            // no barometer for longer: land, open-loop descent (no other height)
   double saturation_time_s = 3.0;         // a stick at its limit for longer: land
   std::string validate() const;
 };
