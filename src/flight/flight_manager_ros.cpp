@@ -73,6 +73,11 @@ FlightManagerRos::FlightManagerRos(ros::NodeHandle nh, ros::NodeHandle pnh, cons
   pnh_.param("auto_land_at_s", auto_land_at_s_, -1.0);
   pnh_.param("start_airborne", start_airborne_, false);
   pnh_.param("manual_timeout_s", manual_timeout_s_, 0.5);
+  pnh_.param("flow_level_attitude_after_s", flow_level_after_s_, 3.0);
+  if (!(flow_level_after_s_ >= 0.0 && flow_level_after_s_ <= 100.0)) {
+    NODELET_FATAL("flight: parameter flow_level_attitude_after_s = %g is out of range [0, 100]", flow_level_after_s_);
+    throw std::invalid_argument("flight: flow_level_attitude_after_s");
+  }
   if (!(manual_timeout_s_ > 0.0 && manual_timeout_s_ <= 10.0)) {
     NODELET_FATAL("flight: parameter manual_timeout_s = %g is out of range (0, 10]", manual_timeout_s_);
     throw std::invalid_argument("flight: manual_timeout_s");
@@ -300,7 +305,10 @@ void FlightManagerRos::tick(double now) {
   } else if (v.hover_clear && machine_.failsafeInForce() == FailsafeAction::kHover) {
     if (machine_.clearHover("checks ok", now)) NODELET_INFO("flight: %s", machine_.reason().c_str());
   }
-  level_attitude_ = v.checks[static_cast<size_t>(Check::kFlow)].action == FailsafeAction::kHover;
+  // Flow lost: hover closed loop on the IMU-propagated estimate at first (it still brakes), then
+  // hold a level attitude (the estimate's velocity drifts without flow) until it lands.
+  level_attitude_ = v.checks[static_cast<size_t>(Check::kFlow)].action == FailsafeAction::kHover &&
+                    health_.flowInvalidFor(now) > flow_level_after_s_;
   machine_.tick(now);
   autoSequence(now);
   publishStateIfChanged(now, false);

@@ -84,6 +84,7 @@ class FlightManagerRos {
   double saturation_level_ = 0.999, tick_period_s_ = 0.02;
   FlightMode published_mode_ = FlightMode::kDisarmed;
   std::string published_reason_;
+  double flow_level_after_s_ = 3.0;  // flow invalid this long: level attitude instead of closed loop
   bool level_attitude_ = false;  // flow hover failsafe: lat/lon neutral (hold attitude, height)
   HealthVerdict last_verdict_;
 

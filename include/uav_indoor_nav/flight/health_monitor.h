@@ -60,6 +60,8 @@ class HealthMonitor {
   /// flying: judge the in-flight checks (flow, laser, saturation) too.
   HealthVerdict evaluate(double now, bool flying) const;
   const HealthConfig& config() const { return cfg_; }
+  /// Seconds since the last valid flow frame.
+  double flowInvalidFor(double now) const { return now - last_flow_valid_; }
 
  private:
   HealthConfig cfg_;
