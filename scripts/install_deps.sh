@@ -12,7 +12,7 @@ PKGS=(
   pluginlib-dev libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev libtf2-msgs-dev
   librosbag-dev librosbag-storage-dev libtopic-tools-dev python3-rosbag librostest-dev python3-rostest python3-rosunit
   python3-roslaunch python3-rospy python3-rostopic python3-rosnode python3-rosparam python3-rosservice
-  python3-rosgraph-msgs libros-rosgraph-msgs-dev libstd-msgs-dev libstd-srvs-dev
+  python3-rosgraph-msgs libros-rosgraph-msgs-dev libstd-msgs-dev libstd-srvs-dev python3-std-srvs
   libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libvisualization-msgs-dev libdiagnostic-msgs-dev
   libdiagnostic-updater-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   libcv-bridge-dev libimage-transport-dev libcamera-calibration-parsers-dev libpcl-conversions-dev

@@ -4,7 +4,7 @@ add_library(uav_flight src/flight/flight_state_machine.cpp src/flight/health_mon
 target_link_libraries(uav_flight uav_controller uav_model)
 
 add_library(uav_flight_nodelet src/flight/flight_manager_nodelet.cpp src/flight/flight_manager_ros.cpp)
-target_link_libraries(uav_flight_nodelet uav_flight uav_common ${catkin_LIBRARIES})
+target_link_libraries(uav_flight_nodelet uav_flight uav_controller_nodelet uav_common ${catkin_LIBRARIES})  # toVehicleState, toReferenceState
 add_dependencies(uav_flight_nodelet ${UAV_GENERATED_DEPS})
 
 install(TARGETS uav_flight uav_flight_nodelet
@@ -18,6 +18,7 @@ endif()
 
 if(CATKIN_ENABLE_TESTING)
   # Whole flights from the floor with one scripted fault each (sim.launch faults:=).
+  add_rostest(test/flight/flight_manager_services.test)
   add_rostest(test/flight/fault_imu_gap.test)
   add_rostest(test/flight/fault_camera_black.test)
   add_rostest(test/flight/fault_laser_blocked.test)
