@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
-# make demo: one full loop of the default hall, wall following on the vehicle's own estimates,
-# with a progress line every 5 sim seconds and the metrics at the end. Extra args go to
-# sim.launch (e.g. `bash scripts/demo.sh side:=right`).
+# make demo: a whole flight in the default hall on the vehicle's own estimates: take off from
+# the floor, one wall-following loop, land and disarm (the flight manager's auto sequence),
+# with a progress line every 5 sim seconds, the flight states, and the metrics at the end.
+# Extra args go to sim.launch (e.g. `bash scripts/demo.sh side:=right`).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="$ROOT/results/demo"
 mkdir -p "$OUT"
-echo "demo: flying the default hall (about 100 m, 130 sim s); results in $OUT"
-roslaunch uav_indoor_nav sim.launch headless:=true rviz:=false duration:=130 results_dir:="$OUT" "$@" 2>&1 |
-  grep --line-buffered -E '^\[metrics\]|ERROR|FATAL|WARN|simulator: t =' || true
+echo "demo: take-off, the default hall's loop (about 100 m), landing (150 sim s); results in $OUT"
+roslaunch uav_indoor_nav sim.launch headless:=true rviz:=false duration:=150 results_dir:="$OUT" "$@" 2>&1 |
+  grep --line-buffered -E '^\[metrics\]|ERROR|FATAL|WARN|simulator: t =|flight: state [a-z_]+ ' || true
 if [ ! -f "$OUT/metrics.json" ]; then
   echo "demo: the flight wrote no metrics.json; see ~/.ros/log/latest/" >&2
   exit 1
