@@ -13,7 +13,7 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # Core simulation (model + world + sensor schedule), ROS-free; shared by the nodelet and the bench.
-add_library(uav_sim_core src/simulator/simulation.cpp src/simulator/ground.cpp)
+add_library(uav_sim_core src/simulator/ground.cpp src/simulator/simulation.cpp)
 target_link_libraries(uav_sim_core uav_sim_sensors uav_world uav_model)
 
 # SimulatorNodelet (thin ROS shell).
