@@ -41,6 +41,9 @@ install(TARGETS uav_sim_faults ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINAT
 
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_sim_faults test/simulator/test_fault_injector.cpp LIBS uav_sim_faults uav_sim_core)
+  if(TARGET test_sim_faults)
+    target_compile_definitions(test_sim_faults PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endif()
   uav_add_gtest(test_sim_simulation test/simulator/test_simulation.cpp LIBS uav_sim_core)
   if(TARGET test_sim_simulation)
     target_compile_definitions(test_sim_simulation PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

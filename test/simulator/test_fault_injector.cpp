@@ -6,7 +6,9 @@
 
 #include "uav_indoor_nav/simulator/fault_injector.h"
 #include "uav_indoor_nav/simulator/ground.h"
+#include "uav_indoor_nav/simulator/simulation.h"
 
+using namespace uav_indoor_nav;
 using namespace uav_indoor_nav::simulator;
 
 namespace {
@@ -115,6 +117,35 @@ TEST(Ground, ContactAndGroundEffect) {
   EXPECT_FALSE(inGroundContact(0.2, g));
   EXPECT_EQ(groundEffectPa(0.1, -1.0, g), 0.0);  // rotors idle
   EXPECT_NEAR(groundEffectPa(0.0, 0.0, g), g.effect_pa, 1e-12);
-  EXPECT_LT(groundEffectPa(1.5, 0.0, g), 0.01 * g.effect_pa);
+  EXPECT_EQ(groundEffectPa(g.effect_height_m, 0.0, g), 0.0);  // none at flight height
+  EXPECT_EQ(groundEffectPa(1.5, 0.0, g), 0.0);
   EXPECT_GT(groundEffectPa(0.1, 0.0, g), groundEffectPa(0.4, 0.0, g));
+}
+
+TEST(Ground, TheSimulatedVehicleStandsOnTheFloorAndLiftsOff) {
+  SimulationConfig c;
+  c.camera = false;
+  c.noise = false;
+  c.flight_height = c.ground.contact_height_m;  // standing on the floor
+  Simulation sim(World::load(std::string(UAV_SOURCE_DIR) + "/worlds/hall.yaml"), CameraIntrinsics{}, c);
+  const model::StickInput idle{0.0, 0.3, -1.0, 0.0};  // collective down, a pitch stick: nothing moves
+  const Eigen::Vector3d p0 = sim.truth().position;
+  double baro_idle = 0.0;
+  for (int i = 0; i < 1000; ++i)
+    if (sim.step(idle).baro) baro_idle = sim.pressure();
+  EXPECT_NEAR(sim.truth().position.z(), c.ground.contact_height_m, 1e-9);
+  EXPECT_NEAR((sim.truth().position - p0).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(sim.imu().linear_acceleration_flu.z(), 9.80665, 1e-6);  // at rest: gravity only
+  // Rotors turning near the floor: the baro reads more (ground effect) before it climbs away.
+  const model::StickInput neutral{0.0, 0.0, 0.0, 0.0};
+  double baro_turning = 0.0;
+  for (int i = 0; i < 20; ++i)
+    if (sim.step(neutral).baro) baro_turning = sim.pressure();
+  EXPECT_GT(baro_turning - baro_idle, 1.0);
+  const model::StickInput climb{0.0, 0.0, 0.3, 0.0};
+  for (int i = 0; i < 2000; ++i) sim.step(climb);
+  EXPECT_GT(sim.truth().position.z(), 1.0);
+  const model::StickInput down{0.0, 0.0, -1.0, 0.0};
+  for (int i = 0; i < 5000; ++i) sim.step(down);
+  EXPECT_NEAR(sim.truth().position.z(), c.ground.contact_height_m, 1e-9);  // never below the floor
 }

@@ -9,7 +9,7 @@ namespace simulator {
 struct GroundConfig {
   double contact_height_m = 0.1;  // body centre above the floor when standing on it (legs)
   double effect_pa = 3.0;         // extra static pressure at the floor with the rotors turning
-  double effect_scale_m = 0.3;    // it decays as exp(-height / scale)
+  double effect_height_m = 0.8;   // it decays as (1 - height / this)^2, none above (~ a rotor span)
   double rotors_idle_col = -0.95; // collective at or below this: rotors idle, no ground effect
 };
 
