@@ -11,10 +11,10 @@
        doc="floor: on the floor, disarmed; the flight manager arms, takes off, flies the mission and lands before duration. air: hovering at 1.5 m in mission from t = 0 (the earlier flights)"/>
   <arg name="faults" default="" doc="YAML of scripted sensor faults (docs/flight.md); empty: none"/>
   <arg name="takeoff_at" default="1.0" doc="start:=floor: arm and take off at this sim time [s]"/>
-  <arg name="land_at" default="$(eval float(arg('duration')) - 12.0)" doc="start:=floor: land at this sim time [s]"/>
   <arg name="state_source" default="estimate"
        doc="what the planner and controller are fed: estimate (odom) | truth (ground_truth/odom)"/>
   <arg name="duration" default="300" doc="flight length [sim s]; the launch exits after it"/>
+  <arg name="land_at" default="$(eval float(arg('duration')) - 12.0)" doc="start:=floor: land at this sim time [s]"/>
   <arg name="seed" default="1" doc="seed of every random source"/>
   <arg name="push_at" default="-1" doc="sim time of a 1 m/s horizontal push [s]; negative = none"/>
   <arg name="headless" default="true" doc="no display: rviz (if asked) runs under xvfb-run"/>
