@@ -5,6 +5,7 @@
   <arg name="results_dir"/>
   <arg name="seed" default="1"/>
   <include file="$(find uav_indoor_nav)/launch/sim.launch">
+    <arg name="start" value="air"/>  <!-- hovering from t = 0 (no take-off) -->
     <arg name="duration" value="3000"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="record" value="false"/>

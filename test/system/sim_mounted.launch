@@ -8,6 +8,7 @@
   <rosparam param="/simulator/camera_mount">[0.05, 0.0, 0.0, 3.14159265, 0.0, 0.0]</rosparam>
   <rosparam param="/simulator/laser_mount">[0.05, 0.0, 0.12, 0.0, 0.0, 0.3]</rosparam>
   <include file="$(find uav_indoor_nav)/launch/sim.launch">
+    <arg name="start" value="air"/>  <!-- hovering from t = 0 (no take-off) -->
     <arg name="duration" value="$(arg duration)"/>
     <arg name="results_dir" value="$(arg results_dir)"/>
     <arg name="record" value="true"/>
