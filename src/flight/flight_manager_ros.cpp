@@ -186,7 +186,7 @@ void FlightManagerRos::onScan(const sensor_msgs::LaserScan::ConstPtr& m) {
 }
 
 void FlightManagerRos::onPlannerReference(const Reference::ConstPtr& m) {
-  ZeroCopyLedger::instance().noteReceived(planner_sub_.getTopic(), name_, m.get());
+  ZeroCopyLedger::instance().noteReceived(planner_sub_.getTopic(), name_, m);
   const controller::ReferenceState r = controller::toReferenceState(*m);
   const bool finite = r.position.allFinite() && r.velocity.allFinite() && r.acceleration.allFinite() &&
                       std::isfinite(r.yaw) && std::isfinite(r.yaw_rate);
@@ -215,12 +215,12 @@ void FlightManagerRos::onPlannerReference(const Reference::ConstPtr& m) {
     out->yaw = x.yaw;
     out->yaw_rate = x.yaw_rate;
   }
-  ZeroCopyLedger::instance().notePublished(reference_pub_.getTopic(), out.get());
+  ZeroCopyLedger::instance().notePublished(reference_pub_.getTopic(), out);
   reference_pub_.publish(out);  // never touched after this
 }
 
 void FlightManagerRos::onController(const ControlInput::ConstPtr& m) {
-  ZeroCopyLedger::instance().noteReceived(controller_sub_.getTopic(), name_, m.get());
+  ZeroCopyLedger::instance().noteReceived(controller_sub_.getTopic(), name_, m);
   std::lock_guard<std::mutex> l(mutex_);
   const double now = m->header.stamp.toSec();
   last_controller_ = now;
@@ -269,7 +269,7 @@ void FlightManagerRos::publishSticks(const model::StickInput& controller, const 
   out->lon = u.lon;
   out->col = u.col;
   out->ped = u.ped;
-  ZeroCopyLedger::instance().notePublished(control_pub_.getTopic(), out.get());
+  ZeroCopyLedger::instance().notePublished(control_pub_.getTopic(), out);
   control_pub_.publish(out);
 }
 
