@@ -56,7 +56,7 @@ for realism in $realisms; do
       rm -rf "$dir" && mkdir -p "$dir"
       echo "---- flight $n/$n_total $name seed $seed realism $realism: sim.launch $args"
       # shellcheck disable=SC2086
-      ROS_MASTER_URI="http://localhost:$port" roslaunch -p "$port" uav_indoor_nav sim.launch \
+      ROS_MASTER_URI="http://localhost:$port" roslaunch -p "$port" uav_indoor_nav sim.launch start:=air \
           headless:=true rviz:=false record:=false results_dir:="$dir" seed:="$seed" realism:="$realism" $args \
           > "$dir/launch.log" 2>&1 || true
       if [ ! -f "$dir/metrics.json" ]; then

@@ -136,6 +136,8 @@ Due Simulation::step(const model::StickInput& u) {
     model_.setExternalAccelerationNed(a);
   }
   model_.step(u);
+  applyGroundContact();
+  last_col_ = u.col;
   ++steps_;
   history_.push_back(bodyPose());
   if (history_.size() > 101) history_.pop_front();
@@ -164,9 +166,18 @@ Due Simulation::step(const model::StickInput& u) {
 ImuSample Simulation::imu() { return imu_->sample(model_, cfg_.imu_every * cfg_.dt); }
 
 double Simulation::pressure() {
-  if (cfg_.realism.baro.enabled)
-    return baro_->sample(-model_.positionNed().z(), cfg_.baro_every * cfg_.dt, model_.velocityNed().head<2>().norm());
-  return baro_->sample(-model_.positionNed().z(), cfg_.baro_every * cfg_.dt);
+  const double h = -model_.positionNed().z();
+  const double p = cfg_.realism.baro.enabled
+                       ? baro_->sample(h, cfg_.baro_every * cfg_.dt, model_.velocityNed().head<2>().norm())
+                       : baro_->sample(h, cfg_.baro_every * cfg_.dt);
+  return p + groundEffectPa(h, last_col_, cfg_.ground);
+}
+
+void Simulation::applyGroundContact() {
+  // Standing on the floor: at rest and level at the standing height (heading kept).
+  const Eigen::Vector3d p = model_.positionNed();
+  if (inGroundContact(-p.z(), cfg_.ground) && model_.velocityNed().z() >= 0.0)
+    model_.reset(Eigen::Vector3d(p.x(), p.y(), -cfg_.ground.contact_height_m), model_.yaw());
 }
 
 Eigen::Isometry3d Simulation::bodyPose() const {

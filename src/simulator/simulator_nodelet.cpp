@@ -50,6 +50,7 @@
 #include "uav_indoor_nav/FlowStatus.h"
 #include "uav_indoor_nav/Reference.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
+#include "uav_indoor_nav/simulator/fault_injector.h"
 #include "uav_indoor_nav/simulator/simulation.h"
 
 namespace uav_indoor_nav {
@@ -161,6 +162,12 @@ class SimulatorNodelet : public nodelet::Nodelet {
     } catch (const std::runtime_error& e) {
       fatal(e.what());
     }
+    std::string faults_path;  // scripted sensor faults (fault_injector.h)
+    if (pnh.getParam("faults", faults_path) && !faults_path.empty()) try {
+        faults_ = simulator::FaultInjector::load(faults_path, cfg.seed);
+      } catch (const simulator::FaultError& e) {
+        fatal(e.what());
+      }
     std::unique_ptr<simulator::World> world;
     try {
       world = std::make_unique<simulator::World>(simulator::World::load(world_path, texture_override));
@@ -366,7 +373,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         for (const auto& in : inputs_) sim_->command(in.second, in.first);
         inputs_.clear();
       }
-      const simulator::Due due = sim_->step();
+      simulator::Due due = sim_->step();
       const int64_t now_ns = static_cast<int64_t>(sim_->timeNs());
       ros::Time t;
       t.fromNSec(sim_->timeNs());
@@ -375,11 +382,16 @@ class SimulatorNodelet : public nodelet::Nodelet {
         c->clock = t;
         clock_pub_.publish(c);
       }
+      const double fault_t = sim_->time();  // scripted faults: what is not published, and what is altered
+      for (const std::string& e : faults_.events(fault_t - sim_->config().dt, fault_t)) NODELET_WARN("simulator: %s", e.c_str());
+      due.scan = due.scan && !faults_.suppressed("scan", fault_t);
+      due.image = due.image && !faults_.suppressed("camera/image_raw", fault_t);
       if (due.push) NODELET_INFO("simulator: push of %.2f m/s at t = %.3f s", sim_->config().push_speed, t.toSec());
 
       // 1) exteroceptive data, answered by the planner and the flow nodelet.
       if (due.scan) {
         sim_->scan(ranges);
+        faults_.applyScan(fault_t, ranges, 0.5f * static_cast<float>(sim_->laser().config().range_min));
         sensor_msgs::LaserScanPtr m(new sensor_msgs::LaserScan);
         m->header.stamp = t;
         m->header.frame_id = "laser";
@@ -408,6 +420,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         img->data.resize(static_cast<size_t>(K.width) * K.height);
         cv::Mat view(K.height, K.width, CV_8UC1, img->data.data());  // rendered in place
         sim_->render(view);
+        faults_.applyImage(fault_t, view);
         sensor_msgs::CameraInfoPtr info(new sensor_msgs::CameraInfo(camera_info_));
         info->header = img->header;
         Pending p;
@@ -458,10 +471,12 @@ class SimulatorNodelet : public nodelet::Nodelet {
         m->orientation_covariance = {rp, 0, 0, 0, rp, 0, 0, 0, yw};
         m->angular_velocity_covariance = {g, 0, 0, 0, g, 0, 0, 0, g};
         m->linear_acceleration_covariance = {a, 0, 0, 0, a, 0, 0, 0, a};
-        Pending p;
-        p.release_ns = now_ns + sim_->imuLatencyNs();
-        p.publish = [this, m]() { imu_pub_.publish(m); };
-        imus.push_back(std::move(p));
+        if (!faults_.suppressed("imu/data", fault_t)) {
+          Pending p;
+          p.release_ns = now_ns + sim_->imuLatencyNs();
+          p.publish = [this, m]() { imu_pub_.publish(m); };
+          imus.push_back(std::move(p));
+        }
       }
       while (!imus.empty() && imus.front().release_ns <= now_ns) {
         imus.front().publish();
@@ -471,10 +486,10 @@ class SimulatorNodelet : public nodelet::Nodelet {
         sensor_msgs::FluidPressurePtr m(new sensor_msgs::FluidPressure);
         m->header.stamp = t;
         m->header.frame_id = "base_link";
-        m->fluid_pressure = sim_->pressure();
+        m->fluid_pressure = sim_->pressure() + faults_.baroOffsetPa(fault_t);
         m->variance = std::pow(sim_->config().baro.sigma, 2);
         if (rc.baro.enabled) m->variance += std::pow(rc.baro.ventilation_rms_pa, 2);
-        baro_pub_.publish(m);
+        if (!faults_.suppressed("baro/pressure", fault_t)) baro_pub_.publish(m);
       }
       if (due.truth) {
         const simulator::Truth tr = sim_->truth();
@@ -524,6 +539,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   }
 
   std::unique_ptr<simulator::Simulation> sim_;
+  simulator::FaultInjector faults_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
   bool lockstep_ = true;

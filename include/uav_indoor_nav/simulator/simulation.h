@@ -16,6 +16,7 @@
 #include "uav_indoor_nav/model/quadrotor_model.h"
 #include "uav_indoor_nav/model/vehicle.h"
 #include "uav_indoor_nav/simulator/realism.h"
+#include "uav_indoor_nav/simulator/ground.h"
 #include "uav_indoor_nav/simulator/sensors.h"
 #include "uav_indoor_nav/simulator/world.h"
 
@@ -46,6 +47,7 @@ struct SimulationConfig {
   model::VehicleParams vehicle;
   /// Realism parts (config/realism/<profile>.yaml); default: all off (the ideal twin).
   RealismConfig realism;
+  GroundConfig ground;  // floor contact and baro ground effect (flight_height >= its contact height)
 
   static Eigen::Isometry3d defaultLaserMount();
   static Eigen::Isometry3d defaultCameraMount();
@@ -142,6 +144,8 @@ class Simulation {
   GaussMarkov draft_x_, draft_y_;
   Eigen::Isometry3d onboard_laser_, onboard_camera_;
   CameraIntrinsics onboard_K_;
+  double last_col_ = -1.0;  // collective of the last step (ground effect)
+  void applyGroundContact();
 };
 
 }  // namespace simulator
