@@ -24,7 +24,7 @@ find_package(mrpt-obs REQUIRED)
 find_package(mrpt-slam REQUIRED)
 find_package(mrpt-ros1bridge REQUIRED)
 
-add_message_files(FILES ControlInput.msg FlowStatus.msg Reference.msg)
+add_message_files(FILES ControlInput.msg FlowStatus.msg LaserOdomStatus.msg Reference.msg)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
 # dynamic_reconfigure definitions of the nodelets (generated before catkin_package).
@@ -66,6 +66,7 @@ include(src/simulator/area.cmake)
 include(src/flow/area.cmake)
 include(src/estimator/area.cmake)
 include(src/planner/area.cmake)
+include(src/laser_odom/area.cmake)
 include(src/system/area.cmake)
 
 if(CATKIN_ENABLE_TESTING)

@@ -32,6 +32,13 @@
     </class>
   </library>
 
+  <!-- laser_odom -->
+  <library path="lib/libuav_laser_odom_nodelet">
+    <class name="uav_indoor_nav/LaserOdomNodelet" type="uav_indoor_nav::LaserOdomNodelet" base_class_type="nodelet::Nodelet">
+      <description>Laser scan-matching odometry (point-to-line ICP against keyframes, IMU de-skew): laser_odom/odom, laser_odom/status.</description>
+    </class>
+  </library>
+
   <!-- planner -->
   <library path="lib/libuav_planner_nodelet">
     <class name="uav_indoor_nav/WallFollowNodelet" type="uav_indoor_nav::WallFollowNodelet" base_class_type="nodelet::Nodelet">

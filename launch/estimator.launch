@@ -7,11 +7,13 @@
   <arg name="initial_height" default="0.0"/>
   <arg name="p0" default="0.0" doc="reference pressure [Pa]; 0: mean of the first samples at rest"/>
   <arg name="publish_tf" default="true"/>
+  <arg name="use_laser" default="true" doc="bias filter: fuse laser_odom/odom (velocity, heading, laser/flow height)"/>
   <node pkg="nodelet" type="nodelet" name="estimator" args="load uav_indoor_nav/EstimatorNodelet $(arg manager)" output="screen">
     <param name="filter" value="$(arg filter)"/>
     <param name="initial_height" value="$(arg initial_height)"/>
     <param name="p0" value="$(arg p0)"/>
     <param name="publish_tf" value="$(arg publish_tf)"/>
+    <param name="use_laser" value="$(arg use_laser)"/>
     <param name="odom_frame" value="odom"/>
     <param name="base_frame" value="base_link"/>
   </node>

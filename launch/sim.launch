@@ -19,6 +19,8 @@
        doc="record the flight to results_dir/flight.bag (in the manager, lz4; about 0.2 MB per sim s without images; replay with rosbag play --clock)"/>
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim s)"/>
   <arg name="manager" default="uav_manager"/>
+  <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (bias filter)"/>
+  <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
 
@@ -52,6 +54,11 @@
   <include file="$(find uav_indoor_nav)/launch/estimator.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="initial_height" value="1.5"/>
+    <arg name="filter" value="$(arg filter)"/>
+    <arg name="use_laser" value="$(arg laser_odom)"/>
+  </include>
+  <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
+    <arg name="manager" value="$(arg manager)"/>
   </include>
   <include file="$(find uav_indoor_nav)/launch/planner.launch">
     <arg name="manager" value="$(arg manager)"/>

@@ -39,6 +39,8 @@ Definitions (keys of metrics.json):
                         (its body twist rotated into map), truth interpolated at the estimate
                         stamp
   est_height_rmse_m     RMS of (estimate z in map) - (truth z)
+  yaw_error_deg_final   heading error (estimate yaw in map - truth yaw, wrapped, degrees) at the
+                        last estimate sample of the flight
   position_drift_m      horizontal distance estimate (in map) - truth at the last estimate
   drift_percent         100 * max over estimate samples with distance_flown(t) >= 10 m of
                         horizontal error(t) / distance_flown(t); null if < 10 m were flown
@@ -154,6 +156,20 @@ def hover_figures(t, r, d):
     return hover_rms, None, False
 
 
+def final_yaw_error_deg(truth_yaw, est_yaw, map_yaw, t_end):
+    """Heading error [deg] at the last estimate sample at or before t_end: est_yaw (t, yaw in
+    the estimate frame) rotated into map by map_yaw, minus the truth yaw (t, yaw in map) at
+    that time; None without samples."""
+    est = [e for e in est_yaw if e[0] <= t_end]
+    if not est or not truth_yaw or map_yaw is None:
+        return None
+    t, yaw = est[-1]
+    tt = np.array([r[0] for r in truth_yaw])
+    ty = np.unwrap(np.array([r[1] for r in truth_yaw]))
+    d = yaw + map_yaw - float(np.interp(t, tt, ty))
+    return round(math.degrees(math.atan2(math.sin(d), math.cos(d))), 3)
+
+
 def flight_metrics(truth, est_map, clr, flow, frames, valid, start, d):
     """Every figure but the timing ones, from the records (rows as in Metrics; truth sorted by
     time; est_map = estimate rows (t, position, velocity) in map, or None). Returns
@@ -219,6 +235,8 @@ class Metrics:
         self.lock = threading.Lock()
         self.truth = []      # (t, x, y, z, vx, vy, vz world, vbx, vby body)
         self.estimate = []   # (t, x, y, z, vx, vy, vz) in the estimate's frame, world velocity
+        self.truth_yaw = []  # (t, yaw in map) of the truth
+        self.est_yaw = []    # (t, yaw in the estimate frame), the latest samples
         self.estimate_frame = None
         self.clearance = []  # (t, clearance)
         self.flow = []       # (t, vx, vy) body
@@ -258,6 +276,7 @@ class Metrics:
         t = msg.header.stamp.to_sec()
         with self.lock:
             self.truth.append((t, p.x, p.y, p.z, vw[0], vw[1], vw[2], v.x, v.y))
+            self.truth_yaw.append((t, math.atan2(r[1, 0], r[0, 0])))
             self.latest_truth_t = t if self.latest_truth_t is None else max(self.latest_truth_t, t)
 
     def on_clearance(self, msg):
@@ -275,8 +294,12 @@ class Metrics:
 
     def on_estimate(self, msg):
         p, v = msg.pose.pose.position, msg.twist.twist.linear
-        vw = quat_to_matrix(msg.pose.pose.orientation).dot([v.x, v.y, v.z])
+        r = quat_to_matrix(msg.pose.pose.orientation)
+        vw = r.dot([v.x, v.y, v.z])
         with self.lock:
+            self.est_yaw.append((msg.header.stamp.to_sec(), math.atan2(r[1, 0], r[0, 0])))
+            if len(self.est_yaw) > 200:
+                del self.est_yaw[:100]
             self.estimate_frame = msg.header.frame_id
             self.estimate.append((msg.header.stamp.to_sec(), p.x, p.y, p.z, vw[0], vw[1], vw[2]))
 
@@ -391,6 +414,12 @@ class Metrics:
             truth, self.estimate_in_map(est), clr, flow, frames, valid,
             self.start_xy(truth) if truth.shape[0] else None, self.definitions())
         m.update(figures)
+        tf = self.lookup_map_T_odom()
+        with self.lock:
+            truth_yaw, est_yaw = list(self.truth_yaw), list(self.est_yaw)
+        m["yaw_error_deg_final"] = final_yaw_error_deg(
+            truth_yaw, est_yaw, math.atan2(tf[0][1, 0], tf[0][0, 0]) if tf is not None else None,
+            self.t_start + self.duration + 1e-6)
         for k in ("flow_velocity_rmse_mps", "est_velocity_rmse_mps", "est_height_rmse_m", "ate_rmse_m",
                   "hover_rms_m"):
             if m[k] is not None:

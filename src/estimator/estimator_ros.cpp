@@ -50,6 +50,7 @@ EstimatorRos::EstimatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
   imu_sub_ = nh_.subscribe("imu/data", 200, &EstimatorRos::imuCallback, this, hints);
   baro_sub_ = nh_.subscribe("baro/pressure", 100, &EstimatorRos::baroCallback, this, hints);
   flow_sub_ = nh_.subscribe("flow/twist", 100, &EstimatorRos::flowCallback, this, hints);
+  laser_sub_ = nh_.subscribe("laser_odom/odom", 100, &EstimatorRos::laserCallback, this, hints);
   recalibrate_srv_ = pnh_.advertiseService("recalibrate_baro", &EstimatorRos::recalibrate, this);
 
   updater_.setHardwareID("state_estimator");
@@ -85,6 +86,10 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.history_s = c.history;
   e.time_jump_reset_s = c.time_jump_reset;
   e.max_gap_s = c.max_gap;
+  e.use_laser = c.use_laser;
+  e.laser_flow_height = c.laser_flow_height;
+  e.laser_gate_chi2 = c.laser_gate_chi2;
+  e.laser_min_sigma_mps = c.laser_min_sigma;
   estimator_.setConfig(e);
   NODELET_INFO("filter %s, initial_height %.2f m, P0 %s", c.filter.c_str(),
                  c.initial_height, c.p0 > 0.0 ? std::to_string(c.p0).c_str() : "from the first samples");
@@ -148,6 +153,19 @@ void EstimatorRos::flowCallback(const geometry_msgs::TwistWithCovarianceStampedC
   if (st != InputStatus::kAccepted) warnRejected("flow/twist", st, f.t);
 }
 
+void EstimatorRos::laserCallback(const nav_msgs::OdometryConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  LaserSample l;
+  l.t = msg->header.stamp.toSec();
+  l.velocity_flu = Eigen::Vector2d(msg->twist.twist.linear.x, msg->twist.twist.linear.y);
+  const auto& c = msg->twist.covariance;  // (x y z rx ry rz), laser frame (FLU)
+  l.covariance << c[0], c[1], c[6], c[7];
+  const auto& q = msg->pose.pose.orientation;
+  l.yaw_enu = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  const InputStatus st = estimator_.addLaser(l);
+  if (st != InputStatus::kAccepted) warnRejected("laser_odom/odom", st, l.t);
+}
+
 void EstimatorRos::publish(const sensor_msgs::Imu& imu) {
   const EstimatorOutput& o = estimator_.output();
   nav_msgs::OdometryPtr odom(new nav_msgs::Odometry);
@@ -181,6 +199,9 @@ void EstimatorRos::publish(const sensor_msgs::Imu& imu) {
       odom->pose.covariance[(r + 3) * 6 + c + 3] =
           imu_att_cov ? imu.orientation_covariance[r * 3 + c]
                       : (r == c ? std::pow(r < 2 ? attitude_sigma_rp_ : attitude_sigma_yaw_, 2) : 0.0);
+      // Heading corrected by the laser: its offset's variance plus the AHRS white noise.
+      if (r == 2 && c == 2 && o.heading_variance > 0.0)
+        odom->pose.covariance[35] = o.heading_variance + std::pow(estimator_.config().heading_meas_sigma, 2);
       odom->twist.covariance[(r + 3) * 6 + c + 3] =
           imu_rate_cov ? imu.angular_velocity_covariance[r * 3 + c] : (r == c ? rate_sigma_ * rate_sigma_ : 0.0);
     }

@@ -63,6 +63,14 @@ void StateEstimator::reset() {
   out_ = EstimatorOutput{};
   nll_ = 0.0;
   nll_count_ = 0;
+  raw_yaw_.clear();
+  heading_offset_ = heading_var_ = heading_t_ = 0.0;
+  have_laser_ = false;
+  laser_velocities_.clear();
+  heights_.clear();
+  scale_sxy_ = scale_sxx_ = scale_syy_ = scale_t0_ = scale_h_ = 0.0;
+  scale_n_ = 0;
+  flow_scale_ = 1.0;
 }
 
 void StateEstimator::recalibrateBaro() {
@@ -114,6 +122,13 @@ StateEstimator::ImuResult StateEstimator::addImu(const ImuSample& s) {
   ImuSample imu = s;
   imu.q_ned_frd.normalize();
   ++counters_.imu;
+  if (laserActive()) {
+    // Heading corrected by the laser: the offset is added to the AHRS yaw (NED, about down).
+    const Eigen::Matrix3d r = imu.q_ned_frd.toRotationMatrix();
+    raw_yaw_.emplace_back(imu.t, std::atan2(r(1, 0), r(0, 0)));
+    while (raw_yaw_.size() > 2 && raw_yaw_.front().first < imu.t - 1.0) raw_yaw_.pop_front();
+    imu.q_ned_frd = Eigen::Quaterniond(Eigen::AngleAxisd(heading_offset_, Eigen::Vector3d::UnitZ())) * imu.q_ned_frd;
+  }
   const Eigen::Vector3d a = accelNed(imu);
   attitudes_.emplace_back(imu.t, imu.q_ned_frd);
   while (!attitudes_.empty() && attitudes_.front().first < imu.t - cfg_.history_s - 0.1) attitudes_.pop_front();
@@ -205,7 +220,124 @@ InputStatus StateEstimator::addFlow(const FlowSample& s) {
   const bool has_cov = cfg_.use_flow_covariance && s.covariance(0, 0) > 0.0 && s.covariance(1, 1) > 0.0;
   m.cov = has_cov ? s.covariance : Eigen::Matrix2d::Identity() * cfg_.flow_sigma_mps * cfg_.flow_sigma_mps;
   pending_.push_back(m);
+  if (laserActive() && cfg_.laser_flow_height) {
+    FlowSample fs = s;
+    fs.covariance = m.cov;
+    scaleFromFlow(fs);
+  }
   return InputStatus::kAccepted;
+}
+
+namespace {
+double wrapPi(double a) {
+  a = std::fmod(a + M_PI, 2.0 * M_PI);
+  if (a <= 0.0) a += 2.0 * M_PI;
+  return a - M_PI;
+}
+}  // namespace
+
+double StateEstimator::rawYawAt(double t) const {
+  if (raw_yaw_.empty()) return 0.0;
+  auto it = std::lower_bound(raw_yaw_.begin(), raw_yaw_.end(), t,
+                             [](const std::pair<double, double>& a, double v) { return a.first < v; });
+  if (it == raw_yaw_.begin()) return it->second;
+  if (it == raw_yaw_.end()) return raw_yaw_.back().second;
+  const auto& a = *(it - 1);
+  const double f = (t - a.first) / (it->first - a.first);
+  return wrapPi(a.second + f * wrapPi(it->second - a.second));
+}
+
+InputStatus StateEstimator::addLaser(const LaserSample& s) {
+  if (!std::isfinite(s.t) || !s.velocity_flu.allFinite() || !s.covariance.allFinite() || !std::isfinite(s.yaw_enu) ||
+      !std::isfinite(s.dt) || s.covariance(0, 0) < 0.0 || s.covariance(1, 1) < 0.0) {
+    ++counters_.non_finite;
+    return InputStatus::kRejectedNonFinite;
+  }
+  if (have_laser_ && s.t == last_laser_.t) {
+    ++counters_.non_positive_dt;
+    return InputStatus::kRejectedNonPositiveDt;
+  }
+  if (have_laser_ && s.t < last_laser_.t) {
+    ++counters_.backwards;
+    return InputStatus::kRejectedBackwards;
+  }
+  ++counters_.laser;
+  if (!laserActive() || !initialized_) return InputStatus::kAccepted;  // the paper's filter: no laser
+  if (s.t <= t_last_tick_ - cfg_.history_s) {
+    ++counters_.too_old;
+    return InputStatus::kRejectedTooOld;
+  }
+  const double raw = rawYawAt(s.t);
+  if (!have_laser_ || s.t - last_laser_.t > cfg_.laser_max_gap_s) {
+    // First sample or after a gap: the laser heading starts again from the corrected heading
+    // (no jump); the increment spans the gap and is not used.
+    if (have_laser_) ++counters_.laser_gaps;
+    laser_heading_ = wrapPi(raw + heading_offset_);
+    if (!have_laser_) heading_t_ = s.t;
+    have_laser_ = true;
+    last_laser_ = s;
+    return InputStatus::kAccepted;
+  }
+  const double dt = s.dt > 0.0 ? s.dt : s.t - last_laser_.t;
+  // Heading: the laser's yaw change (ENU, counter-clockwise) is minus the NED one.
+  laser_heading_ = wrapPi(laser_heading_ - wrapPi(s.yaw_enu - last_laser_.yaw_enu));
+  heading_var_ += cfg_.heading_drift_sigma * cfg_.heading_drift_sigma * std::max(0.0, s.t - heading_t_);
+  heading_t_ = s.t;
+  const double nu = wrapPi(laser_heading_ - raw - heading_offset_);
+  const double S = heading_var_ + cfg_.heading_meas_sigma * cfg_.heading_meas_sigma;
+  const double K = heading_var_ / S;
+  heading_offset_ = wrapPi(heading_offset_ + K * nu);
+  heading_var_ *= (1.0 - K);
+  // Velocity: FLU -> FRD, stamped at the middle of the interval it spans.
+  Measurement m{Kind::kLaser, s.t - 0.5 * dt};
+  m.v = Eigen::Vector2d(s.velocity_flu.x(), -s.velocity_flu.y());
+  Eigen::Matrix2d flip = Eigen::Vector2d(1.0, -1.0).asDiagonal();
+  m.cov = flip * s.covariance * flip +
+          Eigen::Matrix2d::Identity() * cfg_.laser_min_sigma_mps * cfg_.laser_min_sigma_mps;
+  pending_.push_back(m);
+  laser_velocities_.emplace_back(m.t, m.v);
+  while (laser_velocities_.size() > 2 && laser_velocities_.front().first < s.t - 1.0) laser_velocities_.pop_front();
+  last_laser_ = s;
+  return InputStatus::kAccepted;
+}
+
+void StateEstimator::scaleFromFlow(const FlowSample& s) {
+  // Laser velocity nearest to the flow stamp (within 30 ms), well constrained along the motion.
+  const std::pair<double, Eigen::Vector2d>* best = nullptr;
+  for (const auto& lv : laser_velocities_)
+    if (std::abs(lv.first - s.t) <= 0.03 && (!best || std::abs(lv.first - s.t) < std::abs(best->first - s.t)))
+      best = &lv;
+  const double speed = s.velocity_frd.norm();
+  if (scale_n_ > 0 && s.t - scale_t0_ > 3.0 * cfg_.scale_window_s) scale_n_ = 0;  // stale window
+  if (!best || speed < cfg_.scale_min_speed_mps || heights_.empty()) return;
+  // The height the flow scaled its angular rate by: our published height at its stamp.
+  double h_used = heights_.back().second;
+  for (const auto& h : heights_)
+    if (h.first <= s.t) h_used = h.second;
+  if (scale_n_ == 0) {
+    scale_sxy_ = scale_sxx_ = scale_syy_ = scale_h_ = 0.0;
+    scale_t0_ = s.t;
+  }
+  const Eigen::Vector2d& vl = best->second;
+  scale_sxy_ += vl.dot(s.velocity_frd);
+  scale_sxx_ += s.velocity_frd.squaredNorm();
+  scale_syy_ += vl.squaredNorm();
+  scale_h_ = h_used;
+  ++scale_n_;
+  if (s.t - scale_t0_ < cfg_.scale_window_s || scale_n_ < cfg_.scale_min_samples) return;
+  // v_laser = k v_flow, k = true height / used height; least squares, noise of both sides in
+  // the residual.
+  const double sxx = scale_sxx_;
+  const double k = scale_sxy_ / sxx;
+  const double res = std::max(0.0, scale_syy_ - 2.0 * k * scale_sxy_ + k * k * sxx);
+  const double var_k = res / std::max(1, 2 * scale_n_ - 1) / sxx;
+  scale_n_ = 0;
+  if (!(k > 0.5 && k < 2.0) || !std::isfinite(var_k)) return;
+  flow_scale_ = k;
+  Measurement m{Kind::kHeight, s.t};
+  m.z = -k * scale_h_;
+  m.var = std::max(scale_h_ * scale_h_ * var_k, cfg_.scale_height_min_sigma_m * cfg_.scale_height_min_sigma_m);
+  pending_.push_back(m);
 }
 
 Eigen::Matrix3d StateEstimator::attitudeAt(double t) const {
@@ -228,8 +360,15 @@ bool StateEstimator::predict(double dt, const Eigen::Vector3d& a, const Eigen::M
 
 void StateEstimator::setDecision(Measurement& m, Decision d) {
   auto adjust = [&](Decision x, int sign) {
-    std::uint64_t* gated = m.kind == Kind::kBaro ? &counters_.baro_gate_rejections : &counters_.flow_gate_rejections;
-    std::uint64_t* forced = m.kind == Kind::kBaro ? &counters_.baro_forced : &counters_.flow_forced;
+    std::uint64_t unused = 0;
+    std::uint64_t* gated = m.kind == Kind::kBaro    ? &counters_.baro_gate_rejections
+                           : m.kind == Kind::kFlow  ? &counters_.flow_gate_rejections
+                           : m.kind == Kind::kLaser ? &counters_.laser_gate_rejections
+                                                    : &counters_.scale_gate_rejections;
+    std::uint64_t* forced = m.kind == Kind::kBaro    ? &counters_.baro_forced
+                            : m.kind == Kind::kFlow  ? &counters_.flow_forced
+                            : m.kind == Kind::kLaser ? &counters_.laser_forced
+                                                     : &unused;
     if (x == Decision::kGated) *gated += sign;
     if (x == Decision::kForced) *forced += sign;
   };
@@ -239,23 +378,36 @@ void StateEstimator::setDecision(Measurement& m, Decision d) {
 }
 
 void StateEstimator::fuse(Measurement& m) {
-  const bool baro = m.kind == Kind::kBaro;
-  int& rejections = baro ? now_.baro_rejections : now_.flow_rejections;
-  int& agreeing = baro ? now_.baro_agreeing : now_.flow_agreeing;
-  const double gate = baro ? cfg_.baro_gate_chi2 : cfg_.flow_gate_chi2;
+  const bool baro = m.kind == Kind::kBaro || m.kind == Kind::kHeight;
+  const bool laser = m.kind == Kind::kLaser;
+  const bool height = m.kind == Kind::kHeight;
+  int height_rejections = 0, height_agreeing = 0;  // laser/flow heights: gated, never forced
+  int& rejections = height  ? height_rejections
+                    : baro  ? now_.baro_rejections
+                    : laser ? now_.laser_rejections
+                            : now_.flow_rejections;
+  int& agreeing = height  ? height_agreeing
+                  : baro  ? now_.baro_agreeing
+                  : laser ? now_.laser_agreeing
+                          : now_.flow_agreeing;
+  const double gate = height  ? cfg_.scale_gate_chi2
+                      : baro  ? cfg_.baro_gate_chi2
+                      : laser ? cfg_.laser_gate_chi2
+                              : cfg_.flow_gate_chi2;
+  Eigen::Vector2d& last_nu = laser ? now_.laser_nu : now_.flow_nu;
   const bool paper = cfg_.filter == FilterType::kPaper;
   const Eigen::Vector3d p_est = paper ? now_.paper.position() : now_.bias.position();
   const Eigen::Vector3d v_est = paper ? now_.paper.velocity() : now_.bias.velocity();
   UpdateStatus st;
   if (baro) {
-    const double var = cfg_.baro_sigma_m * cfg_.baro_sigma_m;
+    const double var = height ? m.var : cfg_.baro_sigma_m * cfg_.baro_sigma_m;
     // Does this innovation agree with the last gated one (difference within the gate on 2 R)?
     const double nu = m.z - p_est.z();
     const bool agrees = rejections > 0 && (nu - now_.baro_nu) * (nu - now_.baro_nu) / (2.0 * var) <= gate;
-    const bool force = (cfg_.max_consecutive_rejections > 0 && rejections >= cfg_.max_consecutive_rejections) ||
-                       (cfg_.consistent_rejections > 1 && agrees && agreeing + 2 >= cfg_.consistent_rejections);
+    const bool force = !height && ((cfg_.max_consecutive_rejections > 0 && rejections >= cfg_.max_consecutive_rejections) ||
+                       (cfg_.consistent_rejections > 1 && agrees && agreeing + 2 >= cfg_.consistent_rejections));
     st = paper ? now_.paper.updateHeight(m.z, var, gate, force) : now_.bias.updateHeight(m.z, var, gate, force);
-    if (st == UpdateStatus::kRejectedGate) {
+    if (st == UpdateStatus::kRejectedGate && !height) {
       agreeing = agrees ? agreeing + 1 : 0;
       now_.baro_nu = nu;
     }
@@ -264,18 +416,24 @@ void StateEstimator::fuse(Measurement& m) {
     // flow) is taken from the filter's own estimate.
     const Eigen::Matrix3d& R = m.r_ned_frd;
     const double w_body = R.col(2).dot(v_est);
-    const Eigen::Vector2d uv = R.topLeftCorner<2, 2>() * m.v + R.block<2, 1>(0, 2) * w_body;
-    const Eigen::Matrix2d J = R.topLeftCorner<2, 2>();
+    Eigen::Vector2d uv = R.topLeftCorner<2, 2>() * m.v + R.block<2, 1>(0, 2) * w_body;
+    Eigen::Matrix2d J = R.topLeftCorner<2, 2>();
+    if (laser) {
+      // The laser velocity is in the levelled frame: only the heading rotates it to NED.
+      const double yaw = std::atan2(R(1, 0), R(0, 0)), c = std::cos(yaw), sn = std::sin(yaw);
+      J << c, -sn, sn, c;
+      uv = J * m.v;
+    }
     const Eigen::Matrix2d cov = J * m.cov * J.transpose();
     const Eigen::Vector2d nu = uv - v_est.head<2>();
-    const Eigen::Vector2d d = nu - now_.flow_nu;
+    const Eigen::Vector2d d = nu - last_nu;
     const bool agrees = rejections > 0 && d.dot((2.0 * cov).ldlt().solve(d)) <= gate;
     const bool force = (cfg_.max_consecutive_rejections > 0 && rejections >= cfg_.max_consecutive_rejections) ||
                        (cfg_.consistent_rejections > 1 && agrees && agreeing + 2 >= cfg_.consistent_rejections);
     st = paper ? now_.paper.updateVelocity(uv, cov, gate, force) : now_.bias.updateVelocity(uv, cov, gate, force);
     if (st == UpdateStatus::kRejectedGate) {
       agreeing = agrees ? agreeing + 1 : 0;
-      now_.flow_nu = nu;
+      last_nu = nu;
     }
   }
   if (st != UpdateStatus::kRejectedGate) agreeing = 0;
@@ -349,7 +507,7 @@ void StateEstimator::tick(double t_tick) {
     }
     std::size_t i = history_.size() - 1;
     while (i > 0 && m.t <= history_[i].t0 + kEps) --i;
-    if (m.kind == Kind::kFlow) m.r_ned_frd = attitudeAt(m.t);
+    if (m.kind == Kind::kFlow || m.kind == Kind::kLaser) m.r_ned_frd = attitudeAt(m.t);
     auto& v = history_[i].meas;
     v.insert(std::upper_bound(v.begin(), v.end(), m, [](const Measurement& a, const Measurement& b) { return a.t < b.t; }),
              m);
@@ -385,6 +543,13 @@ void StateEstimator::makeOutput(double t) {
   }
   out_.q_ned_frd = last_imu_.q_ned_frd;
   out_.angular_velocity_frd = last_imu_.angular_velocity_frd;
+  out_.heading_offset = heading_offset_;
+  out_.heading_variance = heading_var_;
+  out_.flow_scale = flow_scale_;
+  if (laserActive()) {
+    heights_.emplace_back(t, -out_.position_ned.z());
+    while (heights_.size() > 2 && heights_.front().first < t - 1.0) heights_.pop_front();
+  }
 }
 
 }  // namespace estimator

@@ -8,6 +8,7 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/FluidPressure.h>
 #include <sensor_msgs/Imu.h>
@@ -34,6 +35,7 @@ class EstimatorRos {
   void imuCallback(const sensor_msgs::ImuConstPtr& msg);
   void baroCallback(const sensor_msgs::FluidPressureConstPtr& msg);
   void flowCallback(const geometry_msgs::TwistWithCovarianceStampedConstPtr& msg);
+  void laserCallback(const nav_msgs::OdometryConstPtr& msg);
   void reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t level);
   bool recalibrate(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -48,7 +50,7 @@ class EstimatorRos {
   std::string odom_frame_, base_frame_;
   bool publish_tf_ = true;
   double attitude_sigma_rp_, attitude_sigma_yaw_, rate_sigma_;  // when the IMU gives no covariance
-  ros::Subscriber imu_sub_, baro_sub_, flow_sub_;
+  ros::Subscriber imu_sub_, baro_sub_, flow_sub_, laser_sub_;
   ros::Publisher odom_pub_;
   ros::ServiceServer recalibrate_srv_;
   tf2_ros::TransformBroadcaster tf_;

@@ -49,6 +49,34 @@ struct EstimatorConfig {
   double time_jump_reset_s = 0.5;  // IMU stamps going back by more than this reset the filter [s]
   double max_gap_s = 1.0;          // a forward IMU gap longer than this resets the filter [s]
   double gravity = 9.80665;        // [m/s^2]
+  // Laser odometry (laser_odom/odom), fused by the bias filter only (filter:=paper stays the
+  // paper's: it ignores the laser).
+  bool use_laser = true;
+  double laser_max_gap_s = 0.1;          // increments further apart are not used as a velocity [s]
+  double laser_min_sigma_mps = 0.01;     // floor on the laser velocity sigma (ICP is optimistic) [m/s]
+  double laser_gate_chi2 = 13.82;        // chi^2 2 dof 99.9 % (<= 0: off)
+  // Heading: the AHRS yaw corrected by an offset that the laser heading observes.
+  double heading_drift_sigma = 0.002;    // AHRS yaw random walk [rad/sqrt(s)]
+  double heading_meas_sigma = 0.0035;    // AHRS yaw white noise + laser heading [rad]
+  // Height from the ratio of laser velocity to flow velocity (the flow scales its angular rate
+  // by the estimated height): one height measurement per window of flow samples.
+  bool laser_flow_height = true;
+  double scale_window_s = 0.5;           // [s]
+  double scale_min_speed_mps = 0.2;      // flow samples slower than this are not used [m/s]
+  int scale_min_samples = 8;
+  double scale_height_min_sigma_m = 0.02;  // floor on the height measurement sigma [m]
+  double scale_gate_chi2 = 10.83;
+};
+
+/// One laser odometry message: the laser's mean velocity since the previous scan in its own
+/// FLU frame (mounted level and yaw-aligned with the body), its covariance, and the laser
+/// heading (ENU yaw of the laser odometry frame, only its changes are used) at stamp t.
+struct LaserSample {
+  double t = 0.0;
+  Eigen::Vector2d velocity_flu = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
+  double yaw_enu = 0.0;
+  double dt = 0.0;  // the interval the velocity spans [s] (<= 0: the gap to the previous sample)
 };
 
 /// One AHRS sample: attitude of the FRD body in NED, specific force and rates in FRD.
@@ -80,6 +108,8 @@ struct EstimatorCounters {
   std::uint64_t non_finite = 0, non_positive_dt = 0, backwards = 0, too_old = 0, resets = 0;
   std::uint64_t baro_gate_rejections = 0, flow_gate_rejections = 0;
   std::uint64_t baro_forced = 0, flow_forced = 0;
+  std::uint64_t laser = 0, laser_gaps = 0, laser_gate_rejections = 0, laser_forced = 0;
+  std::uint64_t scale_heights = 0, scale_gate_rejections = 0;
 };
 
 /// The state at a tick, NED/FRD.
@@ -92,6 +122,9 @@ struct EstimatorOutput {
   Eigen::Matrix3d velocity_covariance = Eigen::Matrix3d::Zero();
   Eigen::Quaterniond q_ned_frd = Eigen::Quaterniond::Identity();  // latest AHRS attitude
   Eigen::Vector3d angular_velocity_frd = Eigen::Vector3d::Zero();
+  double heading_offset = 0.0;      // laser correction added to the AHRS yaw (NED) [rad]
+  double heading_variance = 0.0;    // of the corrected heading [rad^2]
+  double flow_scale = 1.0;          // last laser/flow velocity ratio (1: none yet)
 };
 
 class StateEstimator {
@@ -114,6 +147,7 @@ class StateEstimator {
   ImuResult addImu(const ImuSample& s);
   InputStatus addBaro(double t, double pressure_pa);
   InputStatus addFlow(const FlowSample& s);
+  InputStatus addLaser(const LaserSample& s);
 
   bool initialized() const { return initialized_; }
   const EstimatorOutput& output() const { return out_; }
@@ -129,12 +163,13 @@ class StateEstimator {
   std::uint64_t innovationCount() const { return nll_count_; }
 
  private:
-  enum class Kind { kBaro, kFlow };
+  enum class Kind { kBaro, kFlow, kLaser, kHeight };
   enum class Decision { kNone, kAccepted, kForced, kGated, kInvalid };
   struct Measurement {
     Kind kind;
     double t;
-    double z = 0.0;                 // baro: NED z [m]
+    double z = 0.0;                 // baro, height: NED z [m]
+    double var = 0.0;               // height: variance [m^2]
     Eigen::Vector2d v = Eigen::Vector2d::Zero();  // flow: FRD body (x, y) [m/s]
     Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
     Eigen::Matrix3d r_ned_frd = Eigen::Matrix3d::Identity();  // attitude at the stamp
@@ -149,6 +184,8 @@ class StateEstimator {
     int baro_agreeing = 0, flow_agreeing = 0;      // of which agree with the one before
     double baro_nu = 0.0;                          // last gated innovations
     Eigen::Vector2d flow_nu = Eigen::Vector2d::Zero();
+    int laser_rejections = 0, laser_agreeing = 0;
+    Eigen::Vector2d laser_nu = Eigen::Vector2d::Zero();
   };
   struct Interval {
     double t0, t1;
@@ -167,6 +204,9 @@ class StateEstimator {
   Eigen::Matrix3d attitudeAt(double t) const;
   Eigen::Vector3d accelNed(const ImuSample& s) const;
   void makeOutput(double t);
+  bool laserActive() const { return cfg_.use_laser && cfg_.filter == FilterType::kBias; }
+  double rawYawAt(double t) const;
+  void scaleFromFlow(const FlowSample& s);
 
   EstimatorConfig cfg_;
   double period_;
@@ -186,6 +226,17 @@ class StateEstimator {
   EstimatorCounters counters_;
   double nll_ = 0.0;
   std::uint64_t nll_count_ = 0;
+  // Heading offset (scalar filter) and the laser heading it is observed by.
+  std::deque<std::pair<double, double>> raw_yaw_;  // (t, AHRS NED yaw)
+  double heading_offset_ = 0.0, heading_var_ = 0.0, heading_t_ = 0.0;
+  bool have_laser_ = false;
+  LaserSample last_laser_;
+  double laser_heading_ = 0.0;  // NED
+  std::deque<std::pair<double, Eigen::Vector2d>> laser_velocities_;  // (mid stamp, FRD)
+  std::deque<std::pair<double, double>> heights_;  // (tick, height up) as published
+  double scale_sxy_ = 0.0, scale_sxx_ = 0.0, scale_syy_ = 0.0, scale_t0_ = 0.0, scale_h_ = 0.0;
+  int scale_n_ = 0;
+  double flow_scale_ = 1.0;
 };
 
 }  // namespace estimator

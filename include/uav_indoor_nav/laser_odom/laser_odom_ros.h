@@ -1,0 +1,42 @@
+// ROS shell of the laser scan-matching odometry: subscribes scan (the shared ConstPtr of the
+// manager) and imu/data (gyro yaw rate for the de-skew, roll/pitch to level the scan), publishes
+// laser_odom/odom (nav_msgs/Odometry: pose of the laser in the laser_odom frame, twist = the
+// relative motion since the previous scan, both with covariance; only for scans that gave one)
+// and laser_odom/status for every scan. Only translates; the work is in LaserOdometry.
+// Callbacks may run on several worker threads: one mutex guards the state.
+#pragma once
+
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/LaserScan.h>
+
+#include <mutex>
+#include <string>
+
+#include "uav_indoor_nav/laser_odom/scan_matcher.h"
+
+namespace uav_indoor_nav {
+namespace laser_odom {
+
+class LaserOdomRos {
+ public:
+  LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+ private:
+  void scanCb(const sensor_msgs::LaserScanConstPtr& msg);
+  void imuCb(const sensor_msgs::ImuConstPtr& msg);
+
+  ros::NodeHandle nh_, pnh_;
+  ros::Subscriber scan_sub_, imu_sub_;
+  ros::Publisher odom_pub_, status_pub_;
+  std::mutex mutex_;
+  LaserOdometry odometry_;
+  std::string frame_id_;
+  bool have_imu_ = false;
+  double imu_stamp_ = 0.0, yaw_rate_ = 0.0, roll_ = 0.0, pitch_ = 0.0;
+  double imu_max_age_s_ = 0.1;
+};
+
+}  // namespace laser_odom
+}  // namespace uav_indoor_nav

@@ -1,0 +1,128 @@
+#include "uav_indoor_nav/laser_odom/laser_odom_ros.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "uav_indoor_nav/LaserOdomStatus.h"
+
+namespace uav_indoor_nav {
+namespace laser_odom {
+
+namespace {
+// Reads a parameter and checks its range; a bad value stops the nodelet with one clear line.
+double checkedParam(ros::NodeHandle& pnh, const std::string& name, double def, double lo, double hi) {
+  double v = def;
+  pnh.param(name, v, def);
+  if (!(v >= lo && v <= hi)) {
+    ROS_FATAL("laser_odom: parameter ~%s = %g outside [%g, %g]", name.c_str(), v, lo, hi);
+    throw std::runtime_error("laser_odom: bad parameter ~" + name);
+  }
+  return v;
+}
+}  // namespace
+
+LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {
+  MatcherConfig m;
+  KeyframeConfig k;
+  m.range_sigma_m = checkedParam(pnh_, "range_sigma_m", m.range_sigma_m, 1e-4, 0.5);
+  m.min_points = static_cast<int>(checkedParam(pnh_, "min_points", m.min_points, 10, 100000));
+  m.max_match_distance_m = checkedParam(pnh_, "max_match_distance_m", m.max_match_distance_m, 0.01, 5.0);
+  m.degenerate_sigma_m = checkedParam(pnh_, "degenerate_sigma_m", m.degenerate_sigma_m, 1e-3, 10.0);
+  k.max_distance_m = checkedParam(pnh_, "keyframe_distance_m", k.max_distance_m, 0.01, 10.0);
+  k.max_angle_rad = checkedParam(pnh_, "keyframe_angle_deg", k.max_angle_rad * 180.0 / M_PI, 0.1, 90.0) * M_PI / 180.0;
+  k.min_overlap = checkedParam(pnh_, "keyframe_min_overlap", k.min_overlap, 0.0, 1.0);
+  k.max_age_s = checkedParam(pnh_, "keyframe_max_age_s", k.max_age_s, 0.1, 3600.0);
+  imu_max_age_s_ = checkedParam(pnh_, "imu_max_age_s", imu_max_age_s_, 0.0, 10.0);
+  pnh_.param<std::string>("frame_id", frame_id_, "laser_odom");
+  odometry_ = LaserOdometry(m, k);
+  odom_pub_ = nh_.advertise<nav_msgs::Odometry>("laser_odom/odom", 20);
+  status_pub_ = nh_.advertise<uav_indoor_nav::LaserOdomStatus>("laser_odom/status", 20);
+  const ros::TransportHints nodelay = ros::TransportHints().tcpNoDelay();
+  imu_sub_ = nh_.subscribe("imu/data", 200, &LaserOdomRos::imuCb, this, nodelay);
+  scan_sub_ = nh_.subscribe("scan", 10, &LaserOdomRos::scanCb, this, nodelay);
+}
+
+void LaserOdomRos::imuCb(const sensor_msgs::ImuConstPtr& msg) {
+  const auto& q = msg->orientation;
+  const Eigen::Quaterniond qe(q.w, q.x, q.y, q.z);
+  if (!std::isfinite(msg->angular_velocity.z) || !qe.coeffs().allFinite() || qe.norm() < 0.5) {
+    ROS_WARN_THROTTLE(5.0, "laser_odom: imu/data sample with non-finite rate or orientation ignored");
+    return;
+  }
+  // Roll/pitch of the FLU body in ENU (the laser is mounted level, yaw-aligned with base_link).
+  const Eigen::Matrix3d r = qe.normalized().toRotationMatrix();
+  std::lock_guard<std::mutex> lock(mutex_);
+  pitch_ = std::asin(std::max(-1.0, std::min(1.0, -r(2, 0))));
+  roll_ = std::atan2(r(2, 1), r(2, 2));
+  yaw_rate_ = msg->angular_velocity.z;
+  imu_stamp_ = msg->header.stamp.toSec();
+  have_imu_ = true;
+}
+
+void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Scan s;
+  s.stamp = msg->header.stamp.toSec();
+  s.angle_min = msg->angle_min;
+  s.angle_increment = msg->angle_increment;
+  s.time_increment = msg->time_increment;
+  s.range_min = msg->range_min;
+  s.range_max = msg->range_max;
+  s.ranges = msg->ranges;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (have_imu_ && std::abs(s.stamp - imu_stamp_) <= imu_max_age_s_) {
+    s.yaw_rate = yaw_rate_;
+    s.roll = roll_;
+    s.pitch = pitch_;
+  } else {
+    ROS_WARN_THROTTLE(5.0, "laser_odom: no imu/data within %.2f s of the scan: not levelled, not de-skewed",
+                      imu_max_age_s_);
+  }
+  const OdometryStep st = odometry_.addScan(s);
+  const double latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+  uav_indoor_nav::LaserOdomStatusPtr status(new uav_indoor_nav::LaserOdomStatus);
+  status->header = msg->header;
+  status->status = toString(st.status);
+  status->points = static_cast<uint32_t>(st.match.matched > 0 ? st.match.matched / std::max(1e-9, st.match.overlap) : 0);
+  status->matched = static_cast<uint32_t>(st.match.matched);
+  status->overlap = static_cast<float>(st.match.overlap);
+  status->residual_m = static_cast<float>(st.match.residual_m);
+  status->weakest_sigma_m = static_cast<float>(st.match.weakest_sigma_m);
+  status->degenerate = st.status == MatchStatus::kDegenerate;
+  status->new_keyframe = st.new_keyframe;
+  status->keyframes = static_cast<uint32_t>(st.keyframes);
+  status->latency_ms = static_cast<float>(latency_ms);
+  status->message = st.has_increment ? std::string() : st.message;
+  if (!st.has_increment && st.status != MatchStatus::kOk)
+    ROS_WARN_THROTTLE(5.0, "laser_odom: scan at %.3f gave no motion: %s", s.stamp, st.message.c_str());
+
+  if (st.has_increment) {
+    nav_msgs::OdometryPtr o(new nav_msgs::Odometry);
+    o->header.stamp = msg->header.stamp;
+    o->header.frame_id = frame_id_;
+    o->child_frame_id = msg->header.frame_id;
+    o->pose.pose.position.x = st.pose.x;
+    o->pose.pose.position.y = st.pose.y;
+    o->pose.pose.orientation.z = std::sin(0.5 * st.pose.yaw);
+    o->pose.pose.orientation.w = std::cos(0.5 * st.pose.yaw);
+    // (x, y, z, roll, pitch, yaw): the unobserved ones get a large variance.
+    const int idx[3] = {0, 1, 5};
+    for (int i = 0; i < 6; ++i) o->pose.covariance[i * 7] = o->twist.covariance[i * 7] = 1e6;
+    const double dt = st.dt;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        o->pose.covariance[idx[a] * 6 + idx[b]] = st.pose_covariance(a, b);
+        o->twist.covariance[idx[a] * 6 + idx[b]] = st.increment_covariance(a, b) / (dt * dt);
+      }
+    // Twist: the mean velocity over the interval since the previous scan, in the laser frame.
+    o->twist.twist.linear.x = st.increment.x / dt;
+    o->twist.twist.linear.y = st.increment.y / dt;
+    o->twist.twist.angular.z = st.increment.yaw / dt;
+    odom_pub_.publish(o);
+  }
+  status_pub_.publish(status);
+}
+
+}  // namespace laser_odom
+}  // namespace uav_indoor_nav

@@ -1,0 +1,208 @@
+// Point-to-line ICP and keyframe odometry on synthetic scans: rooms, a corridor (degenerate
+// axis), de-skew, walls out of range, bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "uav_indoor_nav/laser_odom/scan_matcher.h"
+#include "uav_indoor_nav/laser_odom/synthetic_scans.h"
+
+using namespace uav_indoor_nav::laser_odom;
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+MatchResult matchPair(const std::vector<Segment>& world, const Pose2& a, const Pose2& b, std::mt19937& rng,
+                      const MatcherConfig& cfg = {}) {
+  const SyntheticLaser laser;
+  const PreparedScan ref(simulateScan(world, a, laser, &rng), cfg);
+  const PreparedScan cur(simulateScan(world, b, laser, &rng), cfg);
+  return matchScans(ref, cur, Pose2{}, cfg);
+}
+}  // namespace
+
+TEST(Pose2, ComposeInverse) {
+  const Pose2 a{1.0, 2.0, 0.5}, b{-0.3, 0.7, -1.2};
+  const Pose2 c = a * b;
+  const Pose2 back = a.inverse() * c;
+  EXPECT_NEAR(back.x, b.x, 1e-12);
+  EXPECT_NEAR(back.y, b.y, 1e-12);
+  EXPECT_NEAR(back.yaw, b.yaw, 1e-12);
+  EXPECT_NEAR(wrapAngle(3.5), 3.5 - 2 * 3.14159265358979323846, 1e-12);
+}
+
+TEST(ScanMatcher, RoomRecoversRelativePose) {
+  std::mt19937 rng(1);
+  const Pose2 a{0.5, 0.3, 0.2};
+  const Pose2 delta{0.25, -0.12, 6.0 * kDeg};
+  const Pose2 b = a * delta;
+  const MatchResult m = matchPair(furnishedRoom(), a, b, rng);
+  ASSERT_EQ(m.status, MatchStatus::kOk) << toString(m.status);
+  EXPECT_NEAR(m.pose.x, delta.x, 0.005);
+  EXPECT_NEAR(m.pose.y, delta.y, 0.005);
+  EXPECT_NEAR(m.pose.yaw, delta.yaw, 0.1 * kDeg);
+  EXPECT_GT(m.matched, 600);
+  EXPECT_LT(m.residual_m, 0.02);
+  // A well-constrained room: millimetre-level standard deviations, positive definite.
+  EXPECT_LT(m.weakest_sigma_m, 0.005);
+  EXPECT_GT(m.covariance.determinant(), 0.0);
+}
+
+TEST(ScanMatcher, CovarianceMatchesErrorSpread) {
+  // Over 30 noisy pairs, the reported sigma must not be far below the actual error spread.
+  std::mt19937 rng(7);
+  const Pose2 a{1.0, 0.0, 0.0};
+  const Pose2 delta{0.1, 0.05, 2.0 * kDeg};
+  double se_x = 0.0, var_x = 0.0;
+  const int n = 30;
+  for (int i = 0; i < n; ++i) {
+    const MatchResult m = matchPair(furnishedRoom(), a, a * delta, rng);
+    ASSERT_TRUE(m.usable());
+    se_x += std::pow(m.pose.x - delta.x, 2);
+    var_x += m.covariance(0, 0);
+  }
+  const double rms = std::sqrt(se_x / n), sigma = std::sqrt(var_x / n);
+  EXPECT_GT(sigma, 0.3 * rms) << "rms " << rms << " sigma " << sigma;
+  EXPECT_LT(rms, 0.003);
+}
+
+TEST(ScanMatcher, CorridorReportsWeakAxis) {
+  std::mt19937 rng(3);
+  const auto world = corridor(-40.0, 40.0, 2.4);
+  const Pose2 a{0.0, 0.1, 0.0};
+  const Pose2 delta{0.3, 0.05, 1.5 * kDeg};
+  const MatchResult m = matchPair(world, a, a * delta, rng);
+  ASSERT_TRUE(m.usable()) << toString(m.status);
+  EXPECT_EQ(m.status, MatchStatus::kDegenerate);
+  // Across the corridor and in yaw the match is good ...
+  EXPECT_NEAR(m.pose.y, delta.y, 0.01);
+  EXPECT_NEAR(m.pose.yaw, delta.yaw, 0.2 * kDeg);
+  // (the capped 10 m of the weak axis leaks a little through its estimated direction)
+  EXPECT_LT(std::sqrt(m.covariance(1, 1)), 0.02);
+  // ... along it the match knows nothing: a large variance, not a small one.
+  EXPECT_GT(std::sqrt(m.covariance(0, 0)), 1.0);
+  EXPECT_GT(m.weakest_sigma_m, 1.0);
+}
+
+TEST(ScanMatcher, TooFewPoints) {
+  std::mt19937 rng(4);
+  // A 100 m hall: from its middle no wall is within the 30 m range.
+  const MatchResult m = matchPair(rectangleRoom(-50, -50, 50, 50), Pose2{}, Pose2{0.1, 0, 0}, rng);
+  EXPECT_EQ(m.status, MatchStatus::kTooFewPoints);
+  EXPECT_FALSE(m.usable());
+}
+
+TEST(ScanMatcher, DeskewWithImuRotation) {
+  // A sweep of 25 ms while yawing at 2 rad/s: beam i is taken at pose(t_i).
+  std::mt19937 rng(5);
+  const auto world = furnishedRoom();
+  SyntheticLaser laser;
+  const double sweep = 0.025, rate = 2.0;
+  Scan swept = simulateScan(world, Pose2{}, laser, nullptr);
+  swept.time_increment = sweep / laser.beams;
+  for (int i = 0; i < laser.beams; ++i) {
+    const Pose2 p{0.0, 0.0, rate * i * swept.time_increment};
+    swept.ranges[i] = simulateScan(world, p, laser, nullptr).ranges[i];
+  }
+  swept.yaw_rate = rate;
+  const MatcherConfig cfg;
+  const PreparedScan ref(simulateScan(world, Pose2{}, laser, &rng), cfg);
+  const MatchResult with = matchScans(ref, PreparedScan(swept, cfg), Pose2{}, cfg);
+  Scan skewed = swept;
+  skewed.yaw_rate = 0.0;
+  const MatchResult without = matchScans(ref, PreparedScan(skewed, cfg), Pose2{}, cfg);
+  ASSERT_TRUE(with.usable());
+  ASSERT_TRUE(without.usable());
+  EXPECT_LT(with.residual_m, 0.5 * without.residual_m);
+  EXPECT_NEAR(with.pose.yaw, 0.0, 0.05 * kDeg);
+  EXPECT_GT(std::abs(without.pose.yaw), 0.5 * kDeg);  // half the sweep's 2.9 deg
+}
+
+TEST(LaserOdometry, LoopInFurnishedRoomDriftsLittle) {
+  std::mt19937 rng(11);
+  const auto world = furnishedRoom();
+  const SyntheticLaser laser;
+  LaserOdometry odo;
+  // An ellipse around the room at 0.8 m/s, 40 Hz, heading along the path.
+  const double dt = 0.025;
+  Pose2 start;
+  double flown = 0.0;
+  Pose2 prev;
+  OdometryStep last;
+  int increments = 0;
+  for (int k = 0; k <= 1200; ++k) {
+    const double t = k * dt;
+    const double th = 0.2 * t;
+    const Pose2 p{2.0 + 4.0 * std::cos(th), 1.0 + 2.2 * std::sin(th), th + 1.5707963};
+    if (k == 0) start = p;
+    if (k > 0) flown += (p.t() - prev.t()).norm();
+    prev = p;
+    Scan s = simulateScan(world, p, laser, &rng, t);
+    s.yaw_rate = 0.2;
+    last = odo.addScan(s);
+    ASSERT_TRUE(last.status == MatchStatus::kOk || last.status == MatchStatus::kDegenerate)
+        << "scan " << k << ": " << last.message;
+    if (last.has_increment) ++increments;
+  }
+  const Pose2 truth_rel = start.inverse() * prev;
+  const double err = (last.pose.t() - truth_rel.t()).norm();
+  EXPECT_LT(err / flown, 0.002) << "error " << err << " m over " << flown << " m";
+  EXPECT_NEAR(wrapAngle(last.pose.yaw - truth_rel.yaw), 0.0, 0.3 * kDeg);
+  EXPECT_EQ(increments, 1200);
+  EXPECT_GT(last.keyframes, 20);
+  // The pose covariance grows with the keyframes but stays honest about the small error.
+  EXPECT_GT(std::sqrt(last.pose_covariance(0, 0) + last.pose_covariance(1, 1)), 1e-4);
+}
+
+TEST(LaserOdometry, WallsOutOfRangeCarryOnAndRestart) {
+  std::mt19937 rng(12);
+  const SyntheticLaser laser;
+  LaserOdometry odo;
+  const auto room = furnishedRoom();
+  const auto empty = rectangleRoom(-60, -60, 60, 60);
+  const double dt = 0.025;
+  OdometryStep s;
+  for (int k = 0; k < 40; ++k) s = odo.addScan(simulateScan(room, Pose2{0.02 * k, 0, 0}, laser, &rng, k * dt));
+  ASSERT_TRUE(s.has_increment);
+  const double var_before = s.pose_covariance(0, 0);
+  for (int k = 40; k < 80; ++k) {
+    s = odo.addScan(simulateScan(empty, Pose2{0.02 * k, 0, 0}, laser, &rng, k * dt));
+    EXPECT_EQ(s.status, MatchStatus::kTooFewPoints);
+    EXPECT_FALSE(s.has_increment);
+  }
+  // Carried on with the last velocity (0.8 m/s), its covariance grown.
+  EXPECT_NEAR(s.pose.x, 0.02 * 79, 0.05);
+  EXPECT_GT(s.pose_covariance(0, 0), var_before + 0.01);
+  s = odo.addScan(simulateScan(room, Pose2{0.02 * 80, 0, 0}, laser, &rng, 80 * dt));
+  EXPECT_TRUE(s.new_keyframe);
+  EXPECT_FALSE(s.has_increment);
+  s = odo.addScan(simulateScan(room, Pose2{0.02 * 81, 0, 0}, laser, &rng, 81 * dt));
+  EXPECT_TRUE(s.has_increment);
+  EXPECT_NEAR(s.increment.x, 0.02, 0.003);
+}
+
+TEST(LaserOdometry, BadInputIsNamed) {
+  LaserOdometry odo;
+  Scan s = simulateScan(furnishedRoom(), Pose2{}, SyntheticLaser{}, nullptr, 1.0);
+  EXPECT_TRUE(odo.addScan(s).new_keyframe);
+  OdometryStep r = odo.addScan(s);  // same stamp
+  EXPECT_EQ(r.status, MatchStatus::kBadInput);
+  EXPECT_NE(r.message.find("stamp"), std::string::npos);
+  Scan nan_scan = s;
+  nan_scan.stamp = 2.0;
+  nan_scan.angle_increment = std::nan("");
+  r = odo.addScan(nan_scan);
+  EXPECT_EQ(r.status, MatchStatus::kBadInput);
+  EXPECT_NE(r.message.find("non-finite"), std::string::npos);
+  Scan empty = s;
+  empty.stamp = 3.0;
+  empty.ranges.clear();
+  r = odo.addScan(empty);
+  EXPECT_EQ(r.status, MatchStatus::kTooFewPoints);
+  // NaN ranges are no returns, not points.
+  Scan nan_ranges = s;
+  nan_ranges.stamp = 4.0;
+  for (float& v : nan_ranges.ranges) v = std::nanf("");
+  EXPECT_EQ(PreparedScan(nan_ranges, MatcherConfig{}).size(), 0u);
+}
