@@ -19,6 +19,8 @@ if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_estimator_filter test/estimator/test_kalman_filter.cpp LIBS uav_estimator)
   uav_add_gtest(test_estimator_core test/estimator/test_state_estimator.cpp LIBS uav_estimator)
   uav_add_gtest(test_estimator_accuracy test/estimator/test_accuracy.cpp LIBS uav_estimator_synth uav_estimator)
+  # Laser odometry fusion and its fallbacks (laser cut, walls out of range, degenerate axis).
+  uav_add_gtest(test_estimator_laser test/estimator/test_laser_fusion.cpp LIBS uav_estimator_synth uav_estimator)
 endif()
 
 # EstimatorNodelet: thin ROS layer over uav_estimator.

@@ -162,6 +162,8 @@ void EstimatorRos::laserCallback(const nav_msgs::OdometryConstPtr& msg) {
   l.covariance << c[0], c[1], c[6], c[7];
   const auto& q = msg->pose.pose.orientation;
   l.yaw_enu = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  l.position = Eigen::Vector2d(msg->pose.pose.position.x, msg->pose.pose.position.y);
+  l.has_position = true;
   const InputStatus st = estimator_.addLaser(l);
   if (st != InputStatus::kAccepted) warnRejected("laser_odom/odom", st, l.t);
 }

@@ -66,6 +66,7 @@ void StateEstimator::reset() {
   raw_yaw_.clear();
   heading_offset_ = heading_var_ = heading_t_ = 0.0;
   have_laser_ = false;
+  laser_window_.clear();
   laser_velocities_.clear();
   heights_.clear();
   scale_sxy_ = scale_sxx_ = scale_syy_ = scale_t0_ = scale_h_ = 0.0;
@@ -276,6 +277,7 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
     if (!have_laser_) heading_t_ = s.t;
     have_laser_ = true;
     last_laser_ = s;
+    laser_window_.assign(1, s);
     return InputStatus::kAccepted;
   }
   const double dt = s.dt > 0.0 ? s.dt : s.t - last_laser_.t;
@@ -288,14 +290,36 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
   const double K = heading_var_ / S;
   heading_offset_ = wrapPi(heading_offset_ + K * nu);
   heading_var_ *= (1.0 - K);
-  // Velocity: FLU -> FRD, stamped at the middle of the interval it spans.
-  Measurement m{Kind::kLaser, s.t - 0.5 * dt};
-  m.v = Eigen::Vector2d(s.velocity_flu.x(), -s.velocity_flu.y());
-  Eigen::Matrix2d flip = Eigen::Vector2d(1.0, -1.0).asDiagonal();
-  m.cov = flip * s.covariance * flip +
-          Eigen::Matrix2d::Identity() * cfg_.laser_min_sigma_mps * cfg_.laser_min_sigma_mps;
-  pending_.push_back(m);
-  laser_velocities_.emplace_back(m.t, m.v);
+  const Eigen::Matrix2d flip = Eigen::Vector2d(1.0, -1.0).asDiagonal();
+  const Eigen::Matrix2d floor_cov = Eigen::Matrix2d::Identity() * cfg_.laser_min_sigma_mps * cfg_.laser_min_sigma_mps;
+  // Per-scan velocity (FLU -> FRD), stamped at the middle of its interval: for the flow scale.
+  laser_velocities_.emplace_back(s.t - 0.5 * dt, Eigen::Vector2d(s.velocity_flu.x(), -s.velocity_flu.y()));
+  if (!s.has_position) {
+    Measurement m{Kind::kLaser, s.t - 0.5 * dt};
+    m.v = laser_velocities_.back().second;
+    m.cov = flip * s.covariance * flip + floor_cov;
+    pending_.push_back(m);
+  } else {
+    laser_window_.push_back(s);
+    const LaserSample& a = laser_window_.front();
+    const double span = s.t - a.t;
+    if (span >= cfg_.laser_window_s) {
+      // Mean velocity over the window in the laser frame of the scan nearest its middle.
+      const double tm = 0.5 * (a.t + s.t);
+      const LaserSample* mid = &a;
+      for (const LaserSample& w : laser_window_)
+        if (std::abs(w.t - tm) < std::abs(mid->t - tm)) mid = &w;
+      const double c = std::cos(mid->yaw_enu), sn = std::sin(mid->yaw_enu);
+      const Eigen::Vector2d d = s.position - a.position;
+      const Eigen::Vector2d v_flu(( c * d.x() + sn * d.y()) / span, (-sn * d.x() + c * d.y()) / span);
+      Measurement m{Kind::kLaser, mid->t};
+      m.v = Eigen::Vector2d(v_flu.x(), -v_flu.y());
+      // Two match errors over the span: the per-scan velocity covariance scaled by (dt / span)^2.
+      m.cov = flip * s.covariance * flip * (dt * dt) / (span * span) + floor_cov;
+      pending_.push_back(m);
+      laser_window_.assign(1, s);
+    }
+  }
   while (laser_velocities_.size() > 2 && laser_velocities_.front().first < s.t - 1.0) laser_velocities_.pop_front();
   last_laser_ = s;
   return InputStatus::kAccepted;

@@ -53,8 +53,11 @@ struct EstimatorConfig {
   // paper's: it ignores the laser).
   bool use_laser = true;
   double laser_max_gap_s = 0.1;          // increments further apart are not used as a velocity [s]
-  double laser_min_sigma_mps = 0.01;     // floor on the laser velocity sigma (ICP is optimistic) [m/s]
+  double laser_min_sigma_mps = 0.004;    // floor on the laser velocity sigma [m/s]
   double laser_gate_chi2 = 13.82;        // chi^2 2 dof 99.9 % (<= 0: off)
+  // The per-scan velocity is noisy (two matches over 25 ms); the displacement over a window,
+  // both ends matched against the same keyframe chain, is not: one velocity per window.
+  double laser_window_s = 0.15;          // [s]
   // Heading: the AHRS yaw corrected by an offset that the laser heading observes.
   double heading_drift_sigma = 0.002;    // AHRS yaw random walk [rad/sqrt(s)]
   double heading_meas_sigma = 0.0035;    // AHRS yaw white noise + laser heading [rad]
@@ -77,6 +80,8 @@ struct LaserSample {
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
   double yaw_enu = 0.0;
   double dt = 0.0;  // the interval the velocity spans [s] (<= 0: the gap to the previous sample)
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  // laser in the laser odometry frame [m]
+  bool has_position = false;  // fuse the displacement over laser_window_s instead of each velocity
 };
 
 /// One AHRS sample: attitude of the FRD body in NED, specific force and rates in FRD.
@@ -232,6 +237,7 @@ class StateEstimator {
   bool have_laser_ = false;
   LaserSample last_laser_;
   double laser_heading_ = 0.0;  // NED
+  std::vector<LaserSample> laser_window_;  // samples since the window start (first = start)
   std::deque<std::pair<double, Eigen::Vector2d>> laser_velocities_;  // (mid stamp, FRD)
   std::deque<std::pair<double, double>> heights_;  // (tick, height up) as published
   double scale_sxy_ = 0.0, scale_sxx_ = 0.0, scale_syy_ = 0.0, scale_t0_ = 0.0, scale_h_ = 0.0;

@@ -1,0 +1,229 @@
+// Laser odometry in the estimator, on synthetic flights (synthetic_flight.h) with laser samples
+// made from the truth (velocity since the previous truth sample in the levelled body frame, FLU,
+// 50 Hz, 0.01 m/s noise, 10 ms latency): heading held against the AHRS yaw drift, and the
+// fallbacks: laser cut for 5 s, walls out of range (no laser for 20 s), a degenerate axis.
+// The estimate must stay continuous, its covariance grow while the laser is missing, and not
+// jump when the laser returns. (The laser/flow height is off here: the synthetic flow is not
+// scaled by the estimated height as the flow nodelet's is.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/estimator/synthetic_flight.h"
+
+using namespace uav_indoor_nav;
+using namespace uav_indoor_nav::estimator;
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+struct LaserPlan {
+  double cut_start = -1.0, cut_length = 0.0;  // no laser samples over [start, start + length)
+  double degenerate_start = -1.0, degenerate_length = 0.0;  // body-x garbage, reported as weak
+  bool laser = true;
+};
+
+struct Trace {
+  std::vector<double> t, err, pos_var, vel_var;       // horizontal error [m], trace of the xy covariance
+  std::vector<Eigen::Vector2d> pos;
+  double final_yaw_error_deg = 0.0;
+  double max_step_m = 0.0;  // largest tick-to-tick position change minus truth's, +-1 s around the laser's return
+  EstimatorScore score;
+};
+
+Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
+  const std::vector<SyntheticEvent> ev = simulateFlight(plan);
+  EstimatorConfig c;
+  c.filter = FilterType::kBias;
+  c.initial_height = plan.height;
+  c.laser_flow_height = false;
+  StateEstimator est(c);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  // Laser samples from the truth, merged by arrival.
+  struct L {
+    double arrival;
+    LaserSample s;
+  };
+  std::vector<L> laser;
+  std::map<long, const SyntheticEvent*> truth;
+  const SyntheticEvent* prev = nullptr;
+  double yaw_enu = 0.0;
+  for (const SyntheticEvent& e : ev) {
+    if (e.type != SyntheticEvent::kTruth) continue;
+    truth[std::lround(e.stamp * 1000.0)] = &e;
+    if (prev && lp.laser && !(e.stamp >= lp.cut_start && e.stamp < lp.cut_start + lp.cut_length)) {
+      const double dt = e.stamp - prev->stamp;
+      const Eigen::Matrix3d r = prev->truth_q_ned_frd.toRotationMatrix();
+      const double yaw0 = std::atan2(r(1, 0), r(0, 0));
+      const Eigen::Matrix3d r1 = e.truth_q_ned_frd.toRotationMatrix();
+      const double yaw1 = std::atan2(r1(1, 0), r1(0, 0));
+      const Eigen::Vector2d d = e.position_ned.head<2>() - prev->position_ned.head<2>();
+      // NED displacement into the previous levelled body frame (FRD), then FLU.
+      const Eigen::Vector2d b(std::cos(yaw0) * d.x() + std::sin(yaw0) * d.y(),
+                              -std::sin(yaw0) * d.x() + std::cos(yaw0) * d.y());
+      LaserSample s;
+      s.t = e.stamp;
+      s.dt = dt;
+      s.velocity_flu = Eigen::Vector2d(b.x(), -b.y()) / dt + 0.01 * Eigen::Vector2d(g(rng), g(rng));
+      s.covariance = Eigen::Matrix2d::Identity() * 1e-4;
+      yaw_enu = frames::wrapAngle(yaw_enu - frames::wrapAngle(yaw1 - yaw0) + 2e-4 * g(rng));
+      s.yaw_enu = yaw_enu;
+      if (e.stamp >= lp.degenerate_start && e.stamp < lp.degenerate_start + lp.degenerate_length) {
+        s.velocity_flu.x() += 1.0 * g(rng);   // along the corridor: nothing known ...
+        s.covariance(0, 0) = 1e4;             // ... and said so
+      }
+      laser.push_back({e.stamp + 0.01, s});
+    }
+    prev = &e;
+  }
+  Trace tr;
+  std::size_t li = 0;
+  bool have_last = false;
+  Eigen::Vector2d last_est = Eigen::Vector2d::Zero(), last_true = Eigen::Vector2d::Zero();
+  auto feedLaser = [&](double until) {
+    while (li < laser.size() && laser[li].arrival <= until) est.addLaser(laser[li++].s);
+  };
+  for (const SyntheticEvent& e : ev) {
+    feedLaser(e.arrival);
+    switch (e.type) {
+      case SyntheticEvent::kImu: {
+        ImuSample s;
+        s.t = e.stamp;
+        s.q_ned_frd = e.q_ned_frd;
+        s.specific_force_frd = e.specific_force_frd;
+        s.angular_velocity_frd = e.angular_velocity_frd;
+        if (!est.addImu(s).tick) break;
+        const EstimatorOutput& o = est.output();
+        auto it = truth.find(std::lround(o.t * 1000.0));
+        if (it == truth.end()) break;
+        const SyntheticEvent& t = *it->second;
+        tr.score.add(o.t, o.position_ned, o.velocity_ned, t.position_ned, t.velocity_ned);
+        const Eigen::Vector2d pe = o.position_ned.head<2>(), pt = t.position_ned.head<2>();
+        tr.t.push_back(o.t);
+        tr.err.push_back((pe - pt).norm());
+        tr.pos.push_back(pe);
+        tr.pos_var.push_back(o.position_covariance(0, 0) + o.position_covariance(1, 1));
+        tr.vel_var.push_back(o.velocity_covariance(0, 0) + o.velocity_covariance(1, 1));
+        // Steps around the laser's return (the flow-only part is the flow's business).
+        const double t_back = lp.cut_start + lp.cut_length, t_deg = lp.degenerate_start + lp.degenerate_length;
+        const bool watch = (lp.cut_start >= 0.0 && std::abs(o.t - t_back) < 1.0) ||
+                           (lp.degenerate_start >= 0.0 && std::abs(o.t - t_deg) < 1.0) ||
+                           (lp.degenerate_start >= 0.0 && std::abs(o.t - lp.degenerate_start) < 1.0);
+        if (have_last && watch) tr.max_step_m = std::max(tr.max_step_m, ((pe - last_est) - (pt - last_true)).norm());
+        last_est = pe;
+        last_true = pt;
+        have_last = true;
+        const Eigen::Matrix3d re = o.q_ned_frd.toRotationMatrix(), rt = t.truth_q_ned_frd.toRotationMatrix();
+        tr.final_yaw_error_deg =
+            frames::wrapAngle(std::atan2(re(1, 0), re(0, 0)) - std::atan2(rt(1, 0), rt(0, 0))) / kDeg;
+        break;
+      }
+      case SyntheticEvent::kBaro: est.addBaro(e.stamp, e.pressure); break;
+      case SyntheticEvent::kFlow: {
+        FlowSample f;
+        f.t = e.stamp;
+        f.velocity_frd = e.flow_frd;
+        f.covariance = e.flow_covariance;
+        est.addFlow(f);
+        break;
+      }
+      case SyntheticEvent::kTruth: break;
+    }
+  }
+  return tr;
+}
+
+double at(const Trace& tr, const std::vector<double>& v, double t) {
+  for (std::size_t i = 0; i < tr.t.size(); ++i)
+    if (tr.t[i] >= t) return v[i];
+  return v.back();
+}
+
+SyntheticPlan loopPlan(double duration, std::uint32_t seed) {
+  SyntheticPlan p;
+  p.duration = duration;
+  p.seed = seed;
+  return p;
+}
+}  // namespace
+
+TEST(LaserFusion, HeadingHeldAgainstAhrsDriftAndDriftLower) {
+  const SyntheticPlan p = loopPlan(120.0, 41);  // 2 min: the AHRS yaw drifts 1 deg
+  LaserPlan none;
+  none.laser = false;
+  const Trace without = fly(p, none, 1);
+  const Trace with = fly(p, LaserPlan{}, 1);
+  EXPECT_GT(std::abs(without.final_yaw_error_deg), 0.7);
+  EXPECT_LT(std::abs(with.final_yaw_error_deg), 0.25);
+  EXPECT_LT(with.score.driftPercent(), 0.5 * without.score.driftPercent());
+  EXPECT_LT(with.score.velocityRmse(), without.score.velocityRmse());
+}
+
+TEST(LaserFusion, LaserCutFiveSeconds) {
+  const SyntheticPlan p = loopPlan(50.0, 42);
+  LaserPlan lp;
+  lp.cut_start = 25.0;
+  lp.cut_length = 5.0;
+  const Trace tr = fly(p, lp, 2);
+  // Covariance grows honestly over the cut (velocity: flow only; position: not below where it was).
+  const double v_before = at(tr, tr.vel_var, 24.9), v_end = at(tr, tr.vel_var, 29.9);
+  EXPECT_GT(v_end, v_before * 1.5) << v_before << " -> " << v_end;
+  EXPECT_GT(at(tr, tr.pos_var, 29.9), 0.8 * at(tr, tr.pos_var, 24.9));
+  EXPECT_LT(at(tr, tr.vel_var, 31.0), 0.8 * v_end);  // and shrinks when the laser is back
+  // Continuous: no tick moves more than 1 cm beyond the truth's own motion, also when it returns.
+  EXPECT_LT(tr.max_step_m, 0.01);
+  // The flow carries the estimate through the cut.
+  EXPECT_LT(at(tr, tr.err, 30.0), 0.15);
+  EXPECT_LT(tr.score.driftPercent(), 1.0);
+}
+
+TEST(LaserFusion, WallsOutOfRangeTwentySeconds) {
+  // No scan gives a match for 20 s (a hall larger than the laser's range).
+  const SyntheticPlan p = loopPlan(60.0, 43);
+  LaserPlan lp;
+  lp.cut_start = 20.0;
+  lp.cut_length = 20.0;
+  const Trace tr = fly(p, lp, 3);
+  const double v_before = at(tr, tr.vel_var, 19.9), v_end = at(tr, tr.vel_var, 39.9);
+  EXPECT_GT(v_end, 1.5 * v_before);
+  EXPECT_LT(tr.max_step_m, 0.01);
+  EXPECT_LT(tr.score.driftPercent(), 1.5);
+}
+
+TEST(LaserFusion, DegenerateAxisCarriedByFlow) {
+  // 20 s in a featureless corridor: the laser's body-x velocity is noise, its variance huge.
+  const SyntheticPlan p = loopPlan(60.0, 44);
+  LaserPlan lp;
+  lp.degenerate_start = 20.0;
+  lp.degenerate_length = 20.0;
+  const Trace tr = fly(p, lp, 4);
+  LaserPlan good;
+  const Trace ref = fly(p, good, 4);
+  EXPECT_LT(tr.max_step_m, 0.01);
+  // The weak axis did not spoil the estimate: about as good as with a well-constrained laser
+  // plus what the flow alone drifts over 20 s.
+  EXPECT_LT(tr.score.driftPercent(), ref.score.driftPercent() + 0.5);
+  EXPECT_GT(at(tr, tr.vel_var, 39.9), at(ref, ref.vel_var, 39.9));
+}
+
+TEST(LaserFusion, PaperFilterIgnoresLaserAndBadInputNamed) {
+  EstimatorConfig c;
+  c.filter = FilterType::kPaper;
+  StateEstimator est(c);
+  LaserSample s;
+  s.t = 1.0;
+  EXPECT_EQ(est.addLaser(s), InputStatus::kAccepted);
+  s.t = 1.025;
+  s.yaw_enu = 0.5;
+  EXPECT_EQ(est.addLaser(s), InputStatus::kAccepted);
+  EXPECT_EQ(est.counters().laser, 2u);
+  EXPECT_EQ(est.output().heading_offset, 0.0);  // counted, never fused
+  LaserSample bad = s;
+  bad.t = 2.0;
+  bad.velocity_flu.x() = std::nan("");
+  EXPECT_EQ(est.addLaser(bad), InputStatus::kRejectedNonFinite);
+}
