@@ -240,6 +240,14 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("flow gate rejections", c.flow_gate_rejections);
   stat.add("baro forced updates", c.baro_forced);
   stat.add("flow forced updates", c.flow_forced);
+  stat.add("laser samples", c.laser);
+  stat.add("laser gaps", c.laser_gaps);
+  stat.add("laser gate rejections", c.laser_gate_rejections);
+  stat.add("laser forced updates", c.laser_forced);
+  stat.add("laser/flow heights", c.scale_heights);
+  stat.add("laser/flow height gate rejections", c.scale_gate_rejections);
+  stat.add("heading offset [deg]", estimator_.output().heading_offset * 180.0 / M_PI);
+  stat.add("flow scale (laser / flow)", estimator_.output().flow_scale);
   stat.add("rejected non-finite", c.non_finite);
   stat.add("rejected dt <= 0", c.non_positive_dt);
   stat.add("rejected backwards stamps", c.backwards);

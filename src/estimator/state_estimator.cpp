@@ -358,6 +358,7 @@ void StateEstimator::scaleFromFlow(const FlowSample& s) {
   scale_n_ = 0;
   if (!(k > 0.5 && k < 2.0) || !std::isfinite(var_k)) return;
   flow_scale_ = k;
+  ++counters_.scale_heights;
   Measurement m{Kind::kHeight, s.t};
   m.z = -k * scale_h_;
   m.var = std::max(scale_h_ * scale_h_ * var_k, cfg_.scale_height_min_sigma_m * cfg_.scale_height_min_sigma_m);
