@@ -16,6 +16,8 @@
   <arg name="metrics" default="true" doc="score against the bag's ground_truth/odom"/>
   <arg name="record" default="true" doc="record the replayed estimate to results_dir/replay.bag"/>
   <arg name="manager" default="uav_manager"/>
+  <arg name="laser_odom" default="true" doc="run the laser odometry on the bag's scans (as sim.launch does live)"/>
+  <arg name="level_scan" default="false" doc="laser odometry: level scans with the IMU (true for a real vehicle's bag; the simulator's scans are planar)"/>
 
   <param name="use_sim_time" value="true"/>
 
@@ -29,6 +31,10 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="initial_height" value="$(arg initial_height)"/>
   </include>
+  <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="level_scan" value="$(arg level_scan)"/>
+  </include>
   <include if="$(arg planner)" file="$(find uav_indoor_nav)/launch/planner.launch">
     <arg name="manager" value="$(arg manager)"/>
   </include>
@@ -36,7 +42,7 @@
   <!-- Only topics somebody here subscribes to: rosbag play waits for a subscriber on each. -->
   <arg name="topics" value="$(eval '/imu/data /baro/pressure'
        + (' /camera/image_raw /camera/camera_info' if arg('flow') else ' /flow/twist /flow/status')
-       + (' /scan' if arg('planner') else '')
+       + (' /scan' if arg('planner') or arg('laser_odom') else '')
        + (' /ground_truth/odom /ground_truth/clearance /tf_static' if arg('metrics') else '')
        + (' /odom' if arg('record') else ''))"/>
   <node pkg="rosbag" type="play" name="play" output="log" required="$(eval not arg('metrics'))"

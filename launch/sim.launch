@@ -57,8 +57,10 @@
     <arg name="filter" value="$(arg filter)"/>
     <arg name="use_laser" value="$(arg laser_odom)"/>
   </include>
+  <!-- The simulator casts the scan in the horizontal plane whatever the tilt (simulation.cpp). -->
   <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="level_scan" value="false"/>
   </include>
   <include file="$(find uav_indoor_nav)/launch/planner.launch">
     <arg name="manager" value="$(arg manager)"/>

@@ -246,6 +246,7 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("laser forced updates", c.laser_forced);
   stat.add("laser/flow heights", c.scale_heights);
   stat.add("laser/flow height gate rejections", c.scale_gate_rejections);
+  stat.add("laser heading rejections", c.heading_rejections);
   stat.add("heading offset [deg]", estimator_.output().heading_offset * 180.0 / M_PI);
   stat.add("flow scale (laser / flow)", estimator_.output().flow_scale);
   stat.add("rejected non-finite", c.non_finite);

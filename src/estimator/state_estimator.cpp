@@ -287,9 +287,14 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
   heading_t_ = s.t;
   const double nu = wrapPi(laser_heading_ - raw - heading_offset_);
   const double S = heading_var_ + cfg_.heading_meas_sigma * cfg_.heading_meas_sigma;
-  const double K = heading_var_ / S;
-  heading_offset_ = wrapPi(heading_offset_ + K * nu);
-  heading_var_ *= (1.0 - K);
+  if (std::abs(nu) > cfg_.heading_gate_rad && nu * nu > 16.0 * S) {
+    ++counters_.heading_rejections;
+    laser_heading_ = wrapPi(raw + heading_offset_);
+  } else {
+    const double K = heading_var_ / S;
+    heading_offset_ = wrapPi(heading_offset_ + K * nu);
+    heading_var_ *= (1.0 - K);
+  }
   const Eigen::Matrix2d flip = Eigen::Vector2d(1.0, -1.0).asDiagonal();
   const Eigen::Matrix2d floor_cov = Eigen::Matrix2d::Identity() * cfg_.laser_min_sigma_mps * cfg_.laser_min_sigma_mps;
   // Per-scan velocity (FLU -> FRD), stamped at the middle of its interval: for the flow scale.

@@ -1,6 +1,6 @@
 # laser_odom: laser scan-matching odometry (point-to-line ICP against keyframes, covariance from
 # the match Hessian, IMU de-skew). ROS-free library, synthetic scans, nodelet, CARMEN-log tool.
-add_library(uav_laser_odom src/laser_odom/scan_matcher.cpp src/laser_odom/carmen_log.cpp)
+add_library(uav_laser_odom src/laser_odom/carmen_log.cpp src/laser_odom/scan_matcher.cpp)
 add_library(uav_laser_odom_synthetic src/laser_odom/synthetic_scans.cpp)
 target_link_libraries(uav_laser_odom_synthetic uav_laser_odom)
 
@@ -25,7 +25,7 @@ add_library(uav_laser_odom_nodelet src/laser_odom/laser_odom_nodelet.cpp src/las
 add_dependencies(uav_laser_odom_nodelet ${UAV_GENERATED_DEPS})
 target_link_libraries(uav_laser_odom_nodelet uav_laser_odom ${catkin_LIBRARIES})
 
-install(TARGETS uav_laser_odom uav_laser_odom_synthetic uav_laser_odom_nodelet
+install(TARGETS uav_laser_odom uav_laser_odom_nodelet uav_laser_odom_synthetic
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

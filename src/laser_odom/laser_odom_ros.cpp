@@ -34,6 +34,7 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
   k.max_age_s = checkedParam(pnh_, "keyframe_max_age_s", k.max_age_s, 0.1, 3600.0);
   imu_max_age_s_ = checkedParam(pnh_, "imu_max_age_s", imu_max_age_s_, 0.0, 10.0);
   pnh_.param<std::string>("frame_id", frame_id_, "laser_odom");
+  pnh_.param("level_scan", level_scan_, true);
   odometry_ = LaserOdometry(m, k);
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("laser_odom/odom", 20);
   status_pub_ = nh_.advertise<uav_indoor_nav::LaserOdomStatus>("laser_odom/status", 20);
@@ -72,8 +73,10 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (have_imu_ && std::abs(s.stamp - imu_stamp_) <= imu_max_age_s_) {
     s.yaw_rate = yaw_rate_;
-    s.roll = roll_;
-    s.pitch = pitch_;
+    if (level_scan_) {
+      s.roll = roll_;
+      s.pitch = pitch_;
+    }
   } else {
     ROS_WARN_THROTTLE(5.0, "laser_odom: no imu/data within %.2f s of the scan: not levelled, not de-skewed",
                       imu_max_age_s_);

@@ -24,12 +24,14 @@ struct LaserPlan {
   double cut_start = -1.0, cut_length = 0.0;  // no laser samples over [start, start + length)
   double degenerate_start = -1.0, degenerate_length = 0.0;  // body-x garbage, reported as weak
   bool laser = true;
+  double yaw_jump_at = -1.0;  // a wrong match turns the laser heading by 2 deg here
 };
 
 struct Trace {
   std::vector<double> t, err, pos_var, vel_var;       // horizontal error [m], trace of the xy covariance
   std::vector<Eigen::Vector2d> pos;
   double final_yaw_error_deg = 0.0;
+  std::uint64_t heading_rejections = 0;
   double max_step_m = 0.0;  // largest tick-to-tick position change minus truth's, +-1 s around the laser's return
   EstimatorScore score;
 };
@@ -71,6 +73,8 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
       s.velocity_flu = Eigen::Vector2d(b.x(), -b.y()) / dt + 0.01 * Eigen::Vector2d(g(rng), g(rng));
       s.covariance = Eigen::Matrix2d::Identity() * 1e-4;
       yaw_enu = frames::wrapAngle(yaw_enu - frames::wrapAngle(yaw1 - yaw0) + 2e-4 * g(rng));
+      if (lp.yaw_jump_at >= 0.0 && prev->stamp < lp.yaw_jump_at && e.stamp >= lp.yaw_jump_at)
+        yaw_enu = frames::wrapAngle(yaw_enu + 2.0 * kDeg);
       s.yaw_enu = yaw_enu;
       if (e.stamp >= lp.degenerate_start && e.stamp < lp.degenerate_start + lp.degenerate_length) {
         s.velocity_flu.x() += 1.0 * g(rng);   // along the corridor: nothing known ...
@@ -134,6 +138,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
       case SyntheticEvent::kTruth: break;
     }
   }
+  tr.heading_rejections = est.counters().heading_rejections;
   return tr;
 }
 
@@ -161,6 +166,15 @@ TEST(LaserFusion, HeadingHeldAgainstAhrsDriftAndDriftLower) {
   EXPECT_LT(std::abs(with.final_yaw_error_deg), 0.25);
   EXPECT_LT(with.score.driftPercent(), 0.5 * without.score.driftPercent());
   EXPECT_LT(with.score.velocityRmse(), without.score.velocityRmse());
+}
+
+TEST(LaserFusion, WrongMatchTurningTheLaserHeadingIsRejected) {
+  const SyntheticPlan p = loopPlan(60.0, 45);
+  LaserPlan lp;
+  lp.yaw_jump_at = 30.0;
+  const Trace tr = fly(p, lp, 5);
+  EXPECT_GE(tr.heading_rejections, 1u);
+  EXPECT_LT(std::abs(tr.final_yaw_error_deg), 0.25);
 }
 
 TEST(LaserFusion, LaserCutFiveSeconds) {

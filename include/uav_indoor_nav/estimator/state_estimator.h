@@ -61,6 +61,9 @@ struct EstimatorConfig {
   // Heading: the AHRS yaw corrected by an offset that the laser heading observes.
   double heading_drift_sigma = 0.002;    // AHRS yaw random walk [rad/sqrt(s)]
   double heading_meas_sigma = 0.0035;    // AHRS yaw white noise + laser heading [rad]
+  // A heading innovation beyond this (a wrong match turning the laser heading) restarts the
+  // laser heading from the corrected one instead of being fused [rad].
+  double heading_gate_rad = 0.0175;
   // Height from the ratio of laser velocity to flow velocity (the flow scales its angular rate
   // by the estimated height): one height measurement per window of flow samples.
   bool laser_flow_height = true;
@@ -114,7 +117,7 @@ struct EstimatorCounters {
   std::uint64_t baro_gate_rejections = 0, flow_gate_rejections = 0;
   std::uint64_t baro_forced = 0, flow_forced = 0;
   std::uint64_t laser = 0, laser_gaps = 0, laser_gate_rejections = 0, laser_forced = 0;
-  std::uint64_t scale_heights = 0, scale_gate_rejections = 0;
+  std::uint64_t scale_heights = 0, scale_gate_rejections = 0, heading_rejections = 0;
 };
 
 /// The state at a tick, NED/FRD.

@@ -36,6 +36,7 @@ class LaserOdomRos {
   bool have_imu_ = false;
   double imu_stamp_ = 0.0, yaw_rate_ = 0.0, roll_ = 0.0, pitch_ = 0.0;
   double imu_max_age_s_ = 0.1;
+  bool level_scan_ = true;  // level the points with the IMU roll/pitch (false: the scan is already planar)
 };
 
 }  // namespace laser_odom
