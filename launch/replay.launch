@@ -16,7 +16,7 @@
   <arg name="metrics" default="true" doc="score against the bag's ground_truth/odom"/>
   <arg name="record" default="true" doc="record the replayed estimate to results_dir/replay.bag"/>
   <arg name="manager" default="uav_manager"/>
-  <arg name="laser_odom" default="true" doc="run the laser odometry on the bag's scans (as sim.launch does live)"/>
+  <arg name="laser_odom" default="false" doc="run the laser odometry on the bag's scans (set as the live flight had it)"/>
   <arg name="level_scan" default="false" doc="laser odometry: level scans with the IMU (true for a real vehicle's bag; the simulator's scans are planar)"/>
 
   <param name="use_sim_time" value="true"/>

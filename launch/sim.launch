@@ -19,7 +19,7 @@
        doc="record the flight to results_dir/flight.bag (in the manager, lz4; about 0.2 MB per sim s without images; replay with rosbag play --clock)"/>
   <arg name="record_images" default="false" doc="also record camera/image_raw (about 9 MB per sim s)"/>
   <arg name="manager" default="uav_manager"/>
-  <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (bias filter)"/>
+  <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (bias filter); off by default until it beats the flow-only estimate on every world (docs/laser_odometry.md)"/>
   <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
