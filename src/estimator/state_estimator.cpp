@@ -65,6 +65,7 @@ void StateEstimator::reset() {
   nll_count_ = 0;
   raw_yaw_.clear();
   heading_offset_ = heading_var_ = heading_t_ = 0.0;
+  heading_gated_ = 0;
   have_laser_ = false;
   laser_window_.clear();
   laser_velocities_.clear();
@@ -288,9 +289,15 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
   const double nu = wrapPi(laser_heading_ - raw - heading_offset_);
   const double S = heading_var_ + cfg_.heading_meas_sigma * cfg_.heading_meas_sigma;
   if (std::abs(nu) > cfg_.heading_gate_rad && nu * nu > 16.0 * S) {
+    // Either the AHRS yaw is off for a moment (in a turn) or a match turned the laser heading:
+    // skip; if it lasts 2 s, the laser heading restarts from the corrected one.
     ++counters_.heading_rejections;
-    laser_heading_ = wrapPi(raw + heading_offset_);
+    if (++heading_gated_ >= 80) {
+      laser_heading_ = wrapPi(raw + heading_offset_);
+      heading_gated_ = 0;
+    }
   } else {
+    heading_gated_ = 0;
     const double K = heading_var_ / S;
     heading_offset_ = wrapPi(heading_offset_ + K * nu);
     heading_var_ *= (1.0 - K);

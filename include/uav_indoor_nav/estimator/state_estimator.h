@@ -61,8 +61,8 @@ struct EstimatorConfig {
   // Heading: the AHRS yaw corrected by an offset that the laser heading observes.
   double heading_drift_sigma = 0.002;    // AHRS yaw random walk [rad/sqrt(s)]
   double heading_meas_sigma = 0.0035;    // AHRS yaw white noise + laser heading [rad]
-  // A heading innovation beyond this (a wrong match turning the laser heading) restarts the
-  // laser heading from the corrected one instead of being fused [rad].
+  // A heading innovation beyond this (the AHRS off in a turn, or a wrong match turning the
+  // laser heading) is not fused; 2 s of them restart the laser heading from the corrected one [rad].
   double heading_gate_rad = 0.0175;
   // Height from the ratio of laser velocity to flow velocity (the flow scales its angular rate
   // by the estimated height): one height measurement per window of flow samples.
@@ -237,6 +237,7 @@ class StateEstimator {
   // Heading offset (scalar filter) and the laser heading it is observed by.
   std::deque<std::pair<double, double>> raw_yaw_;  // (t, AHRS NED yaw)
   double heading_offset_ = 0.0, heading_var_ = 0.0, heading_t_ = 0.0;
+  int heading_gated_ = 0;  // consecutive gated heading innovations
   bool have_laser_ = false;
   LaserSample last_laser_;
   double laser_heading_ = 0.0;  // NED
