@@ -25,6 +25,7 @@
   <arg name="side" default="left" doc="left | right"/>
   <arg name="height" default="1.5" doc="flight height [m]"/>
   <arg name="initial_height" default="0.0" doc="height when the estimator starts [m] (0: on the ground)"/>
+  <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (docs/laser_odometry.md)"/>
   <arg name="mount_sensors" default="true" doc="publish base_link -> laser / camera_optical (set false if your URDF does)"/>
   <arg name="laser_mount" default="[0.0, 0.0, 0.10, 0.0, 0.0, 0.0]" doc="[x, y, z, roll, pitch, yaw] m, rad in base_link"/>
   <arg name="camera_mount" default="[0.0, 0.0, 0.0, 3.14159265, 0.0, -1.57079633]" doc="optical frame, looking down"/>
@@ -54,6 +55,10 @@
     <include file="$(find uav_indoor_nav)/launch/estimator.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="initial_height" value="$(arg initial_height)"/>
+      <arg name="use_laser" value="$(arg laser_odom)"/>
+    </include>
+    <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
+      <arg name="manager" value="$(arg manager)"/>
     </include>
     <!-- Planner and controller talk through the flight manager: it owns arming, take-off,
          landing and failsafes (call flight/arm, flight/takeoff, flight/mission_start,

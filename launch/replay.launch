@@ -19,6 +19,8 @@
   <arg name="manager" default="uav_manager"/>
   <arg name="rviz" default="false" doc="also start rviz (offboard.launch) and the offboard camera stream"/>
   <arg name="headless" default="false" doc="rviz under xvfb-run"/>
+  <arg name="laser_odom" default="false" doc="run the laser odometry on the bag's scans (set as the live flight had it)"/>
+  <arg name="level_scan" default="false" doc="laser odometry: level scans with the IMU (true for a real vehicle's bag; the simulator's scans are planar)"/>
 
   <param name="use_sim_time" value="true"/>
 
@@ -32,6 +34,10 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="initial_height" value="$(arg initial_height)"/>
   </include>
+  <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="level_scan" value="$(arg level_scan)"/>
+  </include>
   <include if="$(arg planner)" file="$(find uav_indoor_nav)/launch/planner.launch">
     <arg name="manager" value="$(arg manager)"/>
   </include>
@@ -42,7 +48,7 @@
   <arg name="topics" value="$(eval '/imu/data /baro/pressure'
        + (' /tf_static' if arg('flow') or arg('planner') or arg('metrics') or arg('rviz') else '')
        + (' /camera/image_raw /camera/camera_info' if arg('flow') else ' /flow/twist /flow/status')
-       + (' /scan' if arg('planner') else '')
+       + (' /scan' if arg('planner') or arg('laser_odom') else '')
        + (' /ground_truth/odom /ground_truth/clearance' if arg('metrics') else '')
        + (' /odom' if arg('record') else ''))"/>
   <node pkg="rosbag" type="play" name="play" output="log" required="$(eval not arg('metrics'))"

@@ -29,6 +29,8 @@
   <!-- Realism of the twin (docs/realism.md): real (default) | ideal; the airframe flown. -->
   <arg name="realism" default="real" doc="config/realism/NAME.yaml: real | ideal (the ideal twin of the first rounds)"/>
   <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/NAME.yaml (default airframe_a; paper with realism:=ideal)"/>
+  <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (bias filter); off by default until it beats the flow-only estimate on every world (docs/laser_odometry.md)"/>
+  <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
 
@@ -87,6 +89,13 @@
   <include file="$(find uav_indoor_nav)/launch/estimator.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="initial_height" value="$(arg start_height)"/>
+    <arg name="filter" value="$(arg filter)"/>
+    <arg name="use_laser" value="$(arg laser_odom)"/>
+  </include>
+  <!-- The simulator casts the scan in the horizontal plane whatever the tilt (simulation.cpp). -->
+  <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="level_scan" value="false"/>
   </include>
   <!-- Planner and controller talk through the flight manager (planner/reference -> reference,
        controller/input -> control/input). -->
