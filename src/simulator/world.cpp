@@ -70,6 +70,41 @@ double finitePositive(const YAML::Node& root, const std::string& key, const std:
 
 }  // namespace
 
+cv::Mat classifyCells(const cv::Mat& img, const std::string& mode, bool negate, double occ_th, double free_th) {
+  // As map_server: the colour channels averaged (alpha, if any, apart), negate applied, then
+  //   trinary / scale: p = (255 - v) / 255; occupied if p > occ_th, free if p < free_th, else
+  //     unknown (scale: also a transparent pixel; its in-between probabilities are unknown
+  //     here: the simulator's cells are obstacle or not);
+  //   raw: v is the occupancy in percent: >= 100 occ_th occupied, <= 100 free_th free, above
+  //     100 (255 = -1) or between unknown.
+  const int ch = img.channels();
+  const int colour = (ch == 2 || ch == 4) ? ch - 1 : ch;
+  const bool alpha = ch == 2 || ch == 4;
+  cv::Mat cells(img.size(), CV_8U);
+  for (int r = 0; r < img.rows; ++r) {
+    const unsigned char* row = img.ptr<unsigned char>(r);
+    unsigned char* out = cells.ptr<unsigned char>(r);
+    for (int c = 0; c < img.cols; ++c) {
+      const unsigned char* px = row + c * ch;
+      int sum = 0;
+      for (int k = 0; k < colour; ++k) sum += px[k];
+      double v = static_cast<double>(sum) / colour;
+      if (negate) v = 255.0 - v;
+      Cell cell;
+      if (mode == "raw") {
+        cell = v > 100.0 ? Cell::Unknown
+                         : (v >= 100.0 * occ_th ? Cell::Occupied : (v <= 100.0 * free_th ? Cell::Free : Cell::Unknown));
+      } else {
+        const double p = (255.0 - v) / 255.0;
+        cell = p > occ_th ? Cell::Occupied : (p < free_th ? Cell::Free : Cell::Unknown);
+        if (mode == "scale" && alpha && px[ch - 1] < 255) cell = Cell::Unknown;
+      }
+      out[c] = static_cast<unsigned char>(cell);
+    }
+  }
+  return cells;
+}
+
 World World::load(const std::string& yaml_path, const std::string& floor_texture_override) {
   const std::string& f = yaml_path;
   if (!fileReadable(f)) fail(f, "cannot be opened (missing or unreadable)");
@@ -86,8 +121,12 @@ World World::load(const std::string& yaml_path, const std::string& floor_texture
 
   const std::string image_rel = scalar<std::string>(root, "image", f);
   const double resolution = finitePositive(root, "resolution", f);
+  if (resolution < kMinResolution || resolution > kMaxResolution)
+    fail(f, "resolution " + std::to_string(resolution) + " m is outside the supported 0.01-0.5 m per cell");
   const std::vector<double> origin = triple(root, "origin", f);
-  if (std::abs(origin[2]) > 1e-9) fail(f, "a rotated map (origin yaw != 0) is not supported");
+  if (std::abs(origin[2]) > 1e-9)
+    fail(f, "a rotated map (origin yaw " + std::to_string(origin[2]) +
+                " rad) is not supported: rotate the image and give origin yaw 0");
   const int negate = scalar<int>(root, "negate", f);
   if (negate != 0 && negate != 1) fail(f, "key 'negate' must be 0 or 1");
   const double occ_th = scalar<double>(root, "occupied_thresh", f);
@@ -95,26 +134,19 @@ World World::load(const std::string& yaml_path, const std::string& floor_texture
   if (!(occ_th >= 0.0 && occ_th <= 1.0)) fail(f, "key 'occupied_thresh' must be in [0, 1]");
   if (!(free_th >= 0.0 && free_th <= 1.0)) fail(f, "key 'free_thresh' must be in [0, 1]");
   if (!(free_th < occ_th)) fail(f, "key 'free_thresh' must be smaller than 'occupied_thresh'");
-  if (root["mode"] && root["mode"].IsScalar() && root["mode"].Scalar() != "trinary")
-    fail(f, "only mode 'trinary' is supported (got '" + root["mode"].Scalar() + "')");
+  std::string mode = "trinary";
+  if (root["mode"]) mode = scalar<std::string>(root, "mode", f);
+  if (mode != "trinary" && mode != "scale" && mode != "raw")
+    fail(f, "key 'mode' must be trinary, scale or raw (got '" + mode + "')");
 
   const std::string dir = dirOf(f);
   const std::string image_path = resolve(dir, image_rel);
   if (!fileReadable(image_path)) fail(f, "map image '" + image_path + "' cannot be opened");
-  const cv::Mat img = cv::imread(image_path, cv::IMREAD_GRAYSCALE);
-  if (img.empty()) fail(f, "map image '" + image_path + "' is not a readable PGM/PNG image");
-  if (img.cols < 2 || img.rows < 2) fail(f, "map image '" + image_path + "' is empty (needs at least 2x2 pixels)");
-
-  // map_server trinary: p = (255 - v) / 255 (or v / 255 if negate); occupied if p > occ_th,
-  // free if p < free_th, else unknown.
-  cv::Mat cells(img.size(), CV_8U);
-  for (int r = 0; r < img.rows; ++r)
-    for (int c = 0; c < img.cols; ++c) {
-      const double v = img.at<unsigned char>(r, c);
-      const double p = negate ? v / 255.0 : (255.0 - v) / 255.0;
-      const Cell cell = p > occ_th ? Cell::Occupied : (p < free_th ? Cell::Free : Cell::Unknown);
-      cells.at<unsigned char>(r, c) = static_cast<unsigned char>(cell);
-    }
+  const cv::Mat raw_img = cv::imread(image_path, cv::IMREAD_UNCHANGED);
+  if (raw_img.empty()) fail(f, "map image '" + image_path + "' is not a readable PGM/PNG image");
+  if (raw_img.cols < 2 || raw_img.rows < 2) fail(f, "map image '" + image_path + "' is empty (needs at least 2x2 pixels)");
+  if (raw_img.depth() != CV_8U) fail(f, "map image '" + image_path + "' must have 8-bit channels");
+  const cv::Mat cells = classifyCells(raw_img, mode, negate != 0, occ_th, free_th);
 
   World w(cells, resolution, origin[0], origin[1]);
   w.yaml_path = f;

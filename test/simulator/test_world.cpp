@@ -170,6 +170,9 @@ TEST(World, BadFilesGiveOneClearLine) {
   expectOneLineError(writeYaml("origin_short.yaml", with("origin", "[1.0, 2.0]")), "list of 3");
   expectOneLineError(writeYaml("origin_str.yaml", with("origin", "[a, b, c]")), "list of 3");
   expectOneLineError(writeYaml("origin_rot.yaml", with("origin", "[0.0, 0.0, 0.5]")), "rotated");
+  expectOneLineError(writeYaml("res_fine.yaml", with("resolution", "0.005")), "outside the supported");
+  expectOneLineError(writeYaml("res_coarse.yaml", with("resolution", "0.8")), "outside the supported");
+  expectOneLineError(writeYaml("mode_bad.yaml", g + "mode: fuzzy\n"), "trinary, scale or raw");
   expectOneLineError(writeYaml("neg2.yaml", with("negate", "2")), "negate");
   expectOneLineError(writeYaml("occ_range.yaml", with("occupied_thresh", "1.5")), "occupied_thresh' must be in [0, 1]");
   expectOneLineError(writeYaml("free_range.yaml", with("free_thresh", "-0.1")), "free_thresh' must be in [0, 1]");
@@ -218,4 +221,77 @@ TEST(World, ClearanceMatchesBruteForce) {
 TEST(World, NoOccupiedCellsMeansInfiniteClearance) {
   const World w(cv::Mat(10, 10, CV_8U, cv::Scalar(static_cast<int>(Cell::Free))), 0.1, 0.0, 0.0);
   EXPECT_TRUE(std::isinf(w.clearance(0.5, 0.5)));
+}
+
+// mode trinary | scale | raw as map_server reads them (grey, grey + alpha).
+TEST(World, MapModes) {
+  using uav_indoor_nav::simulator::classifyCells;
+  const cv::Mat grey = (cv::Mat_<unsigned char>(1, 5) << 0, 50, 205, 254, 255);
+  const cv::Mat tri = classifyCells(grey, "trinary", false, 0.65, 0.196);
+  EXPECT_EQ(tri.at<unsigned char>(0), static_cast<unsigned char>(Cell::Occupied));
+  EXPECT_EQ(tri.at<unsigned char>(1), static_cast<unsigned char>(Cell::Occupied));  // p = 0.80
+  EXPECT_EQ(tri.at<unsigned char>(2), static_cast<unsigned char>(Cell::Unknown));   // p = 0.196
+  EXPECT_EQ(tri.at<unsigned char>(3), static_cast<unsigned char>(Cell::Free));
+  // raw: the value is the occupancy in percent, 255 (-1) unknown.
+  const cv::Mat rawv = (cv::Mat_<unsigned char>(1, 5) << 0, 10, 50, 100, 255);
+  const cv::Mat raw = classifyCells(rawv, "raw", false, 0.65, 0.196);
+  EXPECT_EQ(raw.at<unsigned char>(0), static_cast<unsigned char>(Cell::Free));
+  EXPECT_EQ(raw.at<unsigned char>(1), static_cast<unsigned char>(Cell::Free));
+  EXPECT_EQ(raw.at<unsigned char>(2), static_cast<unsigned char>(Cell::Unknown));
+  EXPECT_EQ(raw.at<unsigned char>(3), static_cast<unsigned char>(Cell::Occupied));
+  EXPECT_EQ(raw.at<unsigned char>(4), static_cast<unsigned char>(Cell::Unknown));
+  // scale: a transparent pixel is unknown, an opaque one as trinary.
+  cv::Mat ga(1, 2, CV_8UC2);
+  ga.at<cv::Vec2b>(0) = cv::Vec2b(254, 0);
+  ga.at<cv::Vec2b>(1) = cv::Vec2b(254, 255);
+  const cv::Mat sc = classifyCells(ga, "scale", false, 0.65, 0.196);
+  EXPECT_EQ(sc.at<unsigned char>(0), static_cast<unsigned char>(Cell::Unknown));
+  EXPECT_EQ(sc.at<unsigned char>(1), static_cast<unsigned char>(Cell::Free));
+  // The same room written as a raw image loads to the same cells as the trinary one.
+  writeRoom();
+  cv::Mat img = cv::imread(dir() + "/room.pgm", cv::IMREAD_GRAYSCALE), r(img.size(), CV_8U);
+  for (int i = 0; i < img.rows; ++i)
+    for (int j = 0; j < img.cols; ++j) {
+      const unsigned char v = img.at<unsigned char>(i, j);
+      r.at<unsigned char>(i, j) = v == 0 ? 100 : (v == 254 ? 0 : 255);
+    }
+  cv::imwrite(dir() + "/room_raw.png", r);
+  std::string body = kGood;
+  body.replace(body.find("room.pgm"), 8, "room_raw.png");
+  const World wr = World::load(writeYaml("raw.yaml", body + "mode: raw\n"));
+  const World wt = World::load(writeYaml("tri.yaml", std::string(kGood) + "mode: trinary\n"));
+  EXPECT_EQ(cv::countNonZero(wr.cells() != wt.cells()), 0);
+}
+
+// Resolutions 0.02 and 0.2 m: the same room at both gives the same clearance (to a cell).
+TEST(World, FineAndCoarseResolution) {
+  for (const double res : {0.02, 0.2}) {
+    const int w = static_cast<int>(std::lround(10.0 / res)), h = static_cast<int>(std::lround(6.0 / res));
+    const int t = std::max(1, static_cast<int>(std::lround(0.2 / res)));
+    cv::Mat img(h, w, CV_8U, cv::Scalar(254));
+    img.colRange(0, t).setTo(0);
+    img.colRange(w - t, w).setTo(0);
+    img.rowRange(0, t).setTo(0);
+    img.rowRange(h - t, h).setTo(0);
+    const std::string pgm = "room_" + std::to_string(w) + ".pgm";
+    cv::imwrite(dir() + "/" + pgm, img);
+    const World world = World::load(writeYaml(
+        "res_" + std::to_string(w) + ".yaml", "image: " + pgm + "\nresolution: " + std::to_string(res) +
+                                                  "\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\n"
+                                                  "free_thresh: 0.196\n"));
+    EXPECT_EQ(world.widthCells(), w);
+    EXPECT_NEAR(world.clearance(2.0, 3.0), 1.8, res);  // inner wall face at x = 0.2
+    EXPECT_NEAR(world.clearance(5.0, 1.0), 0.8, res);
+    EXPECT_EQ(world.cellAt(0.05, 3.0), Cell::Occupied);
+  }
+}
+
+// Every shipped world loads, its start pose is free and at least 0.6 m from an obstacle.
+TEST(World, ShippedWorldsLoad) {
+  const std::string worlds = (std::filesystem::path(__FILE__).parent_path() / "../../worlds").string();
+  for (const char* name : {"hall", "corridor_loop", "l_room", "lab_ring", "lobby", "uni_corridor", "office"}) {
+    const World w = World::load(worlds + "/" + name + ".yaml");
+    EXPECT_EQ(w.cellAt(w.start_pose.x, w.start_pose.y), Cell::Free) << name;
+    EXPECT_GE(w.clearance(w.start_pose.x, w.start_pose.y), 0.6) << name;
+  }
 }

@@ -32,6 +32,13 @@ struct Pose2D {
 /// Cell classes of a map_server map.
 enum class Cell : unsigned char { Free = 0, Unknown = 1, Occupied = 2 };
 
+/// Supported map resolutions [m per cell] (World::load refuses others with one line).
+constexpr double kMinResolution = 0.01, kMaxResolution = 0.5;
+
+/// Cell classes (CV_8U of Cell) of a map image (8-bit grey, grey+alpha, BGR or BGRA) as
+/// map_server reads it: mode "trinary" | "scale" | "raw", negate, thresholds in [0, 1].
+cv::Mat classifyCells(const cv::Mat& img, const std::string& mode, bool negate, double occ_th, double free_th);
+
 class World {
  public:
   /// Loads a map_server YAML and its image. floor_texture_override (if not empty, a path
