@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "uav_indoor_nav/common/frames.h"
@@ -90,7 +91,7 @@ Forces potentialField(const std::vector<Eigen::Vector2d>& points, Side side,
 
 WallLineFit::WallLineFit(const LineFitParams& p) : p_(p) {}
 
-WallLine WallLineFit::fit(const std::vector<Eigen::Vector2d>& points) {
+WallLine WallLineFit::fit(const std::vector<Eigen::Vector2d>& points) const {
   WallLine line;
   if (points.size() < std::max<std::size_t>(p_.min_points, 2)) return line;
   // Evenly decimated sample bounds RANSAC's cost.
@@ -151,6 +152,115 @@ WallLine WallLineFit::fit(const std::vector<Eigen::Vector2d>& points) {
   return line;
 }
 
+const char* toString(PlannerStatus s) {
+  switch (s) {
+    case PlannerStatus::kHover: return "hover";
+    case PlannerStatus::kBadInput: return "bad_input";
+    case PlannerStatus::kSearch: return "search";
+    case PlannerStatus::kFollow: return "follow";
+    case PlannerStatus::kCorner: return "corner";
+    case PlannerStatus::kGap: return "gap";
+    case PlannerStatus::kWallLost: return "wall_lost";
+    case PlannerStatus::kPassage: return "passage";
+    case PlannerStatus::kLeaveIsland: return "leave_island";
+    case PlannerStatus::kStuckRecovery: return "stuck_recovery";
+  }
+  return "?";
+}
+
+std::size_t closeNarrowGaps(const std::vector<Eigen::Vector2d>& beam_points, double min_width, double max_range,
+                            double spacing, std::vector<Eigen::Vector2d>& points) {
+  const std::size_t n = beam_points.size();
+  const double w2 = min_width * min_width, step = 0.15;  // [m] a jump between neighbours opens
+  std::size_t closed = 0;
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const Eigen::Vector2d& a = beam_points[i];
+    const double ra = a.norm();
+    if (ra > max_range || (beam_points[i + 1] - a).squaredNorm() < step * step) continue;
+    // An opening begins after beam i: the first later beam k within min_width of a, with every
+    // beam between behind both edges, is its other edge (up to 90 deg on).
+    double between = kInf;
+    for (std::size_t k = i + 1; k < n; ++k) {
+      const Eigen::Vector2d& b = beam_points[k];
+      const double rb = b.norm();
+      if (a.dot(b) <= 0.0) break;
+      if ((b - a).squaredNorm() < w2 && between > std::min(ra, rb) + 0.05) {
+        // Not an opening the vehicle is in (its centre within 0.15 m of the segment).
+        const Eigen::Vector2d e = b - a;
+        const double len = e.norm();
+        const double u = clamp(-a.dot(e) / std::max(1e-12, e.squaredNorm()), 0.0, 1.0);
+        if ((a + u * e).norm() < 0.15) break;
+        const int m = std::max(1, static_cast<int>(std::ceil(len / spacing)));
+        for (int j = 1; j < m; ++j) points.push_back(a + (static_cast<double>(j) / m) * e);
+        ++closed;
+        i = k - 1;
+        break;
+      }
+      between = std::min(between, rb);
+    }
+  }
+  return closed;
+}
+
+namespace {
+// Closest approach of the points to the straight path from 0 along unit dir over length L:
+// false if a point outside r comes inside it, or one already inside gets closer by > 0.03 m.
+bool pathClear(const Eigen::Vector2d& dir, double L, const std::vector<Eigen::Vector2d>& points, double r) {
+  const double r2 = r * r;
+  for (const auto& q : points) {
+    const double along = q.dot(dir);
+    if (along <= 0.0) continue;  // behind: the path moves away
+    const double t = std::min(along, L);
+    const double d2 = (q - t * dir).squaredNorm();
+    const double q2 = q.squaredNorm();
+    if (q2 >= r2) {
+      if (d2 < r2) return false;
+    } else {
+      const double keep = std::max(0.0, std::sqrt(q2) - 0.03);
+      if (d2 < keep * keep) return false;
+    }
+  }
+  return true;
+}
+}  // namespace
+
+bool velocityAdmissible(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
+                        const ClearanceParams& c) {
+  const double v = u.norm();
+  if (!(v > 1e-6)) return true;
+  const double L = v * c.reaction_time + v * v / (2.0 * std::max(1e-3, c.max_decel));
+  return pathClear(u / v, L, points, c.radius);
+}
+
+Eigen::Vector2d admissibleVelocity(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
+                                   const ClearanceParams& c, double max_speed) {
+  if (velocityAdmissible(u, points, c)) return u;
+  const double v = u.norm();
+  const double th = std::atan2(u.y(), u.x());
+  Eigen::Vector2d best = Eigen::Vector2d::Zero();
+  double best_cost = u.squaredNorm();
+  auto consider = [&](const Eigen::Vector2d& cand) {
+    const double cost = (cand - u).squaredNorm();
+    if (cost < best_cost && velocityAdmissible(cand, points, c)) best = cand, best_cost = cost;
+  };
+  const double speeds[] = {v, 0.75 * v, 0.5 * v, 0.25 * v, std::min(0.3, max_speed)};
+  for (double sp : speeds)
+    for (int k = -11; k <= 11; ++k) {
+      const double a = th + k * 15.0 * M_PI / 180.0;
+      consider(sp * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+  // Inside the radius of a point: the way out, away from the nearest one.
+  double nearest = kInf;
+  Eigen::Vector2d qn = Eigen::Vector2d::Zero();
+  for (const auto& q : points)
+    if (q.squaredNorm() < nearest) nearest = q.squaredNorm(), qn = q;
+  if (nearest < c.radius * c.radius && nearest > 1e-12) {
+    const Eigen::Vector2d out = -qn / std::sqrt(nearest) * std::min(0.3, max_speed);
+    if (best.squaredNorm() < 1e-12 && velocityAdmissible(out, points, c)) best = out;
+  }
+  return best;
+}
+
 WallFollowParams WallFollowParams::effective() const {
   WallFollowParams e = *this;
   if (literal) {
@@ -160,6 +270,12 @@ WallFollowParams WallFollowParams::effective() const {
     e.slow_distance = 0.0;
     e.guard_distance = 0.0;
     e.corner_handling = false;
+    e.gap_closing = false;
+    e.clearance_check = false;
+    e.passage_centring = false;
+    e.orbit_escape = false;
+    e.stuck_recovery = false;
+    e.max_yaw_rate = 0.0;
   }
   return e;
 }
@@ -184,6 +300,12 @@ void WallFollower::initialise(double t, const PlannerState& state) {
   acquired_ = false;
   have_prev_line_ = false;
   front_mode_ = false;
+  escaping_ = false;
+  travel_.clear();
+  timeline_.clear();
+  travel_total_ = heading_unwrapped_ = last_heading_ = 0.0;
+  debug_.island_orbits = debug_.stuck_events = 0;
+  debug_.reason.clear();
 }
 
 PlannerReference WallFollower::holdCurrent(double t, const PlannerState& state) {
@@ -194,6 +316,7 @@ PlannerReference WallFollower::holdCurrent(double t, const PlannerState& state) 
   debug_.forces = Forces{};
   debug_.velocity_body.setZero();
   debug_.heading = PlannerDebug::Heading::kHold;
+  debug_.status_mode = PlannerStatus::kBadInput;
   debug_.side_line = WallLine{};
   debug_.front_line = WallLine{};
   PlannerReference r;
@@ -210,6 +333,9 @@ PlannerReference WallFollower::hover(double t, const Eigen::Vector2d& hold_posit
   v_f_.setZero();
   a_f_.setZero();
   yaw_ref_ = frames::wrapAngle(hold_yaw);
+  debug_.status_mode = PlannerStatus::kHover;
+  timeline_.clear();  // hovering is not being stuck
+  travel_.clear();
   PlannerReference r;
   r.position = p_ref_;
   r.yaw = yaw_ref_;
@@ -217,8 +343,7 @@ PlannerReference WallFollower::hover(double t, const Eigen::Vector2d& hold_posit
   return r;
 }
 
-double WallFollower::frontClearance(const std::vector<Eigen::Vector2d>& pts) const {
-  const double half = p_.body_radius + p_.corridor_margin;
+double WallFollower::frontClearance(const std::vector<Eigen::Vector2d>& pts, double half) const {
   double c = kInf;
   for (const auto& q : pts)
     if (q.x() > 0.0 && std::abs(q.y()) < half) c = std::min(c, q.x());
@@ -233,30 +358,71 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     st.velocity.setZero();
     st.yaw = init_ ? yaw_ref_ : 0.0;
   }
-  // Beam window n1..n2, given for the left side and mirrored for the right.
-  const bool left = p_.side == Side::kLeft;
-  debug_.status = extractPoints(scan, mount_, left ? p_.window_min : -p_.window_max,
-                                left ? p_.window_max : -p_.window_min, scan_points_);
+  // Every valid beam (the clearance guarantee and gap closing see the whole scan).
+  debug_.status = extractPoints(scan, mount_, -M_PI, M_PI, scan_points_);
   if (debug_.status != ScanStatus::kOk || !state_ok) return holdCurrent(t, st);
+  all_pts_ = scan_points_.points;
+  debug_.gaps_closed = 0;
+  if (p_.gap_closing)
+    debug_.gaps_closed = closeNarrowGaps(scan_points_.points, 2.0 * p_.body_radius + p_.door_margin, p_.gap_range,
+                                         0.05, all_pts_);
+  // Beam window n1..n2 (body bearings), given for the left side and mirrored for the right.
+  const bool left = p_.side == Side::kLeft;
+  const double wmin = left ? p_.window_min : -p_.window_max, wmax = left ? p_.window_max : -p_.window_min;
+  win_pts_.clear();
+  win_bearings_.clear();
+  const std::size_t real = scan_points_.points.size();
+  for (std::size_t i = 0; i < all_pts_.size(); ++i) {
+    const double b = i < real ? scan_points_.bearings[i] : std::atan2(all_pts_[i].y(), all_pts_[i].x());
+    if (b < wmin || b > wmax) continue;
+    win_pts_.push_back(all_pts_[i]);
+    win_bearings_.push_back(b);
+  }
+  if (win_pts_.empty()) {
+    debug_.status = ScanStatus::kNoValidBeams;
+    return holdCurrent(t, st);
+  }
   if (!init_) initialise(t, st);
   const double dt = clamp(t - t_last_, 0.0, 0.2);
   t_last_ = t;
   const double s = sideSign(p_.side);
-  const auto& pts = scan_points_.points;
+  const auto& pts = win_pts_;
 
   // Velocity command from eq. 15, in the body frame.
   debug_.forces = potentialField(pts, p_.side, p_.field);
   Eigen::Vector2d v = p_.gain * debug_.forces.total;
-  debug_.front_clearance = frontClearance(pts);
+  // Free width abeam (|x| <= 0.5 m, every point, virtual ones included).
+  double dl = kInf, dr = kInf;
+  for (const auto& q : all_pts_)
+    if (std::abs(q.x()) <= 0.5) {
+      if (q.y() > 0.0) dl = std::min(dl, q.y());
+      else dr = std::min(dr, -q.y());
+    }
+  debug_.passage_width = dl + dr;
+  const bool passage = p_.passage_centring && debug_.passage_width < 2.0 * p_.standoff;
+  // In a passage the frontal corridor is narrowed to clear the side walls (a wall abeam is not
+  // a wall ahead).
+  double front_half = p_.body_radius + p_.corridor_margin;
+  if (passage) front_half = clamp(std::min(dl, dr) - 0.05, 0.7 * p_.body_radius, front_half);
+  debug_.front_clearance = frontClearance(pts, front_half);
+  double front_factor = 1.0;
   if (p_.slow_distance > p_.stop_distance && v.x() > 0.0) {
     // Frontal clearance: full speed beyond slow_distance, 0 at stop_distance, backing off closer.
-    v.x() *= clamp((debug_.front_clearance - p_.stop_distance) / (p_.slow_distance - p_.stop_distance), -0.5, 1.0);
+    front_factor = clamp((debug_.front_clearance - p_.stop_distance) / (p_.slow_distance - p_.stop_distance), -0.5, 1.0);
+    v.x() *= front_factor;
+  }
+  // Narrow passage: the free width abeam (|x| <= 0.5 m, every point) below twice the stand-off
+  // -> the lateral command centres; the forward one keeps at least 0.35 m/s (frontal factor on).
+  if (passage) {
+    v.y() = clamp(p_.centring_gain * 0.5 * (dl - dr), -0.3, 0.3);
+    v.x() = std::max(v.x(), 0.35 * clamp(front_factor, 0.0, 1.0));
   }
   // Proximity guard (beyond the paper; eq. 17 with 1/K hardly sees a pillar): the speed toward
   // the nearest point is limited, from max_speed at guard_distance to 0 at guard_stop, and
   // reversed closer.
   debug_.nearest = kInf;
-  if (p_.guard_distance > p_.guard_stop) {
+  // (In a passage the centring holds the sides; the clearance guarantee stays on.)
+  if (p_.guard_distance > p_.guard_stop && !passage) {
     std::size_t k_near = 0;
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const double d = pts[i].squaredNorm();
@@ -275,18 +441,16 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   v.y() = clamp(v.y(), -p_.max_speed, p_.max_speed);
   const double vx_max = std::sqrt(std::max(0.0, p_.max_speed * p_.max_speed - v.y() * v.y()));
   v.x() = clamp(v.x(), -vx_max, vx_max);
-  debug_.velocity_body = v;
 
   // Heading: the followed side's points, a line fit, a% of the difference per scan.
   side_pts_.clear();
   front_pts_.clear();
   const double front_cone = 0.6;  // [rad] points considered for the wall ahead
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    const double b = s * scan_points_.bearings[i];
+    const double b = s * win_bearings_[i];
     const double r = pts[i].norm();
     if (b >= p_.side_min && b <= p_.side_max && r <= p_.fit_range) side_pts_.push_back(pts[i]);
-    if (std::abs(scan_points_.bearings[i]) <= front_cone && r <= p_.turn_distance + 1.0)
-      front_pts_.push_back(pts[i]);
+    if (std::abs(win_bearings_[i]) <= front_cone && r <= p_.turn_distance + 1.0) front_pts_.push_back(pts[i]);
   }
   debug_.side_line = fit_.fit(side_pts_);
   // A followed wall: a line of at least min_wall_length (pillars and clutter are not walls).
@@ -318,7 +482,7 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   // turn, once begun, is finished (to within turn_done) unless the way ahead stays clear beyond
   // turn_distance + turn_hysteresis: no chatter between this and the side wall.
   const double turn_done = 5.0 * M_PI / 180.0;
-  if (p_.corner_handling && debug_.front_clearance < p_.turn_distance) {
+  if (p_.corner_handling && debug_.front_clearance < p_.turn_distance && !escaping_) {
     debug_.front_line = fit_.fit(front_pts_);
     Eigen::Vector2d d = debug_.front_line.valid ? debug_.front_line.direction : Eigen::Vector2d(0.0, 1.0);
     if (s * d.y() > 0.0) d = -d;
@@ -328,8 +492,21 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
              std::abs(frames::wrapAngle(front_target_ - yaw_ref_)) < turn_done) {
     front_mode_ = false;
   }
-  if (!p_.corner_handling) front_mode_ = false;
-  if (front_mode_) {
+  if (!p_.corner_handling || escaping_) front_mode_ = false;
+  if (escaping_) {
+    // Leaving an island / recovering: fly the escape heading; the followed wall is ignored.
+    target = escape_heading_;
+    const double err = frames::wrapAngle(escape_heading_ - st.yaw);
+    const double fwd = p_.escape_speed * std::max(0.0, std::cos(err));
+    v = fwd * Eigen::Vector2d(std::cos(err), std::sin(err));
+    escape_travel_ -= st.velocity.head<2>().norm() * dt;
+    if (escape_travel_ <= 0.0 || debug_.front_clearance < p_.stop_distance + 0.3) {
+      escaping_ = false;
+      acquired_ = false;  // search: straight on until a wall ahead or on the side
+      have_prev_line_ = false;
+      lost_travel_ = lost_turned_ = 0.0;
+    }
+  } else if (front_mode_) {
     target = front_target_;
     debug_.heading = H::kFrontWall;
     lost_travel_ = lost_turned_ = 0.0;
@@ -355,12 +532,34 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     }
   }
   debug_.heading_target = frames::wrapAngle(target);
-  const double dyaw = 0.01 * p_.heading_rate * frames::wrapAngle(target - yaw_ref_);
+  double dyaw = 0.01 * p_.heading_rate * frames::wrapAngle(target - yaw_ref_);
+  if (p_.max_yaw_rate > 0.0) dyaw = clamp(dyaw, -p_.max_yaw_rate * dt, p_.max_yaw_rate * dt);
   yaw_ref_ = frames::wrapAngle(yaw_ref_ + dyaw);
+
+  // Clearance guarantee on every point (virtual ones included) within reach.
+  ClearanceParams cp;
+  cp.radius = p_.body_radius + p_.clearance_margin;
+  cp.reaction_time = p_.reaction_time;
+  cp.max_decel = p_.max_decel;
+  debug_.velocity_requested = v;
+  debug_.clearance_limited = false;
+  if (p_.clearance_check) {
+    const double reach = p_.max_speed * cp.reaction_time + p_.max_speed * p_.max_speed / (2.0 * cp.max_decel) +
+                         cp.radius + 0.1;
+    near_pts_.clear();
+    for (const auto& q : all_pts_)
+      if (q.squaredNorm() < reach * reach) near_pts_.push_back(q);
+    const Eigen::Vector2d u = admissibleVelocity(v, near_pts_, cp, p_.max_speed);
+    debug_.clearance_limited = (u - v).squaredNorm() > 1e-12;
+    v = u;
+  }
+  debug_.velocity_body = v;
 
   // World velocity command, critically damped filter (continuous acceleration), integration.
   const double cy = std::cos(st.yaw), sy = std::sin(st.yaw);
-  const Eigen::Vector2d v_cmd(cy * v.x() - sy * v.y(), sy * v.x() + cy * v.y());
+  auto toWorld = [&](const Eigen::Vector2d& b) { return Eigen::Vector2d(cy * b.x() - sy * b.y(), sy * b.x() + cy * b.y()); };
+  auto toBody = [&](const Eigen::Vector2d& w) { return Eigen::Vector2d(cy * w.x() + sy * w.y(), -sy * w.x() + cy * w.y()); };
+  const Eigen::Vector2d v_cmd = toWorld(v);
   const double wn = p_.velocity_bandwidth;
   if (dt > 0.0) {
     const int n = std::max(1, static_cast<int>(std::ceil(dt * wn / 0.05)));
@@ -372,8 +571,38 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     }
   }
   p_ref_.z() = p_.height;
-  const Eigen::Vector2d lead = p_ref_.head<2>() - st.position.head<2>();
-  if (lead.norm() > p_.max_lead) p_ref_.head<2>() = st.position.head<2>() + lead * (p_.max_lead / lead.norm());
+  Eigen::Vector2d lead = p_ref_.head<2>() - st.position.head<2>();
+  if (lead.norm() > p_.max_lead) lead *= p_.max_lead / lead.norm();
+  if (p_.clearance_check) {
+    // The published velocity and the reference's lead obey the same guarantee (the filter and
+    // the position loop must not carry the vehicle where the command may not).
+    const Eigen::Vector2d vb = toBody(v_f_);
+    if (!velocityAdmissible(vb, near_pts_, cp)) {
+      v_f_ = toWorld(admissibleVelocity(vb, near_pts_, cp, p_.max_speed));
+      a_f_.setZero();
+      debug_.clearance_limited = true;
+    }
+    const Eigen::Vector2d lb = toBody(lead);
+    const double ll = lb.norm();
+    if (ll > 1e-6) {
+      double f = 1.0;
+      while (f > 0.05 && !pathClear(lb / ll, f * ll, near_pts_, cp.radius)) f *= 0.5;
+      if (f <= 0.05) f = 0.0;
+      lead *= f;
+    }
+  }
+  p_ref_.head<2>() = st.position.head<2>() + lead;
+
+  if (p_.stuck_recovery) open_direction_ = openDirection(scan);
+  trackProgress(t, st, dt);
+
+  using S = PlannerStatus;
+  if (escaping_) debug_.status_mode = escape_kind_;
+  else if (passage) debug_.status_mode = S::kPassage;
+  else if (debug_.heading == H::kFrontWall) debug_.status_mode = S::kCorner;
+  else if (debug_.heading == H::kWallLost) debug_.status_mode = S::kWallLost;
+  else if (debug_.heading == H::kGap) debug_.status_mode = acquired_ ? S::kGap : S::kSearch;
+  else debug_.status_mode = S::kFollow;
 
   PlannerReference r;
   r.position = p_ref_;
@@ -383,6 +612,101 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   r.yaw_rate = dt > 0.0 ? dyaw / dt : 0.0;
   r.hover = false;
   return r;
+}
+
+double WallFollower::openDirection(const ScanView& scan) const {
+  // Every 8th beam: the smallest range (capped at 5 m; inf = 5 m, NaN = 0) within +-12 beams,
+  // plus a small preference for turning away from the followed side.
+  const double cap = 5.0, away = -sideSign(p_.side) * 0.5 * M_PI;
+  double best = -kInf, best_a = 0.0;
+  const int n = static_cast<int>(scan.count);
+  for (int i = 0; i < n; i += 8) {
+    double m = cap;
+    for (int k = std::max(0, i - 12); k <= std::min(n - 1, i + 12); ++k) {
+      const double r = scan.ranges[k];
+      m = std::min(m, std::isnan(r) ? 0.0 : (r < scan.range_min ? 0.0 : r));
+    }
+    const double a = frames::wrapAngle(scan.angle_min + i * scan.angle_increment + mount_.yaw);
+    const double score = m + 0.3 * std::cos(a - away);
+    if (score > best) best = score, best_a = a;
+  }
+  return best_a;
+}
+
+void WallFollower::trackProgress(double t, const PlannerState& st, double /*dt*/) {
+  const Eigen::Vector2d p = st.position.head<2>();
+  const double s = sideSign(p_.side);
+  if (timeline_.empty()) {
+    timeline_.emplace_back(t, p);
+    travel_.clear();
+    travel_total_ = 0.0;
+    travel_.push_back({0.0, heading_unwrapped_, p});
+    return;
+  }
+  // Travel samples every 0.25 m: unwrapped direction of travel.
+  const TravelSample& last = travel_.back();
+  const Eigen::Vector2d step = p - last.p;
+  if (step.norm() >= 0.25) {
+    const double dir = std::atan2(step.y(), step.x());
+    if (travel_.size() > 1) heading_unwrapped_ += frames::wrapAngle(dir - last_heading_);
+    last_heading_ = dir;
+    travel_total_ += step.norm();
+    travel_.push_back({travel_total_, heading_unwrapped_, p});
+    while (travel_.size() > 2 && travel_total_ - travel_.front().s > p_.orbit_max_length + 1.0)
+      travel_.erase(travel_.begin());
+    // Island orbit: a full turn toward the followed side within orbit_max_length, back near
+    // where it began (a wall followed around the outside of a room turns the other way).
+    if (p_.orbit_escape && !escaping_ && travel_.size() > 8) {
+      for (std::size_t j = 1; j + 4 < travel_.size(); ++j) {
+        const TravelSample& o = travel_[j];
+        const double turned = s * (heading_unwrapped_ - o.heading);
+        if (travel_total_ - o.s < p_.orbit_min_length || turned < 2.0 * M_PI - 0.3 || (p - o.p).norm() >= p_.orbit_close)
+          continue;
+        // The loop encloses area on the followed side (shoelace): not a shuttle back and forth.
+        double area2 = 0.0;
+        for (std::size_t k = j; k + 1 < travel_.size(); ++k)
+          area2 += travel_[k].p.x() * travel_[k + 1].p.y() - travel_[k + 1].p.x() * travel_[k].p.y();
+        area2 += p.x() * o.p.y() - o.p.x() * p.y();
+        if (s * 0.5 * area2 >= p_.orbit_min_area) {
+          ++debug_.island_orbits;
+          char buf[160];
+          std::snprintf(buf, sizeof(buf), "island orbit: turned %.1f rad toward the %s in %.1f m of travel near (%.1f, %.1f)",
+                        turned, s > 0 ? "left" : "right", travel_total_ - o.s, p.x(), p.y());
+          debug_.reason = buf;
+          escaping_ = true;
+          escape_kind_ = PlannerStatus::kLeaveIsland;
+          escape_heading_ = frames::wrapAngle(dir - s * 0.5 * M_PI);
+          escape_travel_ = p_.escape_distance;
+          travel_.clear();
+          travel_.push_back({travel_total_, heading_unwrapped_, p});
+          timeline_.clear();
+          timeline_.emplace_back(t, p);
+          return;
+        }
+      }
+    }
+  }
+  // Time samples every 0.5 s: stuck if the net displacement over stuck_window is small.
+  if (t - timeline_.back().first >= 0.5) {
+    timeline_.emplace_back(t, p);
+    while (timeline_.size() > 2 && t - timeline_[1].first >= p_.stuck_window) timeline_.erase(timeline_.begin());
+    const auto& o = timeline_.front();
+    if (p_.stuck_recovery && !escaping_ && t - o.first >= p_.stuck_window && (p - o.second).norm() < p_.stuck_distance) {
+      ++debug_.stuck_events;
+      char buf[160];
+      std::snprintf(buf, sizeof(buf), "stuck: moved %.2f m in %.0f s near (%.1f, %.1f)", (p - o.second).norm(),
+                    t - o.first, p.x(), p.y());
+      debug_.reason = buf;
+      escaping_ = true;
+      escape_kind_ = PlannerStatus::kStuckRecovery;
+      escape_heading_ = frames::wrapAngle(st.yaw + open_direction_);
+      escape_travel_ = p_.escape_distance;
+      timeline_.clear();
+      timeline_.emplace_back(t, p);
+      travel_.clear();
+      travel_.push_back({travel_total_, heading_unwrapped_, p});
+    }
+  }
 }
 
 }  // namespace planner

@@ -9,6 +9,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -166,6 +168,8 @@ struct Result {
   std::vector<Eigen::Vector3d> reversal_at;  // (x, y, t) of each
   std::vector<int> reversal_heading;         // PlannerDebug::Heading there
   bool finite = true;
+  int island_orbits = 0, stuck_events = 0;  // the planner's own counts (PlannerDebug)
+  std::string reason;                       // the planner's last escape reason
 };
 
 /// Flies the planner in g from its start pose for up to t_max [s] (stops after loop closure
@@ -191,6 +195,7 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
   Eigen::Vector2d prev_vref = Eigen::Vector2d::Zero();
   double loop_time = -1.0;
   int last_turn_sign = 0;
+  const bool trace = std::getenv("TRACE") != nullptr;
   const int steps = static_cast<int>(t_max / m.dt());
   for (int k = 0; k <= steps; ++k) {
     const double t = k * m.dt();
@@ -208,6 +213,13 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
       sv.range_max = laser.rmax;
       PlannerState st{p, v, yaw};
       ref = planner.update(t, sv, st);
+      if (trace && k % 250 == 0) {
+        const auto& d = planner.debug();
+        std::printf("t %6.2f p (%6.2f %6.2f) yaw %6.2f yref %6.2f clr %.2f %s vreq (%5.2f %5.2f) v (%5.2f %5.2f) "
+                    "width %.2f front %.2f side %d gaps %zu\n", t, p.x(), p.y(), yaw, ref.yaw, g.clearance(p.x(), p.y()),
+                    toString(d.status_mode), d.velocity_requested.x(), d.velocity_requested.y(), d.velocity_body.x(),
+                    d.velocity_body.y(), d.passage_width, d.front_clearance, d.side_line.valid ? 1 : 0, d.gaps_closed);
+      }
       const Eigen::Vector2d pr = ref.position.head<2>();
       if (k > 0) res.max_ref_jump = std::max(res.max_ref_jump, (pr - prev_ref - 0.025 * prev_vref).norm());
       prev_ref = pr;
@@ -261,6 +273,9 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
       if (stop_at_loop && res.loop_closed && t > loop_time + 5.0) break;
     }
   }
+  res.island_orbits = planner.debug().island_orbits;
+  res.stuck_events = planner.debug().stuck_events;
+  res.reason = planner.debug().reason;
   return res;
 }
 

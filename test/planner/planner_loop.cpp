@@ -48,6 +48,11 @@ int main(int argc, char** argv) {
     else if (k == "minwall") p.min_wall_length = v;
     else if (k == "wmin") p.window_min = v * M_PI / 180.0;
     else if (k == "wmax") p.window_max = v * M_PI / 180.0;
+    else if (k == "gaps") p.gap_closing = v != 0.0;
+    else if (k == "clear") p.clearance_check = v != 0.0;
+    else if (k == "centre") p.passage_centring = v != 0.0;
+    else if (k == "orbit") p.orbit_escape = v != 0.0;
+    else if (k == "stuck") p.stuck_recovery = v != 0.0;
     else if (k == "sx") g.sx = v;
     else if (k == "sy") g.sy = v;
     else if (k == "syaw") g.syaw = v;
@@ -56,9 +61,10 @@ int main(int argc, char** argv) {
   std::vector<Eigen::Vector2d> path;
   const harness::Result r = harness::fly(g, p, t_max, !full, &path);
   std::printf("world=%s side=%s loop_closed=%d collisions=%d min_clearance_m=%.3f distance_m=%.1f time_s=%.1f "
-              "max_speed=%.2f max_ref_jump=%.4f finite=%d yaw_reversals=%d\n",
+              "max_speed=%.2f max_ref_jump=%.4f finite=%d yaw_reversals=%d planner_orbits=%d planner_stuck=%d reason='%s'\n",
               w.c_str(), p.side == Side::kLeft ? "left" : "right", r.loop_closed, r.collisions, r.min_clearance,
-              r.distance, r.time, r.max_speed, r.max_ref_jump, r.finite, r.yaw_reversals);
+              r.distance, r.time, r.max_speed, r.max_ref_jump, r.finite, r.yaw_reversals, r.island_orbits,
+              r.stuck_events, r.reason.c_str());
   if (std::getenv("REVERSALS"))
     for (std::size_t i = 0; i < r.reversal_at.size(); ++i)
       std::printf("reversal at (%.2f, %.2f) t=%.2f heading mode %d\n", r.reversal_at[i].x(), r.reversal_at[i].y(),

@@ -20,6 +20,25 @@
 // gap_length, then a convex turn toward the side; a second side line kept consistent with the
 // wall followed so far; lines shorter than min_wall_length are no wall; straight-on search
 // until the first wall).
+//
+// Real floors (beyond the paper, each switchable and off with literal; docs/planner_floors.md):
+//  - gap closing: an opening in the scan narrower than 2 body_radius + door_margin (a narrow
+//    door, chair legs, mullions) is closed with virtual points: a wall for every rule below,
+//    so clutter is followed along its free-space boundary (bug-style) and narrow doors are not
+//    entered;
+//  - clearance guarantee: the commanded velocity u is admissible if the straight path over
+//    the stopping distance |u| reaction_time + |u|^2 / 2 max_decel keeps body_radius +
+//    clearance_margin from every scan point (a velocity-obstacle check on the raw scan), and
+//    near a point it does not approach it; else the admissible candidate closest to u (speeds
+//    and directions around it, a dynamic window) is commanded. The reference's lead is checked
+//    the same way;
+//  - narrow passages: abeam free width below 2 standoff -> the lateral command centres;
+//  - island orbits: a full turn toward the followed side within orbit_max_length of travel,
+//    back near where it began -> leave: turn away from the side, fly escape_distance, search;
+//  - stuck: net displacement under stuck_distance over stuck_window -> recover toward the most
+//    open direction of the scan for escape_distance, then search.
+// The state (following, corner, passage, escape, ...) and the reason of the last escape are in
+// PlannerDebug::status / reason.
 #pragma once
 
 #include <Eigen/Dense>
@@ -112,12 +131,32 @@ class WallLineFit {
  public:
   explicit WallLineFit(const LineFitParams& p = {});
   void setParams(const LineFitParams& p) { p_ = p; }
-  WallLine fit(const std::vector<Eigen::Vector2d>& points);
+  WallLine fit(const std::vector<Eigen::Vector2d>& points) const;
 
  private:
   LineFitParams p_;
-  std::vector<Eigen::Vector2d> sample_;
 };
+
+/// Gap closing: appends to `points` virtual points (spacing `spacing` [m]) on the segment between
+/// the two edges of every opening of the scan narrower than min_width [m] whose near edge is
+/// within max_range [m]. points/ranges are the valid beams in beam order (body frame). Returns
+/// the number of openings closed.
+std::size_t closeNarrowGaps(const std::vector<Eigen::Vector2d>& beam_points, double min_width, double max_range,
+                            double spacing, std::vector<Eigen::Vector2d>& points);
+
+/// Clearance guarantee parameters (see the header comment).
+struct ClearanceParams {
+  double radius = 0.55;         // body_radius + clearance_margin [m]
+  double reaction_time = 0.4;   // [s]
+  double max_decel = 1.0;       // [m/s^2]
+};
+/// True if body velocity u is admissible against the body-frame points.
+bool velocityAdmissible(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
+                        const ClearanceParams& c);
+/// The admissible velocity closest to u: u itself, else speeds 0.75, 0.5, 0.25 of |u| (and
+/// max_speed 0.3) in directions up to +-165 deg around u, else 0 or the way out of contact.
+Eigen::Vector2d admissibleVelocity(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
+                                   const ClearanceParams& c, double max_speed);
 
 /// What the planner adds to the paper where the paper leaves it open (see DESIGN.md).
 struct WallFollowParams {
@@ -160,8 +199,31 @@ struct WallFollowParams {
   double gap_length = 1.5;       // [m] of travel
   double lost_turn_rate = 0.6;   // heading turn toward the side when lost [rad/s]
   double lost_turn_max = 3.2;    // at most this much turning per loss [rad]
+  // Real floors (each off with literal).
+  bool gap_closing = true;
+  double door_margin = 0.1;      // an opening is passable if wider than 2 body_radius + this [m]
+  double gap_range = 4.0;        // openings with the near edge within this are considered [m]
+  bool clearance_check = true;
+  double clearance_margin = 0.12;  // [m] beyond body_radius
+  double reaction_time = 0.4;    // [s] reference -> motion latency in the stopping distance
+  double max_decel = 1.0;        // [m/s^2] braking in the stopping distance
+  bool passage_centring = true;
+  double standoff = 1.2;         // [m] distance the law holds from the followed wall (measured)
+  double centring_gain = 0.6;    // lateral speed per metre off-centre [1/s] (at most 0.3 m/s)
+  bool orbit_escape = true;
+  double orbit_max_length = 30.0;  // a full turn toward the side within this travel = island [m]
+  double orbit_close = 2.0;      // ... back within this of where the turn began [m]
+  double orbit_min_length = 4.0;   // ... of at least this travel (2 pi x 0.6 m) [m]
+  double orbit_min_area = 1.0;     // ... enclosing at least this on the followed side [m^2]
+  bool stuck_recovery = true;
+  double stuck_window = 15.0;    // [s]
+  double stuck_distance = 2.0;   // net displacement under this over stuck_window = stuck [m]
+  double escape_distance = 3.0;  // travel of the leave / recovery manoeuvre [m]
+  double escape_speed = 0.5;     // [m/s]
+  double max_yaw_rate = 1.0;     // heading reference rate limit [rad/s] (0 = off; clutter made
+                                 // the corner target jump and the vehicle spin)
   /// The literal law of the paper: target bearing 45 deg, all beams (n1..n2 = the full scan),
-  /// no frontal slow-down, no proximity guard, no corner logic.
+  /// no frontal slow-down, no proximity guard, no corner logic, none of the real-floor rules.
   bool literal = false;
   /// Copy with literal applied.
   WallFollowParams effective() const;
@@ -183,8 +245,22 @@ struct PlannerReference {
   bool hover = true;  // a hover (hold) reference
 };
 
+/// What the planner is doing (planner/status).
+enum class PlannerStatus { kHover, kBadInput, kSearch, kFollow, kCorner, kGap, kWallLost, kPassage,
+                           kLeaveIsland, kStuckRecovery };
+const char* toString(PlannerStatus s);
+
 /// Diagnostics of the last scan (markers, logs, tests).
 struct PlannerDebug {
+  PlannerStatus status_mode = PlannerStatus::kHover;
+  /// The last escape's reason, e.g. "island orbit: turned 6.3 rad in 12.1 m" ("" before any).
+  std::string reason;
+  int island_orbits = 0;  // leaves since reset()
+  int stuck_events = 0;   // recoveries since reset()
+  std::size_t gaps_closed = 0;      // openings closed in this scan
+  bool clearance_limited = false;   // the command was replaced by an admissible one
+  double passage_width = 0.0;       // abeam free width [m] (+inf: open on a side)
+  Eigen::Vector2d velocity_requested = Eigen::Vector2d::Zero();  // before the clearance check
   ScanStatus status = ScanStatus::kEmpty;
   Forces forces;
   WallLine side_line;   // body frame
@@ -217,8 +293,10 @@ class WallFollower {
 
  private:
   PlannerReference holdCurrent(double t, const PlannerState& state);
+  void trackProgress(double t, const PlannerState& st, double dt);
+  double openDirection(const ScanView& scan) const;
   void initialise(double t, const PlannerState& state);
-  double frontClearance(const std::vector<Eigen::Vector2d>& pts) const;
+  double frontClearance(const std::vector<Eigen::Vector2d>& pts, double half_width) const;
 
   WallFollowParams p_;  // effective
   LaserMount mount_;
@@ -238,6 +316,19 @@ class WallFollower {
   double front_target_ = 0.0;     // ...toward this world heading [rad]
   bool have_prev_line_ = false;   // the last scan followed a side wall...
   double prev_line_angle_ = 0.0;  // ...with this world direction [rad]
+  std::vector<Eigen::Vector2d> all_pts_, win_pts_, near_pts_;  // full scan (+ virtual), window, near
+  std::vector<double> win_bearings_;
+  // Orbit / stuck detection: travel samples every 0.25 m (s, unwrapped heading, x, y) and
+  // time samples every 0.5 s (t, x, y).
+  struct TravelSample { double s, heading; Eigen::Vector2d p; };
+  std::vector<TravelSample> travel_;
+  std::vector<std::pair<double, Eigen::Vector2d>> timeline_;
+  double travel_total_ = 0.0, heading_unwrapped_ = 0.0, last_heading_ = 0.0;
+  double open_direction_ = 0.0;   // body bearing of the most open direction of the last scan
+  bool escaping_ = false;         // leaving an island or recovering...
+  double escape_heading_ = 0.0;   // ...toward this world heading...
+  double escape_travel_ = 0.0;    // ...for this much more travel [m]
+  PlannerStatus escape_kind_ = PlannerStatus::kLeaveIsland;
 };
 
 }  // namespace planner
