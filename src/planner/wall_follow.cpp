@@ -202,6 +202,23 @@ std::size_t closeNarrowGaps(const std::vector<Eigen::Vector2d>& beam_points, dou
   return closed;
 }
 
+double longestRun(const WallLine& l, const std::vector<Eigen::Vector2d>& points, double threshold, double max_gap) {
+  if (!l.valid) return 0.0;
+  const Eigen::Vector2d n(-l.direction.y(), l.direction.x());
+  std::vector<double> s;
+  s.reserve(points.size());
+  for (const auto& q : points)
+    if (std::abs(n.dot(q - l.point)) <= threshold) s.push_back(l.direction.dot(q - l.point));
+  if (s.empty()) return 0.0;
+  std::sort(s.begin(), s.end());
+  double best = 0.0, start = s[0];
+  for (std::size_t i = 1; i < s.size(); ++i) {
+    if (s[i] - s[i - 1] > max_gap) start = s[i];
+    best = std::max(best, s[i] - start);
+  }
+  return best;
+}
+
 namespace {
 // Closest approach of the points to the straight path from 0 along unit dir over length L:
 // false if a point outside r comes inside it, or one already inside gets closer by > 0.03 m.
@@ -411,6 +428,23 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     front_factor = clamp((debug_.front_clearance - p_.stop_distance) / (p_.slow_distance - p_.stop_distance), -0.5, 1.0);
     v.x() *= front_factor;
   }
+  // Real floors: something ahead that is not a wall being turned along (a chair, a pillar, a
+  // desk end): sidestep past the edge of it on the side with more room, so the slow-down does not end in the field's
+  // local minimum in front of it.
+  debug_.sidestep = 0.0;
+  if (p_.gap_closing && !front_mode_ && debug_.front_clearance < p_.slow_distance && !passage) {
+    double ymin = kInf, ymax = -kInf;
+    for (const auto& q : pts)
+      if (q.x() > 0.0 && q.x() < debug_.front_clearance + 0.6 && std::abs(q.y()) < front_half)
+        ymin = std::min(ymin, q.y()), ymax = std::max(ymax, q.y());
+    if (ymax >= ymin && ymax - ymin < 1.5 * front_half) {  // not filling the way: not a wall
+      const double left_shift = ymax + front_half, right_shift = front_half - ymin;
+      // The side with more room left after the shift (free width abeam minus the shift).
+      const bool go_left = dl - left_shift > dr - right_shift;
+      debug_.sidestep = go_left ? std::min(0.4, left_shift) : -std::min(0.4, right_shift);
+      v.y() = debug_.sidestep;
+    }
+  }
   // Narrow passage: the free width abeam (|x| <= 0.5 m, every point) below twice the stand-off
   // -> the lateral command centres; the forward one keeps at least 0.35 m/s (frontal factor on).
   if (passage) {
@@ -482,8 +516,25 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   // turn, once begun, is finished (to within turn_done) unless the way ahead stays clear beyond
   // turn_distance + turn_hysteresis: no chatter between this and the side wall.
   const double turn_done = 5.0 * M_PI / 180.0;
+  bool front_wall = false;
   if (p_.corner_handling && debug_.front_clearance < p_.turn_distance && !escaping_) {
     debug_.front_line = fit_.fit(front_pts_);
+    if (p_.gap_closing && debug_.front_line.valid && std::abs(debug_.front_line.direction.y()) < 0.5) {
+      // Real floors: a line within 30 deg of the heading is a side wall seen ahead, not a wall
+      // across the way: the wall ahead is fitted on the rest (if any).
+      rest_pts_.clear();
+      const Eigen::Vector2d n(-debug_.front_line.direction.y(), debug_.front_line.direction.x());
+      for (const auto& q : front_pts_)
+        if (std::abs(n.dot(q - debug_.front_line.point)) > 2.0 * p_.line.distance_threshold) rest_pts_.push_back(q);
+      debug_.front_line = fit_.fit(rest_pts_);
+      if (debug_.front_line.valid && std::abs(debug_.front_line.direction.y()) < 0.5) debug_.front_line = WallLine{};
+    }
+    // Real floors: an obstacle ahead shorter than min_wall_length (a chair, a pillar) is no
+    // corner: the field, the guard and the clearance guarantee take the vehicle round it.
+    front_wall = !p_.gap_closing ||
+                 longestRun(debug_.front_line, front_pts_, p_.line.distance_threshold, 0.3) >= p_.min_wall_length;
+  }
+  if (front_wall) {
     Eigen::Vector2d d = debug_.front_line.valid ? debug_.front_line.direction : Eigen::Vector2d(0.0, 1.0);
     if (s * d.y() > 0.0) d = -d;
     front_target_ = st.yaw + std::atan2(d.y(), d.x());
@@ -533,7 +584,7 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   }
   debug_.heading_target = frames::wrapAngle(target);
   double dyaw = 0.01 * p_.heading_rate * frames::wrapAngle(target - yaw_ref_);
-  if (p_.max_yaw_rate > 0.0) dyaw = clamp(dyaw, -p_.max_yaw_rate * dt, p_.max_yaw_rate * dt);
+  if (p_.max_yaw_rate > 0.0 && dt > 0.0) dyaw = clamp(dyaw, -p_.max_yaw_rate * dt, p_.max_yaw_rate * dt);
   yaw_ref_ = frames::wrapAngle(yaw_ref_ + dyaw);
 
   // Clearance guarantee on every point (virtual ones included) within reach.

@@ -3,7 +3,9 @@
 //   sub  scan (sensor_msgs/LaserScan, frame laser), odom (nav_msgs/Odometry; remap to
 //        ground_truth/odom for state_source:=truth)
 //   pub  reference (uav_indoor_nav/Reference, frame = the state's frame_id),
-//        planner/markers (visualization_msgs/MarkerArray, only while subscribed)
+//        planner/markers (visualization_msgs/MarkerArray, only while subscribed),
+//        planner/status (std_msgs/String, latched, on change: follow | corner | passage | gap |
+//        search | wall_lost | leave_island: <reason> | stuck_recovery: <reason> | hover | bad_input)
 //   params (dynamic_reconfigure WallFollow.cfg): mode hover|wall_follow, side left|right, ...
 //        ~base_frame (base_link), ~hover_position [x, y] (default: where hover started)
 // Threading: callbacks may run on several manager threads; one mutex guards the planner.
@@ -13,6 +15,7 @@
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
+#include <std_msgs/String.h>
 #include <tf2/utils.h>
 
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
@@ -44,6 +47,8 @@ class WallFollowNodelet : public nodelet::Nodelet {
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
     ref_pub_ = nh.advertise<uav_indoor_nav::Reference>("reference", 100);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("planner/markers", 2);
+    // "<state>" or "<state>: <reason of the last leave/recovery>", latched, on change.
+    status_pub_ = nh.advertise<std_msgs::String>("planner/status", 10, true);
     reconf_ = std::make_unique<dynamic_reconfigure::Server<WallFollowConfig>>(reconf_mutex_, pnh);
     reconf_->setCallback([this](WallFollowConfig& c, uint32_t) { configure(c); });
     odom_sub_ = nh.subscribe("odom", 10, &WallFollowNodelet::onOdom, this, ros::TransportHints().tcpNoDelay());
@@ -96,6 +101,21 @@ class WallFollowNodelet : public nodelet::Nodelet {
     p.min_wall_length = c.min_wall_length;
     p.lost_turn_rate = c.lost_turn_rate;
     p.lost_turn_max = c.lost_turn_max;
+    p.gap_closing = c.gap_closing;
+    p.door_margin = c.door_margin;
+    p.clearance_check = c.clearance_check;
+    p.clearance_margin = c.clearance_margin;
+    p.reaction_time = c.reaction_time;
+    p.max_decel = c.max_decel;
+    p.passage_centring = c.passage_centring;
+    p.standoff = c.standoff;
+    p.orbit_escape = c.orbit_escape;
+    p.orbit_max_length = c.orbit_max_length;
+    p.stuck_recovery = c.stuck_recovery;
+    p.stuck_window = c.stuck_window;
+    p.stuck_distance = c.stuck_distance;
+    p.escape_distance = c.escape_distance;
+    p.max_yaw_rate = c.max_yaw_rate;
     std::lock_guard<std::mutex> lock(mutex_);
     planner_.setParams(p);
     const bool hover = c.mode == "hover";
@@ -197,6 +217,21 @@ class WallFollowNodelet : public nodelet::Nodelet {
     ref->yaw_rate = r.yaw_rate;
     ZeroCopyLedger::instance().notePublished(ref_pub_.getTopic(), ref.get());
     ref_pub_.publish(ref);
+    publishStatus();
+  }
+
+  void publishStatus() {
+    const auto& d = planner_.debug();
+    const auto mode = d.status_mode;
+    const bool escape = mode == planner::PlannerStatus::kLeaveIsland || mode == planner::PlannerStatus::kStuckRecovery;
+    std::string text = planner::toString(mode);
+    if (escape && !d.reason.empty()) text += ": " + d.reason;
+    if (text == last_status_) return;
+    last_status_ = text;
+    if (escape) NODELET_WARN("planner: %s", text.c_str());
+    std_msgs::String m;
+    m.data = text;
+    status_pub_.publish(m);
   }
 
   void publishMarkers(const uav_indoor_nav::Reference& ref, const planner::PlannerState& st) {
@@ -260,7 +295,8 @@ class WallFollowNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<dynamic_reconfigure::Server<WallFollowConfig>> reconf_;
-  ros::Publisher ref_pub_, marker_pub_;
+  ros::Publisher ref_pub_, marker_pub_, status_pub_;
+  std::string last_status_;
   ros::Subscriber odom_sub_, scan_sub_;
 };
 

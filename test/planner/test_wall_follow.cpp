@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <random>
 #include <vector>
@@ -356,4 +358,207 @@ TEST(ScanGeometry, Checks) {
   v = s.view;
   v.range_max = 0.0;
   EXPECT_EQ(checkScanGeometry(v), ScanStatus::kBadGeometry);
+}
+
+// ---- Real floors: gap closing (doors), clearance guarantee, passages, islands, clutter ----
+namespace {
+// A wall across the way at x = 1.0 with a door of width w centred on y = 0.
+std::vector<Segment> wallWithDoor(double w) {
+  return {{{1.0, -10.0}, {1.0, -0.5 * w}}, {{1.0, 0.5 * w}, {1.0, 10.0}}, {{4.0, -10.0}, {4.0, 10.0}}};
+}
+// A small square obstacle (chair leg, 2 r wide) centred at c.
+void addLeg(std::vector<Segment>& s, const Eigen::Vector2d& c, double r = 0.03) {
+  const Eigen::Vector2d a(-r, -r), b(r, -r), d(r, r), e(-r, r);
+  s.push_back({c + a, c + b});
+  s.push_back({c + b, c + d});
+  s.push_back({c + d, c + e});
+  s.push_back({c + e, c + a});
+}
+// Segments seen from a body pose (x, y, yaw) in the world: world segments -> body frame.
+std::vector<Segment> inBody(const std::vector<Segment>& world, const Eigen::Vector2d& p, double yaw) {
+  const Eigen::Rotation2Dd r(-yaw);
+  std::vector<Segment> out;
+  for (const auto& s : world) out.push_back({r * (s.a - p), r * (s.b - p)});
+  return out;
+}
+bool anyPointNear(const std::vector<Eigen::Vector2d>& pts, double x0, double x1, double y0, double y1) {
+  for (const auto& q : pts)
+    if (q.x() >= x0 && q.x() <= x1 && q.y() >= y0 && q.y() <= y1) return true;
+  return false;
+}
+}  // namespace
+
+TEST(RealFloors, DoorOf08Refused10Passed) {
+  WallFollowParams p;
+  const double min_width = 2.0 * p.body_radius + p.door_margin;  // 0.96 m
+  ClearanceParams c;
+  c.radius = p.body_radius + p.clearance_margin;
+  const Eigen::Vector2d through(0.8, 0.0);  // straight through the door at full speed
+  for (const double w : {0.8, 1.0}) {
+    SyntheticScan s(wallWithDoor(w));
+    const auto raw = points(s);
+    std::vector<Eigen::Vector2d> closed = raw;
+    const std::size_t n = closeNarrowGaps(raw, min_width, p.gap_range, 0.05, closed);
+    const bool door_closed = anyPointNear(closed, 0.95, 1.05, -0.3 * w, 0.3 * w);
+    if (w < min_width) {
+      EXPECT_GE(n, 1u) << w;
+      EXPECT_TRUE(door_closed) << w;
+      EXPECT_FALSE(velocityAdmissible(through, closed, c)) << "a 0.8 m door is a wall";
+      // Without gap closing the raw scan would have let it through (the jambs alone are 0.54 m
+      // from the stopping path): the refusal is the gap closing's.
+      EXPECT_TRUE(velocityAdmissible(through, raw, c));
+    } else {
+      EXPECT_FALSE(door_closed) << w;
+      EXPECT_TRUE(velocityAdmissible(through, closed, c)) << "a 1.0 m door is passable";
+    }
+  }
+  // The same through the planner: with the door 0.8 m the command never enters it.
+  for (const double w : {0.8, 1.0}) {
+    SyntheticScan s(wallWithDoor(w));
+    WallFollower wf;
+    PlannerState st;
+    wf.update(0.0, s.view, st);
+    EXPECT_EQ(wf.debug().gaps_closed >= 1, w < min_width) << w;
+  }
+}
+
+TEST(RealFloors, ClearanceGuaranteeOnCommand) {
+  // Heading straight at a wall 0.9 m ahead at 0.8 m/s: stopping path 0.64 m + radius 0.48 m
+  // reaches it; the admissible command keeps its distance, sliding along it if it can.
+  SyntheticScan s({{{0.9, -10.0}, {0.9, 10.0}}});
+  const auto pts = points(s);
+  ClearanceParams c;
+  c.radius = 0.48;
+  const Eigen::Vector2d u(0.8, 0.0);
+  EXPECT_FALSE(velocityAdmissible(u, pts, c));
+  const Eigen::Vector2d a = admissibleVelocity(u, pts, c, 0.8);
+  EXPECT_TRUE(velocityAdmissible(a, pts, c));
+  const double vx = a.x(), v = a.norm();
+  const double L = v * c.reaction_time + v * v / (2.0 * c.max_decel);
+  EXPECT_LE(vx / std::max(v, 1e-9) * L, 0.9 - 0.48 + 1e-6);
+  // Already too close (0.4 m): only moving away or along is admissible.
+  SyntheticScan near({{{0.4, -10.0}, {0.4, 10.0}}});
+  const auto pn = points(near);
+  EXPECT_FALSE(velocityAdmissible({0.1, 0.0}, pn, c));
+  EXPECT_TRUE(velocityAdmissible({-0.3, 0.0}, pn, c));
+  EXPECT_TRUE(velocityAdmissible(admissibleVelocity({0.5, 0.1}, pn, c, 0.8), pn, c));
+}
+
+TEST(RealFloors, NarrowCorridorCentres) {
+  // 1.6 m corridor, vehicle 0.3 m right of the centre: the lateral command moves it left;
+  // literal: no centring (the APF alone).
+  SyntheticScan s(corridor(1.1, 0.5));
+  WallFollower wf;
+  PlannerState st;
+  wf.update(0.0, s.view, st);
+  EXPECT_EQ(wf.debug().status_mode, PlannerStatus::kPassage);
+  EXPECT_NEAR(wf.debug().passage_width, 1.6, 0.02);
+  EXPECT_GT(wf.debug().velocity_body.y(), 0.1);
+  EXPECT_GT(wf.debug().velocity_body.x(), 0.3);
+  SyntheticScan wide(corridor(1.2, 1.8));  // 3 m: not a passage
+  WallFollower wf2;
+  wf2.update(0.0, wide.view, st);
+  EXPECT_NE(wf2.debug().status_mode, PlannerStatus::kPassage);
+}
+
+
+TEST(RealFloors, IslandDetectedWithinTwoOrbits) {
+  // The vehicle goes round a 1.0 m square island counter-clockwise at 1.3 m from its centre,
+  // the island on the left (following it with the left side): detected before two full turns.
+  // Clockwise (the island on the right, as when following a room's outer wall) it is not.
+  std::vector<Segment> island = {{{-0.5, -0.5}, {0.5, -0.5}}, {{0.5, -0.5}, {0.5, 0.5}},
+                                 {{0.5, 0.5}, {-0.5, 0.5}}, {{-0.5, 0.5}, {-0.5, -0.5}}};
+  for (const double dir : {1.0, -1.0}) {
+    WallFollower wf;  // left side
+    const double radius = 1.3, speed = 0.6, dt = 0.025;
+    int detected_at = -1;
+    double angle_at = 0.0;
+    for (int k = 0; k < 4000; ++k) {
+      const double ang = dir * speed * dt * k / radius;  // travelled angle around the island
+      if (std::abs(ang) > 4.0 * M_PI) break;
+      PlannerState st;
+      st.position = {radius * std::cos(ang), radius * std::sin(ang), 1.5};
+      st.yaw = ang + dir * 0.5 * M_PI;
+      st.velocity = {speed * std::cos(st.yaw), speed * std::sin(st.yaw), 0.0};
+      SyntheticScan s(inBody(island, st.position.head<2>(), st.yaw));
+      wf.update(dt * k, s.view, st);
+      if (wf.debug().island_orbits > 0) {
+        detected_at = k;
+        angle_at = std::abs(ang);
+        break;
+      }
+    }
+    if (dir > 0) {
+      ASSERT_GE(detected_at, 0) << "island orbit not detected within two orbits";
+      EXPECT_LE(angle_at, 4.0 * M_PI);
+      EXPECT_GE(angle_at, 1.8 * M_PI);  // not before a full turn
+      EXPECT_EQ(wf.debug().status_mode, PlannerStatus::kLeaveIsland);
+      EXPECT_NE(wf.debug().reason.find("island orbit"), std::string::npos) << wf.debug().reason;
+    } else {
+      EXPECT_EQ(detected_at, -1) << "a clockwise loop with the left side is a room's outer wall";
+    }
+  }
+}
+
+TEST(RealFloors, ChairLegClusterAvoided) {
+  // Left wall at y = 1.3; a chair (4 legs, 0.45 m apart) at (3.0, -0.1) in the way. The vehicle
+  // follows the reference exactly (kinematic). With every rule on, it never comes within
+  // body_radius + margin of a leg and the legs are closed into one obstacle.
+  std::vector<Segment> world = {{{-10, 1.3}, {30, 1.3}}, {{-10, -2.2}, {30, -2.2}}};
+  std::vector<Eigen::Vector2d> legs;
+  for (const auto& o : {Eigen::Vector2d(-0.225, -0.225), Eigen::Vector2d(0.225, -0.225),
+                        Eigen::Vector2d(0.225, 0.225), Eigen::Vector2d(-0.225, 0.225)}) {
+    legs.push_back(Eigen::Vector2d(3.0, -0.1) + o);
+    addLeg(world, legs.back());
+  }
+  WallFollower wf;
+  const double dt = 0.025;
+  Eigen::Vector2d p(0.0, 0.0);
+  double yaw = 0.0, min_leg = std::numeric_limits<double>::infinity();
+  std::size_t max_gaps = 0;
+  Eigen::Vector2d v = Eigen::Vector2d::Zero();
+  for (int k = 0; k < 600; ++k) {
+    PlannerState st;
+    st.position = {p.x(), p.y(), 1.5};
+    st.yaw = yaw;
+    st.velocity = {v.x(), v.y(), 0.0};
+    SyntheticScan s(inBody(world, p, yaw));
+    const PlannerReference r = wf.update(dt * k, s.view, st);
+    ASSERT_TRUE(finiteRef(r));
+    max_gaps = std::max(max_gaps, wf.debug().gaps_closed);
+    v = r.velocity.head<2>();
+    p += dt * v;
+    yaw = r.yaw;
+    for (const auto& l : legs) min_leg = std::min(min_leg, (p - l).norm() - 0.03);
+    if (std::getenv("CHAIR_TRACE") && k % 10 == 0)
+      std::printf("k %d p %.2f %.2f yaw %.2f %s front %.2f v %.2f %.2f width %.2f\n", k, p.x(), p.y(), yaw,
+                  toString(wf.debug().status_mode), wf.debug().front_clearance, v.x(), v.y(), wf.debug().passage_width);
+  }
+  EXPECT_GE(max_gaps, 2u);
+  EXPECT_GE(min_leg, wf.params().body_radius + 0.02) << "touched a chair leg";
+  EXPECT_GT(p.x(), 6.0) << "did not get past the chair";
+}
+
+TEST(RealFloors, LiteralTurnsEveryRuleOff) {
+  WallFollowParams p;
+  p.literal = true;
+  const WallFollowParams e = p.effective();
+  EXPECT_FALSE(e.gap_closing || e.clearance_check || e.passage_centring || e.orbit_escape || e.stuck_recovery);
+  EXPECT_EQ(e.max_yaw_rate, 0.0);
+  SyntheticScan s(wallWithDoor(0.8));
+  WallFollower wf(p);
+  PlannerState st;
+  wf.update(0.0, s.view, st);
+  EXPECT_EQ(wf.debug().gaps_closed, 0u);
+}
+
+TEST(RealFloors, StuckDetectedAndReasonGiven) {
+  // A vehicle that does not move for stuck_window while wall following: a recovery with a reason.
+  SyntheticScan s(corridor(1.2, 1.8));
+  WallFollower wf;
+  PlannerState st;
+  for (int k = 0; k <= static_cast<int>(wf.params().stuck_window / 0.025) + 40; ++k) wf.update(0.025 * k, s.view, st);
+  EXPECT_EQ(wf.debug().stuck_events, 1);
+  EXPECT_EQ(wf.debug().status_mode, PlannerStatus::kStuckRecovery);
+  EXPECT_NE(wf.debug().reason.find("stuck"), std::string::npos);
 }

@@ -144,6 +144,10 @@ class WallLineFit {
 std::size_t closeNarrowGaps(const std::vector<Eigen::Vector2d>& beam_points, double min_width, double max_range,
                             double spacing, std::vector<Eigen::Vector2d>& points);
 
+/// Length [m] of the longest run of the line's inliers (within threshold) without a gap wider
+/// than max_gap: a chair and a distant wall point on one line are not a wall.
+double longestRun(const WallLine& l, const std::vector<Eigen::Vector2d>& points, double threshold, double max_gap);
+
 /// Clearance guarantee parameters (see the header comment).
 struct ClearanceParams {
   double radius = 0.55;         // body_radius + clearance_margin [m]
@@ -204,7 +208,7 @@ struct WallFollowParams {
   double door_margin = 0.1;      // an opening is passable if wider than 2 body_radius + this [m]
   double gap_range = 4.0;        // openings with the near edge within this are considered [m]
   bool clearance_check = true;
-  double clearance_margin = 0.12;  // [m] beyond body_radius
+  double clearance_margin = 0.05;  // [m] beyond body_radius (a 2 body_radius + door_margin door still passes)
   double reaction_time = 0.4;    // [s] reference -> motion latency in the stopping distance
   double max_decel = 1.0;        // [m/s^2] braking in the stopping distance
   bool passage_centring = true;
@@ -259,6 +263,7 @@ struct PlannerDebug {
   int stuck_events = 0;   // recoveries since reset()
   std::size_t gaps_closed = 0;      // openings closed in this scan
   bool clearance_limited = false;   // the command was replaced by an admissible one
+  double sidestep = 0.0;            // lateral sidestep round a short obstacle ahead [m/s]
   double passage_width = 0.0;       // abeam free width [m] (+inf: open on a side)
   Eigen::Vector2d velocity_requested = Eigen::Vector2d::Zero();  // before the clearance check
   ScanStatus status = ScanStatus::kEmpty;
