@@ -7,6 +7,7 @@
   <arg name="floor_texture" default="" doc="floor image; overrides the world's floor_texture"/>
   <arg name="mode" default="wall_follow" doc="wall_follow | hover"/>
   <arg name="side" default="left" doc="wall to follow: left | right"/>
+  <arg name="literal" default="false" doc="the planner's literal paper law (no real-floor rules)"/>
   <arg name="state_source" default="estimate"
        doc="what the planner and controller are fed: estimate (odom) | truth (ground_truth/odom)"/>
   <arg name="duration" default="300" doc="flight length [sim s]; the launch exits after it"/>
@@ -58,6 +59,7 @@
     <arg name="state" value="$(arg state_topic)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="side" value="$(arg side)"/>
+    <arg name="literal" value="$(arg literal)"/>
   </include>
 
   <include file="$(find uav_indoor_nav)/launch/controller.launch">
@@ -75,6 +77,8 @@
     <param name="state_source" value="$(arg state_source)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="push_at" value="$(arg push_at)"/>
+    <param name="side" value="$(arg side)"/>
+    <param name="literal" value="$(arg literal)"/>
   </node>
 
   <!-- Absolute names: the bag stores topic names as given, and replay.launch plays /name.

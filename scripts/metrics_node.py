@@ -51,8 +51,22 @@ Definitions (keys of metrics.json):
                         the truth is back within 0.2 m of the hold point and stays within it
                         to the end; null if no push, or if it never got back (see
                         push_recovered)
+Wall following (mode wall_follow, from ground truth and the world's map; null without a map):
+  wall_hold_fraction    fraction of the truth samples (5 Hz) with an obstacle on the followed
+                        side within standoff_m +- 0.3 m (~standoff_m, default 1.2, the planner's
+                        stand-off); "on the side": the nearest occupied cell along rays at
+                        30..150 deg from the direction of travel (mirrored for right)
+  standoff_rms_m        RMS of (side distance - standoff_m) over the samples with an obstacle on
+                        the followed side within 2 standoff_m
+  stuck_events          entries into "net displacement under 2 m over the last 30 s" (1 Hz)
+  island_orbits         loops of the path (0.25 m arc samples) of 4-30 m closing within 1 m
+                        around at least one occupied cell; the same loop (centres within
+                        1.5 m) closed more than twice counts as one island orbit
+  perimeter_coverage    fraction of the reachable free-space boundary (free cells next to
+                        occupied or unknown ones, bordering the free space reachable from the
+                        start with body_radius clearance) within 1.5 m of the path
 Publishes its progress lines on metrics/progress (std_msgs/String).
-Extra keys: mode, state_source, seed, world, push_at, push_recovered, counts of each input.
+Extra keys: mode, state_source, seed, world, side, literal, push_at, push_recovered, counts of each input.
 """
 
 import json
@@ -191,6 +205,183 @@ def flight_metrics(truth, est_map, clr, flow, frames, valid, start, d):
     return m, push_recovered
 
 
+# ---- wall-following metrics (ground truth + the world's map) ----
+
+def load_occupancy(world_yaml):
+    """(occupied, free, res, origin_xy) of a map_server map as the simulator reads it (trinary;
+    row 0 = top = largest y); None if it cannot be read."""
+    from PIL import Image
+    with open(world_yaml) as f:
+        w = yaml.safe_load(f)
+    img = np.asarray(Image.open(os.path.join(os.path.dirname(os.path.abspath(world_yaml)), w["image"])))
+    if img.ndim == 3:
+        img = img[..., :3].mean(axis=2)
+    img = img.astype(float)
+    if int(w.get("negate", 0)):
+        img = 255.0 - img
+    mode = str(w.get("mode", "trinary"))
+    occ_t, free_t = float(w["occupied_thresh"]), float(w["free_thresh"])
+    if mode == "raw":
+        occ = (img <= 100.0) & (img >= 100.0 * occ_t)
+        free = img <= 100.0 * free_t
+    else:
+        p = (255.0 - img) / 255.0
+        occ, free = p > occ_t, p < free_t
+    return occ, free, float(w["resolution"]), (float(w["origin"][0]), float(w["origin"][1]))
+
+
+def _cells(xy, res, origin, shape):
+    """(row, col, inside) of map points."""
+    col = np.floor((xy[..., 0] - origin[0]) / res).astype(int)
+    row = shape[0] - 1 - np.floor((xy[..., 1] - origin[1]) / res).astype(int)
+    inside = (row >= 0) & (col >= 0) & (row < shape[0]) & (col < shape[1])
+    return np.clip(row, 0, shape[0] - 1), np.clip(col, 0, shape[1] - 1), inside
+
+
+def side_distance(xy, heading, occ, res, origin, side, max_range):
+    """Per sample: the nearest occupied cell [m] along rays 30..150 deg from heading toward the
+    followed side (10 deg apart, steps of res / 2, up to max_range); inf if none."""
+    sgn = 1.0 if side == "left" else -1.0
+    angles = sgn * np.radians(np.arange(30.0, 151.0, 10.0))
+    steps = np.arange(0.5 * res, max_range, 0.5 * res)
+    a = heading[:, None, None] + angles[None, :, None]
+    pts = np.stack([xy[:, 0, None, None] + steps[None, None, :] * np.cos(a),
+                    xy[:, 1, None, None] + steps[None, None, :] * np.sin(a)], axis=-1)
+    r, c, inside = _cells(pts, res, origin, occ.shape)
+    hit = occ[r, c] & inside
+    first = np.where(hit.any(axis=2), steps[np.argmax(hit, axis=2)], np.inf)
+    return first.min(axis=1)
+
+
+def travel_heading(truth):
+    """Direction of travel per truth row from the world velocity; held while slower than 0.1 m/s."""
+    h = np.arctan2(truth[:, 5], truth[:, 4])
+    slow = np.hypot(truth[:, 4], truth[:, 5]) < 0.1
+    last = 0.0
+    for i in range(h.size):
+        if slow[i]:
+            h[i] = last
+        last = h[i]
+    return h
+
+
+def wall_hold(truth, occ, res, origin, side, standoff, band=0.3, rate_hz=5.0):
+    """(wall_hold_fraction, standoff_rms_m) from truth rows (t, x, y, z, vx, vy, ...)."""
+    if truth.shape[0] < 2:
+        return None, None
+    keep = np.concatenate([[True], np.diff(np.floor(truth[:, 0] * rate_hz)) > 0])
+    tr = truth[keep]
+    d = side_distance(tr[:, 1:3], travel_heading(tr), occ, res, origin, side, 2.0 * standoff)
+    held = np.abs(d - standoff) <= band
+    seen = np.isfinite(d)
+    rms_v = float(np.sqrt(np.mean((d[seen] - standoff) ** 2))) if np.any(seen) else None
+    return round(float(np.mean(held)), 4), (round(rms_v, 4) if rms_v is not None else None)
+
+
+def stuck_events(truth, window_s=30.0, min_displacement_m=2.0):
+    """Entries into 'net displacement under min_displacement_m over the last window_s' (1 Hz)."""
+    if truth.shape[0] < 2:
+        return 0
+    t = truth[:, 0]
+    grid = np.arange(t[0] + window_s, t[-1] + 1e-9, 1.0)
+    if grid.size == 0:
+        return 0
+    x, y = np.interp(grid, t, truth[:, 1]), np.interp(grid, t, truth[:, 2])
+    x0, y0 = np.interp(grid - window_s, t, truth[:, 1]), np.interp(grid - window_s, t, truth[:, 2])
+    stuck = np.hypot(x - x0, y - y0) < min_displacement_m
+    return int(stuck[0]) + int(np.count_nonzero(stuck[1:] & ~stuck[:-1]))
+
+
+def path_loops(xy, occ, res, origin, min_len=4.0, max_len=30.0, close_m=1.0, step=0.25):
+    """Small closed loops of the path around an obstacle: list of (centre_x, centre_y, length)."""
+    from matplotlib.path import Path
+    if xy.shape[0] < 2:
+        return []
+    s = path_length(xy)
+    grid = np.arange(0.0, s[-1], step)
+    p = np.column_stack([np.interp(grid, s, xy[:, 0]), np.interp(grid, s, xy[:, 1])])
+    k_min, k_max = int(min_len / step), int(max_len / step)
+    loops, i = [], 0
+    occ_rc = None
+    while i + k_min < p.shape[0]:
+        seg = p[i + k_min:min(p.shape[0], i + k_max + 1)]
+        near = np.nonzero(np.hypot(seg[:, 0] - p[i, 0], seg[:, 1] - p[i, 1]) < close_m)[0]
+        found = False
+        for j in (i + k_min + near):
+            poly = p[i:j + 1]
+            lo, hi = poly.min(axis=0), poly.max(axis=0)
+            # occupied cells inside the loop's bounding box, then inside the loop
+            c0, c1 = int((lo[0] - origin[0]) / res), int((hi[0] - origin[0]) / res) + 1
+            r1 = occ.shape[0] - 1 - int((lo[1] - origin[1]) / res)
+            r0 = occ.shape[0] - 1 - int((hi[1] - origin[1]) / res)
+            r0, r1, c0, c1 = max(r0, 0), min(r1, occ.shape[0] - 1), max(c0, 0), min(c1, occ.shape[1] - 1)
+            rr, cc = np.nonzero(occ[r0:r1 + 1, c0:c1 + 1])
+            if rr.size == 0:
+                continue
+            cx = origin[0] + (cc + c0 + 0.5) * res
+            cy = origin[1] + (occ.shape[0] - 1 - (rr + r0) + 0.5) * res
+            if np.any(Path(poly).contains_points(np.column_stack([cx, cy]))):
+                loops.append((float(poly[:, 0].mean()), float(poly[:, 1].mean()), (j - i) * step))
+                i, found = j, True
+                break
+        if not found:
+            i += 1
+    return loops
+
+
+def island_orbits(loops, same_m=1.5, more_than=2):
+    """Loops grouped by centre (within same_m); groups closed more than `more_than` times."""
+    groups = []
+    for cx, cy, _ in loops:
+        for g in groups:
+            if math.hypot(g[0] - cx, g[1] - cy) < same_m:
+                g[2] += 1
+                break
+        else:
+            groups.append([cx, cy, 1])
+    return sum(1 for g in groups if g[2] > more_than)
+
+
+def perimeter_coverage(xy, start, occ, free, res, origin, body_radius=0.43, reach_m=1.5):
+    """Fraction of the reachable free-space boundary within reach_m of the path."""
+    from scipy import ndimage
+    if xy.shape[0] < 1:
+        return None
+    clear = ndimage.distance_transform_edt(~occ & free) * res  # unknown counts as not free
+    ok = free & (clear >= body_radius)
+    labels, _ = ndimage.label(ok)
+    r, c, inside = _cells(np.asarray(start, float)[None, :], res, origin, occ.shape)
+    if not inside[0] or labels[r[0], c[0]] == 0:
+        return None
+    reach = labels == labels[r[0], c[0]]
+    near_reach = ndimage.binary_dilation(reach, iterations=int(math.ceil(body_radius / res)) + 1)
+    boundary = free & near_reach & ndimage.binary_dilation(~free, iterations=1)
+    if not np.any(boundary):
+        return None
+    path_mask = np.zeros(occ.shape, bool)
+    pr, pc, pin = _cells(xy, res, origin, occ.shape)
+    path_mask[pr[pin], pc[pin]] = True
+    d = ndimage.distance_transform_edt(~path_mask) * res
+    return round(float(np.mean(d[boundary] <= reach_m)), 4)
+
+
+def wall_following_metrics(truth, world_yaml, side, standoff, start, body_radius=0.43):
+    """The five wall-following keys (None where they cannot be computed)."""
+    out = {"wall_hold_fraction": None, "standoff_rms_m": None, "stuck_events": None, "island_orbits": None,
+           "perimeter_coverage": None}
+    if truth.shape[0] < 2:
+        return out
+    out["stuck_events"] = stuck_events(truth)
+    if not world_yaml:
+        return out
+    occ, free, res, origin = load_occupancy(world_yaml)
+    out["wall_hold_fraction"], out["standoff_rms_m"] = wall_hold(truth, occ, res, origin, side, standoff)
+    out["island_orbits"] = island_orbits(path_loops(truth[:, 1:3], occ, res, origin))
+    if start is not None:
+        out["perimeter_coverage"] = perimeter_coverage(truth[:, 1:3], start, occ, free, res, origin, body_radius)
+    return out
+
+
 class Metrics:
     def __init__(self):
         self.duration = float(rospy.get_param("~duration", 60.0))
@@ -209,6 +400,12 @@ class Metrics:
         self.hover_skip_s = float(rospy.get_param("~hover_skip_s", 2.0))
         self.push_skip_s = float(rospy.get_param("~push_skip_s", 8.0))
         self.push_radius_m = float(rospy.get_param("~push_radius_m", 0.2))
+        self.side = str(rospy.get_param("~side", "left"))
+        self.literal = bool(rospy.get_param("~literal", False))
+        self.standoff_m = float(rospy.get_param("~standoff_m", 1.2))
+        if self.side not in ("left", "right"):
+            rospy.logwarn("metrics: ~side '%s' is neither left nor right; using left", self.side)
+            self.side = "left"
         self.map_frame = rospy.get_param("~map_frame", "map")
         self.stall_timeout = float(rospy.get_param("~stall_timeout", 60.0))
         self.odom_frame = rospy.get_param("~odom_frame", "odom")
@@ -378,9 +575,11 @@ class Metrics:
             "loop_closed": None, "flow_velocity_rmse_mps": None, "flow_valid_fraction": None,
             "est_velocity_rmse_mps": None, "est_height_rmse_m": None, "position_drift_m": None,
             "drift_percent": None, "ate_rmse_m": None, "hover_rms_m": None, "push_recovery_s": None,
+            "wall_hold_fraction": None, "standoff_rms_m": None, "stuck_events": None, "island_orbits": None,
+            "perimeter_coverage": None,
         }
         extra = {"mode": self.mode, "state_source": self.state_source, "seed": self.seed,
-                 "world": self.world, "push_at": self.push_at if self.push_at >= 0 else None,
+                 "world": self.world, "side": self.side, "literal": self.literal, "push_at": self.push_at if self.push_at >= 0 else None,
                  "push_recovered": None,
                  "samples": {"ground_truth": int(truth.shape[0]), "estimate": int(est.shape[0]),
                              "clearance": int(clr.shape[0]), "flow_twist": int(flow.shape[0]),
@@ -391,6 +590,12 @@ class Metrics:
             truth, self.estimate_in_map(est), clr, flow, frames, valid,
             self.start_xy(truth) if truth.shape[0] else None, self.definitions())
         m.update(figures)
+        if self.mode == "wall_follow":
+            try:
+                m.update(wall_following_metrics(truth, self.world, self.side, self.standoff_m,
+                                                self.start_xy(truth) if truth.shape[0] else None, self.body_radius))
+            except Exception as e:  # noqa: BLE001 (a bad map must not lose the other metrics)
+                rospy.logerr("metrics: wall-following metrics failed: %s", e)
         for k in ("flow_velocity_rmse_mps", "est_velocity_rmse_mps", "est_height_rmse_m", "ate_rmse_m",
                   "hover_rms_m"):
             if m[k] is not None:

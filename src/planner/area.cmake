@@ -36,3 +36,8 @@ if(CATKIN_ENABLE_TESTING)
   # Short closed loop in the real simulator on ground truth (full loops: test/planner/run_loops.sh).
   add_rostest(test/planner/wall_follow_truth.test)
 endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # Wall-following metrics of scripts/metrics_node.py (pure numpy/scipy).
+  add_rostest(test/planner/wall_metrics.test)
+endif()
