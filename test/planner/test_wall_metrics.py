@@ -59,7 +59,7 @@ class WallMetrics(unittest.TestCase):
         hold_l, rms_l = mn.wall_hold(tr, occ, res, origin, "left", 1.2)
         self.assertEqual(hold_l, 0.0)   # the y = 6 wall is 4.8 m away on the left
         self.assertIsNone(rms_l)
-        xy2 = line((1.0, 2.0), (7.0, 2.0))  # 2.0 m from the wall: outside 1.2 +- 0.3
+        xy2 = line((2.5, 2.0), (5.5, 2.0))  # 2.0 m from the wall: outside 1.2 +- 0.3
         hold2, rms2 = mn.wall_hold(rows_from_path(xy2), occ, res, origin, "right", 1.2)
         self.assertEqual(hold2, 0.0)
         self.assertAlmostEqual(rms2, 0.8, delta=0.06)
