@@ -40,4 +40,6 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   # Wall-following metrics of scripts/metrics_node.py (pure numpy/scipy).
   add_rostest(test/planner/wall_metrics.test)
+  # Short flight in a real-floor world (lab_ring, 1.6 m corridor) on ground truth.
+  add_rostest(test/planner/wall_follow_floors.test)
 endif()

@@ -530,9 +530,6 @@ TEST(RealFloors, ChairLegClusterAvoided) {
     p += dt * v;
     yaw = r.yaw;
     for (const auto& l : legs) min_leg = std::min(min_leg, (p - l).norm() - 0.03);
-    if (std::getenv("CHAIR_TRACE") && k % 10 == 0)
-      std::printf("k %d p %.2f %.2f yaw %.2f %s front %.2f v %.2f %.2f width %.2f\n", k, p.x(), p.y(), yaw,
-                  toString(wf.debug().status_mode), wf.debug().front_clearance, v.x(), v.y(), wf.debug().passage_width);
   }
   EXPECT_GE(max_gaps, 2u);
   EXPECT_GE(min_leg, wf.params().body_radius + 0.02) << "touched a chair leg";
