@@ -1,7 +1,8 @@
 // Closed-loop test harness for the wall follower (tests and tuning only, not the product):
-// an occupancy grid world, a ray-cast 2D laser on its distance field, the identified
-// QuadrotorModel (src/model) and, ONLY here, a Table I state feedback with feed-forward from
-// the design model H3 (the controller area's job in the product) to close the loop.
+// an occupancy grid world (procedural or a map_server map) turned into the simulator's World,
+// the simulator's laser (simulator::LaserSimulator, MRPT ray tracing) and clearance, the
+// identified QuadrotorModel (src/model) and the product's Table I controller
+// (controller::OuterLoopController) close the loop: a change to any of them is tested here.
 #pragma once
 
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +19,9 @@
 #include <vector>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/controller/outer_loop_controller.h"
+#include "uav_indoor_nav/simulator/sensors.h"
+#include "uav_indoor_nav/simulator/world.h"
 #include "uav_indoor_nav/model/quadrotor_model.h"
 #include "uav_indoor_nav/planner/wall_follow.h"
 
@@ -31,6 +35,7 @@ struct Grid {
   cv::Mat occ;   // CV_8U, 1 = occupied
   cv::Mat dist;  // CV_32F, metres from the cell centre to the nearest occupied cell centre
   double sx = 0, sy = 0, syaw = 0;  // start pose
+  std::string yaml;                 // the map_server file it came from ("" = procedural)
   bool flip_for_right = false;      // start heading + pi when following the right wall
 
   Grid(double w, double h, double resolution) : res(resolution) {
@@ -85,8 +90,21 @@ inline Grid loadMapServer(const std::string& yaml_path) {
     g.sy = y["start_pose"][1].as<double>();
     g.syaw = y["start_pose"][2].as<double>();
   }
+  g.yaml = yaml_path;
   g.finish();
   return g;
+}
+
+/// The simulator's World of a grid: the map_server file itself if it came from one (unknown
+/// cells stop the laser there, as in the simulator), else the occupancy as cells.
+inline simulator::World toWorld(const Grid& g) {
+  if (!g.yaml.empty()) return simulator::World::load(g.yaml);
+  cv::Mat cells(g.occ.rows, g.occ.cols, CV_8U);
+  for (int r = 0; r < g.occ.rows; ++r)
+    for (int c = 0; c < g.occ.cols; ++c)
+      cells.at<unsigned char>(g.occ.rows - 1 - r, c) = static_cast<unsigned char>(
+          g.occ.at<unsigned char>(r, c) ? simulator::Cell::Occupied : simulator::Cell::Free);
+  return simulator::World(cells, g.res, g.ox, g.oy);
 }
 
 /// Procedural worlds (interior free space, 0.2 m walls).
@@ -126,38 +144,6 @@ inline Grid lRoom() {  // 12 x 12 m minus the 6 x 6 m north-east quarter
 }
 
 /// 1081-beam, 270 deg laser by sphere tracing on the distance field; out of range -> +inf.
-struct Laser {
-  int beams = 1081;
-  double fov = 1.5 * M_PI, rmin = 0.1, rmax = 30.0, sigma = 0.01;
-  std::mt19937 rng{7};
-  std::vector<float> ranges;
-  double angleMin() const { return -0.5 * fov; }
-  double inc() const { return fov / (beams - 1); }
-  void scan(const Grid& g, double x, double y, double yaw) {
-    ranges.assign(beams, std::numeric_limits<float>::infinity());
-    std::normal_distribution<double> n(0.0, sigma);
-    for (int i = 0; i < beams; ++i) {
-      const double a = yaw + angleMin() + i * inc(), ca = std::cos(a), sa = std::sin(a);
-      double t = 0.0;
-      while (t < rmax) {
-        const double d = g.clearance(x + t * ca, y + t * sa);
-        if (d <= 1e-3) {
-          // refine back to the cell edge
-          double lo = std::max(0.0, t - g.res), hi = t;
-          for (int k = 0; k < 6; ++k) {
-            const double m = 0.5 * (lo + hi);
-            (g.clearance(x + m * ca, y + m * sa) <= 1e-3 ? hi : lo) = m;
-          }
-          const double r = hi + (sigma > 0 ? n(rng) : 0.0);
-          if (r >= rmin && r < rmax) ranges[i] = static_cast<float>(r);
-          break;
-        }
-        t += std::max(d, 0.5 * g.res);
-      }
-    }
-  }
-};
-
 struct Result {
   bool loop_closed = false;
   int collisions = 0;
@@ -182,14 +168,17 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
   const double yaw0_ned = frames::yawEnuToNed(syaw);
   m.reset(frames::enuToNed(Eigen::Vector3d(g.sx, g.sy, wp.height)), yaw0_ned);
   WallFollower planner(wp);
-  Laser laser;
+  const simulator::World world = toWorld(g);
+  simulator::LaserConfig lc;
+  lc.seed = 7;
+  simulator::LaserSimulator laser(world, lc);
+  std::vector<float> ranges;
+  controller::OuterLoopController ctl;  // Table I + feed-forward, as in the product
   Result res;
   PlannerReference ref;
   ref.position = Eigen::Vector3d(g.sx, g.sy, wp.height);
   ref.yaw = syaw;
   model::StickInput u;
-  const double h3_gain = designH3(mp).num[0], h3_pole = mp.h2_pole;
-  const double F1 = -0.3059, F2 = -0.4614, F3 = -0.0509, F4 = 0.0749, F5 = -0.4943;
   bool far = false, in_contact = false;
   Eigen::Vector2d last(g.sx, g.sy), prev_ref = ref.position.head<2>();
   Eigen::Vector2d prev_vref = Eigen::Vector2d::Zero();
@@ -202,21 +191,21 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
     const Eigen::Vector3d p = frames::nedToEnu(m.positionNed()), v = frames::nedToEnu(m.velocityNed());
     const double yaw = frames::yawNedToEnu(m.yaw());
     if (k % 25 == 0) {  // 40 Hz scan -> reference
-      laser.scan(g, p.x(), p.y(), yaw);
+      laser.scan(simulator::Pose2D{p.x(), p.y(), yaw}, ranges);
       ScanView sv;
-      sv.ranges = laser.ranges.data();
-      sv.count = laser.ranges.size();
+      sv.ranges = ranges.data();
+      sv.count = ranges.size();
       sv.angle_min = laser.angleMin();
-      sv.angle_increment = laser.inc();
+      sv.angle_increment = laser.angleIncrement();
       sv.angle_max = sv.angle_min + (sv.count - 1) * sv.angle_increment;
-      sv.range_min = laser.rmin;
-      sv.range_max = laser.rmax;
+      sv.range_min = lc.range_min;
+      sv.range_max = lc.range_max;
       PlannerState st{p, v, yaw};
       ref = planner.update(t, sv, st);
       if (trace && k % 250 == 0) {
         const auto& d = planner.debug();
         std::printf("t %6.2f p (%6.2f %6.2f) yaw %6.2f yref %6.2f clr %.2f %s vreq (%5.2f %5.2f) v (%5.2f %5.2f) "
-                    "width %.2f front %.2f side %d gaps %zu\n", t, p.x(), p.y(), yaw, ref.yaw, g.clearance(p.x(), p.y()),
+                    "width %.2f front %.2f side %d gaps %zu\n", t, p.x(), p.y(), yaw, ref.yaw, world.clearance(p.x(), p.y()),
                     toString(d.status_mode), d.velocity_requested.x(), d.velocity_requested.y(), d.velocity_body.x(),
                     d.velocity_body.y(), d.passage_width, d.front_clearance, d.side_line.valid ? 1 : 0, d.gaps_closed);
       }
@@ -235,26 +224,22 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
         last_turn_sign = sgn;
       }
     }
-    if (k % 20 == 0) {  // 50 Hz controller on the NED/heading axes
-      const Eigen::Vector3d pn = m.positionNed(), vn = m.velocityNed();
-      const Eigen::Vector3d prn = frames::enuToNed(ref.position), vrn = frames::enuToNed(ref.velocity),
-                            arn = frames::enuToNed(ref.acceleration);
-      const double psi = m.yaw();
-      const Eigen::Vector2d fwd(std::cos(psi), std::sin(psi)), right(-std::sin(psi), std::cos(psi));
-      const Eigen::Vector2d ep = (pn - prn).head<2>(), ev = (vn - vrn).head<2>();
-      auto ff = [&](const Eigen::Vector2d& axis) {
-        return (axis.dot(arn.head<2>()) + h3_pole * axis.dot(vrn.head<2>())) / h3_gain;
-      };
-      u.lon = F1 * fwd.dot(ep) + F2 * fwd.dot(ev) + ff(fwd);
-      u.lat = F1 * right.dot(ep) + F2 * right.dot(ev) + ff(right);
-      const double h = -pn.z(), hd = -vn.z();
-      u.col = F3 * (h - ref.position.z()) + F4 * hd;
-      const double psi_r = frames::yawEnuToNed(ref.yaw);
-      u.ped = F5 * frames::wrapAngle(psi - psi_r) + (-ref.yaw_rate) / mp.h4_gain;
+    if (k % 20 == 0) {  // 50 Hz controller (the product's, ENU in, sticks out)
+      controller::VehicleState vs;
+      vs.position = p;
+      vs.velocity = v;
+      vs.yaw = yaw;
+      controller::ReferenceState rs;
+      rs.position = ref.position;
+      rs.velocity = ref.velocity;
+      rs.acceleration = ref.acceleration;
+      rs.yaw = ref.yaw;
+      rs.yaw_rate = ref.yaw_rate;
+      u = ctl.compute(vs, rs).u;
     }
     m.step(u);
     if (k % 10 == 0) {  // metrics at 100 Hz
-      const double c = g.clearance(p.x(), p.y());
+      const double c = world.clearance(p.x(), p.y());
       res.min_clearance = std::min(res.min_clearance, c);
       const bool contact = c < 0.43;
       if (contact && !in_contact) ++res.collisions;
