@@ -11,6 +11,7 @@
        doc="floor: on the floor, disarmed; the flight manager arms, takes off, flies the mission and lands before duration. air: hovering at 1.5 m in mission from t = 0 (the earlier flights)"/>
   <arg name="faults" default="" doc="YAML of scripted sensor faults (docs/flight.md); empty: none"/>
   <arg name="takeoff_at" default="1.0" doc="start:=floor: arm and take off at this sim time [s]"/>
+  <arg name="literal" default="false" doc="the planner's literal paper law (no real-floor rules)"/>
   <arg name="state_source" default="estimate"
        doc="what the planner and controller are fed: estimate (odom) | truth (ground_truth/odom)"/>
   <arg name="duration" default="300" doc="flight length [sim s]; the launch exits after it"/>
@@ -106,6 +107,7 @@
       <arg name="state" value="$(arg state_topic)"/>
       <arg name="mode" value="$(arg mode)"/>
       <arg name="side" value="$(arg side)"/>
+      <arg name="literal" value="$(arg literal)"/>
     </include>
   </group>
 
@@ -143,6 +145,8 @@
     <param name="faults" value="$(arg faults)"/>
     <param name="flight_height" value="1.5"/>
     <param name="ground_height" value="0.1"/>
+    <param name="side" value="$(arg side)"/>
+    <param name="literal" value="$(arg literal)"/>
   </node>
 
   <!-- Absolute names: the bag stores topic names as given, and replay.launch plays /name.

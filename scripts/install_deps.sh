@@ -22,7 +22,7 @@ PKGS=(
   # headless rendering (EGL on Mesa's software renderer)
   libegl1 libgl1-mesa-dri
   # plots, rviz under Xvfb, screenshots
-  python3-numpy python3-yaml python3-matplotlib python3-pil rviz xvfb xauth imagemagick
+  python3-numpy python3-scipy python3-yaml python3-matplotlib python3-pil rviz xvfb xauth imagemagick
   # network namespaces for the two-machine test (ip netns), scripts/check_network.sh
   iproute2
   # MAVLink bridge: a virtual environment for pymavlink (mavgen), see install_venv below
