@@ -10,19 +10,17 @@ add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
   camera_calibration_parsers cv_bridge diagnostic_msgs diagnostic_updater dynamic_reconfigure
-  geometry_msgs image_transport message_generation nav_msgs nodelet pcl_conversions pluginlib
-  rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_geometry_msgs
+  geometry_msgs message_generation nav_msgs nodelet pluginlib
+  rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen
   tf2_ros topic_tools visualization_msgs)
 find_package(Eigen3 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d features2d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
 find_package(PCL REQUIRED COMPONENTS common sample_consensus)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(mrpt-maps REQUIRED)
 find_package(mrpt-opengl REQUIRED)
 find_package(mrpt-obs REQUIRED)
-find_package(mrpt-slam REQUIRED)
-find_package(mrpt-ros1bridge REQUIRED)
 
 add_message_files(FILES ControlInput.msg FlightState.msg FlowStatus.msg LaserOdomStatus.msg Reference.msg)
 add_service_files(FILES FlightCommand.srv)
@@ -33,8 +31,8 @@ generate_dynamic_reconfigure_options(cfg/Controller.cfg cfg/Estimator.cfg cfg/Fl
 
 catkin_package(CATKIN_DEPENDS
   camera_calibration_parsers cv_bridge diagnostic_msgs diagnostic_updater dynamic_reconfigure
-  geometry_msgs image_transport message_runtime nav_msgs nodelet pcl_conversions pluginlib
-  rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_geometry_msgs
+  geometry_msgs message_runtime nav_msgs nodelet pluginlib
+  rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen
   tf2_ros topic_tools visualization_msgs)
 
 include_directories(include ${catkin_INCLUDE_DIRS})

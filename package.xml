@@ -33,11 +33,8 @@
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_eigen</depend>
-  <depend>tf2_geometry_msgs</depend>
   <depend>cv_bridge</depend>
-  <depend>image_transport</depend>
   <depend>camera_calibration_parsers</depend>
-  <depend>pcl_conversions</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>rosbag</depend>
   <depend>topic_tools</depend>
@@ -51,6 +48,7 @@
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>rviz</exec_depend>

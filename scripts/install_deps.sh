@@ -9,16 +9,16 @@ PKGS=(
   # ROS 1 (Debian's own packaging)
   ros-core-dev ros-message-generation ros-message-runtime rosbash rosout
   libroscpp-dev librosconsole-dev libnodeletlib-dev libnodelet-dev libnodeletlib-tools
-  pluginlib-dev libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev libtf2-msgs-dev
+  pluginlib-dev libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-msgs-dev
   librosbag-dev librosbag-storage-dev libtopic-tools-dev python3-rosbag librostest-dev python3-rostest python3-rosunit
   python3-roslaunch python3-rospy python3-rostopic python3-rosnode python3-rosparam python3-rosservice
   python3-rosgraph-msgs libros-rosgraph-msgs-dev libstd-msgs-dev libstd-srvs-dev python3-std-srvs
   libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libvisualization-msgs-dev libdiagnostic-msgs-dev
   libdiagnostic-updater-dev libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
-  libcv-bridge-dev libimage-transport-dev libcamera-calibration-parsers-dev libpcl-conversions-dev
+  libcv-bridge-dev libcamera-calibration-parsers-dev
   libmessage-filters-dev python3-tf2-ros python3-sensor-msgs python3-nav-msgs python3-geometry-msgs python3-diagnostic-msgs python3-tf2-msgs
   # algorithm libraries
-  libeigen3-dev libyaml-cpp-dev libopencv-dev libpcl-dev libceres-dev libmrpt-dev libmrpt-ros1bridge-dev
+  libeigen3-dev libyaml-cpp-dev libopencv-dev libpcl-dev libceres-dev libmrpt-dev
   # headless rendering (EGL on Mesa's software renderer)
   libegl1 libgl1-mesa-dri
   # plots, rviz under Xvfb, screenshots
