@@ -1,4 +1,5 @@
 #include "uav_indoor_nav/model/vehicle.h"
+#include "uav_indoor_nav/common/yaml_file.h"
 
 #include <cmath>
 #include <fstream>
@@ -11,16 +12,7 @@ namespace model {
 
 VehicleParams readVehicle(const std::string& path) {
   auto fail = [&](const std::string& what) -> void { throw std::runtime_error("vehicle " + path + ": " + what); };
-  if (!std::ifstream(path).good()) fail("cannot be opened (missing or unreadable)");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    std::string m = e.what();
-    for (char& c : m)
-      if (c == '\n') c = ' ';
-    fail("is not valid YAML (" + m + ")");
-  }
+  YAML::Node root = loadYamlFile(path, fail);
   if (!root.IsMap()) fail("must be a map of keys");
   VehicleParams v;
   auto num = [&](const char* key, double& out, double lo, double hi) {

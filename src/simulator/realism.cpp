@@ -1,4 +1,5 @@
 #include "uav_indoor_nav/simulator/realism.h"
+#include "uav_indoor_nav/common/yaml_file.h"
 
 #include <cmath>
 #include <fstream>
@@ -52,16 +53,7 @@ struct Reader {
 
 RealismConfig readRealism(const std::string& path) {
   Reader r{path};
-  if (!std::ifstream(path).good()) r.fail("cannot be opened (missing or unreadable)");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    std::string m = e.what();
-    for (char& c : m)
-      if (c == '\n') c = ' ';
-    r.fail("is not valid YAML (" + m + ")");
-  }
+  YAML::Node root = loadYamlFile(path, [&](const std::string& w) { r.fail(w); });
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) r.fail("must be a map of sections");
   static const char* known[] = {"profile", "timing", "ahrs", "camera", "laser", "baro", "calibration", "draft"};

@@ -1,4 +1,5 @@
 #include "uav_indoor_nav/simulator/sensors.h"
+#include "uav_indoor_nav/common/yaml_file.h"
 
 #include <cmath>
 #include <fstream>
@@ -202,16 +203,7 @@ CameraIntrinsics readCameraIntrinsics(const std::string& path) {
   auto fail = [&](const std::string& what) -> void {
     throw std::runtime_error("camera intrinsics " + path + ": " + what);
   };
-  if (!std::ifstream(path).good()) fail("cannot be opened (missing or unreadable)");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    std::string m = e.what();
-    for (char& c : m)
-      if (c == '\n') c = ' ';
-    fail("is not valid YAML (" + m + ")");
-  }
+  YAML::Node root = loadYamlFile(path, fail);
   CameraIntrinsics K;
   try {
     if (!root["image_width"] || !root["image_height"]) fail("missing image_width / image_height");

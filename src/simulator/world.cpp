@@ -1,4 +1,5 @@
 #include "uav_indoor_nav/simulator/world.h"
+#include "uav_indoor_nav/common/yaml_file.h"
 
 #include <cmath>
 #include <fstream>
@@ -107,16 +108,7 @@ cv::Mat classifyCells(const cv::Mat& img, const std::string& mode, bool negate, 
 
 World World::load(const std::string& yaml_path, const std::string& floor_texture_override) {
   const std::string& f = yaml_path;
-  if (!fileReadable(f)) fail(f, "cannot be opened (missing or unreadable)");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(f);
-  } catch (const YAML::Exception& e) {
-    std::string msg = e.what();
-    for (char& c : msg)
-      if (c == '\n') c = ' ';
-    fail(f, "is not valid YAML (" + msg + ")");
-  }
+  YAML::Node root = loadYamlFile(f, [&](const std::string& w) { fail(f, w); });
   if (!root.IsMap()) fail(f, "is not a YAML map of keys");
 
   const std::string image_rel = scalar<std::string>(root, "image", f);
