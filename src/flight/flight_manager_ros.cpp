@@ -104,6 +104,7 @@ FlightManagerRos::FlightManagerRos(ros::NodeHandle nh, ros::NodeHandle pnh, cons
   planner_sub_ = nh_.subscribe("planner/reference", 10, &FlightManagerRos::onPlannerReference, this, nodelay);
   controller_sub_ = nh_.subscribe("controller/input", 10, &FlightManagerRos::onController, this, nodelay);
   manual_sub_ = nh_.subscribe("manual/input", 10, &FlightManagerRos::onManual, this, nodelay);
+  failsafe_sub_ = nh_.subscribe("failsafe/request", 10, &FlightManagerRos::onFailsafeRequest, this, nodelay);
   command_srv_ = nh_.advertiseService("flight/command", &FlightManagerRos::onCommand, this);
   for (Command c : {Command::kArm, Command::kTakeoff, Command::kMissionStart, Command::kMissionStop, Command::kLand,
                     Command::kDisarm}) {
@@ -233,6 +234,19 @@ void FlightManagerRos::onController(const ControlInput::ConstPtr& m) {
     health_.control(now, false);
   }
   publishSticks(u, m->header.stamp, m->header.frame_id);
+}
+
+void FlightManagerRos::onFailsafeRequest(const std_msgs::String::ConstPtr& m) {
+  if (m->data.empty()) {
+    NODELET_WARN("flight: failsafe/request with no reason ignored");
+    return;
+  }
+  std::lock_guard<std::mutex> l(mutex_);
+  const double now = ros::Time::now().toSec();
+  if (machine_.failsafe(FailsafeAction::kLand, m->data, now))
+    NODELET_WARN("flight: %s -> %s (%s)", toString(FailsafeAction::kLand), toString(machine_.mode()), machine_.reason().c_str());
+  else
+    NODELET_WARN("flight: failsafe/request '%s' changes nothing in state %s", m->data.c_str(), toString(machine_.mode()));
 }
 
 void FlightManagerRos::onManual(const ControlInput::ConstPtr& m) {

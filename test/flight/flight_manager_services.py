@@ -9,6 +9,7 @@ import threading
 import time
 import unittest
 
+from std_msgs.msg import String
 import rospy
 import rostest
 from nav_msgs.msg import Odometry
@@ -29,6 +30,7 @@ class FlightManagerServices(unittest.TestCase):
         self.pub_baro = rospy.Publisher("baro/pressure", FluidPressure, queue_size=10)
         self.pub_ctrl = rospy.Publisher("controller/input", ControlInput, queue_size=10)
         self.pub_manual = rospy.Publisher("manual/input", ControlInput, queue_size=10)
+        self.pub_failsafe = rospy.Publisher("failsafe/request", String, queue_size=10)
         self.stop = False
         self.feeder = threading.Thread(target=self.feed)
         self.feeder.start()
@@ -133,6 +135,21 @@ class FlightManagerServices(unittest.TestCase):
         self.assertEqual(s.state_name, "disarmed")
         self.assertEqual(s.reason, "disarmed on request")
         self.refused(self.trigger["disarm"](), "already disarmed")
+        # A failsafe request (the MAVLink bridge's lost autopilot link) while armed on the
+        # ground disarms with its reason; one without a reason changes nothing.
+        r = self.trigger["arm"]()
+        self.assertTrue(r.success, r.message)
+        time.sleep(0.3)
+        while not self.pub_failsafe.get_num_connections():
+            time.sleep(0.05)
+        self.pub_failsafe.publish(String(data=""))
+        time.sleep(0.3)
+        self.assertEqual(self.state().state_name, "armed")
+        self.pub_failsafe.publish(String(data="mavlink: autopilot heartbeat lost (1.05 s, limit 1.00 s)"))
+        time.sleep(0.3)
+        s = self.state()
+        self.assertEqual(s.state_name, "disarmed")
+        self.assertIn("failsafe: mavlink: autopilot heartbeat lost", s.reason)
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@
 #include <sensor_msgs/FluidPressure.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/LaserScan.h>
+#include <std_msgs/String.h>
 #include <std_srvs/Trigger.h>
 
 #include "uav_indoor_nav/ControlInput.h"
@@ -48,6 +49,8 @@ class FlightManagerRos {
   void onPlannerReference(const Reference::ConstPtr& m);
   void onController(const ControlInput::ConstPtr& m);
   void onManual(const ControlInput::ConstPtr& m);
+  /// failsafe/request (std_msgs/String, e.g. from the MAVLink bridge on a lost autopilot link): land.
+  void onFailsafeRequest(const std_msgs::String::ConstPtr& m);
   void onClock(const rosgraph_msgs::Clock::ConstPtr& m);
   void onTimer(const ros::TimerEvent&);
   bool onCommand(FlightCommand::Request& req, FlightCommand::Response& res);
@@ -90,7 +93,7 @@ class FlightManagerRos {
 
   ros::Publisher reference_pub_, control_pub_, state_pub_, diag_pub_;
   ros::Subscriber state_sub_, estimate_sub_, imu_sub_, baro_sub_, flow_sub_, scan_sub_, planner_sub_,
-      controller_sub_, manual_sub_, clock_sub_;
+      controller_sub_, manual_sub_, clock_sub_, failsafe_sub_;
   ros::ServiceServer command_srv_;
   std::vector<ros::ServiceServer> trigger_srvs_;
   ros::Timer timer_;
