@@ -298,7 +298,9 @@ TEST(FlowImuDelay, BeyondTheBoundEveryFrameTimesOut) {
         EXPECT_LE(ms, 20.0 + 1e-6) << c.name << ": " << s.message;
       }
     }
-    if (c.imu_delay_s > 0.3) EXPECT_EQ(processed, 0) << c.name;
+    if (c.imu_delay_s > 0.3) {
+      EXPECT_EQ(processed, 0) << c.name;
+    }
     std::printf("%s: %zu frames, all reported timed out, %d of them with attitude extrapolated "
                 "within the 20 ms limit\n", c.name, frames.size(), processed);
   }
