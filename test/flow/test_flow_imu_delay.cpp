@@ -278,7 +278,10 @@ TEST(FlowImuDelay, WithinTheBoundNoFrameIsLost) {
 }
 
 TEST(FlowImuDelay, BeyondTheBoundEveryFrameTimesOut) {
-  for (const Case& c : {Case{"imu 150 ms late", 0.150, 1, 0.030},
+  // Beyond the bound: a frame times out once an image imu_wait_s (0.1 s) newer has arrived, i.e.
+  // at the earliest 0.1 s + one frame (33 ms) + the camera delay (30 ms) after its stamp, so an
+  // IMU 150 ms late still covers most frames in time; 250 ms is past that for every frame.
+  for (const Case& c : {Case{"imu 250 ms late", 0.250, 1, 0.030},
                         Case{"imu 400 ms late", 0.400, 1, 0.030}}) {
     const Outcome o = driver->run(c, 1.5);
     ASSERT_EQ(o.status.size(), o.stamps.size()) << c.name << ": a frame got no flow/status";
