@@ -31,7 +31,8 @@ from uav_indoor_nav.msg import ControlInput  # noqa: E402
 
 BOOT_AGO_S = 1234.5
 IMU_PERIOD_MS = 10
-HEARTBEAT_TIMEOUT_S = 1.0  # the .test's heartbeat_timeout_s
+HEARTBEAT_TIMEOUT_S = 2.5  # the .test's heartbeat_timeout_s: 2.5 periods of a 1 Hz heartbeat (at 1.0 s one late or
+                           # corrupted heartbeat already counted as a lost link)
 
 
 def motion(t):
@@ -371,9 +372,10 @@ class UdpTest(unittest.TestCase):
         # Heartbeat stops: link lost and a failsafe request within the limit.
         ap.heartbeat = False
         last = ap.last_heartbeat_wall
-        wait_for(lambda: bridge.failsafe, HEARTBEAT_TIMEOUT_S + 2.0, "failsafe/request")
+        wait_for(lambda: any(w > last for w, _ in list(bridge.failsafe)), HEARTBEAT_TIMEOUT_S + 2.0,
+                 "failsafe/request")
         with bridge.lock:
-            t_fs, req = bridge.failsafe[0]
+            t_fs, req = next((w, m) for w, m in bridge.failsafe if w > last)
             lost = [w for w, m in bridge.link_ok if not m.data]
         delay = t_fs - last
         rospy.loginfo("mavlink peer: heartbeat lost reported %.3f s after the last one (limit %.1f s): %s",
