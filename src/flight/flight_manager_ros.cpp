@@ -20,6 +20,12 @@ FlightConfig readFlightConfig(ros::NodeHandle& pnh) {
   pnh.param("min_flight_height_m", c.min_flight_height_m, c.min_flight_height_m);
   pnh.param("max_flight_height_m", c.max_flight_height_m, c.max_flight_height_m);
   pnh.param("climb_speed_mps", c.climb_speed_mps, c.climb_speed_mps);
+  pnh.param("climb_accel_time_s", c.climb_accel_time_s, c.climb_accel_time_s);
+  pnh.param("climb_approach_time_s", c.climb_approach_time_s, c.climb_approach_time_s);
+  pnh.param("spoolup_min_s", c.spoolup_min_s, c.spoolup_min_s);
+  pnh.param("spoolup_max_s", c.spoolup_max_s, c.spoolup_max_s);
+  pnh.param("spoolup_still_mps", c.spoolup_still_mps, c.spoolup_still_mps);
+  pnh.param("spoolup_col", c.spoolup_col, c.spoolup_col);
   pnh.param("takeoff_tolerance_m", c.takeoff_tolerance_m, c.takeoff_tolerance_m);
   pnh.param("land_speed_mps", c.land_speed_mps, c.land_speed_mps);
   pnh.param("land_slow_speed_mps", c.land_slow_speed_mps, c.land_slow_speed_mps);

@@ -66,6 +66,13 @@ std::string FlightConfig::validate() const {
   if (!(flight_height_m >= min_flight_height_m && flight_height_m <= max_flight_height_m))
     return bad("flight_height_m", flight_height_m, "[min_flight_height_m, max_flight_height_m]");
   if (!(pos(climb_speed_mps) && climb_speed_mps <= 3.0)) return bad("climb_speed_mps", climb_speed_mps, "(0, 3]");
+  if (!(pos(climb_accel_time_s) && climb_accel_time_s <= 10.0)) return bad("climb_accel_time_s", climb_accel_time_s, "(0, 10]");
+  if (!(pos(climb_approach_time_s) && climb_approach_time_s <= 10.0))
+    return bad("climb_approach_time_s", climb_approach_time_s, "(0, 10]");
+  if (!(spoolup_min_s >= 0.0 && spoolup_min_s <= 10.0)) return bad("spoolup_min_s", spoolup_min_s, "[0, 10]");
+  if (!(spoolup_max_s >= spoolup_min_s && spoolup_max_s <= 20.0)) return bad("spoolup_max_s", spoolup_max_s, "[spoolup_min_s, 20]");
+  if (!(pos(spoolup_still_mps) && spoolup_still_mps <= 1.0)) return bad("spoolup_still_mps", spoolup_still_mps, "(0, 1]");
+  if (!(spoolup_col > -1.0 && spoolup_col < 0.0)) return bad("spoolup_col", spoolup_col, "(-1, 0)");
   if (!(pos(takeoff_tolerance_m) && takeoff_tolerance_m <= 1.0)) return bad("takeoff_tolerance_m", takeoff_tolerance_m, "(0, 1]");
   if (!(pos(land_speed_mps) && land_speed_mps <= 2.0)) return bad("land_speed_mps", land_speed_mps, "(0, 2]");
   if (!(pos(land_slow_speed_mps) && land_slow_speed_mps <= land_speed_mps))
@@ -145,11 +152,13 @@ Decision FlightStateMachine::request(Command c, double now, double stamp, double
         return refuse(s.str());
       }
       if (!have_estimate_) return refuse("takeoff refused: no finite estimate");
-      takeoff_t0_ = now;
+      // Spool-up first: the rotors turn with the vehicle held on the floor, so that the height
+      // estimate takes the barometer's ground effect in before the climb starts from it.
+      spooling_ = true;
+      spool_t0_ = takeoff_t0_ = now;
       takeoff_z0_ = last_.position.z();
       takeoff_target_ = target;
-      // Quintic s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 peaks at 1.875 (dz / T).
-      takeoff_duration_ = std::max(1.0, 1.875 * std::fabs(target - takeoff_z0_) / cfg_.climb_speed_mps);
+      takeoff_duration_ = 1.0;
       hold_ = controller::ReferenceState::holdAt(last_);
       hold_.position.z() = target;
       std::ostringstream s;
@@ -203,6 +212,47 @@ void FlightStateMachine::holdHere(double now) {
   }
 }
 
+void FlightStateMachine::startClimb(double now) {
+  spooling_ = false;
+  takeoff_t0_ = now;
+  takeoff_z0_ = last_.position.z();
+  // Smooth start (smoothstep speed over climb_accel_time_s), cruise, then an exponential approach
+  // with time constant climb_approach_time_s that joins the cruise speed: the approach is slow
+  // next to the heave loop, so a vehicle off its design model does not overshoot the target
+  // (a rest-to-rest polynomial does: 0.25 m on airframe_a at 0.4 m/s). Short climbs are slower.
+  const double dz = std::fabs(takeoff_target_ - takeoff_z0_), ta = cfg_.climb_accel_time_s, tau = cfg_.climb_approach_time_s;
+  climb_v_ = std::min(cfg_.climb_speed_mps, dz / (0.5 * ta + tau));
+  climb_d_ = climb_v_ * tau;
+  climb_cruise_s_ = climb_v_ > 0.0 ? std::max(0.0, (dz - 0.5 * climb_v_ * ta - climb_d_) / climb_v_) : 0.0;
+  // Over when the reference is within 1 cm of the target.
+  takeoff_duration_ = ta + climb_cruise_s_ + (climb_d_ > 0.01 ? tau * std::log(climb_d_ / 0.01) : 0.0);
+}
+
+void FlightStateMachine::climbProfile(double t, double* z, double* v, double* a) const {
+  const double sg = takeoff_target_ >= takeoff_z0_ ? 1.0 : -1.0, ta = cfg_.climb_accel_time_s,
+               tau = cfg_.climb_approach_time_s;
+  double s = 0.0, ds = 0.0, dds = 0.0;  // distance climbed, its rates
+  t = std::max(0.0, t);
+  if (t < ta) {
+    const double x = t / ta;
+    s = climb_v_ * ta * (x * x * x - 0.5 * x * x * x * x);
+    ds = climb_v_ * (3.0 * x * x - 2.0 * x * x * x);
+    dds = climb_v_ * (6.0 * x - 6.0 * x * x) / ta;
+  } else if (t < ta + climb_cruise_s_) {
+    s = 0.5 * climb_v_ * ta + climb_v_ * (t - ta);
+    ds = climb_v_;
+  } else {
+    const double dz = std::fabs(takeoff_target_ - takeoff_z0_);
+    const double e = std::exp(-(t - ta - climb_cruise_s_) / tau);
+    s = dz - climb_d_ * e;
+    ds = climb_d_ / tau * e;
+    dds = -climb_d_ / (tau * tau) * e;
+  }
+  *z = takeoff_z0_ + sg * s;
+  *v = sg * ds;
+  *a = sg * dds;
+}
+
 void FlightStateMachine::startLanding(const std::string& reason, double now, bool open_loop, bool vertical_open_loop) {
   holdHere(now);
   land_t0_ = now;
@@ -225,6 +275,7 @@ void FlightStateMachine::startLanding(const std::string& reason, double now, boo
   open_loop_end_ = now + h / cfg_.open_loop_descent_speed_mps + cfg_.open_loop_margin_s;
   touchdown_since_ = -1.0;
   mission_paused_ = false;
+  spooling_ = false;
   enter(FlightMode::kLanding, reason, now);
 }
 
@@ -305,6 +356,12 @@ void FlightStateMachine::update(double now, const controller::VehicleState& s, b
   }
   switch (mode_) {
     case FlightMode::kTakingOff:
+      if (spooling_) {
+        const double t = now - spool_t0_;
+        if ((t >= cfg_.spoolup_min_s && std::fabs(last_.velocity.z()) < cfg_.spoolup_still_mps) || t >= cfg_.spoolup_max_s)
+          startClimb(now);
+        break;
+      }
       if (now - takeoff_t0_ >= takeoff_duration_ && std::fabs(last_.position.z() - takeoff_target_) < cfg_.takeoff_tolerance_m)
         enter(FlightMode::kHovering, "take-off complete", now);
       break;
@@ -341,17 +398,14 @@ void FlightStateMachine::tick(double now) {
 controller::ReferenceState FlightStateMachine::reference(double now, const controller::ReferenceState* planner) const {
   controller::ReferenceState r = hold_;
   switch (mode_) {
-    case FlightMode::kTakingOff: {
-      const double tau = std::min(1.0, std::max(0.0, (now - takeoff_t0_) / takeoff_duration_));
-      const double dz = takeoff_target_ - takeoff_z0_, T = takeoff_duration_;
-      const double s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-      const double ds = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau);
-      const double dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau);
-      r.position.z() = takeoff_z0_ + dz * s;
-      r.velocity.z() = dz * ds / T;
-      r.acceleration.z() = dz * dds / (T * T);
+    case FlightMode::kTakingOff:
+      if (spooling_) {
+        // Held on the floor (open-loop sticks): the reference holds the estimate.
+        if (have_estimate_) r.position.z() = last_.position.z();
+        break;
+      }
+      climbProfile(now - takeoff_t0_, &r.position.z(), &r.velocity.z(), &r.acceleration.z());
       break;
-    }
     case FlightMode::kMission:
       if (planner) r = *planner;
       break;
@@ -376,6 +430,7 @@ StickSource FlightStateMachine::stickSource(bool manual_active) const {
   if (manual_active) return StickSource::kManual;
   if (mode_ == FlightMode::kArmed || mode_ == FlightMode::kLanded) return StickSource::kIdle;
   if (mode_ == FlightMode::kLanding && open_loop_) return StickSource::kOpenLoop;
+  if (mode_ == FlightMode::kTakingOff && spooling_) return StickSource::kOpenLoop;
   return StickSource::kController;
 }
 
@@ -385,6 +440,7 @@ model::StickInput FlightStateMachine::sticks(const model::StickInput& controller
     case StickSource::kIdle: return idleSticks();
     case StickSource::kManual: return *manual;
     case StickSource::kOpenLoop: {
+      if (mode_ == FlightMode::kTakingOff) return model::StickInput{0.0, 0.0, cfg_.spoolup_col, 0.0};  // spool-up
       const bool braking = std::isfinite(now) && now - land_t0_ < cfg_.open_loop_brake_s;
       return model::StickInput{braking ? brake_lat_ : 0.0, braking ? brake_lon_ : 0.0, cfg_.open_loop_descent_col, 0.0};
     }

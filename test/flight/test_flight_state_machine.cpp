@@ -56,7 +56,7 @@ double flyTakeoff(FlightStateMachine& m, double t) {
   for (int i = 0; i < 5000 && m.mode() == FlightMode::kTakingOff; ++i) {
     t += 0.02;
     const auto r = m.reference(t, nullptr);
-    m.update(t, at(r.position.z(), r.velocity.z()), true);
+    m.update(t, at(r.position.z(), r.velocity.z()), true);  // (still on the floor while spooling up)
   }
   return t;
 }
@@ -74,18 +74,35 @@ TEST(FlightStateMachine, WholeFlight) {
   EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, nullptr).col, -1.0);  // armed, idle
   ASSERT_TRUE(m.request(Command::kTakeoff, 2.0, 2.0).accepted);
   EXPECT_EQ(m.mode(), FlightMode::kTakingOff);
+  // Spool-up: rotors turning, held on the floor (open loop), until the estimate is still.
+  EXPECT_EQ(m.stickSource(false), StickSource::kOpenLoop);
+  EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, nullptr).col, m.config().spoolup_col);
+  EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, nullptr).lat, 0.0);
+  m.update(2.5, at(-0.2, -0.3), true);  // the estimate sinks (ground effect): no climb yet
+  EXPECT_TRUE(m.spoolingUp());
+  EXPECT_NEAR(m.reference(2.5, nullptr).position.z(), -0.2, 1e-9);  // holds the estimate
+  m.update(3.5, at(-0.2, 0.01), true);  // still, after spoolup_min_s: the climb starts from it
+  EXPECT_FALSE(m.spoolingUp());
   EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, nullptr).col, 0.5);  // the controller flies
-  // The climb reference is smooth: starts at rest, monotonic, ends at rest at the target.
-  double prev = m.reference(2.0, nullptr).position.z();
-  EXPECT_NEAR(prev, 0.0, 1e-9);
-  EXPECT_NEAR(m.reference(2.0, nullptr).velocity.z(), 0.0, 1e-9);
-  for (double t = 2.1; t < 12.0; t += 0.1) {
-    const double z = m.reference(t, nullptr).position.z();
-    EXPECT_GE(z, prev - 1e-12);
-    EXPECT_LE(m.reference(t, nullptr).velocity.z(), m.config().climb_speed_mps + 1e-9);
-    prev = z;
+  // The climb reference is smooth: starts at rest, monotonic, never above the climb speed,
+  // never past the target, ends at rest at the target.
+  double prev = m.reference(3.5, nullptr).position.z();
+  EXPECT_NEAR(prev, -0.2, 1e-9);
+  EXPECT_NEAR(m.reference(3.5, nullptr).velocity.z(), 0.0, 1e-9);
+  double prev_v = 0.0;
+  for (double t = 3.52; t < 20.0; t += 0.02) {
+    const auto r = m.reference(t, nullptr);
+    EXPECT_GE(r.position.z(), prev - 1e-12);
+    EXPECT_LE(r.position.z(), 1.5 + 1e-12);
+    EXPECT_LE(r.velocity.z(), m.config().climb_speed_mps + 1e-9);
+    EXPECT_LE(std::fabs(r.velocity.z() - prev_v), 0.02 * 0.7) << t;  // bounded acceleration
+    EXPECT_NEAR((r.position.z() - prev) / 0.02, 0.5 * (r.velocity.z() + prev_v), 0.01) << t;  // consistent
+    prev = r.position.z();
+    prev_v = r.velocity.z();
   }
-  double t = flyTakeoff(m, 2.0);
+  EXPECT_NEAR(prev, 1.5, 1e-3);
+  EXPECT_NEAR(m.reference(3.5 + 30.0, nullptr).velocity.z(), 0.0, 1e-6);
+  double t = flyTakeoff(m, 3.5);
   ASSERT_EQ(m.mode(), FlightMode::kHovering);
   EXPECT_EQ(m.reason(), "take-off complete");
   EXPECT_NEAR(m.reference(t, nullptr).position.z(), 1.5, 1e-9);
@@ -106,7 +123,9 @@ TEST(FlightStateMachine, WholeFlight) {
   EXPECT_NEAR(m.reference(t_land + 1.0, nullptr).velocity.z(), -m.config().land_speed_mps, 1e-12);
   // The descent near the floor is the slow rate.
   const double z_land = m.reference(t_land, nullptr).position.z();
-  EXPECT_NEAR(m.reference(t_land + (z_land - 0.6) / 0.4 + 0.5, nullptr).velocity.z(), -m.config().land_slow_speed_mps, 1e-12);
+  const double slow_z = m.config().ground_height_m + m.config().land_slow_height_m;
+  EXPECT_NEAR(m.reference(t_land + (z_land - slow_z) / m.config().land_speed_mps + 0.5, nullptr).velocity.z(),
+              -m.config().land_slow_speed_mps, 1e-12);
   double z = 1.5;
   for (int i = 0; i < 3000 && m.mode() == FlightMode::kLanding; ++i) {
     t += 0.02;
@@ -172,7 +191,9 @@ TEST(FlightStateMachine, ManualAlwaysWinsWhileArmedAndBadOutputsNeverPass) {
   EXPECT_EQ(m.sticks({}, &manual).lat, 0.2);  // armed: manual wins
   EXPECT_EQ(m.sticks({}, &bad).col, -1.0);    // a bad manual input is no manual input
   ASSERT_TRUE(m.request(Command::kTakeoff, 0.1, 0.1).accepted);
-  EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, &manual).lon, -0.2);
+  EXPECT_EQ(m.sticks({0.5, 0.5, 0.5, 0.5}, &manual).lon, -0.2);  // over the spool-up too
+  m.update(1.2, at(0.0), true);                                   // still: the climb starts
+  ASSERT_FALSE(m.spoolingUp());
   // Non-finite or out-of-range controller output: neutral sticks, never the bad value.
   EXPECT_EQ(m.sticks(bad, nullptr).lat, 0.0);
   EXPECT_EQ(m.sticks(big, nullptr).col, 0.0);
@@ -222,6 +243,24 @@ TEST(FlightStateMachine, FailsafesEscalateAndHoverResumesMission) {
   EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
 }
 
+TEST(FlightStateMachine, SpoolUpEndsAtItsLongestAndShortClimbsAreSlower) {
+  FlightStateMachine m;
+  m.update(0.0, at(0.1), true);
+  ASSERT_TRUE(m.request(Command::kArm, 0.0, 0.0).accepted);
+  ASSERT_TRUE(m.request(Command::kTakeoff, 0.0, 0.0, 0.5).accepted);
+  // The estimate never comes to rest: the climb starts at spoolup_max_s anyway.
+  m.update(m.config().spoolup_max_s - 0.01, at(0.0, -0.2), true);
+  EXPECT_TRUE(m.spoolingUp());
+  m.update(m.config().spoolup_max_s, at(0.0, -0.2), true);
+  EXPECT_FALSE(m.spoolingUp());
+  // 0.5 m climb: too short for the cruise speed, the peak is lower; it still ends at rest there.
+  double vmax = 0.0;
+  for (double t = 3.0; t < 20.0; t += 0.02) vmax = std::max(vmax, m.reference(t, nullptr).velocity.z());
+  EXPECT_LT(vmax, m.config().climb_speed_mps);
+  EXPECT_GT(vmax, 0.1);
+  EXPECT_NEAR(m.reference(30.0, nullptr).position.z(), 0.5, 1e-3);
+}
+
 TEST(FlightStateMachine, AirborneStartAndBadConfig) {
   FlightStateMachine m;
   EXPECT_FALSE(m.startAirborne(0.0, at(NAN)).accepted);
@@ -236,6 +275,15 @@ TEST(FlightStateMachine, AirborneStartAndBadConfig) {
   c = FlightConfig{};
   c.touchdown_speed_mps = 0.5;
   EXPECT_NE(c.validate().find("touchdown_speed_mps"), std::string::npos);
+  c = FlightConfig{};
+  c.spoolup_max_s = 0.5;  // below spoolup_min_s
+  EXPECT_NE(c.validate().find("spoolup_max_s"), std::string::npos);
+  c = FlightConfig{};
+  c.spoolup_col = 0.1;  // would lift off
+  EXPECT_NE(c.validate().find("spoolup_col"), std::string::npos);
+  c = FlightConfig{};
+  c.climb_approach_time_s = NAN;
+  EXPECT_NE(c.validate().find("climb_approach_time_s"), std::string::npos);
   HealthConfig h;
   h.imu_timeout_s = -1.0;
   EXPECT_NE(h.validate().find("imu_timeout_s"), std::string::npos);

@@ -31,11 +31,17 @@ const char* toString(FailsafeAction a);
 struct FlightConfig {
   double flight_height_m = 1.5;                      // take-off target (default)
   double min_flight_height_m = 0.5, max_flight_height_m = 4.0;  // accepted take-off targets
-  double climb_speed_mps = 0.4;                      // peak speed of the smooth (quintic) climb
+  double climb_speed_mps = 0.4;                      // cruise speed of the climb
+  double climb_accel_time_s = 1.0;                   // smooth start: rest to climb speed over this
+  double climb_approach_time_s = 2.0;                // final approach: exponential with this time constant
+  double spoolup_min_s = 1.0;                        // rotors turning on the floor at least this long ...
+  double spoolup_max_s = 3.0;                        // ... and at most this long before the climb
+  double spoolup_still_mps = 0.05;                   // the climb starts once |estimated climb rate| < this
+  double spoolup_col = -0.3;                         // collective while spooling up (held on the floor)
   double takeoff_tolerance_m = 0.15;                 // hovering once within this of the target
   double land_speed_mps = 0.4;                       // descent rate above land_slow_height_m
   double land_slow_speed_mps = 0.2;                  // descent rate below it (touchdown)
-  double land_slow_height_m = 0.6;                   // [m above ground_height_m]
+  double land_slow_height_m = 1.0;                   // [m above ground_height_m]
   double ground_height_m = 0.0;                      // estimated height when standing on the floor
   double touchdown_height_m = 0.4;                   // [m above ground_height_m] touchdown only below
   double touchdown_speed_mps = 0.08;                 // |climb rate| below this ...
@@ -98,6 +104,8 @@ class FlightStateMachine {
   double timeInMode(double now) const { return now - since_; }
   FailsafeAction failsafeInForce() const { return failsafe_; }
   bool openLoop() const { return open_loop_; }
+  /// Taking off, rotors spinning up on the floor (the climb has not started).
+  bool spoolingUp() const { return mode_ == FlightMode::kTakingOff && spooling_; }
   bool airborne() const;  // taking off, hovering, mission or landing
   const FlightConfig& config() const { return cfg_; }
   /// Idle sticks (motors at idle: collective fully down, nothing else).
@@ -123,8 +131,14 @@ class FlightStateMachine {
 
   controller::VehicleState last_;  // latest finite estimate
   bool have_estimate_ = false;
-  // Take-off: quintic from z0 to target over duration, holding xy and yaw.
+  // Take-off: spool-up on the floor, then the climb from z0 to the target (smooth start, cruise,
+  // exponential approach), holding xy and yaw.
+  bool spooling_ = false;
+  double spool_t0_ = 0.0;
   double takeoff_t0_ = 0.0, takeoff_z0_ = 0.0, takeoff_target_ = 1.5, takeoff_duration_ = 1.0;
+  double climb_v_ = 0.4, climb_cruise_s_ = 0.0, climb_d_ = 0.0;  // speed, cruise time, approach distance
+  void startClimb(double now);
+  void climbProfile(double t, double* z, double* v, double* a) const;
   controller::ReferenceState hold_;  // hover / landing hold point
   double land_t0_ = 0.0, land_z0_ = 0.0, open_loop_end_ = 0.0;
   double brake_lat_ = 0.0, brake_lon_ = 0.0;  // open-loop braking sticks, for open_loop_brake_s
