@@ -55,6 +55,13 @@ HealthConfig readHealthConfig(ros::NodeHandle& pnh) {
   pnh.param("laser_lost_land_s", c.laser_lost_land_s, c.laser_lost_land_s);
   pnh.param("baro_timeout_s", c.baro_timeout_s, c.baro_timeout_s);
   pnh.param("saturation_time_s", c.saturation_time_s, c.saturation_time_s);
+  pnh.param("flow_innovation_sigma_mps", c.flow_innovation_sigma_mps, c.flow_innovation_sigma_mps);
+  pnh.param("flow_innovation_gate_chi2", c.flow_innovation_gate_chi2, c.flow_innovation_gate_chi2);
+  pnh.param("flow_innovation_window", c.flow_innovation_window, c.flow_innovation_window);
+  pnh.param("flow_innovation_failures", c.flow_innovation_failures, c.flow_innovation_failures);
+  pnh.param("height_jump_m", c.height_jump_m, c.height_jump_m);
+  pnh.param("height_jump_time_s", c.height_jump_time_s, c.height_jump_time_s);
+  pnh.param("height_jump_decay_s", c.height_jump_decay_s, c.height_jump_decay_s);
   return c;
 }
 
@@ -106,6 +113,7 @@ FlightManagerRos::FlightManagerRos(ros::NodeHandle nh, ros::NodeHandle pnh, cons
   imu_sub_ = nh_.subscribe("imu/data", 10, &FlightManagerRos::onImu, this, nodelay);
   baro_sub_ = nh_.subscribe("baro/pressure", 10, &FlightManagerRos::onBaro, this, nodelay);
   flow_sub_ = nh_.subscribe("flow/status", 10, &FlightManagerRos::onFlow, this, nodelay);
+  flow_twist_sub_ = nh_.subscribe("flow/twist", 10, &FlightManagerRos::onFlowTwist, this, nodelay);
   scan_sub_ = nh_.subscribe("scan", 10, &FlightManagerRos::onScan, this, nodelay);
   planner_sub_ = nh_.subscribe("planner/reference", 10, &FlightManagerRos::onPlannerReference, this, nodelay);
   controller_sub_ = nh_.subscribe("controller/input", 10, &FlightManagerRos::onController, this, nodelay);
@@ -161,8 +169,32 @@ void FlightManagerRos::onEstimate(const nav_msgs::Odometry::ConstPtr& m) {
   const auto& p = m->pose.covariance;
   const auto& v = m->twist.covariance;
   const double ps = std::sqrt(std::max(p[0], p[7])), vs = std::sqrt(std::max(v[0], v[7]));
+  const controller::VehicleState s = controller::toVehicleState(*m);
+  const double t = m->header.stamp.toSec();
   std::lock_guard<std::mutex> l(mutex_);
-  health_.estimate(m->header.stamp.toSec(), ps, vs);
+  health_.estimate(t, ps, vs);
+  health_.height(t, s.position.z(), s.velocity.z());
+  if (!recent_.empty() && t <= recent_.back().t) recent_.clear();  // time went back (bag loop, reset)
+  recent_.push_back({t, m->twist.twist.linear.x, m->twist.twist.linear.y, v[0], v[7], s});
+  while (!recent_.empty() && recent_.front().t < t - 2.0) recent_.pop_front();
+}
+
+void FlightManagerRos::onFlowTwist(const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& m) {
+  const double t = m->header.stamp.toSec();
+  const auto& lin = m->twist.twist.linear;
+  const auto& c = m->twist.covariance;
+  if (!(std::isfinite(lin.x) && std::isfinite(lin.y) && std::isfinite(c[0]) && std::isfinite(c[7]))) return;
+  std::lock_guard<std::mutex> l(mutex_);
+  // The estimate nearest the frame's stamp (both body FLU): the innovation the estimator sees.
+  const Recent* best = nullptr;
+  for (const Recent& r : recent_)
+    if (!best || std::fabs(r.t - t) < std::fabs(best->t - t)) best = &r;
+  if (!best || std::fabs(best->t - t) > 0.1) return;  // no estimate near it: nothing to test
+  const double s2 = std::pow(health_.config().flow_innovation_sigma_mps, 2);
+  const double nx = lin.x - best->vx_body, ny = lin.y - best->vy_body;
+  const double d2 = nx * nx / (std::max(0.0, c[0]) + std::max(0.0, best->var_x) + s2) +
+                    ny * ny / (std::max(0.0, c[7]) + std::max(0.0, best->var_y) + s2);
+  health_.flowInnovation(t, d2 > health_.config().flow_innovation_gate_chi2);
 }
 
 void FlightManagerRos::onImu(const sensor_msgs::Imu::ConstPtr& m) {
@@ -320,7 +352,16 @@ void FlightManagerRos::tick(double now) {
   last_verdict_ = v;
   machine_.setPreflight(v.all_ok(), v.reason.empty() ? "" : v.reason);
   if (v.action != FailsafeAction::kNone) {
-    if (machine_.failsafe(v.action, v.reason, now))
+    // The velocity is not trusted: brake the one from before the first failed flow frame.
+    const controller::VehicleState* trusted = nullptr;
+    const double since = health_.flowInnovationSince();
+    if (v.action == FailsafeAction::kLandLevel && std::isfinite(since))
+      for (auto it = recent_.rbegin(); it != recent_.rend(); ++it)
+        if (it->t <= since - 0.1) {
+          trusted = &it->s;
+          break;
+        }
+    if (machine_.failsafe(v.action, v.reason, now, trusted))
       NODELET_WARN("flight: %s -> %s (%s)", toString(v.action), toString(machine_.mode()), machine_.reason().c_str());
   } else if (v.hover_clear && machine_.failsafeInForce() == FailsafeAction::kHover) {
     if (machine_.clearHover("checks ok", now)) NODELET_INFO("flight: %s", machine_.reason().c_str());

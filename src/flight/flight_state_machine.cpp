@@ -47,6 +47,7 @@ const char* toString(FailsafeAction a) {
     case FailsafeAction::kNone: return "none";
     case FailsafeAction::kHover: return "hover";
     case FailsafeAction::kLand: return "land";
+    case FailsafeAction::kLandLevel: return "land_level";
     case FailsafeAction::kLandNoHeight: return "land_no_height";
     case FailsafeAction::kLandOpenLoop: return "land_open_loop";
   }
@@ -137,7 +138,7 @@ Decision FlightStateMachine::request(Command c, double now, double stamp, double
       if (!preflight_ok_) return refuse("arm refused: pre-flight check failed: " + preflight_reason_);
       if (!have_estimate_) return refuse("arm refused: no finite estimate yet");
       failsafe_ = FailsafeAction::kNone;
-      open_loop_ = vertical_open_loop_ = false;
+      open_loop_ = vertical_open_loop_ = horizontal_open_loop_ = false;
       enter(FlightMode::kArmed, "armed on request", now);
       return Decision{true, reason_};
     case Command::kTakeoff: {
@@ -224,8 +225,9 @@ void FlightStateMachine::startClimb(double now) {
   climb_v_ = std::min(cfg_.climb_speed_mps, dz / (0.5 * ta + tau));
   climb_d_ = climb_v_ * tau;
   climb_cruise_s_ = climb_v_ > 0.0 ? std::max(0.0, (dz - 0.5 * climb_v_ * ta - climb_d_) / climb_v_) : 0.0;
-  // Over when the reference is within 1 cm of the target.
-  takeoff_duration_ = ta + climb_cruise_s_ + (climb_d_ > 0.01 ? tau * std::log(climb_d_ / 0.01) : 0.0);
+  // Over when the reference is within a third of the take-off tolerance of the target.
+  const double near = cfg_.takeoff_tolerance_m / 3.0;
+  takeoff_duration_ = ta + climb_cruise_s_ + (climb_d_ > near ? tau * std::log(climb_d_ / near) : 0.0);
 }
 
 void FlightStateMachine::climbProfile(double t, double* z, double* v, double* a) const {
@@ -253,20 +255,24 @@ void FlightStateMachine::climbProfile(double t, double* z, double* v, double* a)
   *a = sg * dds;
 }
 
-void FlightStateMachine::startLanding(const std::string& reason, double now, bool open_loop, bool vertical_open_loop) {
+void FlightStateMachine::startLanding(const std::string& reason, double now, bool open_loop, bool vertical_open_loop,
+                                      bool horizontal_open_loop, const controller::VehicleState* trusted) {
   holdHere(now);
   land_t0_ = now;
   land_z0_ = have_estimate_ ? last_.position.z() : hold_.position.z();
   if (mode_ == FlightMode::kTakingOff) land_z0_ = std::min(land_z0_, reference(now, nullptr).position.z());
   open_loop_ = open_loop;
   vertical_open_loop_ = vertical_open_loop || open_loop;
+  horizontal_open_loop_ = horizontal_open_loop || open_loop;
   brake_lat_ = brake_lon_ = 0.0;
-  if (open_loop && have_estimate_) {
+  const bool trusted_ok = trusted && trusted->velocity.allFinite() && std::isfinite(trusted->yaw);
+  if (horizontal_open_loop_ && (have_estimate_ || trusted_ok)) {
     // Brake the last known velocity: body FLU (forward, left) -> sticks (lon > 0 flies forward,
     // lat > 0 flies right), constant over open_loop_brake_s on the design model.
-    const double c = std::cos(last_.yaw), s = std::sin(last_.yaw);
-    const double v_fwd = c * last_.velocity.x() + s * last_.velocity.y();
-    const double v_left = -s * last_.velocity.x() + c * last_.velocity.y();
+    const controller::VehicleState& k0 = trusted_ok ? *trusted : last_;
+    const double c = std::cos(k0.yaw), s = std::sin(k0.yaw);
+    const double v_fwd = c * k0.velocity.x() + s * k0.velocity.y();
+    const double v_left = -s * k0.velocity.x() + c * k0.velocity.y();
     const double k = 1.0 / (cfg_.open_loop_accel_per_stick_mps2 * cfg_.open_loop_brake_s), m = cfg_.open_loop_brake_max_stick;
     brake_lon_ = std::max(-m, std::min(m, -k * v_fwd));
     brake_lat_ = std::max(-m, std::min(m, k * v_left));
@@ -279,7 +285,12 @@ void FlightStateMachine::startLanding(const std::string& reason, double now, boo
   enter(FlightMode::kLanding, reason, now);
 }
 
-bool FlightStateMachine::failsafe(FailsafeAction a, const std::string& reason, double now) {
+bool FlightStateMachine::failsafe(FailsafeAction a, const std::string& reason, double now,
+                                  const controller::VehicleState* trusted) {
+  // Velocity untrusted and no height source: nothing left to close a loop on.
+  if ((a == FailsafeAction::kLandLevel && failsafe_ == FailsafeAction::kLandNoHeight) ||
+      (a == FailsafeAction::kLandNoHeight && failsafe_ == FailsafeAction::kLandLevel))
+    a = FailsafeAction::kLandOpenLoop;
   if (a <= failsafe_) return false;
   if (a == FailsafeAction::kNone) return false;
   const FailsafeAction before = failsafe_;
@@ -308,11 +319,16 @@ bool FlightStateMachine::failsafe(FailsafeAction a, const std::string& reason, d
         }
         return false;  // take-off continues to its hover
       }
-      startLanding(why, now, a == FailsafeAction::kLandOpenLoop, a == FailsafeAction::kLandNoHeight);
+      startLanding(why, now, a == FailsafeAction::kLandOpenLoop, a == FailsafeAction::kLandNoHeight,
+                   a == FailsafeAction::kLandLevel, trusted);
       return true;
     case FlightMode::kLanding:
       if (a == FailsafeAction::kLandOpenLoop && !open_loop_) {
-        startLanding(why, now, true);
+        startLanding(why, now, true, true, true, trusted);
+        return true;
+      }
+      if (a == FailsafeAction::kLandLevel && !horizontal_open_loop_) {
+        startLanding(why, now, false, vertical_open_loop_, true, trusted);
         return true;
       }
       if (a == FailsafeAction::kLandNoHeight && !vertical_open_loop_) {
@@ -343,9 +359,16 @@ double FlightStateMachine::landingHeightAt(double now) const {
   if (land_z0_ > slow_z) {
     const double t_fast = (land_z0_ - slow_z) / cfg_.land_speed_mps;
     if (t < t_fast) return land_z0_ - cfg_.land_speed_mps * t;
-    return std::max(slow_z - cfg_.land_slow_speed_mps * (t - t_fast), cfg_.ground_height_m - 0.3);
+    return std::max(slow_z - cfg_.land_slow_speed_mps * (t - t_fast), landingFloor());
   }
-  return std::max(land_z0_ - cfg_.land_slow_speed_mps * t, cfg_.ground_height_m - 0.3);
+  return std::max(land_z0_ - cfg_.land_slow_speed_mps * t, landingFloor());
+}
+
+double FlightStateMachine::landingFloor() const {
+  // 0.3 m below the floor, or below the estimate if that reads lower (a height source that
+  // jumped): the reference keeps pressing down until touchdown is detected.
+  const double floor = cfg_.ground_height_m - 0.3;
+  return have_estimate_ ? std::min(floor, last_.position.z() - 0.3) : floor;
 }
 
 void FlightStateMachine::update(double now, const controller::VehicleState& s, bool estimate_ok) {
@@ -412,7 +435,7 @@ controller::ReferenceState FlightStateMachine::reference(double now, const contr
     case FlightMode::kLanding: {
       r.position.z() = landingHeightAt(now);
       const double slow_z = cfg_.ground_height_m + cfg_.land_slow_height_m;
-      const bool floor_reached = r.position.z() <= cfg_.ground_height_m - 0.3 + 1e-9;
+      const bool floor_reached = r.position.z() <= landingFloor() + 1e-9;
       r.velocity.z() = floor_reached ? 0.0 : (r.position.z() > slow_z ? -cfg_.land_speed_mps : -cfg_.land_slow_speed_mps);
       break;
     }
@@ -447,8 +470,16 @@ model::StickInput FlightStateMachine::sticks(const model::StickInput& controller
     case StickSource::kController:
       // A non-finite or out-of-range controller output never reaches the vehicle.
       if (!controller.valid()) return model::StickInput{0.0, 0.0, vertical_open_loop_ ? cfg_.open_loop_descent_col : 0.0, 0.0};
-      if (mode_ == FlightMode::kLanding && vertical_open_loop_)
-        return model::StickInput{controller.lat, controller.lon, cfg_.open_loop_descent_col, controller.ped};
+      if (mode_ == FlightMode::kLanding && (vertical_open_loop_ || horizontal_open_loop_)) {
+        const bool braking = std::isfinite(now) && now - land_t0_ < cfg_.open_loop_brake_s;
+        model::StickInput u = controller;
+        if (vertical_open_loop_) u.col = cfg_.open_loop_descent_col;
+        if (horizontal_open_loop_) {
+          u.lat = braking ? brake_lat_ : 0.0;
+          u.lon = braking ? brake_lon_ : 0.0;
+        }
+        return u;
+      }
       return controller;
   }
   return idleSticks();

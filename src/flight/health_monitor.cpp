@@ -15,6 +15,8 @@ const char* toString(Check c) {
     case Check::kLaser: return "laser";
     case Check::kBaro: return "baro";
     case Check::kSaturation: return "control_saturation";
+    case Check::kFlowInnovation: return "flow_innovation";
+    case Check::kHeightJump: return "height_jump";
     case Check::kCount: break;
   }
   return "?";
@@ -27,7 +29,9 @@ std::string HealthConfig::validate() const {
       {"diverged_time_s", diverged_time_s}, {"flow_invalid_hover_s", flow_invalid_hover_s},
       {"flow_invalid_land_s", flow_invalid_land_s}, {"laser_timeout_s", laser_timeout_s},
       {"laser_lost_land_s", laser_lost_land_s}, {"baro_timeout_s", baro_timeout_s},
-      {"saturation_time_s", saturation_time_s}};
+      {"saturation_time_s", saturation_time_s}, {"flow_innovation_sigma_mps", flow_innovation_sigma_mps},
+      {"flow_innovation_gate_chi2", flow_innovation_gate_chi2}, {"height_jump_m", height_jump_m},
+      {"height_jump_time_s", height_jump_time_s}, {"height_jump_decay_s", height_jump_decay_s}};
   for (const auto& p : all)
     if (!(std::isfinite(p.second) && p.second > 0.0 && p.second <= 100.0)) {
       std::ostringstream s;
@@ -36,6 +40,11 @@ std::string HealthConfig::validate() const {
     }
   if (flow_invalid_land_s <= flow_invalid_hover_s) return "flight: parameter flow_invalid_land_s must be > flow_invalid_hover_s";
   if (laser_lost_land_s <= laser_timeout_s) return "flight: parameter laser_lost_land_s must be > laser_timeout_s";
+  if (!(flow_innovation_window >= 1 && flow_innovation_window <= 100))
+    return "flight: parameter flow_innovation_window = " + std::to_string(flow_innovation_window) + " is out of range [1, 100]";
+  if (!(flow_innovation_failures >= 1 && flow_innovation_failures <= flow_innovation_window))
+    return "flight: parameter flow_innovation_failures = " + std::to_string(flow_innovation_failures) +
+           " is out of range [1, flow_innovation_window]";
   return "";
 }
 
@@ -75,6 +84,33 @@ void HealthMonitor::scan(double t, bool any_beam_in_range) {
 void HealthMonitor::control(double t, bool saturated) {
   if (!saturated) saturated_since_ = -1.0;
   else if (saturated_since_ < 0.0) saturated_since_ = t;
+}
+
+void HealthMonitor::flowInnovation(double t, bool failed) {
+  flow_tests_.emplace_back(t, failed);
+  while (static_cast<int>(flow_tests_.size()) > cfg_.flow_innovation_window) flow_tests_.pop_front();
+}
+
+double HealthMonitor::flowInnovationSince() const {
+  for (const auto& f : flow_tests_)
+    if (f.second) return f.first;
+  return std::nan("");
+}
+
+void HealthMonitor::height(double t, double z_m, double climb_rate_mps) {
+  if (!(std::isfinite(z_m) && std::isfinite(climb_rate_mps))) return;
+  const double dt = t - last_height_t_;
+  if (last_height_t_ < 0.0 || !(dt > 0.0) || dt > 1.0) {
+    z_pred_ = z_m;  // (re)start: nothing to compare yet
+  } else {
+    // The height the climb rate says, pulled slowly to the estimate (a steady offset fades):
+    // a height source that jumps shows as a gap the climb rate never made.
+    z_pred_ += climb_rate_mps * dt + (z_m - z_pred_) * std::min(1.0, dt / cfg_.height_jump_decay_s);
+  }
+  last_height_t_ = t;
+  height_gap_ = z_m - z_pred_;
+  if (std::fabs(height_gap_) <= cfg_.height_jump_m) height_jump_since_ = -1.0;
+  else if (height_jump_since_ < 0.0) height_jump_since_ = t;
 }
 
 HealthVerdict HealthMonitor::evaluate(double now, bool flying) const {
@@ -121,6 +157,19 @@ HealthVerdict HealthMonitor::evaluate(double now, bool flying) const {
           "no scan with a beam in range for " + age(last_scan_ok_) + " s");
     if (saturated_since_ >= 0.0 && now - saturated_since_ > cfg_.saturation_time_s)
       set(Check::kSaturation, FailsafeAction::kLand, "a stick at its limit for " + age(saturated_since_) + " s");
+    int failed = 0;
+    for (const auto& f : flow_tests_) failed += f.second ? 1 : 0;
+    if (failed >= cfg_.flow_innovation_failures)
+      set(Check::kFlowInnovation, FailsafeAction::kLandLevel,
+          std::to_string(failed) + " of the last " + std::to_string(flow_tests_.size()) +
+              " flow frames fail the innovation test against the estimate");
+    if (height_jump_since_ >= 0.0 && now - height_jump_since_ > cfg_.height_jump_time_s) {
+      std::ostringstream s;
+      s.precision(2);
+      s << std::fixed << "estimated height " << height_gap_ << " m off its own climb rate for " << (now - height_jump_since_)
+        << " s";
+      set(Check::kHeightJump, FailsafeAction::kLand, s.str());
+    }
   }
   (void)started_;
   return v;

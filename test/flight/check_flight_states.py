@@ -6,6 +6,7 @@
   ~expect_failsafe_state           the state it entered (hovering, landing, ...)
   ~fault_at, ~max_reaction_s       the failsafe comes within this of the fault
   ~expect_resume                   after it, the mission resumed ("mission resumed")
+  ~max_excursion_m                 the first fault's horizontal excursion (metrics), if given
   ~max_touchdown_speed_mps         and always: landed, no collision, take-off figures present
 Prints the reaction time and the excursion (metrics' fault_reactions)."""
 import json
@@ -51,6 +52,10 @@ class CheckFlightStates(unittest.TestCase):
         reaction = first["time"] - at
         print("reaction_s: %.3f (%s -> %s)" % (reaction, first["reason"], first["state"]))
         self.assertLessEqual(reaction, float(rospy.get_param("~max_reaction_s")))
+        if rospy.has_param("~max_excursion_m"):
+            exc = m["fault_reactions"][0]["excursion_m"]
+            print("excursion_m: %.3f" % exc)
+            self.assertLessEqual(exc, float(rospy.get_param("~max_excursion_m")))
         if rospy.get_param("~expect_resume", False):
             later = [s for s in m["flight_states"] if s["time"] >= first["time"]]
             self.assertTrue(any(s["state"] == "mission" and "resumed" in s["reason"] for s in later),

@@ -10,10 +10,12 @@
 // progress, and the sticks when the controller is silent (open-loop descent, idle).
 #pragma once
 
+#include <deque>
 #include <mutex>
 #include <string>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
@@ -93,7 +95,15 @@ class FlightManagerRos {
 
   ros::Publisher reference_pub_, control_pub_, state_pub_, diag_pub_;
   ros::Subscriber state_sub_, estimate_sub_, imu_sub_, baro_sub_, flow_sub_, scan_sub_, planner_sub_,
-      controller_sub_, manual_sub_, clock_sub_, failsafe_sub_;
+      controller_sub_, manual_sub_, clock_sub_, failsafe_sub_, flow_twist_sub_;
+  // Recent estimates (stamp order) for the flow innovation test and the last trusted velocity.
+  struct Recent {
+    double t;
+    double vx_body, vy_body, var_x, var_y;
+    controller::VehicleState s;
+  };
+  std::deque<Recent> recent_;
+  void onFlowTwist(const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& m);
   ros::ServiceServer command_srv_;
   std::vector<ros::ServiceServer> trigger_srvs_;
   ros::Timer timer_;

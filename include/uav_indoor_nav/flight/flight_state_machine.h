@@ -22,10 +22,12 @@ const char* toString(Command c);
 bool parseCommand(const std::string& s, Command* c);
 
 /// Ordered by severity: a failsafe only ever raises the action in force.
-///   kHover: hold position (mission paused); kLand: closed-loop landing; kLandNoHeight: no height
-///   source: horizontal control kept, open-loop descent on a timer; kLandOpenLoop: no estimate:
-///   brake, level, open-loop descent on a timer.
-enum class FailsafeAction { kNone = 0, kHover = 1, kLand = 2, kLandNoHeight = 3, kLandOpenLoop = 4 };
+///   kHover: hold position (mission paused); kLand: closed-loop landing; kLandLevel: the horizontal
+///   velocity is not trusted: brake the last trusted velocity, then level, height closed loop;
+///   kLandNoHeight: no height source: horizontal control kept, open-loop descent on a timer;
+///   kLandOpenLoop: no estimate: brake, level, open-loop descent on a timer. kLandLevel and
+///   kLandNoHeight together are kLandOpenLoop.
+enum class FailsafeAction { kNone = 0, kHover = 1, kLand = 2, kLandLevel = 3, kLandNoHeight = 4, kLandOpenLoop = 5 };
 const char* toString(FailsafeAction a);
 
 struct FlightConfig {
@@ -82,7 +84,9 @@ class FlightStateMachine {
   void setPreflight(bool ok, const std::string& reason);
   /// A health verdict. Raises the action in force (never lowers it); kHover pauses the mission
   /// (resumed by clearHover()). Returns true if the state changed.
-  bool failsafe(FailsafeAction a, const std::string& reason, double now);
+  /// trusted: the last estimate before the fault (kLandLevel brakes its velocity; else the latest).
+  bool failsafe(FailsafeAction a, const std::string& reason, double now,
+                const controller::VehicleState* trusted = nullptr);
   /// The hover failsafe's cause went away: resume the mission if it had paused one.
   bool clearHover(const std::string& reason, double now);
 
@@ -113,9 +117,11 @@ class FlightStateMachine {
 
  private:
   void enter(FlightMode m, const std::string& reason, double now);
-  void startLanding(const std::string& reason, double now, bool open_loop, bool vertical_open_loop = false);
+  void startLanding(const std::string& reason, double now, bool open_loop, bool vertical_open_loop = false,
+                    bool horizontal_open_loop = false, const controller::VehicleState* trusted = nullptr);
   void holdHere(double now);
   double landingHeightAt(double now) const;
+  double landingFloor() const;
   Decision refuse(const std::string& why) const;
 
   FlightConfig cfg_;
@@ -128,6 +134,7 @@ class FlightStateMachine {
   bool mission_paused_ = false;  // a hover failsafe interrupted the mission
   bool open_loop_ = false;           // every channel open loop (no estimate)
   bool vertical_open_loop_ = false;  // collective open loop (no height source)
+  bool horizontal_open_loop_ = false;  // lat/lon open loop (velocity not trusted)
 
   controller::VehicleState last_;  // latest finite estimate
   bool have_estimate_ = false;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <deque>
 #include <string>
 
 #include "uav_indoor_nav/flight/flight_state_machine.h"
@@ -11,7 +12,9 @@
 namespace uav_indoor_nav {
 namespace flight {
 
-enum class Check { kImu = 0, kEstimateStale, kEstimateDiverged, kFlow, kLaser, kBaro, kSaturation, kCount };
+enum class Check {
+  kImu = 0, kEstimateStale, kEstimateDiverged, kFlow, kLaser, kBaro, kSaturation, kFlowInnovation, kHeightJump, kCount
+};
 const char* toString(Check c);
 
 struct HealthConfig {
@@ -26,6 +29,15 @@ struct HealthConfig {
   double laser_lost_land_s = 6.0;         // ... for longer still: land
   double baro_timeout_s = 0.5;            // no barometer for longer: land, open-loop descent (no other height)
   double saturation_time_s = 3.0;         // a stick at its limit for longer: land
+  // Innovation tests, in flight: the flow's velocity against the estimate's (chi^2 on both
+  // covariances plus a model sigma), and the estimated height against its own climb rate.
+  double flow_innovation_sigma_mps = 0.1;  // added to both covariances (flow delay, attitude)
+  double flow_innovation_gate_chi2 = 13.82;  // 2 dof, 99.9 %
+  int flow_innovation_window = 6;          // of the last this many flow frames ...
+  int flow_innovation_failures = 4;        // ... this many failed: land level (velocity untrusted)
+  double height_jump_m = 0.5;              // estimated height this far from its integrated climb rate ...
+  double height_jump_time_s = 0.5;         // ... for longer: land (a height source jumped)
+  double height_jump_decay_s = 5.0;        // the integrated climb rate is pulled to the estimate with this
   std::string validate() const;
 };
 
@@ -56,6 +68,12 @@ class HealthMonitor {
   void flow(double t, bool valid);
   void scan(double t, bool any_beam_in_range);
   void control(double t, bool saturated);
+  /// One flow frame's innovation test against the estimate (true: failed the gate).
+  void flowInnovation(double t, bool failed);
+  /// Estimated height and climb rate (world, up) for the height-consistency test.
+  void height(double t, double z_m, double climb_rate_mps);
+  /// Stamp of the first failed flow frame in the current window (NaN if none failed).
+  double flowInnovationSince() const;
 
   /// flying: judge the in-flight checks (flow, laser, saturation) too.
   HealthVerdict evaluate(double now, bool flying) const;
@@ -68,6 +86,8 @@ class HealthMonitor {
   double last_imu_ = 0.0, last_baro_ = 0.0, last_odom_ = 0.0, last_flow_valid_ = 0.0, last_scan_ok_ = 0.0;
   double diverged_since_ = -1.0, saturated_since_ = -1.0;
   double position_sigma_ = 0.0, velocity_sigma_ = 0.0;
+  std::deque<std::pair<double, bool>> flow_tests_;  // (stamp, failed), the last window
+  double last_height_t_ = -1.0, z_pred_ = 0.0, height_gap_ = 0.0, height_jump_since_ = -1.0;
   bool started_ = false;
 };
 
