@@ -107,6 +107,8 @@ FlightManagerRos::FlightManagerRos(ros::NodeHandle nh, ros::NodeHandle pnh, cons
   control_pub_ = nh_.advertise<ControlInput>("control/input", 100);
   state_pub_ = nh_.advertise<FlightState>("flight/state", 10, true);
   diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+  // For rviz (on- or offboard): the state and the failing checks as text over the vehicle.
+  marker_pub_ = nh_.advertise<visualization_msgs::Marker>("flight/marker", 2, true);
   const auto nodelay = ros::TransportHints().tcpNoDelay();
   state_sub_ = nh_.subscribe("state", 10, &FlightManagerRos::onState, this, nodelay);
   estimate_sub_ = nh_.subscribe("odom", 10, &FlightManagerRos::onEstimate, this, nodelay);
@@ -455,6 +457,30 @@ void FlightManagerRos::publishStateIfChanged(double now, bool force) {
   static const char* sources[] = {"idle", "controller", "manual", "open_loop"};
   m->stick_source = sources[static_cast<int>(machine_.stickSource(m->manual_override))];
   state_pub_.publish(m);
+
+  visualization_msgs::MarkerPtr k = boost::make_shared<visualization_msgs::Marker>();
+  k->header.stamp = m->header.stamp;
+  k->header.frame_id = "base_link";
+  k->ns = "flight";
+  k->type = visualization_msgs::Marker::TEXT_VIEW_FACING;
+  k->action = visualization_msgs::Marker::ADD;
+  k->pose.position.z = 0.6;
+  k->pose.orientation.w = 1.0;
+  k->scale.z = 0.18;
+  std::string text = m->state_name + (m->failsafe != "none" ? " [failsafe " + m->failsafe + "]" : "") + "\n" + m->reason;
+  bool failing = false;
+  for (size_t i = 0; i < last_verdict_.checks.size(); ++i)
+    if (!last_verdict_.checks[i].ok) {
+      text += std::string("\n") + toString(static_cast<Check>(i)) + ": " + last_verdict_.checks[i].message;
+      failing = true;
+    }
+  k->text = text;
+  const bool ok = m->failsafe == "none" && !failing;
+  k->color.r = ok ? 0.2f : 1.0f;
+  k->color.g = ok ? 1.0f : (m->failsafe == "none" || m->failsafe == "hover" ? 0.8f : 0.2f);
+  k->color.b = 0.2f;
+  k->color.a = 1.0f;
+  marker_pub_.publish(k);
 }
 
 void FlightManagerRos::publishDiagnostics(double now, const HealthVerdict& v) {

@@ -9,7 +9,10 @@ other (10.200.1.2); traffic stays inside the two namespaces. Checks, in the orde
   - the offboard end of the veth goes down for 10 s mid-flight: onboard, control/input stays at
     50 Hz with no stamp gap over 40 ms, no lock-step wait times out (a nodelet that blocked
     would hold the lock-stepped simulator), the manager lives;
-  - the link comes back and the offboard side receives every topic again, nothing restarted.
+  - the link comes back and the offboard side receives every topic again, nothing restarted;
+  - the flight is the one it would have been without the cut: a second flight, same seed, no
+    offboard side, flies the same truth and estimate over the cut's sim time (the simulator is
+    lock-stepped and seeded: two flights without a cut are bit-identical, measured).
 Skipped (reported as skipped, not passed) where namespaces cannot be made (not root, no `ip`).
 The namespaces (and with them the veth) are deleted on every exit path, stale ones of dead
 runs first. Writes a JUnit file (--xml) for catkin's run_tests; prints the figures.
@@ -31,12 +34,14 @@ import xml.etree.ElementTree as ET
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 ON_IP, OFF_IP, PORT = "10.200.1.1", "10.200.1.2", 11311
-RATES = {"/odom": (50.0, 1.0), "/scan": (40.0, 1.0), "/offboard/camera/image": (5.0, 0.5)}  # Hz, +- Hz (stamps)
+RATES = {"/odom": (50.0, 1.0), "/scan": (40.0, 1.0), "/offboard/camera/image": (5.0, 0.5),
+         "/flight/state": (1.0, 0.2)}  # Hz, +- Hz (stamps)
 IMAGE_BUDGET_BPS = 125000.0  # bytes per second of stamps (1 Mbit/s): 160x120 mono8 at 5 Hz is ~96.6 kB/s
 CUT_S = 10.0                 # the link is down this long (wall)
 CONNECTED_S = 8.0            # wall seconds of every offboard topic before the cut
 CONTROL_HZ, MAX_CONTROL_GAP_S = 50.0, 0.040
 LOCKSTEP_TIMEOUT_S = 2.0     # simulator.launch default: a blocked nodelet shows as a wall gap this long
+SAME_FLIGHT_M = 1e-3         # cut vs uncut flight, truth and estimate positions (measured: 0.0 between two uncut flights)
 PREFIX = "uavnet"
 ARGS = None
 R = {}  # results of the run, shared by the test methods
@@ -227,9 +232,61 @@ def run_flight():
             R["screenshot_recovered"] = screenshot(ns, rviz, work, "rviz_recovered.png")
         R["onboard_alive"] = onboard.poll() is None
         R["onboard"], R["offboard"] = read(on_json), read(off_json)
+        procs.stop()
+        run_reference(ns, procs, work)
     finally:
         cleanup()
         R["left_over"] = ns.left_over()
+
+
+def cut_window(onboard):
+    """Sim-time window of the comparison: a second before the cut to 3 s after (or the last pose)."""
+    ctl = onboard["topics"]["/control/input"]
+    cut = [e[2] for e in ctl if R["t_cut"] <= e[0] <= R["t_up"]]
+    last = min(p[-1][0] for p in onboard["poses"].values())
+    return min(cut) - 1.0, min(max(cut) + 3.0, last)
+
+
+def run_reference(ns, procs, work):
+    """The same flight (seed, launch) without anybody offboard and without a cut, as far as the
+    cut flight's comparison window reaches."""
+    ref = os.path.join(work, "reference")
+    os.makedirs(ref, exist_ok=True)
+    ref_json = os.path.join(ref, "onboard.json")
+    s0, s1 = cut_window(R["onboard"])
+    R["window"] = (s0, s1)
+    p = procs.start(ns.on, ros_env(ON_IP),
+                    ["roslaunch", "-p", str(PORT), os.path.join(HERE, "onboard.launch"), "results_dir:=" + ref],
+                    os.path.join(ref, "onboard.log"))
+    try:
+        R["reference"] = wait_for("the reference flight to reach sim time %.1f s" % s1, 300, lambda: (
+            lambda d: d if d and d["poses"] and all(v and v[-1][0] >= s1 for v in d["poses"].values())
+            and len(d["poses"]) == 2 else None)(read(ref_json)), [(p, "the reference flight")])
+    except RuntimeError as e:
+        R["reference_error"] = str(e)
+    procs.stop()
+
+
+def compare_flights(a, b, s0, s1):
+    """Per topic: (common stamps in [s0, s1], largest position difference [m])."""
+    out = {}
+    for t in ("/ground_truth/odom", "/odom"):
+        pa = {round(e[0], 4): e[1:] for e in a["poses"].get(t, []) if s0 <= e[0] <= s1}
+        pb = {round(e[0], 4): e[1:] for e in b["poses"].get(t, []) if s0 <= e[0] <= s1}
+        common = sorted(set(pa) & set(pb))
+        d = max((max(abs(x - y) for x, y in zip(pa[k], pb[k])) for k in common), default=float("inf"))
+        out[t] = (len(common), d)
+    return out
+
+
+def window_figures(d, s0, s1):
+    """The flight over the window: truth path length [m], RMS of estimate - truth height [m]."""
+    tr = [e for e in d["poses"].get("/ground_truth/odom", []) if s0 <= e[0] <= s1]
+    es = {round(e[0], 4): e[3] for e in d["poses"].get("/odom", []) if s0 <= e[0] <= s1}
+    path = sum(((b[1] - a[1]) ** 2 + (b[2] - a[2]) ** 2) ** 0.5 for a, b in zip(tr, tr[1:]))
+    dz = [es[round(e[0], 4)] - e[3] for e in tr if round(e[0], 4) in es]
+    rms = (sum(x * x for x in dz) / len(dz)) ** 0.5 if dz else float("nan")
+    return path, rms
 
 
 # scripts/check_network.sh on both sides, as set up (must pass) and set up wrong (must fail, naming it).
@@ -382,6 +439,16 @@ class OffboardOverVeth(unittest.TestCase):
         for k in ("screenshot_connected", "screenshot_recovered"):
             if k in R:
                 lines.append("  %s: %s" % (k, R[k]))
+        if "reference" in R:
+            s0, s1 = R["window"]
+            R["same_flight"] = compare_flights(on, R["reference"], s0, s1)
+            fc, fr = window_figures(on, s0, s1), window_figures(R["reference"], s0, s1)
+            lines.append("  flight with the cut vs without, sim %.2f-%.2f s: %s; truth path %.3f vs %.3f m, "
+                         "estimate height RMS error %.4f vs %.4f m"
+                         % (s0, s1, {t: "%d stamps, largest difference %.6f m" % v for t, v in R["same_flight"].items()},
+                            fc[0], fr[0], fc[1], fr[1]))
+        else:
+            lines.append("  reference flight: %s" % R.get("reference_error"))
         R["summary"] = "\n".join(lines)
         print(R["summary"])
         sys.stdout.flush()
@@ -402,7 +469,7 @@ class OffboardOverVeth(unittest.TestCase):
             self.assertGreater(n, 1, "%s: no messages offboard" % t)
             self.assertLessEqual(abs(rate - hz), tol, "%s offboard: %.2f Hz, expected %.1f +- %.1f" % (t, rate, hz, tol))
         d = R["offboard"]["topics"]
-        for t in ("/planner/markers", "/tf", "/tf_static", "/map"):
+        for t in ("/planner/markers", "/tf", "/tf_static", "/map", "/diagnostics", "/flight/marker"):
             self.assertTrue(window(d.get(t, []), 0, R["t_cut"]), "%s never arrived offboard" % t)
 
     def test_3_tf_resolves_offboard(self):
@@ -444,6 +511,13 @@ class OffboardOverVeth(unittest.TestCase):
         self.assertNotIn("recover_error", R, R.get("recover_error"))
         for t, s in R["recover_s"].items():
             self.assertLess(s, float("inf"), "%s never arrived offboard after the link came back" % t)
+
+
+    def test_10_flight_unchanged_by_the_cut(self):
+        self.assertNotIn("reference_error", R, R.get("reference_error"))
+        for t, (n, d) in R["same_flight"].items():
+            self.assertGreater(n, 100, "%s: only %d common stamps with the reference flight" % (t, n))
+            self.assertLessEqual(d, SAME_FLIGHT_M, "%s differs from the flight without the cut by %.6f m" % (t, d))
 
 
 class JUnit(unittest.TextTestResult):

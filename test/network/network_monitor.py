@@ -2,7 +2,8 @@
 """One side's view for the namespace test (test/network/netns_test.py), written as JSON to a
 file every 0.5 s wall (atomically), read by the test in the root namespace.
   network_monitor.py onboard <out.json>: control/input (seq, stamp, wall arrival), the
-    zero-copy report (who reads the camera), /rosout warnings and errors.
+    zero-copy report (who reads the camera), /rosout warnings and errors, and the flight
+    itself: ground_truth/odom and odom positions by stamp (to compare flights).
   network_monitor.py offboard <out.json>: every offboard topic (seq, stamp, bytes, wall
     arrival) and TF map -> base_link looked up every 0.1 s wall.
 Wall time throughout (time.time()): sim time stands still for a side that loses /clock."""
@@ -18,10 +19,11 @@ from rosgraph_msgs.msg import Log
 from std_msgs.msg import String
 
 # Offboard topics with a std_msgs/Header first (seq, stamp read from the raw bytes).
-OFFBOARD_HEADER_TOPICS = ["/odom", "/scan", "/offboard/camera/image"]
+OFFBOARD_HEADER_TOPICS = ["/odom", "/scan", "/offboard/camera/image", "/flight/state"]
 # Offboard topics without a header: arrivals and bytes only. /tf and /tf_static are typed
 # (rospy shares one subscription per topic with the TF listener, which needs TFMessage).
-OFFBOARD_PLAIN_TOPICS = ["/planner/markers", "/map"]
+# (/diagnostics has a header, but several publishers share it: its seq says nothing.)
+OFFBOARD_PLAIN_TOPICS = ["/planner/markers", "/map", "/diagnostics", "/flight/marker"]
 TF_TOPICS = ["/tf", "/tf_static"]
 
 
@@ -29,7 +31,7 @@ class Monitor:
     def __init__(self, side, out):
         self.side, self.out = side, out
         self.lock = threading.Lock()
-        self.data = {"side": side, "topics": {}, "tf": [], "zero_copy": None, "rosout": [], "written": 0.0}
+        self.data = {"side": side, "topics": {}, "tf": [], "zero_copy": None, "rosout": [], "poses": {}, "written": 0.0}
         self.subs = []
 
     def note(self, topic, seq, stamp, size):
@@ -55,6 +57,9 @@ class Monitor:
                 queue_size=100000, tcp_nodelay=True))
             self.subs.append(rospy.Subscriber("/zero_copy/report", String, self.zero_copy_cb, queue_size=10))
             self.subs.append(rospy.Subscriber("/rosout_agg", Log, self.rosout_cb, queue_size=1000))
+            from nav_msgs.msg import Odometry
+            for t in ("/ground_truth/odom", "/odom"):
+                self.subs.append(rospy.Subscriber(t, Odometry, self.pose_cb(t), queue_size=100000, tcp_nodelay=True))
         else:
             for t in OFFBOARD_HEADER_TOPICS + OFFBOARD_PLAIN_TOPICS:
                 self.subs.append(rospy.Subscriber(t, rospy.AnyMsg, self.raw_cb(t, t in OFFBOARD_HEADER_TOPICS),
@@ -71,6 +76,13 @@ class Monitor:
             for t in TF_TOPICS:
                 self.subs.append(rospy.Subscriber(t, TFMessage, tf_cb(t), queue_size=1000, tcp_nodelay=True))
             threading.Thread(target=self.tf_loop, daemon=True).start()
+
+    def pose_cb(self, topic):
+        def cb(m):
+            p = m.pose.pose.position
+            with self.lock:
+                self.data["poses"].setdefault(topic, []).append([m.header.stamp.to_sec(), p.x, p.y, p.z])
+        return cb
 
     def zero_copy_cb(self, msg):
         with self.lock:

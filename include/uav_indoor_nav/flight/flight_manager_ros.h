@@ -24,6 +24,7 @@
 #include <sensor_msgs/LaserScan.h>
 #include <std_msgs/String.h>
 #include <std_srvs/Trigger.h>
+#include <visualization_msgs/Marker.h>
 
 #include "uav_indoor_nav/ControlInput.h"
 #include "uav_indoor_nav/FlightCommand.h"
@@ -93,7 +94,7 @@ class FlightManagerRos {
   bool level_attitude_ = false;  // flow hover failsafe: lat/lon neutral (hold attitude, height)
   HealthVerdict last_verdict_;
 
-  ros::Publisher reference_pub_, control_pub_, state_pub_, diag_pub_;
+  ros::Publisher reference_pub_, control_pub_, state_pub_, diag_pub_, marker_pub_;
   ros::Subscriber state_sub_, estimate_sub_, imu_sub_, baro_sub_, flow_sub_, scan_sub_, planner_sub_,
       controller_sub_, manual_sub_, clock_sub_, failsafe_sub_, flow_twist_sub_;
   // Recent estimates (stamp order) for the flow innovation test and the last trusted velocity.
