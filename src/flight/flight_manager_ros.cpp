@@ -185,7 +185,10 @@ void FlightManagerRos::onFlowTwist(const geometry_msgs::TwistWithCovarianceStamp
   const double t = m->header.stamp.toSec();
   const auto& lin = m->twist.twist.linear;
   const auto& c = m->twist.covariance;
-  if (!(std::isfinite(lin.x) && std::isfinite(lin.y) && std::isfinite(c[0]) && std::isfinite(c[7]))) return;
+  if (!(std::isfinite(lin.x) && std::isfinite(lin.y) && std::isfinite(c[0]) && std::isfinite(c[7]))) {
+    NODELET_WARN_THROTTLE(1.0, "flight: non-finite flow/twist (stamp %.3f) not tested", t);
+    return;
+  }
   std::lock_guard<std::mutex> l(mutex_);
   // The estimate nearest the frame's stamp (both body FLU): the innovation the estimator sees.
   const Recent* best = nullptr;
@@ -466,7 +469,7 @@ void FlightManagerRos::publishStateIfChanged(double now, bool force) {
   k->action = visualization_msgs::Marker::ADD;
   k->pose.position.z = 0.6;
   k->pose.orientation.w = 1.0;
-  k->scale.z = 0.18;
+  k->scale.z = 0.4;  // text height [m], legible in the top-down view of a hall
   std::string text = m->state_name + (m->failsafe != "none" ? " [failsafe " + m->failsafe + "]" : "") + "\n" + m->reason;
   bool failing = false;
   for (size_t i = 0; i < last_verdict_.checks.size(); ++i)

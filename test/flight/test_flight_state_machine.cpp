@@ -364,3 +364,109 @@ TEST(FlightStateMachine, OpenLoopBrakesTheLastVelocity) {
   EXPECT_EQ(later.lat, 0.0);
   EXPECT_LT(later.col, 0.0);
 }
+
+TEST(HealthMonitor, FlowInnovationFailsOnlyForMostOfTheWindowInFlight) {
+  HealthMonitor h;
+  h.start(0.0);
+  double t = 0.0;
+  for (int i = 0; i < 20; ++i) h.flowInnovation(t += 0.033, i % 3 == 0);  // a third fail: ok
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kFlowInnovation)].ok);
+  EXPECT_TRUE(std::isfinite(h.flowInnovationSince()));
+  for (int i = 0; i < 2; ++i) h.flowInnovation(t += 0.033, true);
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kFlowInnovation)].ok);  // 3 of the last 6
+  h.flowInnovation(t += 0.033, true);
+  const HealthVerdict v = h.evaluate(t, true);  // 4 of the last 6
+  const CheckStatus& f = v.checks[static_cast<size_t>(Check::kFlowInnovation)];
+  EXPECT_EQ(f.action, FailsafeAction::kLandLevel);
+  EXPECT_EQ(f.message, "4 of the last 6 flow frames fail the innovation test against the estimate");
+  EXPECT_TRUE(h.evaluate(t, false).checks[static_cast<size_t>(Check::kFlowInnovation)].ok);  // on the ground: not judged
+  for (int i = 0; i < 6; ++i) h.flowInnovation(t += 0.033, false);
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kFlowInnovation)].ok);
+  EXPECT_TRUE(std::isnan(h.flowInnovationSince()));
+  HealthConfig c;
+  c.flow_innovation_failures = 7;  // more than the window
+  EXPECT_NE(c.validate().find("flow_innovation_failures"), std::string::npos);
+}
+
+TEST(HealthMonitor, HeightJumpIsAHeightTheClimbRateNeverMade) {
+  HealthConfig c;
+  HealthMonitor h(c);
+  h.start(0.0);
+  double t = 0.0, z = 1.5;
+  auto fly = [&](double until, double vz) {
+    for (; t < until; t += 0.02) {
+      z += vz * 0.02;
+      h.height(t, z, vz);
+    }
+  };
+  fly(5.0, 0.0);
+  fly(8.0, 0.5);   // a real climb of 1.5 m: no gap
+  fly(10.0, -0.5);
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kHeightJump)].ok);
+  // A spike: the height jumps 4 m for 0.2 s and comes back (the estimator's forced updates).
+  z -= 4.0;
+  fly(10.2, 0.0);
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kHeightJump)].ok);  // not yet for long
+  z += 4.0;
+  fly(12.0, 0.0);
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kHeightJump)].ok);
+  // A step of 1 m that stays: fails after height_jump_time_s, then the climb that follows does
+  // not hide it.
+  z -= 1.0;
+  fly(12.0 + 0.5 * c.height_jump_time_s, 0.0);
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kHeightJump)].ok);
+  fly(12.0 + c.height_jump_time_s + 0.1, 0.3);
+  const HealthVerdict v = h.evaluate(t, true);
+  EXPECT_EQ(v.checks[static_cast<size_t>(Check::kHeightJump)].action, FailsafeAction::kLand);
+  EXPECT_NE(v.checks[static_cast<size_t>(Check::kHeightJump)].message.find("off its own climb rate"), std::string::npos);
+  // The gap fades (height_jump_decay_s): a lasting offset is not failed for ever.
+  fly(30.0, 0.0);
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kHeightJump)].ok);
+  h.height(t + 0.02, NAN, 0.0);  // ignored
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kHeightJump)].ok);
+}
+
+TEST(FlightStateMachine, LandLevelBrakesTheTrustedVelocityAndKeepsTheHeightLoop) {
+  FlightStateMachine m;
+  controller::VehicleState s = at(1.5);
+  s.yaw = 0.0;
+  ASSERT_TRUE(m.startAirborne(0.0, s).accepted);
+  m.update(0.0, s, true);
+  ASSERT_TRUE(m.request(Command::kMissionStart, 0.1, 0.1).accepted);
+  controller::VehicleState trusted = s;
+  trusted.velocity = Eigen::Vector3d(0.5, 0.0, 0.0);  // before the fault: forward
+  controller::VehicleState bad = s;
+  bad.velocity = Eigen::Vector3d(-2.0, 1.0, 0.0);     // what the poisoned estimate says now
+  m.update(1.0, bad, true);
+  ASSERT_TRUE(m.failsafe(FailsafeAction::kLandLevel, "flow_innovation: bad", 1.0, &trusted));
+  EXPECT_EQ(m.mode(), FlightMode::kLanding);
+  EXPECT_EQ(m.stickSource(false), StickSource::kController);
+  const model::StickInput u = m.sticks({0.3, 0.3, 0.05, 0.1}, nullptr, 1.2);
+  EXPECT_NEAR(u.lon, -0.5 / 5.33, 1e-9);  // brakes the trusted velocity, not the bad one
+  EXPECT_EQ(u.lat, 0.0);
+  EXPECT_EQ(u.col, 0.05);  // the height loop is the controller's
+  EXPECT_EQ(u.ped, 0.1);
+  const model::StickInput later = m.sticks({0.3, 0.3, 0.05, 0.1}, nullptr, 2.5);
+  EXPECT_EQ(later.lon, 0.0);  // then level
+  EXPECT_EQ(later.lat, 0.0);
+  EXPECT_EQ(later.col, 0.05);
+  // Then the barometer goes too: nothing is left to close a loop on.
+  ASSERT_TRUE(m.failsafe(FailsafeAction::kLandNoHeight, "baro: gone", 3.0));
+  EXPECT_EQ(m.failsafeInForce(), FailsafeAction::kLandOpenLoop);
+  EXPECT_EQ(m.stickSource(false), StickSource::kOpenLoop);
+}
+
+TEST(FlightStateMachine, LandingPressesBelowAnEstimateThatReadsBelowTheFloor) {
+  FlightStateMachine m;
+  ASSERT_TRUE(m.startAirborne(0.0, at(1.5)).accepted);
+  m.update(0.0, at(1.5), true);
+  ASSERT_TRUE(m.request(Command::kLand, 0.1, 0.1).accepted);
+  // The height source jumped: the estimate reads 1 m below the floor while the vehicle descends.
+  double t = 0.1;
+  for (; t < 30.0 && m.mode() == FlightMode::kLanding; t += 0.02) {
+    const double ref = m.reference(t, nullptr).position.z();
+    EXPECT_LT(ref, 10.0);
+    m.update(t, at(std::max(-1.0, ref), 0.0), true);  // stops at -1.0 (the floor, as it reads)
+  }
+  EXPECT_EQ(m.mode(), FlightMode::kLanded);  // still detected: the reference kept pressing below
+}
