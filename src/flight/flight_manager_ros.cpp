@@ -26,6 +26,7 @@ FlightConfig readFlightConfig(ros::NodeHandle& pnh) {
   pnh.param("spoolup_max_s", c.spoolup_max_s, c.spoolup_max_s);
   pnh.param("spoolup_still_mps", c.spoolup_still_mps, c.spoolup_still_mps);
   pnh.param("spoolup_col", c.spoolup_col, c.spoolup_col);
+  pnh.param("preflight_max_speed_mps", c.preflight_max_speed_mps, c.preflight_max_speed_mps);
   pnh.param("takeoff_tolerance_m", c.takeoff_tolerance_m, c.takeoff_tolerance_m);
   pnh.param("land_speed_mps", c.land_speed_mps, c.land_speed_mps);
   pnh.param("land_slow_speed_mps", c.land_slow_speed_mps, c.land_slow_speed_mps);

@@ -74,6 +74,8 @@ std::string FlightConfig::validate() const {
   if (!(spoolup_max_s >= spoolup_min_s && spoolup_max_s <= 20.0)) return bad("spoolup_max_s", spoolup_max_s, "[spoolup_min_s, 20]");
   if (!(pos(spoolup_still_mps) && spoolup_still_mps <= 1.0)) return bad("spoolup_still_mps", spoolup_still_mps, "(0, 1]");
   if (!(spoolup_col > -1.0 && spoolup_col < 0.0)) return bad("spoolup_col", spoolup_col, "(-1, 0)");
+  if (!(pos(preflight_max_speed_mps) && preflight_max_speed_mps <= 5.0))
+    return bad("preflight_max_speed_mps", preflight_max_speed_mps, "(0, 5]");
   if (!(pos(takeoff_tolerance_m) && takeoff_tolerance_m <= 1.0)) return bad("takeoff_tolerance_m", takeoff_tolerance_m, "(0, 1]");
   if (!(pos(land_speed_mps) && land_speed_mps <= 2.0)) return bad("land_speed_mps", land_speed_mps, "(0, 2]");
   if (!(pos(land_slow_speed_mps) && land_slow_speed_mps <= land_speed_mps))
@@ -123,6 +125,17 @@ void FlightStateMachine::setPreflight(bool ok, const std::string& reason) {
   preflight_reason_ = reason;
 }
 
+std::string FlightStateMachine::notAtRest() const {
+  // On the floor the vehicle stands still: an estimate that moves has not settled (or drifts).
+  const double v = last_.velocity.head<2>().norm();  // horizontal: the height settles on the baro
+  if (v <= cfg_.preflight_max_speed_mps) return "";
+  std::ostringstream s;
+  s.precision(2);
+  s << std::fixed << "the estimate moves on the ground (horizontally " << v << " m/s, limit " << cfg_.preflight_max_speed_mps
+    << " m/s): the estimator has not settled";
+  return s.str();
+}
+
 Decision FlightStateMachine::request(Command c, double now, double stamp, double height_m) {
   const std::string name = toString(c);
   if (!std::isfinite(now)) return refuse(name + " refused: the manager's clock is not finite");
@@ -137,6 +150,7 @@ Decision FlightStateMachine::request(Command c, double now, double stamp, double
       if (mode_ != FlightMode::kDisarmed) return refuse("arm refused: already armed");
       if (!preflight_ok_) return refuse("arm refused: pre-flight check failed: " + preflight_reason_);
       if (!have_estimate_) return refuse("arm refused: no finite estimate yet");
+      if (!notAtRest().empty()) return refuse("arm refused: " + notAtRest());
       failsafe_ = FailsafeAction::kNone;
       open_loop_ = vertical_open_loop_ = horizontal_open_loop_ = false;
       enter(FlightMode::kArmed, "armed on request", now);
@@ -153,6 +167,7 @@ Decision FlightStateMachine::request(Command c, double now, double stamp, double
         return refuse(s.str());
       }
       if (!have_estimate_) return refuse("takeoff refused: no finite estimate");
+      if (!notAtRest().empty()) return refuse("takeoff refused: " + notAtRest());
       // Spool-up first: the rotors turn with the vehicle held on the floor, so that the height
       // estimate takes the barometer's ground effect in before the climb starts from it.
       spooling_ = true;

@@ -243,6 +243,19 @@ TEST(FlightStateMachine, FailsafesEscalateAndHoverResumesMission) {
   EXPECT_EQ(m.mode(), FlightMode::kDisarmed);
 }
 
+TEST(FlightStateMachine, ArmAndTakeOffRefusedWhileTheEstimateMovesOnTheGround) {
+  FlightStateMachine m;
+  controller::VehicleState s = at(0.1);
+  s.velocity = Eigen::Vector3d(0.5, 0.3, 0.0);  // drifting: no flow on the floor
+  m.update(0.0, s, true);
+  expectRefused(m, Command::kArm, 0.5, "the estimate moves on the ground (horizontally 0.58 m/s, limit 0.20 m/s)");
+  m.update(1.0, at(0.1), true);
+  ASSERT_TRUE(m.request(Command::kArm, 1.0, 1.0).accepted);
+  m.update(2.0, s, true);
+  expectRefused(m, Command::kTakeoff, 2.0, "takeoff refused: the estimate moves on the ground");
+  EXPECT_EQ(m.mode(), FlightMode::kArmed);
+}
+
 TEST(FlightStateMachine, SpoolUpEndsAtItsLongestAndShortClimbsAreSlower) {
   FlightStateMachine m;
   m.update(0.0, at(0.1), true);

@@ -40,6 +40,7 @@ struct FlightConfig {
   double spoolup_max_s = 3.0;                        // ... and at most this long before the climb
   double spoolup_still_mps = 0.05;                   // the climb starts once |estimated climb rate| < this
   double spoolup_col = -0.3;                         // collective while spooling up (held on the floor)
+  double preflight_max_speed_mps = 0.2;              // arm / take off only while the estimate is this still
   double takeoff_tolerance_m = 0.15;                 // hovering once within this of the target
   double land_speed_mps = 0.4;                       // descent rate above land_slow_height_m
   double land_slow_speed_mps = 0.2;                  // descent rate below it (touchdown)
@@ -123,6 +124,7 @@ class FlightStateMachine {
   double landingHeightAt(double now) const;
   double landingFloor() const;
   Decision refuse(const std::string& why) const;
+  std::string notAtRest() const;  // "" while the estimate stands still (pre-flight)
 
   FlightConfig cfg_;
   FlightMode mode_ = FlightMode::kDisarmed;
