@@ -28,6 +28,7 @@ FlightConfig readFlightConfig(ros::NodeHandle& pnh) {
   pnh.param("spoolup_col", c.spoolup_col, c.spoolup_col);
   pnh.param("preflight_max_speed_mps", c.preflight_max_speed_mps, c.preflight_max_speed_mps);
   pnh.param("takeoff_tolerance_m", c.takeoff_tolerance_m, c.takeoff_tolerance_m);
+  pnh.param("takeoff_settle_s", c.takeoff_settle_s, c.takeoff_settle_s);
   pnh.param("land_speed_mps", c.land_speed_mps, c.land_speed_mps);
   pnh.param("land_slow_speed_mps", c.land_slow_speed_mps, c.land_slow_speed_mps);
   pnh.param("land_slow_height_m", c.land_slow_height_m, c.land_slow_height_m);

@@ -77,6 +77,7 @@ std::string FlightConfig::validate() const {
   if (!(pos(preflight_max_speed_mps) && preflight_max_speed_mps <= 5.0))
     return bad("preflight_max_speed_mps", preflight_max_speed_mps, "(0, 5]");
   if (!(pos(takeoff_tolerance_m) && takeoff_tolerance_m <= 1.0)) return bad("takeoff_tolerance_m", takeoff_tolerance_m, "(0, 1]");
+  if (!(takeoff_settle_s >= 0.0 && takeoff_settle_s <= 60.0)) return bad("takeoff_settle_s", takeoff_settle_s, "[0, 60]");
   if (!(pos(land_speed_mps) && land_speed_mps <= 2.0)) return bad("land_speed_mps", land_speed_mps, "(0, 2]");
   if (!(pos(land_slow_speed_mps) && land_slow_speed_mps <= land_speed_mps))
     return bad("land_slow_speed_mps", land_slow_speed_mps, "(0, land_speed_mps]");
@@ -400,8 +401,20 @@ void FlightStateMachine::update(double now, const controller::VehicleState& s, b
           startClimb(now);
         break;
       }
-      if (now - takeoff_t0_ >= takeoff_duration_ && std::fabs(last_.position.z() - takeoff_target_) < cfg_.takeoff_tolerance_m)
-        enter(FlightMode::kHovering, "take-off complete", now);
+      if (now - takeoff_t0_ >= takeoff_duration_) {
+        const double off = last_.position.z() - takeoff_target_;
+        if (std::fabs(off) < cfg_.takeoff_tolerance_m) {
+          enter(FlightMode::kHovering, "take-off complete", now);
+        } else if (now - takeoff_t0_ >= takeoff_duration_ + cfg_.takeoff_settle_s) {
+          // The height loop has not settled (a steady offset, a slow return): hover at the target
+          // anyway rather than stay in take-off; the reason says how far off it was.
+          std::ostringstream r;
+          r.precision(2);
+          r << std::fixed << "take-off complete (estimate " << off << " m from the target after "
+            << std::defaultfloat << cfg_.takeoff_settle_s << " s)";
+          enter(FlightMode::kHovering, r.str(), now);
+        }
+      }
       break;
     case FlightMode::kLanding: {
       if (vertical_open_loop_) {

@@ -272,6 +272,12 @@ TEST(FlightStateMachine, SpoolUpEndsAtItsLongestAndShortClimbsAreSlower) {
   EXPECT_LT(vmax, m.config().climb_speed_mps);
   EXPECT_GT(vmax, 0.1);
   EXPECT_NEAR(m.reference(30.0, nullptr).position.z(), 0.5, 1e-3);
+  // The estimate stays 0.3 m low (a height loop that does not settle): hovering anyway, after
+  // takeoff_settle_s past the end of the climb, saying how far off.
+  for (double t = 3.0; t < 40.0 && m.mode() == FlightMode::kTakingOff; t += 0.02) m.update(t, at(0.2), true);
+  EXPECT_EQ(m.mode(), FlightMode::kHovering);
+  EXPECT_EQ(m.reason(), "take-off complete (estimate -0.30 m from the target after 3 s)");
+  EXPECT_NEAR(m.reference(40.0, nullptr).position.z(), 0.5, 1e-9);
 }
 
 TEST(FlightStateMachine, AirborneStartAndBadConfig) {

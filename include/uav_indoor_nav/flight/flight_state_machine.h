@@ -41,7 +41,8 @@ struct FlightConfig {
   double spoolup_still_mps = 0.05;                   // the climb starts once |estimated climb rate| < this
   double spoolup_col = -0.3;                         // collective while spooling up (held on the floor)
   double preflight_max_speed_mps = 0.2;              // arm / take off only while the estimate is this still
-  double takeoff_tolerance_m = 0.15;                 // hovering once within this of the target
+  double takeoff_tolerance_m = 0.15;                 // hovering once within this of the target ...
+  double takeoff_settle_s = 3.0;                     // ... or this long after the climb reference ended
   double land_speed_mps = 0.4;                       // descent rate above land_slow_height_m
   double land_slow_speed_mps = 0.2;                  // descent rate below it (touchdown)
   double land_slow_height_m = 1.0;                   // [m above ground_height_m]
