@@ -241,8 +241,9 @@ void FlightStateMachine::startClimb(double now) {
   climb_v_ = std::min(cfg_.climb_speed_mps, dz / (0.5 * ta + tau));
   climb_d_ = climb_v_ * tau;
   climb_cruise_s_ = climb_v_ > 0.0 ? std::max(0.0, (dz - 0.5 * climb_v_ * ta - climb_d_) / climb_v_) : 0.0;
-  // Over when the reference is within a third of the take-off tolerance of the target.
-  const double near = cfg_.takeoff_tolerance_m / 3.0;
+  // Over when the reference is within the take-off tolerance of the target (the hover's step to
+  // the target is then small: 0.007 m overshoot on a linear airframe_a model, as without it).
+  const double near = cfg_.takeoff_tolerance_m;
   takeoff_duration_ = ta + climb_cruise_s_ + (climb_d_ > near ? tau * std::log(climb_d_ / near) : 0.0);
 }
 

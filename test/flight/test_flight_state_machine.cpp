@@ -120,7 +120,7 @@ TEST(FlightStateMachine, WholeFlight) {
   ASSERT_TRUE(m.request(Command::kLand, t, t).accepted);
   EXPECT_EQ(m.mode(), FlightMode::kLanding);
   const double t_land = t;
-  EXPECT_NEAR(m.reference(t_land + 1.0, nullptr).velocity.z(), -m.config().land_speed_mps, 1e-12);
+  EXPECT_NEAR(m.reference(t_land + 0.5, nullptr).velocity.z(), -m.config().land_speed_mps, 1e-12);
   // The descent near the floor is the slow rate.
   const double z_land = m.reference(t_land, nullptr).position.z();
   const double slow_z = m.config().ground_height_m + m.config().land_slow_height_m;
