@@ -157,7 +157,7 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="path" value="$(arg results_dir)/flight.bag"/>
     <arg name="topics" value="/tf /tf_static /imu/data /baro/pressure /scan /camera/camera_info /ground_truth/odom
-         /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers /planner/reference /controller/input /flight/state
+         /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers /planner/reference /controller/input /flight/state /laser_odom/odom /laser_odom/status
          $(arg record_image_topic)"/>
   </include>
 

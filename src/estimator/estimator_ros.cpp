@@ -37,6 +37,11 @@ EstimatorRos::EstimatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
   pnh_.param("attitude_sigma_yaw", attitude_sigma_yaw_, 2.0 * M_PI / 180.0);  // [rad]
   pnh_.param("rate_sigma", rate_sigma_, 0.005);                              // [rad/s]
   pnh_.param("gravity", base_config_.gravity, base_config_.gravity);
+  pnh_.param("range_offset_m", range_offset_m_, 0.0);
+  if (!std::isfinite(range_offset_m_) || std::abs(range_offset_m_) > 1.0) {
+    NODELET_ERROR("range_offset_m %.3f is outside [-1, 1] m: using 0", range_offset_m_);
+    range_offset_m_ = 0.0;
+  }
   estimator_.setConfig(base_config_);
 
   // The reconfigure server reads the private parameters (filter, initial_height, p0, Q, R, ...)
@@ -51,6 +56,7 @@ EstimatorRos::EstimatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
   baro_sub_ = nh_.subscribe("baro/pressure", 100, &EstimatorRos::baroCallback, this, hints);
   flow_sub_ = nh_.subscribe("flow/twist", 100, &EstimatorRos::flowCallback, this, hints);
   laser_sub_ = nh_.subscribe("laser_odom/odom", 100, &EstimatorRos::laserCallback, this, hints);
+  range_sub_ = nh_.subscribe("range/down", 100, &EstimatorRos::rangeCallback, this, hints);
   recalibrate_srv_ = pnh_.advertiseService("recalibrate_baro", &EstimatorRos::recalibrate, this);
 
   updater_.setHardwareID("state_estimator");
@@ -90,6 +96,14 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.laser_flow_height = c.laser_flow_height;
   e.laser_gate_chi2 = c.laser_gate_chi2;
   e.laser_min_sigma_mps = c.laser_min_sigma;
+  e.laser_position = c.laser_position;
+  e.laser_position_min_sigma_m = c.laser_position_min_sigma;
+  e.scale_window_s = c.scale_window;
+  e.use_range = c.use_range;
+  e.range_expected = c.range_expected;
+  e.range_min_sigma_m = c.range_min_sigma;
+  e.baro_offset_noise = c.baro_offset_noise;
+  e.baro_offset_sigma0_m = c.baro_offset_sigma0;
   estimator_.setConfig(e);
   NODELET_INFO("filter %s, initial_height %.2f m, P0 %s", c.filter.c_str(),
                  c.initial_height, c.p0 > 0.0 ? std::to_string(c.p0).c_str() : "from the first samples");
@@ -163,9 +177,23 @@ void EstimatorRos::laserCallback(const nav_msgs::OdometryConstPtr& msg) {
   const auto& q = msg->pose.pose.orientation;
   l.yaw_enu = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
   l.position = Eigen::Vector2d(msg->pose.pose.position.x, msg->pose.pose.position.y);
+  const auto& pc = msg->pose.covariance;
+  l.position_covariance << pc[0], pc[1], pc[6], pc[7];
   l.has_position = true;
   const InputStatus st = estimator_.addLaser(l);
   if (st != InputStatus::kAccepted) warnRejected("laser_odom/odom", st, l.t);
+}
+
+void EstimatorRos::rangeCallback(const sensor_msgs::RangeConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  RangeSample r;
+  r.t = msg->header.stamp.toSec();
+  r.range_m = msg->range;
+  r.min_range_m = msg->min_range;
+  r.max_range_m = msg->max_range;
+  r.offset_m = range_offset_m_;
+  const InputStatus st = estimator_.addRange(r);
+  if (st != InputStatus::kAccepted) warnRejected("range/down", st, r.t);
 }
 
 void EstimatorRos::publish(const sensor_msgs::Imu& imu) {
@@ -247,6 +275,12 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("laser/flow heights", c.scale_heights);
   stat.add("laser/flow height gate rejections", c.scale_gate_rejections);
   stat.add("laser heading rejections", c.heading_rejections);
+  stat.add("laser anchors", c.laser_anchors);
+  stat.add("range samples", c.range);
+  stat.add("range out of limits", c.range_out_of_limits);
+  stat.add("range gate rejections", c.range_gate_rejections);
+  stat.add("baro offset [m]", estimator_.output().baro_offset);
+  stat.add("baro offset sigma [m]", std::sqrt(std::max(0.0, estimator_.output().baro_offset_variance)));
   stat.add("heading offset [deg]", estimator_.output().heading_offset * 180.0 / M_PI);
   stat.add("flow scale (laser / flow)", estimator_.output().flow_scale);
   stat.add("rejected non-finite", c.non_finite);

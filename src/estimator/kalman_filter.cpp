@@ -48,6 +48,7 @@ bool NavKalmanFilter<N>::predict(double dt, const Eigen::Vector3d& accel_ned, co
     P_(3 + i, 3 + i) += q_.velocity * dt;
     if constexpr (kHasBias) P_(6 + i, 6 + i) += q_.bias * dt;
   }
+  if constexpr (kHasBaroOffset) P_(9, 9) += q_.baro_offset * dt;
   return true;
 }
 
@@ -91,6 +92,31 @@ UpdateStatus NavKalmanFilter<N>::updateHeight(double z_ned, double var, double g
 }
 
 template <int N>
+UpdateStatus NavKalmanFilter<N>::updateBaro(double z_ned, double var, double gate_chi2, bool force) {
+  if (!(var > 0.0)) return UpdateStatus::kRejectedInvalid;
+  Eigen::Matrix<double, 1, N> H = Eigen::Matrix<double, 1, N>::Zero();
+  H(0, 2) = 1.0;
+  if constexpr (kHasBaroOffset) {
+    H(0, 9) = 1.0;
+    // A forced update with an observed offset: the baro stepped (a door, a draught), not the
+    // vehicle; only the offset is widened by the innovation.
+    const double nu = z_ned - x_(2) - x_(9);
+    const double S = P_(2, 2) + 2.0 * P_(2, 9) + P_(9, 9) + var;
+    if (force && P_(9, 9) > 0.0 && gate_chi2 > 0.0 && nu * nu > gate_chi2 * S) P_(9, 9) += nu * nu;
+  }
+  return update<1>(H, Eigen::Matrix<double, 1, 1>(z_ned), Eigen::Matrix<double, 1, 1>(var), gate_chi2, force);
+}
+
+template <int N>
+UpdateStatus NavKalmanFilter<N>::updatePosition(const Eigen::Vector2d& xy_ned, const Eigen::Matrix2d& cov,
+                                                double gate_chi2, bool force) {
+  Eigen::Matrix<double, 2, N> H = Eigen::Matrix<double, 2, N>::Zero();
+  H(0, 0) = 1.0;
+  H(1, 1) = 1.0;
+  return update<2>(H, xy_ned, cov, gate_chi2, force);
+}
+
+template <int N>
 UpdateStatus NavKalmanFilter<N>::updateVelocity(const Eigen::Vector2d& uv_ned, const Eigen::Matrix2d& cov,
                                                 double gate_chi2, bool force) {
   Eigen::Matrix<double, 2, N> H = Eigen::Matrix<double, 2, N>::Zero();
@@ -101,6 +127,7 @@ UpdateStatus NavKalmanFilter<N>::updateVelocity(const Eigen::Vector2d& uv_ned, c
 
 template class NavKalmanFilter<6>;
 template class NavKalmanFilter<9>;
+template class NavKalmanFilter<10>;
 
 }  // namespace estimator
 }  // namespace uav_indoor_nav

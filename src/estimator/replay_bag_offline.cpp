@@ -5,6 +5,10 @@
 //   estimator_replay_offline BAG [--filter paper|bias] [--initial-height 1.5]
 //                            [--start-x X --start-y Y --start-yaw YAW] [--verbose]
 //   --max-gap S: IMU gap that resets (default 1 s; rosbag record can drop messages under load)
+//   --no-laser, --laser-velocity, --no-laser-height: laser odometry (laser_odom/odom in the bag) off,
+//   fused as windowed velocities instead of positions, without the laser/flow height
+//   --no-rescale: feed the flow as recorded (by default it is rescaled by this replay's height
+//   over the live one's, as the flow would have scaled it)
 //   --recorded: score the bag's own odom (recorded from a live flight) instead of replaying
 // Messages are fed in the lockstepped simulator's order, not rosbag record's receipt order
 // (which interleaves topics at random): by stamp, and at one instant flow, IMU, baro, truth;
@@ -40,7 +44,7 @@ int main(int argc, char** argv) {
   estimator::EstimatorConfig c;
   c.initial_height = 1.5;
   double sx = 0.0, sy = 0.0, syaw = 0.0;
-  bool verbose = false, recorded = false;
+  bool verbose = false, recorded = false, rescale_flow = true;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     const bool more = i + 1 < argc;
@@ -51,6 +55,10 @@ int main(int argc, char** argv) {
     else if (a == "--start-y" && more) sy = std::stod(argv[++i]);
     else if (a == "--start-yaw" && more) syaw = std::stod(argv[++i]);
     else if (a == "--verbose") verbose = true;
+    else if (a == "--no-laser") c.use_laser = false;
+    else if (a == "--no-rescale") rescale_flow = false;
+    else if (a == "--laser-velocity") c.laser_position = false;
+    else if (a == "--no-laser-height") c.laser_flow_height = false;
     else if (a == "--recorded") recorded = true;
     else if (a == "--max-gap" && more) c.max_gap_s = std::stod(argv[++i]);  // e.g. across a recorder's drop
     else {
@@ -95,12 +103,25 @@ int main(int argc, char** argv) {
       order = 0;
     } else if (auto o = m.instantiate<nav_msgs::Odometry>()) {
       key = o->header.stamp.toSec();
+      if (o->header.frame_id != "map" && o->header.frame_id != "odom") key += 0.005;  // laser odometry: after its match
     } else {
       continue;
     }
     items.push_back({key, order, items.size()});
     msgs.push_back(m);
   }
+  // The flow scaled its angular rate by the live estimate's height (odom in the bag): rescale it
+  // by this replay's height, as the flow would have (closing the laser/flow height loop).
+  std::vector<std::pair<double, double>> live_h;
+  for (const rosbag::MessageInstance& m : msgs)
+    if (auto o = m.instantiate<nav_msgs::Odometry>())
+      if (o->header.frame_id == "odom") live_h.emplace_back(o->header.stamp.toSec(), o->pose.pose.position.z);
+  std::sort(live_h.begin(), live_h.end());
+  auto liveHeight = [&](double t) {
+    auto it = std::lower_bound(live_h.begin(), live_h.end(), std::make_pair(t, -1e300));
+    if (it == live_h.begin()) return live_h.empty() ? 0.0 : it->second;
+    return (it - 1)->second;  // the last one published before the frame
+  };
   std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
     if (std::abs(a.key - b.key) > 1e-7) return a.key < b.key;
     return a.order != b.order ? a.order < b.order : a.seq < b.seq;
@@ -139,10 +160,27 @@ int main(int argc, char** argv) {
       estimator::FlowSample fs;
       fs.t = f->header.stamp.toSec();
       fs.velocity_frd = Eigen::Vector2d(f->twist.twist.linear.x, -f->twist.twist.linear.y);
+      const double h_live = liveHeight(fs.t), h_now = -est.output().position_ned.z();
+      if (rescale_flow && h_live > 0.3 && h_now > 0.3) fs.velocity_frd *= h_now / h_live;
       const auto& cv = f->twist.covariance;
       if (cv[0] > 0.0 && cv[7] > 0.0) fs.covariance << cv[0], -cv[1], -cv[6], cv[7];
       est.addFlow(fs);
     } else if (auto o = m.instantiate<nav_msgs::Odometry>()) {
+      if (o->header.frame_id != "map" && o->header.frame_id != "odom") {  // laser odometry
+        estimator::LaserSample l;
+        l.t = o->header.stamp.toSec();
+        l.velocity_flu = Eigen::Vector2d(o->twist.twist.linear.x, o->twist.twist.linear.y);
+        const auto& c = o->twist.covariance;
+        l.covariance << c[0], c[1], c[6], c[7];
+        const auto& q = o->pose.pose.orientation;
+        l.yaw_enu = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+        l.position = Eigen::Vector2d(o->pose.pose.position.x, o->pose.pose.position.y);
+        const auto& pc = o->pose.covariance;
+        l.position_covariance << pc[0], pc[1], pc[6], pc[7];
+        l.has_position = true;
+        est.addLaser(l);
+        continue;
+      }
       if (o->header.frame_id != "map") continue;  // ground truth only
       const auto& q = o->pose.pose.orientation;
       const auto& p = o->pose.pose.position;
@@ -157,7 +195,7 @@ int main(int argc, char** argv) {
     if (e == outs.end()) continue;
     score.add(t.first * 1e-3, frames::enuToNed(e->second.first), frames::enuToNed(e->second.second),
               frames::enuToNed(t.second.first), frames::enuToNed(t.second.second));
-    if (verbose && t.first % 1000 == 0)
+    if (verbose && t.first % (t.first < 12000 ? 250 : 1000) == 0)
       std::printf("t %7.2f  velocity error %.3f m/s  height error %+.3f m  horizontal error %.3f m\n", t.first * 1e-3,
                   (e->second.second - t.second.second).head<2>().norm(), e->second.first.z() - t.second.first.z(),
                   (e->second.first - t.second.first).head<2>().norm());
@@ -173,5 +211,12 @@ int main(int argc, char** argv) {
               (unsigned long)k.baro_gate_rejections, (unsigned long)k.flow_gate_rejections, (unsigned long)k.baro_forced,
               (unsigned long)k.flow_forced, (unsigned long)k.non_finite, (unsigned long)k.non_positive_dt,
               (unsigned long)k.backwards, (unsigned long)k.too_old, (unsigned long)k.resets);
+  std::printf("laser: samples %lu gaps %lu gated %lu forced %lu anchors %lu | laser/flow heights %lu gated %lu | "
+              "heading gated %lu | range %lu out of limits %lu gated %lu | baro offset %+.3f m, flow scale %.3f\n",
+              (unsigned long)k.laser, (unsigned long)k.laser_gaps, (unsigned long)k.laser_gate_rejections,
+              (unsigned long)k.laser_forced, (unsigned long)k.laser_anchors, (unsigned long)k.scale_heights,
+              (unsigned long)k.scale_gate_rejections, (unsigned long)k.heading_rejections, (unsigned long)k.range,
+              (unsigned long)k.range_out_of_limits, (unsigned long)k.range_gate_rejections, est.output().baro_offset,
+              est.output().flow_scale);
   return 0;
 }

@@ -12,7 +12,7 @@ constexpr double kEps = 1e-6;  // [s] stamp tolerance on the tick grid
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 template <class Filter>
-void initFilter(Filter& f, const EstimatorConfig& c, const ProcessNoise& q, double z0) {
+void initFilter(Filter& f, const EstimatorConfig& c, const ProcessNoise& q, double z0, bool offset) {
   typename Filter::State x = Filter::State::Zero();
   x(2) = z0;
   typename Filter::Covariance P = Filter::Covariance::Zero();
@@ -22,6 +22,8 @@ void initFilter(Filter& f, const EstimatorConfig& c, const ProcessNoise& q, doub
   for (int i = 3; i < 6; ++i) P(i, i) = s.velocity * s.velocity;
   if constexpr (Filter::kHasBias)
     for (int i = 6; i < 9; ++i) P(i, i) = s.bias * s.bias;
+  if constexpr (Filter::kHasBaroOffset)
+    if (offset) P(9, 9) = c.baro_offset_sigma0_m * c.baro_offset_sigma0_m;
   f.reset(x, P);
   f.setProcessNoise(q);
 }
@@ -40,10 +42,10 @@ void StateEstimator::setConfig(const EstimatorConfig& config) {
   if (!(cfg_.rate_hz > 0.0) || !std::isfinite(cfg_.rate_hz)) cfg_.rate_hz = 50.0;
   period_ = 1.0 / cfg_.rate_hz;
   now_.paper.setProcessNoise(cfg_.paper_noise);
-  now_.bias.setProcessNoise(cfg_.bias_noise);
+  now_.bias.setProcessNoise(biasNoise());
   for (Interval& iv : history_) {
     iv.start.paper.setProcessNoise(cfg_.paper_noise);
-    iv.start.bias.setProcessNoise(cfg_.bias_noise);
+    iv.start.bias.setProcessNoise(biasNoise());
   }
   if (restart) reset();
 }
@@ -58,8 +60,8 @@ void StateEstimator::reset() {
   accel_integral_.setZero();
   last_imu_t_ = last_baro_t_ = last_flow_t_ = -kInf;
   now_ = Snapshot{};
-  initFilter(now_.paper, cfg_, cfg_.paper_noise, -cfg_.initial_height);
-  initFilter(now_.bias, cfg_, cfg_.bias_noise, -cfg_.initial_height);
+  initFilter(now_.paper, cfg_, cfg_.paper_noise, -cfg_.initial_height, false);
+  initFilter(now_.bias, cfg_, biasNoise(), -cfg_.initial_height, heightSourceActive());
   out_ = EstimatorOutput{};
   nll_ = 0.0;
   nll_count_ = 0;
@@ -68,11 +70,23 @@ void StateEstimator::reset() {
   heading_gated_ = 0;
   have_laser_ = false;
   laser_window_.clear();
-  laser_velocities_.clear();
   heights_.clear();
-  scale_sxy_ = scale_sxx_ = scale_syy_ = scale_t0_ = scale_h_ = 0.0;
-  scale_n_ = 0;
+  flow_path_.clear();
+  scale_windows_.clear();
+  have_scale_start_ = false;
+  reanchor_ = false;
   flow_scale_ = 1.0;
+}
+
+bool StateEstimator::heightSourceActive() const {
+  return cfg_.filter == FilterType::kBias &&
+         ((laserActive() && cfg_.laser_flow_height) || (cfg_.use_range && cfg_.range_expected));
+}
+
+ProcessNoise StateEstimator::biasNoise() const {
+  ProcessNoise q = cfg_.bias_noise;
+  q.baro_offset = heightSourceActive() ? cfg_.baro_offset_noise : 0.0;
+  return q;
 }
 
 void StateEstimator::recalibrateBaro() {
@@ -223,9 +237,15 @@ InputStatus StateEstimator::addFlow(const FlowSample& s) {
   m.cov = has_cov ? s.covariance : Eigen::Matrix2d::Identity() * cfg_.flow_sigma_mps * cfg_.flow_sigma_mps;
   pending_.push_back(m);
   if (laserActive() && cfg_.laser_flow_height) {
-    FlowSample fs = s;
-    fs.covariance = m.cov;
-    scaleFromFlow(fs);
+    // The flow's horizontal displacement in NED, each velocity held over the interval before its stamp.
+    const Eigen::Vector2d v = attitudeAt(s.t).topLeftCorner<2, 2>() * s.velocity_frd;
+    if (!flow_path_.empty() && s.t - flow_path_.back().first <= 0.2)
+      flow_path_.emplace_back(s.t, flow_path_.back().second + v * (s.t - flow_path_.back().first));
+    else
+      flow_path_.assign(1, {s.t, Eigen::Vector2d::Zero()});  // start (again): nothing spans the gap
+    while (flow_path_.size() > 2 && flow_path_.front().first < s.t - 3.0 * cfg_.scale_window_s - 1.0)
+      flow_path_.pop_front();
+    scaleFromWindows();
   }
   return InputStatus::kAccepted;
 }
@@ -279,6 +299,7 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
     have_laser_ = true;
     last_laser_ = s;
     laser_window_.assign(1, s);
+    if (s.has_position) anchorLaser(s);
     return InputStatus::kAccepted;
   }
   const double dt = s.dt > 0.0 ? s.dt : s.t - last_laser_.t;
@@ -304,11 +325,34 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
   }
   const Eigen::Matrix2d flip = Eigen::Vector2d(1.0, -1.0).asDiagonal();
   const Eigen::Matrix2d floor_cov = Eigen::Matrix2d::Identity() * cfg_.laser_min_sigma_mps * cfg_.laser_min_sigma_mps;
-  // Per-scan velocity (FLU -> FRD), stamped at the middle of its interval: for the flow scale.
-  laser_velocities_.emplace_back(s.t - 0.5 * dt, Eigen::Vector2d(s.velocity_flu.x(), -s.velocity_flu.y()));
-  if (!s.has_position) {
+  if (s.has_position && cfg_.laser_position) {
+    if (reanchor_) {
+      reanchor_ = false;
+      anchorLaser(s);  // persistent disagreement: start again from the estimate, do not force
+    } else {
+      Measurement m{Kind::kLaserPosition, s.t};
+      const Eigen::Vector2d d = laserDisplacementNed(s);
+      m.v = anchor_p_ + d;
+      // The chain's covariance accumulated since the anchor, the anchor heading's error across
+      // the displacement, a floor for what the match covariance does not see (mount, calibration).
+      const Eigen::Matrix2d T = laserToNed();
+      Eigen::Matrix2d rel = s.position_covariance - anchor_laser_.position_covariance;
+      if (!(rel(0, 0) >= 0.0 && rel(1, 1) >= 0.0 && rel.determinant() >= 0.0)) rel = s.position_covariance;
+      const Eigen::Vector2d perp(-d.y(), d.x());
+      const double f = cfg_.laser_position_min_sigma_m;
+      m.cov = T * rel * T.transpose() + anchor_heading_var_ * perp * perp.transpose() +
+              Eigen::Matrix2d::Identity() * f * f;
+      pending_.push_back(m);
+    }
+    if (cfg_.laser_flow_height && have_scale_start_ && s.t - scale_start_.t >= cfg_.scale_window_s) {
+      scale_windows_.push_back({scale_start_.t, s.t, laserToNed() * (s.position - scale_start_.position)});
+      scale_start_ = s;
+      scaleFromWindows();
+    }
+  } else if (!s.has_position) {
+    // Per-scan velocity (FLU -> FRD), stamped at the middle of its interval.
     Measurement m{Kind::kLaser, s.t - 0.5 * dt};
-    m.v = laser_velocities_.back().second;
+    m.v = Eigen::Vector2d(s.velocity_flu.x(), -s.velocity_flu.y());
     m.cov = flip * s.covariance * flip + floor_cov;
     pending_.push_back(m);
   } else {
@@ -322,8 +366,8 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
       for (const LaserSample& w : laser_window_)
         if (std::abs(w.t - tm) < std::abs(mid->t - tm)) mid = &w;
       const double c = std::cos(mid->yaw_enu), sn = std::sin(mid->yaw_enu);
-      const Eigen::Vector2d d = s.position - a.position;
-      const Eigen::Vector2d v_flu(( c * d.x() + sn * d.y()) / span, (-sn * d.x() + c * d.y()) / span);
+      const Eigen::Vector2d dp = s.position - a.position;
+      const Eigen::Vector2d v_flu(( c * dp.x() + sn * dp.y()) / span, (-sn * dp.x() + c * dp.y()) / span);
       Measurement m{Kind::kLaser, mid->t};
       m.v = Eigen::Vector2d(v_flu.x(), -v_flu.y());
       // Two match errors over the span: the per-scan velocity covariance scaled by (dt / span)^2.
@@ -332,49 +376,101 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
       laser_window_.assign(1, s);
     }
   }
-  while (laser_velocities_.size() > 2 && laser_velocities_.front().first < s.t - 1.0) laser_velocities_.pop_front();
   last_laser_ = s;
   return InputStatus::kAccepted;
 }
 
-void StateEstimator::scaleFromFlow(const FlowSample& s) {
-  // Laser velocity nearest to the flow stamp (within 30 ms), well constrained along the motion.
-  const std::pair<double, Eigen::Vector2d>* best = nullptr;
-  for (const auto& lv : laser_velocities_)
-    if (std::abs(lv.first - s.t) <= 0.03 && (!best || std::abs(lv.first - s.t) < std::abs(best->first - s.t)))
-      best = &lv;
-  const double speed = s.velocity_frd.norm();
-  if (scale_n_ > 0 && s.t - scale_t0_ > 3.0 * cfg_.scale_window_s) scale_n_ = 0;  // stale window
-  if (!best || speed < cfg_.scale_min_speed_mps || heights_.empty()) return;
-  // The height the flow scaled its angular rate by: our published height at its stamp.
-  double h_used = heights_.back().second;
-  for (const auto& h : heights_)
-    if (h.first <= s.t) h_used = h.second;
-  if (scale_n_ == 0) {
-    scale_sxy_ = scale_sxx_ = scale_syy_ = scale_h_ = 0.0;
-    scale_t0_ = s.t;
+Eigen::Matrix2d StateEstimator::laserToNed() const {
+  // Laser odometry frame -> the laser at the anchor (FLU) -> FRD -> NED by the corrected heading.
+  const Eigen::Matrix2d to_anchor = Eigen::Rotation2Dd(-anchor_laser_.yaw_enu).toRotationMatrix();
+  const Eigen::Matrix2d flip = Eigen::Vector2d(1.0, -1.0).asDiagonal();
+  return Eigen::Rotation2Dd(anchor_heading_).toRotationMatrix() * flip * to_anchor;
+}
+
+Eigen::Vector2d StateEstimator::laserDisplacementNed(const LaserSample& s) const {
+  return laserToNed() * (s.position - anchor_laser_.position);
+}
+
+void StateEstimator::anchorLaser(const LaserSample& s) {
+  anchor_laser_ = s;
+  anchor_heading_ = wrapPi(rawYawAt(s.t) + heading_offset_);
+  anchor_heading_var_ = heading_var_ + cfg_.heading_meas_sigma * cfg_.heading_meas_sigma;
+  // The estimate at the scan's stamp (a few ms before the last tick).
+  anchor_p_ = out_.position_ned.head<2>() + out_.velocity_ned.head<2>() * (s.t - out_.t);
+  scale_start_ = s;
+  have_scale_start_ = true;
+  ++counters_.laser_anchors;
+}
+
+Eigen::Vector2d StateEstimator::flowDisplacementAt(double t) const {
+  auto it = std::lower_bound(flow_path_.begin(), flow_path_.end(), t,
+                             [](const std::pair<double, Eigen::Vector2d>& a, double v) { return a.first < v; });
+  if (it == flow_path_.begin()) return it->second;
+  if (it == flow_path_.end()) return flow_path_.back().second;
+  const auto& a = *(it - 1);
+  const double f = (t - a.first) / (it->first - a.first);
+  return a.second + f * (it->second - a.second);
+}
+
+void StateEstimator::scaleFromWindows() {
+  while (!scale_windows_.empty()) {
+    const ScaleWindow w = scale_windows_.front();
+    if (flow_path_.empty() || flow_path_.back().first < w.t1) return;  // wait for the flow to reach its end
+    scale_windows_.pop_front();
+    if (flow_path_.front().first > w.t0) continue;  // the flow restarted inside the window
+    const Eigen::Vector2d dF = flowDisplacementAt(w.t1) - flowDisplacementAt(w.t0);
+    const double n2 = dF.squaredNorm();
+    if (n2 < cfg_.scale_min_distance_m * cfg_.scale_min_distance_m) continue;
+    // The height the flow scaled its angular rate by: our published height over the window.
+    double h_sum = 0.0;
+    int h_n = 0;
+    for (const auto& h : heights_)
+      if (h.first >= w.t0 && h.first <= w.t1) {
+        h_sum += h.second;
+        ++h_n;
+      }
+    if (h_n == 0 || w.t1 <= t_last_tick_ - cfg_.history_s) continue;
+    const double h_used = h_sum / h_n;
+    // d_laser = k d_flow, k = true height / used height (least squares over the two axes).
+    const double k = w.d_laser.dot(dF) / n2;
+    if (!(k > 0.5 && k < 2.0)) continue;
+    // Errors: the laser displacement (its floor sigma) and the flow's integrated white noise.
+    const double sl = cfg_.laser_position_min_sigma_m;
+    const double sf = cfg_.flow_sigma_mps * std::sqrt((w.t1 - w.t0) / 30.0);
+    const double var_k = (sl * sl + k * k * sf * sf) / n2;
+    flow_scale_ = k;
+    ++counters_.scale_heights;
+    Measurement m{Kind::kHeight, w.t1};
+    m.z = -k * h_used;
+    m.var = std::max(h_used * h_used * var_k, cfg_.scale_height_min_sigma_m * cfg_.scale_height_min_sigma_m);
+    pending_.push_back(m);
   }
-  const Eigen::Vector2d& vl = best->second;
-  scale_sxy_ += vl.dot(s.velocity_frd);
-  scale_sxx_ += s.velocity_frd.squaredNorm();
-  scale_syy_ += vl.squaredNorm();
-  scale_h_ = h_used;
-  ++scale_n_;
-  if (s.t - scale_t0_ < cfg_.scale_window_s || scale_n_ < cfg_.scale_min_samples) return;
-  // v_laser = k v_flow, k = true height / used height; least squares, noise of both sides in
-  // the residual.
-  const double sxx = scale_sxx_;
-  const double k = scale_sxy_ / sxx;
-  const double res = std::max(0.0, scale_syy_ - 2.0 * k * scale_sxy_ + k * k * sxx);
-  const double var_k = res / std::max(1, 2 * scale_n_ - 1) / sxx;
-  scale_n_ = 0;
-  if (!(k > 0.5 && k < 2.0) || !std::isfinite(var_k)) return;
-  flow_scale_ = k;
-  ++counters_.scale_heights;
-  Measurement m{Kind::kHeight, s.t};
-  m.z = -k * scale_h_;
-  m.var = std::max(scale_h_ * scale_h_ * var_k, cfg_.scale_height_min_sigma_m * cfg_.scale_height_min_sigma_m);
+}
+
+InputStatus StateEstimator::addRange(const RangeSample& s) {
+  if (!std::isfinite(s.t) || !std::isfinite(s.range_m) || !std::isfinite(s.sigma_m) || !std::isfinite(s.offset_m)) {
+    ++counters_.non_finite;
+    return InputStatus::kRejectedNonFinite;
+  }
+  ++counters_.range;
+  if (!cfg_.use_range || cfg_.filter != FilterType::kBias || !initialized_) return InputStatus::kAccepted;
+  if (!(s.range_m >= s.min_range_m && s.range_m <= s.max_range_m)) {
+    ++counters_.range_out_of_limits;  // no return, or too close: not a height
+    return InputStatus::kAccepted;
+  }
+  if (s.t <= t_last_tick_ - cfg_.history_s) {
+    ++counters_.too_old;
+    return InputStatus::kRejectedTooOld;
+  }
+  // Along the body's down axis from offset_m below the body origin to the floor (NED z = 0).
+  const double c = attitudeAt(s.t)(2, 2);
+  if (c < 0.7) return InputStatus::kAccepted;  // tilted beyond 45 deg: the beam leaves the floor below
+  Measurement m{Kind::kRange, s.t};
+  m.z = -(s.range_m + s.offset_m) * c;
+  const double sig = std::max(s.sigma_m, cfg_.range_min_sigma_m);
+  m.var = sig * sig * c * c;
   pending_.push_back(m);
+  return InputStatus::kAccepted;
 }
 
 Eigen::Matrix3d StateEstimator::attitudeAt(double t) const {
@@ -400,7 +496,8 @@ void StateEstimator::setDecision(Measurement& m, Decision d) {
     std::uint64_t unused = 0;
     std::uint64_t* gated = m.kind == Kind::kBaro    ? &counters_.baro_gate_rejections
                            : m.kind == Kind::kFlow  ? &counters_.flow_gate_rejections
-                           : m.kind == Kind::kLaser ? &counters_.laser_gate_rejections
+                           : m.kind == Kind::kLaser || m.kind == Kind::kLaserPosition ? &counters_.laser_gate_rejections
+                           : m.kind == Kind::kRange ? &counters_.range_gate_rejections
                                                     : &counters_.scale_gate_rejections;
     std::uint64_t* forced = m.kind == Kind::kBaro    ? &counters_.baro_forced
                             : m.kind == Kind::kFlow  ? &counters_.flow_forced
@@ -415,36 +512,55 @@ void StateEstimator::setDecision(Measurement& m, Decision d) {
 }
 
 void StateEstimator::fuse(Measurement& m) {
-  const bool baro = m.kind == Kind::kBaro || m.kind == Kind::kHeight;
-  const bool laser = m.kind == Kind::kLaser;
-  const bool height = m.kind == Kind::kHeight;
-  int height_rejections = 0, height_agreeing = 0;  // laser/flow heights: gated, never forced
-  int& rejections = height  ? height_rejections
-                    : baro  ? now_.baro_rejections
-                    : laser ? now_.laser_rejections
-                            : now_.flow_rejections;
-  int& agreeing = height  ? height_agreeing
-                  : baro  ? now_.baro_agreeing
-                  : laser ? now_.laser_agreeing
-                          : now_.flow_agreeing;
-  const double gate = height  ? cfg_.scale_gate_chi2
-                      : baro  ? cfg_.baro_gate_chi2
-                      : laser ? cfg_.laser_gate_chi2
-                              : cfg_.flow_gate_chi2;
-  Eigen::Vector2d& last_nu = laser ? now_.laser_nu : now_.flow_nu;
   const bool paper = cfg_.filter == FilterType::kPaper;
   const Eigen::Vector3d p_est = paper ? now_.paper.position() : now_.bias.position();
   const Eigen::Vector3d v_est = paper ? now_.paper.velocity() : now_.bias.velocity();
   UpdateStatus st;
+  if (m.kind == Kind::kHeight || m.kind == Kind::kRange || m.kind == Kind::kLaserPosition) {
+    // Laser/flow heights, ranges and laser positions: gated, never forced.
+    const double gate = m.kind == Kind::kHeight ? cfg_.scale_gate_chi2
+                        : m.kind == Kind::kRange ? cfg_.range_gate_chi2
+                                                 : cfg_.laser_gate_chi2;
+    if (m.kind == Kind::kLaserPosition)
+      st = now_.bias.updatePosition(m.v, m.cov, gate, false);
+    else
+      st = paper ? now_.paper.updateHeight(m.z, m.var, gate, false) : now_.bias.updateHeight(m.z, m.var, gate, false);
+    if (m.kind == Kind::kLaserPosition && st == UpdateStatus::kRejectedGate) {
+      // Gated innovations that agree with the one before (within the gate on 2 R): the state has
+      // drifted from the laser (the flow's scale): fuse, widened. Ones that jump: a wrong match;
+      // after laser_reanchor_rejections of them, start again from the estimate.
+      const Eigen::Vector2d nu = m.v - p_est.head<2>();
+      const Eigen::Vector2d d = nu - now_.laser_nu;
+      const bool agrees = now_.laser_position_rejections > 0 && d.dot((2.0 * m.cov).ldlt().solve(d)) <= gate;
+      now_.laser_nu = nu;
+      if (agrees) {
+        st = now_.bias.updatePosition(m.v, m.cov, gate, true);
+        now_.laser_position_rejections = 0;
+      } else if (++now_.laser_position_rejections >= cfg_.laser_reanchor_rejections && cfg_.laser_reanchor_rejections > 0) {
+        reanchor_ = true;
+        now_.laser_position_rejections = 0;
+      }
+    } else if (m.kind == Kind::kLaserPosition) {
+      now_.laser_position_rejections = 0;
+    }
+    finishFuse(m, st, gate);
+    return;
+  }
+  const bool baro = m.kind == Kind::kBaro;
+  const bool laser = m.kind == Kind::kLaser;
+  int& rejections = baro ? now_.baro_rejections : laser ? now_.laser_rejections : now_.flow_rejections;
+  int& agreeing = baro ? now_.baro_agreeing : laser ? now_.laser_agreeing : now_.flow_agreeing;
+  const double gate = baro ? cfg_.baro_gate_chi2 : laser ? cfg_.laser_gate_chi2 : cfg_.flow_gate_chi2;
+  Eigen::Vector2d& last_nu = laser ? now_.laser_nu : now_.flow_nu;
   if (baro) {
-    const double var = height ? m.var : cfg_.baro_sigma_m * cfg_.baro_sigma_m;
+    const double var = cfg_.baro_sigma_m * cfg_.baro_sigma_m;
     // Does this innovation agree with the last gated one (difference within the gate on 2 R)?
-    const double nu = m.z - p_est.z();
+    const double nu = m.z - p_est.z() - (paper ? 0.0 : now_.bias.baroOffset());
     const bool agrees = rejections > 0 && (nu - now_.baro_nu) * (nu - now_.baro_nu) / (2.0 * var) <= gate;
-    const bool force = !height && ((cfg_.max_consecutive_rejections > 0 && rejections >= cfg_.max_consecutive_rejections) ||
-                       (cfg_.consistent_rejections > 1 && agrees && agreeing + 2 >= cfg_.consistent_rejections));
-    st = paper ? now_.paper.updateHeight(m.z, var, gate, force) : now_.bias.updateHeight(m.z, var, gate, force);
-    if (st == UpdateStatus::kRejectedGate && !height) {
+    const bool force = (cfg_.max_consecutive_rejections > 0 && rejections >= cfg_.max_consecutive_rejections) ||
+                       (cfg_.consistent_rejections > 1 && agrees && agreeing + 2 >= cfg_.consistent_rejections);
+    st = paper ? now_.paper.updateBaro(m.z, var, gate, force) : now_.bias.updateBaro(m.z, var, gate, force);
+    if (st == UpdateStatus::kRejectedGate) {
       agreeing = agrees ? agreeing + 1 : 0;
       now_.baro_nu = nu;
     }
@@ -461,7 +577,13 @@ void StateEstimator::fuse(Measurement& m) {
       J << c, -sn, sn, c;
       uv = J * m.v;
     }
-    const Eigen::Matrix2d cov = J * m.cov * J.transpose();
+    Eigen::Matrix2d cov = J * m.cov * J.transpose();
+    if (!laser && !paper) {
+      // The flow scales its angular rate by our height: its velocity error along the motion is
+      // v * (height error / height) (the paper's filter keeps its fixed R).
+      const double h = std::max(0.3, -p_est.z());
+      cov += uv * uv.transpose() * (now_.bias.covariance()(2, 2) / (h * h));
+    }
     const Eigen::Vector2d nu = uv - v_est.head<2>();
     const Eigen::Vector2d d = nu - last_nu;
     const bool agrees = rejections > 0 && d.dot((2.0 * cov).ldlt().solve(d)) <= gate;
@@ -474,6 +596,21 @@ void StateEstimator::fuse(Measurement& m) {
     }
   }
   if (st != UpdateStatus::kRejectedGate) agreeing = 0;
+  switch (st) {
+    case UpdateStatus::kAccepted:
+    case UpdateStatus::kForced:
+      rejections = 0;
+      break;
+    case UpdateStatus::kRejectedGate:
+      ++rejections;
+      break;
+    case UpdateStatus::kRejectedInvalid:
+      break;
+  }
+  finishFuse(m, st, gate);
+}
+
+void StateEstimator::finishFuse(Measurement& m, UpdateStatus st, double gate) {
   // Innovation likelihood of this measurement (replaced on a re-run).
   if (m.in_nll) {
     nll_ -= m.nll;
@@ -491,15 +628,12 @@ void StateEstimator::fuse(Measurement& m) {
   }
   switch (st) {
     case UpdateStatus::kAccepted:
-      rejections = 0;
       setDecision(m, Decision::kAccepted);
       break;
     case UpdateStatus::kForced:
-      rejections = 0;
       setDecision(m, Decision::kForced);
       break;
     case UpdateStatus::kRejectedGate:
-      ++rejections;
       setDecision(m, Decision::kGated);
       break;
     case UpdateStatus::kRejectedInvalid:
@@ -583,6 +717,8 @@ void StateEstimator::makeOutput(double t) {
   out_.heading_offset = heading_offset_;
   out_.heading_variance = heading_var_;
   out_.flow_scale = flow_scale_;
+  out_.baro_offset = now_.bias.baroOffset();
+  out_.baro_offset_variance = now_.bias.covariance()(9, 9);
   if (laserActive()) {
     heights_.emplace_back(t, -out_.position_ned.z());
     while (heights_.size() > 2 && heights_.front().first < t - 1.0) heights_.pop_front();

@@ -12,6 +12,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/FluidPressure.h>
 #include <sensor_msgs/Imu.h>
+#include <sensor_msgs/Range.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_broadcaster.h>
 
@@ -36,6 +37,7 @@ class EstimatorRos {
   void baroCallback(const sensor_msgs::FluidPressureConstPtr& msg);
   void flowCallback(const geometry_msgs::TwistWithCovarianceStampedConstPtr& msg);
   void laserCallback(const nav_msgs::OdometryConstPtr& msg);
+  void rangeCallback(const sensor_msgs::RangeConstPtr& msg);
   void reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t level);
   bool recalibrate(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -50,7 +52,8 @@ class EstimatorRos {
   std::string odom_frame_, base_frame_;
   bool publish_tf_ = true;
   double attitude_sigma_rp_, attitude_sigma_yaw_, rate_sigma_;  // when the IMU gives no covariance
-  ros::Subscriber imu_sub_, baro_sub_, flow_sub_, laser_sub_;
+  ros::Subscriber imu_sub_, baro_sub_, flow_sub_, laser_sub_, range_sub_;
+  double range_offset_m_ = 0.0;  // range/down origin below base_link along the body's down axis [m]
   ros::Publisher odom_pub_;
   ros::ServiceServer recalibrate_srv_;
   tf2_ros::TransformBroadcaster tf_;

@@ -4,6 +4,9 @@
 //   generalised here to the measured step dt: A = [I dt I; 0 I], B = [dt^2/2 I; dt I].
 // Bias variant (N = 9): x = (x y z u v w bx by bz), b = accelerometer bias in the FRD body
 // frame, the input acceleration becomes a - R_n/b b (R_n/b = body-to-NED attitude).
+// Bias variant with the barometer's offset (N = 10): x_10 = o, the baro measures z + o (a
+// random walk: temperature drift, ventilation, doors). Without a second height source o is not
+// observed; its noise and initial variance are then zero and it stays 0 (the N = 9 filter).
 #pragma once
 
 #include <Eigen/Dense>
@@ -22,6 +25,7 @@ struct ProcessNoise {
   double position = 1e-4;  // [m^2/s]
   double velocity = 2e-3;  // [(m/s)^2/s]
   double bias = 1e-6;      // [(m/s^2)^2/s]  (bias filter only)
+  double baro_offset = 0.0;  // [m^2/s] (N = 10 only)
 };
 
 /// Initial standard deviations of the state.
@@ -30,18 +34,20 @@ struct InitialUncertainty {
   double position_z = 0.1;    // [m]
   double velocity = 0.1;      // [m/s]
   double bias = 0.05;         // [m/s^2]
+  double baro_offset = 0.0;   // [m] (N = 10 only)
 };
 
 enum class UpdateStatus { kAccepted, kForced, kRejectedGate, kRejectedInvalid };
 
 template <int N>
 class NavKalmanFilter {
-  static_assert(N == 6 || N == 9, "6 states (paper) or 9 (with accelerometer bias)");
+  static_assert(N == 6 || N == 9 || N == 10, "6 states (paper), 9 (accelerometer bias), 10 (and baro offset)");
 
  public:
   using State = Eigen::Matrix<double, N, 1>;
   using Covariance = Eigen::Matrix<double, N, N>;
-  static constexpr bool kHasBias = (N == 9);
+  static constexpr bool kHasBias = (N >= 9);
+  static constexpr bool kHasBaroOffset = (N == 10);
 
   NavKalmanFilter() { reset(State::Zero(), Covariance::Identity()); }
   void reset(const State& x, const Covariance& P) {
@@ -60,6 +66,11 @@ class NavKalmanFilter {
   /// squared normalised innovation (<= 0: no gate). force: accept even if gated, after
   /// inflating the covariance by the innovation (recovery after repeated rejections).
   UpdateStatus updateHeight(double z_ned, double var, double gate_chi2, bool force = false);
+  /// Barometer height update y = z + o (N = 10; z alone otherwise).
+  UpdateStatus updateBaro(double z_ned, double var, double gate_chi2, bool force = false);
+  /// Horizontal NED position update y = (x, y) with covariance cov [m^2].
+  UpdateStatus updatePosition(const Eigen::Vector2d& xy_ned, const Eigen::Matrix2d& cov, double gate_chi2,
+                              bool force = false);
   /// Horizontal NED velocity update y = (u, v) (C rows 2, 3) with covariance cov [(m/s)^2].
   UpdateStatus updateVelocity(const Eigen::Vector2d& uv_ned, const Eigen::Matrix2d& cov, double gate_chi2,
                               bool force = false);
@@ -71,6 +82,10 @@ class NavKalmanFilter {
   Eigen::Vector3d bias() const {
     if constexpr (kHasBias) return x_.template segment<3>(6);
     return Eigen::Vector3d::Zero();
+  }
+  double baroOffset() const {
+    if constexpr (kHasBaroOffset) return x_(9);
+    return 0.0;
   }
   /// Squared Mahalanobis distance of the last update's innovation.
   double lastMahalanobis2() const { return last_d2_; }
@@ -90,10 +105,11 @@ class NavKalmanFilter {
 };
 
 using PaperKalmanFilter = NavKalmanFilter<6>;
-using BiasKalmanFilter = NavKalmanFilter<9>;
+using BiasKalmanFilter = NavKalmanFilter<10>;
 
 extern template class NavKalmanFilter<6>;
 extern template class NavKalmanFilter<9>;
+extern template class NavKalmanFilter<10>;
 
 }  // namespace estimator
 }  // namespace uav_indoor_nav

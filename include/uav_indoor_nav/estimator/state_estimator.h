@@ -64,14 +64,34 @@ struct EstimatorConfig {
   // A heading innovation beyond this (the AHRS off in a turn, or a wrong match turning the
   // laser heading) is not fused; 2 s of them restart the laser heading from the corrected one [rad].
   double heading_gate_rad = 0.0175;
-  // Height from the ratio of laser velocity to flow velocity (the flow scales its angular rate
-  // by the estimated height): one height measurement per window of flow samples.
+  // Laser position: the laser odometry's displacement since an anchor (the first scan, or the
+  // first after a gap), rotated to NED by the corrected heading at the anchor and added to the
+  // estimate there: the flow's velocity errors do not integrate into the position while the
+  // laser matches. Off: one velocity per laser_window_s, as before.
+  bool laser_position = true;
+  double laser_position_min_sigma_m = 0.01;  // floor on its sigma [m]
+  // This many consecutive gated positions re-anchor at the estimate (a wrong match is not
+  // forced into the state) [count].
+  int laser_reanchor_rejections = 20;
+  // Height from the ratio of laser to flow displacement over a window (the flow scales its
+  // angular rate by the estimated height): one height measurement per window.
   bool laser_flow_height = true;
-  double scale_window_s = 0.5;           // [s]
-  double scale_min_speed_mps = 0.2;      // flow samples slower than this are not used [m/s]
-  int scale_min_samples = 8;
+  double scale_window_s = 1.0;           // [s]
+  double scale_min_distance_m = 0.3;     // flow displacement over the window at least this [m]
   double scale_height_min_sigma_m = 0.02;  // floor on the height measurement sigma [m]
   double scale_gate_chi2 = 10.83;
+  // Downward range (range/down: a ToF sensor, or laser beams deflected by a mirror): height above
+  // the floor along the body's down axis, tilt-compensated; gated, never forced (a table or a
+  // sill under the beam is skipped).
+  bool use_range = true;
+  double range_min_sigma_m = 0.01;       // [m]
+  double range_gate_chi2 = 10.83;
+  // Barometer offset (bias filter, when a second height source is configured: the laser/flow
+  // height with the laser, or use_range with range_expected): a random walk for HVAC wander,
+  // temperature drift and doors.
+  bool range_expected = false;           // a range/down source is mounted (launch sets it)
+  double baro_offset_noise = 0.004;      // [m^2/s] (1.5 Pa RMS wander, tau 8 s: 2 sigma^2 / tau)
+  double baro_offset_sigma0_m = 0.1;     // initial [m]
 };
 
 /// One laser odometry message: the laser's mean velocity since the previous scan in its own
@@ -84,7 +104,17 @@ struct LaserSample {
   double yaw_enu = 0.0;
   double dt = 0.0;  // the interval the velocity spans [s] (<= 0: the gap to the previous sample)
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  // laser in the laser odometry frame [m]
-  bool has_position = false;  // fuse the displacement over laser_window_s instead of each velocity
+  Eigen::Matrix2d position_covariance = Eigen::Matrix2d::Zero();  // accumulated over the keyframe chain [m^2]
+  bool has_position = false;  // fuse the position (laser_position) or the windowed displacement
+};
+
+/// One downward range (sensor_msgs/Range along the body's down axis) [m] at stamp t.
+struct RangeSample {
+  double t = 0.0;
+  double range_m = 0.0;
+  double sigma_m = 0.0;  // <= 0: range_min_sigma_m
+  double min_range_m = 0.0, max_range_m = 0.0;  // outside: not a height (no return)
+  double offset_m = 0.0;  // the sensor's origin below the body origin, along the body's down axis [m]
 };
 
 /// One AHRS sample: attitude of the FRD body in NED, specific force and rates in FRD.
@@ -118,6 +148,7 @@ struct EstimatorCounters {
   std::uint64_t baro_forced = 0, flow_forced = 0;
   std::uint64_t laser = 0, laser_gaps = 0, laser_gate_rejections = 0, laser_forced = 0;
   std::uint64_t scale_heights = 0, scale_gate_rejections = 0, heading_rejections = 0;
+  std::uint64_t laser_anchors = 0, range = 0, range_out_of_limits = 0, range_gate_rejections = 0;
 };
 
 /// The state at a tick, NED/FRD.
@@ -132,7 +163,9 @@ struct EstimatorOutput {
   Eigen::Vector3d angular_velocity_frd = Eigen::Vector3d::Zero();
   double heading_offset = 0.0;      // laser correction added to the AHRS yaw (NED) [rad]
   double heading_variance = 0.0;    // of the corrected heading [rad^2]
-  double flow_scale = 1.0;          // last laser/flow velocity ratio (1: none yet)
+  double flow_scale = 1.0;          // last laser/flow displacement ratio (1: none yet)
+  double baro_offset = 0.0;         // estimated baro offset (NED z) [m]
+  double baro_offset_variance = 0.0;
 };
 
 class StateEstimator {
@@ -156,6 +189,7 @@ class StateEstimator {
   InputStatus addBaro(double t, double pressure_pa);
   InputStatus addFlow(const FlowSample& s);
   InputStatus addLaser(const LaserSample& s);
+  InputStatus addRange(const RangeSample& s);
 
   bool initialized() const { return initialized_; }
   const EstimatorOutput& output() const { return out_; }
@@ -171,7 +205,7 @@ class StateEstimator {
   std::uint64_t innovationCount() const { return nll_count_; }
 
  private:
-  enum class Kind { kBaro, kFlow, kLaser, kHeight };
+  enum class Kind { kBaro, kFlow, kLaser, kHeight, kLaserPosition, kRange };
   enum class Decision { kNone, kAccepted, kForced, kGated, kInvalid };
   struct Measurement {
     Kind kind;
@@ -194,6 +228,7 @@ class StateEstimator {
     Eigen::Vector2d flow_nu = Eigen::Vector2d::Zero();
     int laser_rejections = 0, laser_agreeing = 0;
     Eigen::Vector2d laser_nu = Eigen::Vector2d::Zero();
+    int laser_position_rejections = 0;  // consecutive
   };
   struct Interval {
     double t0, t1;
@@ -209,12 +244,19 @@ class StateEstimator {
   bool predict(double dt, const Eigen::Vector3d& a, const Eigen::Matrix3d& r);
   void fuse(Measurement& m);
   void setDecision(Measurement& m, Decision d);
+  void finishFuse(Measurement& m, UpdateStatus st, double gate);
   Eigen::Matrix3d attitudeAt(double t) const;
   Eigen::Vector3d accelNed(const ImuSample& s) const;
   void makeOutput(double t);
   bool laserActive() const { return cfg_.use_laser && cfg_.filter == FilterType::kBias; }
   double rawYawAt(double t) const;
-  void scaleFromFlow(const FlowSample& s);
+  bool heightSourceActive() const;
+  ProcessNoise biasNoise() const;
+  void anchorLaser(const LaserSample& s);
+  Eigen::Vector2d laserDisplacementNed(const LaserSample& s) const;
+  Eigen::Matrix2d laserToNed() const;
+  Eigen::Vector2d flowDisplacementAt(double t) const;
+  void scaleFromWindows();
 
   EstimatorConfig cfg_;
   double period_;
@@ -242,10 +284,22 @@ class StateEstimator {
   LaserSample last_laser_;
   double laser_heading_ = 0.0;  // NED
   std::vector<LaserSample> laser_window_;  // samples since the window start (first = start)
-  std::deque<std::pair<double, Eigen::Vector2d>> laser_velocities_;  // (mid stamp, FRD)
   std::deque<std::pair<double, double>> heights_;  // (tick, height up) as published
-  double scale_sxy_ = 0.0, scale_sxx_ = 0.0, scale_syy_ = 0.0, scale_t0_ = 0.0, scale_h_ = 0.0;
-  int scale_n_ = 0;
+  // Laser anchor: stamp, laser pose there, estimate there, corrected NED heading there.
+  double anchor_heading_ = 0.0, anchor_heading_var_ = 0.0;
+  LaserSample anchor_laser_;
+  Eigen::Vector2d anchor_p_ = Eigen::Vector2d::Zero();
+  bool reanchor_ = false;
+  // Flow displacement (NED, horizontal) integrated at the flow stamps, and laser windows
+  // (start, end stamp, NED laser displacement) waiting for the flow to reach their end.
+  std::deque<std::pair<double, Eigen::Vector2d>> flow_path_;
+  struct ScaleWindow {
+    double t0, t1;
+    Eigen::Vector2d d_laser;
+  };
+  std::deque<ScaleWindow> scale_windows_;
+  LaserSample scale_start_;
+  bool have_scale_start_ = false;
   double flow_scale_ = 1.0;
 };
 
