@@ -100,7 +100,6 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.laser_position_min_sigma_m = c.laser_position_min_sigma;
   e.scale_window_s = c.scale_window;
   e.use_range = c.use_range;
-  e.range_expected = c.range_expected;
   e.range_min_sigma_m = c.range_min_sigma;
   e.baro_offset_noise = c.baro_offset_noise;
   e.baro_offset_sigma0_m = c.baro_offset_sigma0;

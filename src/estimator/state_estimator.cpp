@@ -12,7 +12,7 @@ constexpr double kEps = 1e-6;  // [s] stamp tolerance on the tick grid
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 template <class Filter>
-void initFilter(Filter& f, const EstimatorConfig& c, const ProcessNoise& q, double z0, bool offset) {
+void initFilter(Filter& f, const EstimatorConfig& c, const ProcessNoise& q, double z0) {
   typename Filter::State x = Filter::State::Zero();
   x(2) = z0;
   typename Filter::Covariance P = Filter::Covariance::Zero();
@@ -22,8 +22,6 @@ void initFilter(Filter& f, const EstimatorConfig& c, const ProcessNoise& q, doub
   for (int i = 3; i < 6; ++i) P(i, i) = s.velocity * s.velocity;
   if constexpr (Filter::kHasBias)
     for (int i = 6; i < 9; ++i) P(i, i) = s.bias * s.bias;
-  if constexpr (Filter::kHasBaroOffset)
-    if (offset) P(9, 9) = c.baro_offset_sigma0_m * c.baro_offset_sigma0_m;
   f.reset(x, P);
   f.setProcessNoise(q);
 }
@@ -60,8 +58,9 @@ void StateEstimator::reset() {
   accel_integral_.setZero();
   last_imu_t_ = last_baro_t_ = last_flow_t_ = -kInf;
   now_ = Snapshot{};
-  initFilter(now_.paper, cfg_, cfg_.paper_noise, -cfg_.initial_height, false);
-  initFilter(now_.bias, cfg_, biasNoise(), -cfg_.initial_height, heightSourceActive());
+  offset_on_ = false;
+  initFilter(now_.paper, cfg_, cfg_.paper_noise, -cfg_.initial_height);
+  initFilter(now_.bias, cfg_, biasNoise(), -cfg_.initial_height);
   out_ = EstimatorOutput{};
   nll_ = 0.0;
   nll_count_ = 0;
@@ -78,15 +77,24 @@ void StateEstimator::reset() {
   flow_scale_ = 1.0;
 }
 
-bool StateEstimator::heightSourceActive() const {
-  return cfg_.filter == FilterType::kBias &&
-         ((laserActive() && cfg_.laser_flow_height) || (cfg_.use_range && cfg_.range_expected));
-}
-
 ProcessNoise StateEstimator::biasNoise() const {
   ProcessNoise q = cfg_.bias_noise;
-  q.baro_offset = heightSourceActive() ? cfg_.baro_offset_noise : 0.0;
+  q.baro_offset = offset_on_ ? cfg_.baro_offset_noise : 0.0;
   return q;
+}
+
+void StateEstimator::enableBaroOffset() {
+  // A second height source (the laser for the laser/flow height, range): from now on the baro's offset is
+  // observable; the kept history gets it too, so the re-run from the measurement's stamp has it.
+  if (offset_on_ || cfg_.filter != FilterType::kBias) return;
+  offset_on_ = true;
+  const double v = cfg_.baro_offset_sigma0_m * cfg_.baro_offset_sigma0_m;
+  now_.bias.enableBaroOffset(v);
+  now_.bias.setProcessNoise(biasNoise());
+  for (Interval& iv : history_) {
+    iv.start.bias.enableBaroOffset(v);
+    iv.start.bias.setProcessNoise(biasNoise());
+  }
 }
 
 void StateEstimator::recalibrateBaro() {
@@ -300,6 +308,7 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
     last_laser_ = s;
     laser_window_.assign(1, s);
     if (s.has_position) anchorLaser(s);
+    if (cfg_.laser_flow_height) enableBaroOffset();  // the laser/flow height will observe it
     return InputStatus::kAccepted;
   }
   const double dt = s.dt > 0.0 ? s.dt : s.t - last_laser_.t;
@@ -433,13 +442,14 @@ void StateEstimator::scaleFromWindows() {
     const double h_used = h_sum / h_n;
     // d_laser = k d_flow, k = true height / used height (least squares over the two axes).
     const double k = w.d_laser.dot(dF) / n2;
-    if (!(k > 0.5 && k < 2.0)) continue;
+    if (!(k > 1.0 / 3.0 && k < 3.0)) continue;
     // Errors: the laser displacement (its floor sigma) and the flow's integrated white noise.
     const double sl = cfg_.laser_position_min_sigma_m;
     const double sf = cfg_.flow_sigma_mps * std::sqrt((w.t1 - w.t0) / 30.0);
     const double var_k = (sl * sl + k * k * sf * sf) / n2;
     flow_scale_ = k;
     ++counters_.scale_heights;
+    enableBaroOffset();
     Measurement m{Kind::kHeight, w.t1};
     m.z = -k * h_used;
     m.var = std::max(h_used * h_used * var_k, cfg_.scale_height_min_sigma_m * cfg_.scale_height_min_sigma_m);
@@ -465,6 +475,7 @@ InputStatus StateEstimator::addRange(const RangeSample& s) {
   // Along the body's down axis from offset_m below the body origin to the floor (NED z = 0).
   const double c = attitudeAt(s.t)(2, 2);
   if (c < 0.7) return InputStatus::kAccepted;  // tilted beyond 45 deg: the beam leaves the floor below
+  enableBaroOffset();
   Measurement m{Kind::kRange, s.t};
   m.z = -(s.range_m + s.offset_m) * c;
   const double sig = std::max(s.sigma_m, cfg_.range_min_sigma_m);
@@ -517,7 +528,8 @@ void StateEstimator::fuse(Measurement& m) {
   const Eigen::Vector3d v_est = paper ? now_.paper.velocity() : now_.bias.velocity();
   UpdateStatus st;
   if (m.kind == Kind::kHeight || m.kind == Kind::kRange || m.kind == Kind::kLaserPosition) {
-    // Laser/flow heights, ranges and laser positions: gated, never forced.
+    // Laser/flow heights and laser positions: gated, forced only when two in a row agree; ranges:
+    // gated, never forced (a table under the beam).
     const double gate = m.kind == Kind::kHeight ? cfg_.scale_gate_chi2
                         : m.kind == Kind::kRange ? cfg_.range_gate_chi2
                                                  : cfg_.laser_gate_chi2;
@@ -525,6 +537,20 @@ void StateEstimator::fuse(Measurement& m) {
       st = now_.bias.updatePosition(m.v, m.cov, gate, false);
     else
       st = paper ? now_.paper.updateHeight(m.z, m.var, gate, false) : now_.bias.updateHeight(m.z, m.var, gate, false);
+    if (m.kind == Kind::kHeight && st == UpdateStatus::kRejectedGate) {
+      // Two laser/flow heights in a row that agree with each other: the state's height is what
+      // is wrong (the baro alone held it); fuse, widened.
+      const double nu = m.z - p_est.z();
+      const bool agrees = now_.height_rejections > 0 && (nu - now_.height_nu) * (nu - now_.height_nu) / (2.0 * m.var) <= gate;
+      now_.height_nu = nu;
+      ++now_.height_rejections;
+      if (agrees) {
+        st = now_.bias.updateHeight(m.z, m.var, gate, true);
+        now_.height_rejections = 0;
+      }
+    } else if (m.kind == Kind::kHeight) {
+      now_.height_rejections = 0;
+    }
     if (m.kind == Kind::kLaserPosition && st == UpdateStatus::kRejectedGate) {
       // Gated innovations that agree with the one before (within the gate on 2 R): the state has
       // drifted from the laser (the flow's scale): fuse, widened. Ones that jump: a wrong match;
@@ -578,9 +604,10 @@ void StateEstimator::fuse(Measurement& m) {
       uv = J * m.v;
     }
     Eigen::Matrix2d cov = J * m.cov * J.transpose();
-    if (!laser && !paper) {
+    if (!laser && !paper && offset_on_) {
       // The flow scales its angular rate by our height: its velocity error along the motion is
-      // v * (height error / height) (the paper's filter keeps its fixed R).
+      // v * (height error / height). Only with a second height source (before it, and in the
+      // paper's filter, R stays as the first rounds identified it).
       const double h = std::max(0.3, -p_est.z());
       cov += uv * uv.transpose() * (now_.bias.covariance()(2, 2) / (h * h));
     }

@@ -55,6 +55,11 @@ class NavKalmanFilter {
     P_ = P;
   }
   void setProcessNoise(const ProcessNoise& q) { q_ = q; }
+  /// Starts estimating the baro offset (N = 10): its variance from 0 to var [m^2].
+  void enableBaroOffset(double var) {
+    if constexpr (kHasBaroOffset)
+      if (P_(9, 9) == 0.0) P_(9, 9) = var;
+  }
   const ProcessNoise& processNoise() const { return q_; }
 
   /// Time update over dt [s] with NED acceleration accel_ned [m/s^2] held constant;

@@ -86,10 +86,8 @@ struct EstimatorConfig {
   bool use_range = true;
   double range_min_sigma_m = 0.01;       // [m]
   double range_gate_chi2 = 10.83;
-  // Barometer offset (bias filter, when a second height source is configured: the laser/flow
-  // height with the laser, or use_range with range_expected): a random walk for HVAC wander,
-  // temperature drift and doors.
-  bool range_expected = false;           // a range/down source is mounted (launch sets it)
+  // Barometer offset (bias filter, from the first height of a second source: the laser/flow
+  // height, or range/down): a random walk for HVAC wander, temperature drift and doors.
   double baro_offset_noise = 0.004;      // [m^2/s] (1.5 Pa RMS wander, tau 8 s: 2 sigma^2 / tau)
   double baro_offset_sigma0_m = 0.1;     // initial [m]
 };
@@ -229,6 +227,8 @@ class StateEstimator {
     int laser_rejections = 0, laser_agreeing = 0;
     Eigen::Vector2d laser_nu = Eigen::Vector2d::Zero();
     int laser_position_rejections = 0;  // consecutive
+    int height_rejections = 0;  // laser/flow heights, consecutive
+    double height_nu = 0.0;
   };
   struct Interval {
     double t0, t1;
@@ -250,8 +250,8 @@ class StateEstimator {
   void makeOutput(double t);
   bool laserActive() const { return cfg_.use_laser && cfg_.filter == FilterType::kBias; }
   double rawYawAt(double t) const;
-  bool heightSourceActive() const;
   ProcessNoise biasNoise() const;
+  void enableBaroOffset();
   void anchorLaser(const LaserSample& s);
   Eigen::Vector2d laserDisplacementNed(const LaserSample& s) const;
   Eigen::Matrix2d laserToNed() const;
@@ -290,6 +290,7 @@ class StateEstimator {
   LaserSample anchor_laser_;
   Eigen::Vector2d anchor_p_ = Eigen::Vector2d::Zero();
   bool reanchor_ = false;
+  bool offset_on_ = false;  // the baro offset is estimated (a second height source has spoken)
   // Flow displacement (NED, horizontal) integrated at the flow stamps, and laser windows
   // (start, end stamp, NED laser displacement) waiting for the flow to reach their end.
   std::deque<std::pair<double, Eigen::Vector2d>> flow_path_;
