@@ -67,6 +67,8 @@ void StateEstimator::reset() {
   raw_yaw_.clear();
   heading_offset_ = heading_var_ = heading_t_ = 0.0;
   heading_gated_ = 0;
+  heading_init_n_ = 0;
+  heading_init_sum_ = heading_init_t0_ = 0.0;
   have_laser_ = false;
   laser_window_.clear();
   heights_.clear();
@@ -277,6 +279,26 @@ double StateEstimator::rawYawAt(double t) const {
   return wrapPi(a.second + f * wrapPi(it->second - a.second));
 }
 
+double StateEstimator::rawYawFit(double t) const {
+  // A line through the AHRS yaws of the last 0.3 s, at t: its white noise averaged, a steady
+  // turn followed.
+  double n = 0.0, st = 0.0, sy = 0.0, stt = 0.0, sty = 0.0;
+  const double ref = rawYawAt(t);
+  for (const auto& r : raw_yaw_) {
+    if (r.first < t - 0.3 || r.first > t + 0.05) continue;
+    const double x = r.first - t, y = wrapPi(r.second - ref);
+    n += 1.0;
+    st += x;
+    sy += y;
+    stt += x * x;
+    sty += x * y;
+  }
+  if (n < 5.0) return ref;
+  const double den = n * stt - st * st;
+  const double a = den > 1e-12 ? (sy * stt - st * sty) / den : sy / n;  // intercept at t
+  return wrapPi(ref + a);
+}
+
 InputStatus StateEstimator::addLaser(const LaserSample& s) {
   if (!std::isfinite(s.t) || !s.velocity_flu.allFinite() || !s.covariance.allFinite() || !std::isfinite(s.yaw_enu) ||
       !std::isfinite(s.dt) || s.covariance(0, 0) < 0.0 || s.covariance(1, 1) < 0.0) {
@@ -302,8 +324,13 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
     // First sample or after a gap: the laser heading starts again from the corrected heading
     // (no jump); the increment spans the gap and is not used.
     if (have_laser_) ++counters_.laser_gaps;
-    laser_heading_ = wrapPi(raw + heading_offset_);
-    if (!have_laser_) heading_t_ = s.t;
+    laser_heading_ = wrapPi(rawYawFit(s.t) + heading_offset_);
+    if (!have_laser_) {
+      heading_t_ = s.t;
+      heading_init_t0_ = s.t;  // the laser heading's start is refined over heading_init_s
+      heading_init_sum_ = 0.0;
+      heading_init_n_ = 0;
+    }
     have_laser_ = true;
     last_laser_ = s;
     laser_window_.assign(1, s);
@@ -318,13 +345,26 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
   heading_t_ = s.t;
   const double nu = wrapPi(laser_heading_ - raw - heading_offset_);
   const double S = heading_var_ + cfg_.heading_meas_sigma * cfg_.heading_meas_sigma;
-  if (std::abs(nu) > cfg_.heading_gate_rad && nu * nu > 16.0 * S) {
+  if (heading_init_n_ >= 0) {
+    // The first heading_init_s: the laser heading started from one noisy AHRS yaw; its error is
+    // the mean of laser - AHRS over them (the AHRS drift is negligible that soon). Take it out
+    // of the laser heading and the anchor's (a frame turned by the first sample's noise).
+    heading_init_sum_ += nu;
+    ++heading_init_n_;
+    if (s.t - heading_init_t0_ >= cfg_.heading_init_s) {
+      const double e0 = heading_init_sum_ / heading_init_n_;
+      laser_heading_ = wrapPi(laser_heading_ - e0);
+      anchor_heading_ = wrapPi(anchor_heading_ - e0);
+      heading_init_n_ = -1;  // done
+    }
+  } else if (std::abs(nu) > cfg_.heading_gate_rad && nu * nu > 16.0 * S) {
     // Either the AHRS yaw is off for a moment (in a turn) or a match turned the laser heading:
     // skip; if it lasts 2 s, the laser heading restarts from the corrected one.
     ++counters_.heading_rejections;
     if (++heading_gated_ >= 80) {
       laser_heading_ = wrapPi(raw + heading_offset_);
       heading_gated_ = 0;
+      reanchor_ = true;  // the laser's positions were turned with it
     }
   } else {
     heading_gated_ = 0;
@@ -342,15 +382,14 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
       Measurement m{Kind::kLaserPosition, s.t};
       const Eigen::Vector2d d = laserDisplacementNed(s);
       m.v = anchor_p_ + d;
-      // The chain's covariance accumulated since the anchor, the anchor heading's error across
-      // the displacement, a floor for what the match covariance does not see (mount, calibration).
+      // The chain's covariance accumulated since the anchor and a floor for what the match
+      // covariance does not see (mount, calibration). The anchor heading's error is not in it:
+      // it turns the whole frame, as it turns the flow's velocities (both use that heading).
       const Eigen::Matrix2d T = laserToNed();
       Eigen::Matrix2d rel = s.position_covariance - anchor_laser_.position_covariance;
       if (!(rel(0, 0) >= 0.0 && rel(1, 1) >= 0.0 && rel.determinant() >= 0.0)) rel = s.position_covariance;
-      const Eigen::Vector2d perp(-d.y(), d.x());
       const double f = cfg_.laser_position_min_sigma_m;
-      m.cov = T * rel * T.transpose() + anchor_heading_var_ * perp * perp.transpose() +
-              Eigen::Matrix2d::Identity() * f * f;
+      m.cov = T * rel * T.transpose() + Eigen::Matrix2d::Identity() * f * f;
       pending_.push_back(m);
     }
     if (cfg_.laser_flow_height && have_scale_start_ && s.t - scale_start_.t >= cfg_.scale_window_s) {
@@ -402,7 +441,7 @@ Eigen::Vector2d StateEstimator::laserDisplacementNed(const LaserSample& s) const
 
 void StateEstimator::anchorLaser(const LaserSample& s) {
   anchor_laser_ = s;
-  anchor_heading_ = wrapPi(rawYawAt(s.t) + heading_offset_);
+  anchor_heading_ = laser_heading_;  // smooth (the laser's yaw chain), not one AHRS sample
   anchor_heading_var_ = heading_var_ + cfg_.heading_meas_sigma * cfg_.heading_meas_sigma;
   // The estimate at the scan's stamp (a few ms before the last tick).
   anchor_p_ = out_.position_ned.head<2>() + out_.velocity_ned.head<2>() * (s.t - out_.t);
@@ -553,13 +592,14 @@ void StateEstimator::fuse(Measurement& m) {
     }
     if (m.kind == Kind::kLaserPosition && st == UpdateStatus::kRejectedGate) {
       // Gated innovations that agree with the one before (within the gate on 2 R): the state has
-      // drifted from the laser (the flow's scale): fuse, widened. Ones that jump: a wrong match;
+      // drifted from the laser (the flow's scale; small, as the laser holds it): fuse, widened.
+      // Large ones: a jump in the laser's chain (a wrong match);
       // after laser_reanchor_rejections of them, start again from the estimate.
       const Eigen::Vector2d nu = m.v - p_est.head<2>();
       const Eigen::Vector2d d = nu - now_.laser_nu;
       const bool agrees = now_.laser_position_rejections > 0 && d.dot((2.0 * m.cov).ldlt().solve(d)) <= gate;
       now_.laser_nu = nu;
-      if (agrees) {
+      if (agrees && nu.norm() <= cfg_.laser_force_max_m) {
         st = now_.bias.updatePosition(m.v, m.cov, gate, true);
         now_.laser_position_rejections = 0;
       } else if (++now_.laser_position_rejections >= cfg_.laser_reanchor_rejections && cfg_.laser_reanchor_rejections > 0) {

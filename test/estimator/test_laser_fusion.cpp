@@ -25,6 +25,19 @@ struct LaserPlan {
   double degenerate_start = -1.0, degenerate_length = 0.0;  // body-x garbage, reported as weak
   bool laser = true;
   double yaw_jump_at = -1.0;  // a wrong match turns the laser heading by 2 deg here
+  // Laser positions (the laser odometry's pose in its own frame, 3 mm per scan, the chain's
+  // covariance) instead of velocities; a wrong match shifting the chain by 0.3 m at chain_jump_at.
+  bool positions = false;
+  double chain_jump_at = -1.0;
+  double yaw_noise = 2e-4;  // laser heading random walk per scan [rad] (positions: 2e-5, ~0.1 deg a minute)
+  // The flow scaled by the estimated height (as the flow nodelet's is), the baro drifting up by
+  // baro_drift_mps, the laser/flow height on.
+  bool flow_scaled = false;
+  double baro_drift_mps = 0.0;
+  bool flow_height = false;
+  // A downward range at 10 Hz (1 cm); a table 0.7 m high under it over [table_start, +table_length).
+  bool range = false;
+  double table_start = -1.0, table_length = 0.0;
 };
 
 struct Trace {
@@ -33,7 +46,9 @@ struct Trace {
   double final_yaw_error_deg = 0.0;
   std::uint64_t heading_rejections = 0;
   double max_step_m = 0.0;  // largest tick-to-tick position change minus truth's, +-1 s around the laser's return
+  double table_height_error_m = 0.0;  // largest height error while the table is under the range
   EstimatorScore score;
+  EstimatorCounters counters;
 };
 
 Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
@@ -41,7 +56,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   EstimatorConfig c;
   c.filter = FilterType::kBias;
   c.initial_height = plan.height;
-  c.laser_flow_height = false;
+  c.laser_flow_height = lp.flow_height;
   StateEstimator est(c);
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -54,6 +69,13 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   std::map<long, const SyntheticEvent*> truth;
   const SyntheticEvent* prev = nullptr;
   double yaw_enu = 0.0;
+  Eigen::Vector2d chain = Eigen::Vector2d::Zero();  // the laser in its odometry frame
+  Eigen::Matrix2d chain_cov = Eigen::Matrix2d::Zero();
+  struct R {
+    double arrival;
+    RangeSample s;
+  };
+  std::vector<R> ranges;
   for (const SyntheticEvent& e : ev) {
     if (e.type != SyntheticEvent::kTruth) continue;
     truth[std::lround(e.stamp * 1000.0)] = &e;
@@ -64,6 +86,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
       const Eigen::Matrix3d r1 = e.truth_q_ned_frd.toRotationMatrix();
       const double yaw1 = std::atan2(r1(1, 0), r1(0, 0));
       const Eigen::Vector2d d = e.position_ned.head<2>() - prev->position_ned.head<2>();
+      const double yaw_enu_prev = yaw_enu;
       // NED displacement into the previous levelled body frame (FRD), then FLU.
       const Eigen::Vector2d b(std::cos(yaw0) * d.x() + std::sin(yaw0) * d.y(),
                               -std::sin(yaw0) * d.x() + std::cos(yaw0) * d.y());
@@ -72,15 +95,37 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
       s.dt = dt;
       s.velocity_flu = Eigen::Vector2d(b.x(), -b.y()) / dt + 0.01 * Eigen::Vector2d(g(rng), g(rng));
       s.covariance = Eigen::Matrix2d::Identity() * 1e-4;
-      yaw_enu = frames::wrapAngle(yaw_enu - frames::wrapAngle(yaw1 - yaw0) + 2e-4 * g(rng));
+      yaw_enu = frames::wrapAngle(yaw_enu - frames::wrapAngle(yaw1 - yaw0) + lp.yaw_noise * g(rng));
       if (lp.yaw_jump_at >= 0.0 && prev->stamp < lp.yaw_jump_at && e.stamp >= lp.yaw_jump_at)
         yaw_enu = frames::wrapAngle(yaw_enu + 2.0 * kDeg);
       s.yaw_enu = yaw_enu;
+      if (lp.positions) {
+        // The displacement (FLU of the previous scan) into the chain's frame (turned by the
+        // chain's heading error); each scan's match 3 mm off the chain (matched to a keyframe).
+        const Eigen::Vector2d d_flu(b.x(), -b.y());
+        chain += Eigen::Rotation2Dd(yaw_enu_prev) * d_flu;
+        chain_cov += Eigen::Matrix2d::Identity() * 1e-7;  // a keyframe chain: ~1 cm after a minute
+        if (lp.chain_jump_at >= 0.0 && prev->stamp < lp.chain_jump_at && e.stamp >= lp.chain_jump_at)
+          chain += Eigen::Vector2d(0.3, 0.0);
+        s.position = chain + 0.003 * Eigen::Vector2d(g(rng), g(rng));
+        s.position_covariance = chain_cov;
+        s.has_position = true;
+      }
       if (e.stamp >= lp.degenerate_start && e.stamp < lp.degenerate_start + lp.degenerate_length) {
         s.velocity_flu.x() += 1.0 * g(rng);   // along the corridor: nothing known ...
         s.covariance(0, 0) = 1e4;             // ... and said so
       }
       laser.push_back({e.stamp + 0.01, s});
+    }
+    if (lp.range && std::lround(e.stamp * 1000.0) % 50 == 0) {
+      RangeSample r;
+      r.t = e.stamp;
+      const double c22 = e.truth_q_ned_frd.toRotationMatrix()(2, 2);
+      r.range_m = -e.position_ned.z() / c22 + 0.01 * g(rng);
+      if (e.stamp >= lp.table_start && e.stamp < lp.table_start + lp.table_length) r.range_m -= 0.7 / c22;
+      r.min_range_m = 0.05;
+      r.max_range_m = 4.0;
+      ranges.push_back({e.stamp + 0.005, r});
     }
     prev = &e;
   }
@@ -88,8 +133,11 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   std::size_t li = 0;
   bool have_last = false;
   Eigen::Vector2d last_est = Eigen::Vector2d::Zero(), last_true = Eigen::Vector2d::Zero();
+  std::size_t ri = 0;
+  double truth_height = plan.height;
   auto feedLaser = [&](double until) {
     while (li < laser.size() && laser[li].arrival <= until) est.addLaser(laser[li++].s);
+    while (ri < ranges.size() && ranges[ri].arrival <= until) est.addRange(ranges[ri++].s);
   };
   for (const SyntheticEvent& e : ev) {
     feedLaser(e.arrival);
@@ -122,23 +170,30 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         last_true = pt;
         have_last = true;
         const Eigen::Matrix3d re = o.q_ned_frd.toRotationMatrix(), rt = t.truth_q_ned_frd.toRotationMatrix();
+        if (o.t >= lp.table_start && o.t < lp.table_start + lp.table_length)
+          tr.table_height_error_m = std::max(tr.table_height_error_m, std::abs(o.position_ned.z() - t.position_ned.z()));
         tr.final_yaw_error_deg =
             frames::wrapAngle(std::atan2(re(1, 0), re(0, 0)) - std::atan2(rt(1, 0), rt(0, 0))) / kDeg;
         break;
       }
-      case SyntheticEvent::kBaro: est.addBaro(e.stamp, e.pressure); break;
+      case SyntheticEvent::kBaro:
+        // 12 Pa per metre: a drift of baro_drift_mps upwards.
+        est.addBaro(e.stamp, e.pressure - 12.0 * lp.baro_drift_mps * e.stamp);
+        break;
       case SyntheticEvent::kFlow: {
         FlowSample f;
         f.t = e.stamp;
         f.velocity_frd = e.flow_frd;
+        if (lp.flow_scaled && est.initialized()) f.velocity_frd *= -est.output().position_ned.z() / truth_height;
         f.covariance = e.flow_covariance;
         est.addFlow(f);
         break;
       }
-      case SyntheticEvent::kTruth: break;
+      case SyntheticEvent::kTruth: truth_height = -e.position_ned.z(); break;
     }
   }
   tr.heading_rejections = est.counters().heading_rejections;
+  tr.counters = est.counters();
   return tr;
 }
 
@@ -241,3 +296,95 @@ TEST(LaserFusion, PaperFilterIgnoresLaserAndBadInputNamed) {
   bad.velocity_flu.x() = std::nan("");
   EXPECT_EQ(est.addLaser(bad), InputStatus::kRejectedNonFinite);
 }
+
+TEST(LaserFusion, PositionAndHeightHeldAgainstFlowScaleAndBaroDrift) {
+  // The baro drifts up 0.3 m over the minute; the flow, scaled by the estimated height, takes
+  // that as a velocity scale error. Laser positions and the laser/flow height take both out.
+  const SyntheticPlan p = loopPlan(60.0, 46);
+  LaserPlan bad;
+  bad.laser = false;
+  bad.flow_scaled = true;
+  bad.baro_drift_mps = 0.005;
+  LaserPlan good = bad;
+  good.laser = true;
+  good.positions = true;
+  good.yaw_noise = 2e-5;
+  good.flow_height = true;
+  const Trace without = fly(p, bad, 6);
+  const Trace with = fly(p, good, 6);
+  EXPECT_GT(without.score.heightRmse(), 0.1);
+  EXPECT_LT(with.score.heightRmse(), 0.05);
+  EXPECT_LT(with.score.driftPercent(), 0.3);
+  EXPECT_LT(with.score.driftPercent(), 0.3 * without.score.driftPercent());
+  EXPECT_LT(with.score.velocityRmse(), 0.03);
+  EXPECT_GT(with.counters.scale_heights, 20u);
+  EXPECT_EQ(with.counters.laser_anchors, 1u);
+}
+
+TEST(LaserFusion, ChainJumpOfAWrongMatchIsNotFollowed) {
+  // A wrong match shifts the laser's chain by 0.3 m: the estimate starts again from itself
+  // (a new anchor) instead of jumping with it.
+  const SyntheticPlan p = loopPlan(50.0, 47);
+  LaserPlan lp;
+  lp.positions = true;
+  lp.yaw_noise = 2e-5;
+  lp.chain_jump_at = 25.0;
+  lp.cut_start = 25.0;  // watch the steps around the jump (no cut: length 0)
+  const Trace tr = fly(p, lp, 7);
+  EXPECT_EQ(tr.counters.laser_anchors, 2u);
+  EXPECT_GE(tr.counters.laser_gate_rejections, 10u);
+  EXPECT_LT(tr.max_step_m, 0.01);
+  EXPECT_LT(tr.score.driftPercent(), 0.5);
+}
+
+TEST(LaserFusion, LaserPositionsCutFiveSecondsReanchorWithoutJump) {
+  const SyntheticPlan p = loopPlan(50.0, 42);
+  LaserPlan lp;
+  lp.positions = true;
+  lp.yaw_noise = 2e-5;
+  lp.cut_start = 25.0;
+  lp.cut_length = 5.0;
+  const Trace tr = fly(p, lp, 2);
+  EXPECT_EQ(tr.counters.laser_anchors, 2u);  // the start, and the return
+  EXPECT_GT(at(tr, tr.pos_var, 29.9), 2.0 * at(tr, tr.pos_var, 24.9));  // grows over the cut
+  EXPECT_LT(tr.max_step_m, 0.01);
+  EXPECT_LT(tr.score.driftPercent(), 0.6);
+}
+
+TEST(LaserFusion, RangeHeightWithATableUnderTheBeam) {
+  // ToF range, no laser: the baro's drift goes into its offset; a table under the beam for 3 s
+  // is gated (never forced), the height stays.
+  const SyntheticPlan p = loopPlan(40.0, 48);
+  LaserPlan lp;
+  lp.laser = false;
+  lp.flow_scaled = true;
+  lp.baro_drift_mps = 0.004;
+  lp.range = true;
+  lp.table_start = 20.0;
+  lp.table_length = 3.0;
+  const Trace tr = fly(p, lp, 8);
+  EXPECT_LT(tr.score.heightRmse(), 0.02);
+  EXPECT_GT(tr.counters.range_gate_rejections, 25u);  // 30 ranges on the table (10 Hz)
+  EXPECT_LT(tr.table_height_error_m, 0.05);
+  EXPECT_GT(tr.counters.range, 350u);
+}
+
+TEST(LaserFusion, RangeBadInputNamedAndOutOfLimitsCounted) {
+  EstimatorConfig c;
+  StateEstimator est(c);
+  RangeSample r;
+  r.t = 1.0;
+  r.range_m = std::nan("");
+  EXPECT_EQ(est.addRange(r), InputStatus::kRejectedNonFinite);
+  ImuSample s;
+  s.t = 0.0;
+  s.specific_force_frd = Eigen::Vector3d(0.0, 0.0, -9.80665);
+  est.addImu(s);
+  r.range_m = 5.0;  // beyond max: no return
+  r.min_range_m = 0.05;
+  r.max_range_m = 4.0;
+  r.t = 0.001;
+  EXPECT_EQ(est.addRange(r), InputStatus::kAccepted);
+  EXPECT_EQ(est.counters().range_out_of_limits, 1u);
+}
+

@@ -64,6 +64,9 @@ struct EstimatorConfig {
   // A heading innovation beyond this (the AHRS off in a turn, or a wrong match turning the
   // laser heading) is not fused; 2 s of them restart the laser heading from the corrected one [rad].
   double heading_gate_rad = 0.0175;
+  // Over the first this long of laser, the laser heading's start is taken as the mean of the
+  // AHRS yaws (not the first one, which carries the AHRS's white noise) [s].
+  double heading_init_s = 3.0;
   // Laser position: the laser odometry's displacement since an anchor (the first scan, or the
   // first after a gap), rotated to NED by the corrected heading at the anchor and added to the
   // estimate there: the flow's velocity errors do not integrate into the position while the
@@ -73,6 +76,7 @@ struct EstimatorConfig {
   // This many consecutive gated positions re-anchor at the estimate (a wrong match is not
   // forced into the state) [count].
   int laser_reanchor_rejections = 20;
+  double laser_force_max_m = 0.15;  // gated positions further off than this are never forced [m]
   // Height from the ratio of laser to flow displacement over a window (the flow scales its
   // angular rate by the estimated height): one height measurement per window.
   bool laser_flow_height = true;
@@ -250,6 +254,7 @@ class StateEstimator {
   void makeOutput(double t);
   bool laserActive() const { return cfg_.use_laser && cfg_.filter == FilterType::kBias; }
   double rawYawAt(double t) const;
+  double rawYawFit(double t) const;
   ProcessNoise biasNoise() const;
   void enableBaroOffset();
   void anchorLaser(const LaserSample& s);
@@ -280,6 +285,8 @@ class StateEstimator {
   std::deque<std::pair<double, double>> raw_yaw_;  // (t, AHRS NED yaw)
   double heading_offset_ = 0.0, heading_var_ = 0.0, heading_t_ = 0.0;
   int heading_gated_ = 0;  // consecutive gated heading innovations
+  double heading_init_sum_ = 0.0, heading_init_t0_ = 0.0;
+  int heading_init_n_ = 0;  // samples in the initial heading mean; -1: done
   bool have_laser_ = false;
   LaserSample last_laser_;
   double laser_heading_ = 0.0;  // NED
