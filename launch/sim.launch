@@ -30,7 +30,7 @@
   <!-- Realism of the twin (docs/realism.md): real (default) | ideal; the airframe flown. -->
   <arg name="realism" default="real" doc="config/realism/NAME.yaml: real | ideal (the ideal twin of the first rounds)"/>
   <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/NAME.yaml (default airframe_a; paper with realism:=ideal)"/>
-  <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (bias filter); off by default until it beats the flow-only estimate on every world (docs/laser_odometry.md)"/>
+  <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md); false: flow and baro only"/>
   <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
