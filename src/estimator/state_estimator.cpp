@@ -40,10 +40,10 @@ void StateEstimator::setConfig(const EstimatorConfig& config) {
   if (!(cfg_.rate_hz > 0.0) || !std::isfinite(cfg_.rate_hz)) cfg_.rate_hz = 50.0;
   period_ = 1.0 / cfg_.rate_hz;
   now_.paper.setProcessNoise(cfg_.paper_noise);
-  now_.bias.setProcessNoise(cfg_.bias_noise);
+  now_.bias.setProcessNoise(biasNoise());
   for (Interval& iv : history_) {
     iv.start.paper.setProcessNoise(cfg_.paper_noise);
-    iv.start.bias.setProcessNoise(cfg_.bias_noise);
+    iv.start.bias.setProcessNoise(biasNoise());
   }
   if (restart) reset();
 }
@@ -58,21 +58,45 @@ void StateEstimator::reset() {
   accel_integral_.setZero();
   last_imu_t_ = last_baro_t_ = last_flow_t_ = -kInf;
   now_ = Snapshot{};
+  offset_on_ = false;
   initFilter(now_.paper, cfg_, cfg_.paper_noise, -cfg_.initial_height);
-  initFilter(now_.bias, cfg_, cfg_.bias_noise, -cfg_.initial_height);
+  initFilter(now_.bias, cfg_, biasNoise(), -cfg_.initial_height);
   out_ = EstimatorOutput{};
   nll_ = 0.0;
   nll_count_ = 0;
   raw_yaw_.clear();
   heading_offset_ = heading_var_ = heading_t_ = 0.0;
   heading_gated_ = 0;
+  heading_init_n_ = 0;
+  heading_init_sum_ = heading_init_t0_ = 0.0;
   have_laser_ = false;
   laser_window_.clear();
-  laser_velocities_.clear();
   heights_.clear();
-  scale_sxy_ = scale_sxx_ = scale_syy_ = scale_t0_ = scale_h_ = 0.0;
-  scale_n_ = 0;
+  flow_path_.clear();
+  scale_windows_.clear();
+  have_scale_start_ = false;
+  reanchor_ = false;
   flow_scale_ = 1.0;
+}
+
+ProcessNoise StateEstimator::biasNoise() const {
+  ProcessNoise q = cfg_.bias_noise;
+  q.baro_offset = offset_on_ ? cfg_.baro_offset_noise : 0.0;
+  return q;
+}
+
+void StateEstimator::enableBaroOffset() {
+  // A second height source (the laser for the laser/flow height, range): from now on the baro's offset is
+  // observable; the kept history gets it too, so the re-run from the measurement's stamp has it.
+  if (offset_on_ || cfg_.filter != FilterType::kBias) return;
+  offset_on_ = true;
+  const double v = cfg_.baro_offset_sigma0_m * cfg_.baro_offset_sigma0_m;
+  now_.bias.enableBaroOffset(v);
+  now_.bias.setProcessNoise(biasNoise());
+  for (Interval& iv : history_) {
+    iv.start.bias.enableBaroOffset(v);
+    iv.start.bias.setProcessNoise(biasNoise());
+  }
 }
 
 void StateEstimator::recalibrateBaro() {
@@ -223,9 +247,15 @@ InputStatus StateEstimator::addFlow(const FlowSample& s) {
   m.cov = has_cov ? s.covariance : Eigen::Matrix2d::Identity() * cfg_.flow_sigma_mps * cfg_.flow_sigma_mps;
   pending_.push_back(m);
   if (laserActive() && cfg_.laser_flow_height) {
-    FlowSample fs = s;
-    fs.covariance = m.cov;
-    scaleFromFlow(fs);
+    // The flow's horizontal displacement in NED, each velocity held over the interval before its stamp.
+    const Eigen::Vector2d v = attitudeAt(s.t).topLeftCorner<2, 2>() * s.velocity_frd;
+    if (!flow_path_.empty() && s.t - flow_path_.back().first <= 0.2)
+      flow_path_.emplace_back(s.t, flow_path_.back().second + v * (s.t - flow_path_.back().first));
+    else
+      flow_path_.assign(1, {s.t, Eigen::Vector2d::Zero()});  // start (again): nothing spans the gap
+    while (flow_path_.size() > 2 && flow_path_.front().first < s.t - 3.0 * cfg_.scale_window_s - 1.0)
+      flow_path_.pop_front();
+    scaleFromWindows();
   }
   return InputStatus::kAccepted;
 }
@@ -247,6 +277,26 @@ double StateEstimator::rawYawAt(double t) const {
   const auto& a = *(it - 1);
   const double f = (t - a.first) / (it->first - a.first);
   return wrapPi(a.second + f * wrapPi(it->second - a.second));
+}
+
+double StateEstimator::rawYawFit(double t) const {
+  // A line through the AHRS yaws of the last 0.3 s, at t: its white noise averaged, a steady
+  // turn followed.
+  double n = 0.0, st = 0.0, sy = 0.0, stt = 0.0, sty = 0.0;
+  const double ref = rawYawAt(t);
+  for (const auto& r : raw_yaw_) {
+    if (r.first < t - 0.3 || r.first > t + 0.05) continue;
+    const double x = r.first - t, y = wrapPi(r.second - ref);
+    n += 1.0;
+    st += x;
+    sy += y;
+    stt += x * x;
+    sty += x * y;
+  }
+  if (n < 5.0) return ref;
+  const double den = n * stt - st * st;
+  const double a = den > 1e-12 ? (sy * stt - st * sty) / den : sy / n;  // intercept at t
+  return wrapPi(ref + a);
 }
 
 InputStatus StateEstimator::addLaser(const LaserSample& s) {
@@ -274,11 +324,18 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
     // First sample or after a gap: the laser heading starts again from the corrected heading
     // (no jump); the increment spans the gap and is not used.
     if (have_laser_) ++counters_.laser_gaps;
-    laser_heading_ = wrapPi(raw + heading_offset_);
-    if (!have_laser_) heading_t_ = s.t;
+    laser_heading_ = wrapPi(rawYawFit(s.t) + heading_offset_);
+    if (!have_laser_) {
+      heading_t_ = s.t;
+      heading_init_t0_ = s.t;  // the laser heading's start is refined over heading_init_s
+      heading_init_sum_ = 0.0;
+      heading_init_n_ = 0;
+    }
     have_laser_ = true;
     last_laser_ = s;
     laser_window_.assign(1, s);
+    if (s.has_position) anchorLaser(s);
+    if (cfg_.laser_flow_height) enableBaroOffset();  // the laser/flow height will observe it
     return InputStatus::kAccepted;
   }
   const double dt = s.dt > 0.0 ? s.dt : s.t - last_laser_.t;
@@ -288,13 +345,26 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
   heading_t_ = s.t;
   const double nu = wrapPi(laser_heading_ - raw - heading_offset_);
   const double S = heading_var_ + cfg_.heading_meas_sigma * cfg_.heading_meas_sigma;
-  if (std::abs(nu) > cfg_.heading_gate_rad && nu * nu > 16.0 * S) {
+  if (heading_init_n_ >= 0) {
+    // The first heading_init_s: the laser heading started from one noisy AHRS yaw; its error is
+    // the mean of laser - AHRS over them (the AHRS drift is negligible that soon). Take it out
+    // of the laser heading and the anchor's (a frame turned by the first sample's noise).
+    heading_init_sum_ += nu;
+    ++heading_init_n_;
+    if (s.t - heading_init_t0_ >= cfg_.heading_init_s) {
+      const double e0 = heading_init_sum_ / heading_init_n_;
+      laser_heading_ = wrapPi(laser_heading_ - e0);
+      anchor_heading_ = wrapPi(anchor_heading_ - e0);
+      heading_init_n_ = -1;  // done
+    }
+  } else if (std::abs(nu) > cfg_.heading_gate_rad && nu * nu > 16.0 * S) {
     // Either the AHRS yaw is off for a moment (in a turn) or a match turned the laser heading:
     // skip; if it lasts 2 s, the laser heading restarts from the corrected one.
     ++counters_.heading_rejections;
     if (++heading_gated_ >= 80) {
       laser_heading_ = wrapPi(raw + heading_offset_);
       heading_gated_ = 0;
+      reanchor_ = true;  // the laser's positions were turned with it
     }
   } else {
     heading_gated_ = 0;
@@ -304,11 +374,33 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
   }
   const Eigen::Matrix2d flip = Eigen::Vector2d(1.0, -1.0).asDiagonal();
   const Eigen::Matrix2d floor_cov = Eigen::Matrix2d::Identity() * cfg_.laser_min_sigma_mps * cfg_.laser_min_sigma_mps;
-  // Per-scan velocity (FLU -> FRD), stamped at the middle of its interval: for the flow scale.
-  laser_velocities_.emplace_back(s.t - 0.5 * dt, Eigen::Vector2d(s.velocity_flu.x(), -s.velocity_flu.y()));
-  if (!s.has_position) {
+  if (s.has_position && cfg_.laser_position) {
+    if (reanchor_) {
+      reanchor_ = false;
+      anchorLaser(s);  // persistent disagreement: start again from the estimate, do not force
+    } else {
+      Measurement m{Kind::kLaserPosition, s.t};
+      const Eigen::Vector2d d = laserDisplacementNed(s);
+      m.v = anchor_p_ + d;
+      // The chain's covariance accumulated since the anchor and a floor for what the match
+      // covariance does not see (mount, calibration). The anchor heading's error is not in it:
+      // it turns the whole frame, as it turns the flow's velocities (both use that heading).
+      const Eigen::Matrix2d T = laserToNed();
+      Eigen::Matrix2d rel = s.position_covariance - anchor_laser_.position_covariance;
+      if (!(rel(0, 0) >= 0.0 && rel(1, 1) >= 0.0 && rel.determinant() >= 0.0)) rel = s.position_covariance;
+      const double f = cfg_.laser_position_min_sigma_m;
+      m.cov = T * rel * T.transpose() + Eigen::Matrix2d::Identity() * f * f;
+      pending_.push_back(m);
+    }
+    if (cfg_.laser_flow_height && have_scale_start_ && s.t - scale_start_.t >= cfg_.scale_window_s) {
+      scale_windows_.push_back({scale_start_.t, s.t, laserToNed() * (s.position - scale_start_.position)});
+      scale_start_ = s;
+      scaleFromWindows();
+    }
+  } else if (!s.has_position) {
+    // Per-scan velocity (FLU -> FRD), stamped at the middle of its interval.
     Measurement m{Kind::kLaser, s.t - 0.5 * dt};
-    m.v = laser_velocities_.back().second;
+    m.v = Eigen::Vector2d(s.velocity_flu.x(), -s.velocity_flu.y());
     m.cov = flip * s.covariance * flip + floor_cov;
     pending_.push_back(m);
   } else {
@@ -322,8 +414,8 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
       for (const LaserSample& w : laser_window_)
         if (std::abs(w.t - tm) < std::abs(mid->t - tm)) mid = &w;
       const double c = std::cos(mid->yaw_enu), sn = std::sin(mid->yaw_enu);
-      const Eigen::Vector2d d = s.position - a.position;
-      const Eigen::Vector2d v_flu(( c * d.x() + sn * d.y()) / span, (-sn * d.x() + c * d.y()) / span);
+      const Eigen::Vector2d dp = s.position - a.position;
+      const Eigen::Vector2d v_flu(( c * dp.x() + sn * dp.y()) / span, (-sn * dp.x() + c * dp.y()) / span);
       Measurement m{Kind::kLaser, mid->t};
       m.v = Eigen::Vector2d(v_flu.x(), -v_flu.y());
       // Two match errors over the span: the per-scan velocity covariance scaled by (dt / span)^2.
@@ -332,49 +424,103 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
       laser_window_.assign(1, s);
     }
   }
-  while (laser_velocities_.size() > 2 && laser_velocities_.front().first < s.t - 1.0) laser_velocities_.pop_front();
   last_laser_ = s;
   return InputStatus::kAccepted;
 }
 
-void StateEstimator::scaleFromFlow(const FlowSample& s) {
-  // Laser velocity nearest to the flow stamp (within 30 ms), well constrained along the motion.
-  const std::pair<double, Eigen::Vector2d>* best = nullptr;
-  for (const auto& lv : laser_velocities_)
-    if (std::abs(lv.first - s.t) <= 0.03 && (!best || std::abs(lv.first - s.t) < std::abs(best->first - s.t)))
-      best = &lv;
-  const double speed = s.velocity_frd.norm();
-  if (scale_n_ > 0 && s.t - scale_t0_ > 3.0 * cfg_.scale_window_s) scale_n_ = 0;  // stale window
-  if (!best || speed < cfg_.scale_min_speed_mps || heights_.empty()) return;
-  // The height the flow scaled its angular rate by: our published height at its stamp.
-  double h_used = heights_.back().second;
-  for (const auto& h : heights_)
-    if (h.first <= s.t) h_used = h.second;
-  if (scale_n_ == 0) {
-    scale_sxy_ = scale_sxx_ = scale_syy_ = scale_h_ = 0.0;
-    scale_t0_ = s.t;
+Eigen::Matrix2d StateEstimator::laserToNed() const {
+  // Laser odometry frame -> the laser at the anchor (FLU) -> FRD -> NED by the corrected heading.
+  const Eigen::Matrix2d to_anchor = Eigen::Rotation2Dd(-anchor_laser_.yaw_enu).toRotationMatrix();
+  const Eigen::Matrix2d flip = Eigen::Vector2d(1.0, -1.0).asDiagonal();
+  return Eigen::Rotation2Dd(anchor_heading_).toRotationMatrix() * flip * to_anchor;
+}
+
+Eigen::Vector2d StateEstimator::laserDisplacementNed(const LaserSample& s) const {
+  return laserToNed() * (s.position - anchor_laser_.position);
+}
+
+void StateEstimator::anchorLaser(const LaserSample& s) {
+  anchor_laser_ = s;
+  anchor_heading_ = laser_heading_;  // smooth (the laser's yaw chain), not one AHRS sample
+  anchor_heading_var_ = heading_var_ + cfg_.heading_meas_sigma * cfg_.heading_meas_sigma;
+  // The estimate at the scan's stamp (a few ms before the last tick).
+  anchor_p_ = out_.position_ned.head<2>() + out_.velocity_ned.head<2>() * (s.t - out_.t);
+  scale_start_ = s;
+  have_scale_start_ = true;
+  ++counters_.laser_anchors;
+}
+
+Eigen::Vector2d StateEstimator::flowDisplacementAt(double t) const {
+  auto it = std::lower_bound(flow_path_.begin(), flow_path_.end(), t,
+                             [](const std::pair<double, Eigen::Vector2d>& a, double v) { return a.first < v; });
+  if (it == flow_path_.begin()) return it->second;
+  if (it == flow_path_.end()) return flow_path_.back().second;
+  const auto& a = *(it - 1);
+  const double f = (t - a.first) / (it->first - a.first);
+  return a.second + f * (it->second - a.second);
+}
+
+void StateEstimator::scaleFromWindows() {
+  while (!scale_windows_.empty()) {
+    const ScaleWindow w = scale_windows_.front();
+    if (flow_path_.empty() || flow_path_.back().first < w.t1) return;  // wait for the flow to reach its end
+    scale_windows_.pop_front();
+    if (flow_path_.front().first > w.t0) continue;  // the flow restarted inside the window
+    const Eigen::Vector2d dF = flowDisplacementAt(w.t1) - flowDisplacementAt(w.t0);
+    const double n2 = dF.squaredNorm();
+    if (n2 < cfg_.scale_min_distance_m * cfg_.scale_min_distance_m) continue;
+    // The height the flow scaled its angular rate by: our published height over the window.
+    double h_sum = 0.0;
+    int h_n = 0;
+    for (const auto& h : heights_)
+      if (h.first >= w.t0 && h.first <= w.t1) {
+        h_sum += h.second;
+        ++h_n;
+      }
+    if (h_n == 0 || w.t1 <= t_last_tick_ - cfg_.history_s) continue;
+    const double h_used = h_sum / h_n;
+    // d_laser = k d_flow, k = true height / used height (least squares over the two axes).
+    const double k = w.d_laser.dot(dF) / n2;
+    if (!(k > 1.0 / 3.0 && k < 3.0)) continue;
+    // Errors: the laser displacement (its floor sigma) and the flow's integrated white noise.
+    const double sl = cfg_.laser_position_min_sigma_m;
+    const double sf = cfg_.flow_sigma_mps * std::sqrt((w.t1 - w.t0) / 30.0);
+    const double var_k = (sl * sl + k * k * sf * sf) / n2;
+    flow_scale_ = k;
+    ++counters_.scale_heights;
+    enableBaroOffset();
+    Measurement m{Kind::kHeight, w.t1};
+    m.z = -k * h_used;
+    m.var = std::max(h_used * h_used * var_k, cfg_.scale_height_min_sigma_m * cfg_.scale_height_min_sigma_m);
+    pending_.push_back(m);
   }
-  const Eigen::Vector2d& vl = best->second;
-  scale_sxy_ += vl.dot(s.velocity_frd);
-  scale_sxx_ += s.velocity_frd.squaredNorm();
-  scale_syy_ += vl.squaredNorm();
-  scale_h_ = h_used;
-  ++scale_n_;
-  if (s.t - scale_t0_ < cfg_.scale_window_s || scale_n_ < cfg_.scale_min_samples) return;
-  // v_laser = k v_flow, k = true height / used height; least squares, noise of both sides in
-  // the residual.
-  const double sxx = scale_sxx_;
-  const double k = scale_sxy_ / sxx;
-  const double res = std::max(0.0, scale_syy_ - 2.0 * k * scale_sxy_ + k * k * sxx);
-  const double var_k = res / std::max(1, 2 * scale_n_ - 1) / sxx;
-  scale_n_ = 0;
-  if (!(k > 0.5 && k < 2.0) || !std::isfinite(var_k)) return;
-  flow_scale_ = k;
-  ++counters_.scale_heights;
-  Measurement m{Kind::kHeight, s.t};
-  m.z = -k * scale_h_;
-  m.var = std::max(scale_h_ * scale_h_ * var_k, cfg_.scale_height_min_sigma_m * cfg_.scale_height_min_sigma_m);
+}
+
+InputStatus StateEstimator::addRange(const RangeSample& s) {
+  if (!std::isfinite(s.t) || !std::isfinite(s.range_m) || !std::isfinite(s.sigma_m) || !std::isfinite(s.offset_m)) {
+    ++counters_.non_finite;
+    return InputStatus::kRejectedNonFinite;
+  }
+  ++counters_.range;
+  if (!cfg_.use_range || cfg_.filter != FilterType::kBias || !initialized_) return InputStatus::kAccepted;
+  if (!(s.range_m >= s.min_range_m && s.range_m <= s.max_range_m)) {
+    ++counters_.range_out_of_limits;  // no return, or too close: not a height
+    return InputStatus::kAccepted;
+  }
+  if (s.t <= t_last_tick_ - cfg_.history_s) {
+    ++counters_.too_old;
+    return InputStatus::kRejectedTooOld;
+  }
+  // Along the body's down axis from offset_m below the body origin to the floor (NED z = 0).
+  const double c = attitudeAt(s.t)(2, 2);
+  if (c < 0.7) return InputStatus::kAccepted;  // tilted beyond 45 deg: the beam leaves the floor below
+  enableBaroOffset();
+  Measurement m{Kind::kRange, s.t};
+  m.z = -(s.range_m + s.offset_m) * c;
+  const double sig = std::max(s.sigma_m, cfg_.range_min_sigma_m);
+  m.var = sig * sig * c * c;
   pending_.push_back(m);
+  return InputStatus::kAccepted;
 }
 
 Eigen::Matrix3d StateEstimator::attitudeAt(double t) const {
@@ -400,7 +546,8 @@ void StateEstimator::setDecision(Measurement& m, Decision d) {
     std::uint64_t unused = 0;
     std::uint64_t* gated = m.kind == Kind::kBaro    ? &counters_.baro_gate_rejections
                            : m.kind == Kind::kFlow  ? &counters_.flow_gate_rejections
-                           : m.kind == Kind::kLaser ? &counters_.laser_gate_rejections
+                           : m.kind == Kind::kLaser || m.kind == Kind::kLaserPosition ? &counters_.laser_gate_rejections
+                           : m.kind == Kind::kRange ? &counters_.range_gate_rejections
                                                     : &counters_.scale_gate_rejections;
     std::uint64_t* forced = m.kind == Kind::kBaro    ? &counters_.baro_forced
                             : m.kind == Kind::kFlow  ? &counters_.flow_forced
@@ -415,36 +562,71 @@ void StateEstimator::setDecision(Measurement& m, Decision d) {
 }
 
 void StateEstimator::fuse(Measurement& m) {
-  const bool baro = m.kind == Kind::kBaro || m.kind == Kind::kHeight;
-  const bool laser = m.kind == Kind::kLaser;
-  const bool height = m.kind == Kind::kHeight;
-  int height_rejections = 0, height_agreeing = 0;  // laser/flow heights: gated, never forced
-  int& rejections = height  ? height_rejections
-                    : baro  ? now_.baro_rejections
-                    : laser ? now_.laser_rejections
-                            : now_.flow_rejections;
-  int& agreeing = height  ? height_agreeing
-                  : baro  ? now_.baro_agreeing
-                  : laser ? now_.laser_agreeing
-                          : now_.flow_agreeing;
-  const double gate = height  ? cfg_.scale_gate_chi2
-                      : baro  ? cfg_.baro_gate_chi2
-                      : laser ? cfg_.laser_gate_chi2
-                              : cfg_.flow_gate_chi2;
-  Eigen::Vector2d& last_nu = laser ? now_.laser_nu : now_.flow_nu;
   const bool paper = cfg_.filter == FilterType::kPaper;
   const Eigen::Vector3d p_est = paper ? now_.paper.position() : now_.bias.position();
   const Eigen::Vector3d v_est = paper ? now_.paper.velocity() : now_.bias.velocity();
   UpdateStatus st;
+  if (m.kind == Kind::kHeight || m.kind == Kind::kRange || m.kind == Kind::kLaserPosition) {
+    // Laser/flow heights and laser positions: gated, forced only when two in a row agree; ranges:
+    // gated, never forced (a table under the beam).
+    const double gate = m.kind == Kind::kHeight ? cfg_.scale_gate_chi2
+                        : m.kind == Kind::kRange ? cfg_.range_gate_chi2
+                                                 : cfg_.laser_gate_chi2;
+    if (m.kind == Kind::kLaserPosition)
+      st = now_.bias.updatePosition(m.v, m.cov, gate, false);
+    else
+      st = paper ? now_.paper.updateHeight(m.z, m.var, gate, false) : now_.bias.updateHeight(m.z, m.var, gate, false);
+    if (m.kind == Kind::kHeight && st == UpdateStatus::kRejectedGate) {
+      // Two laser/flow heights in a row that agree with each other: the state's height is what
+      // is wrong (the baro alone held it); fuse, widened.
+      const double nu = m.z - p_est.z();
+      const bool agrees = now_.height_rejections > 0 && (nu - now_.height_nu) * (nu - now_.height_nu) / (2.0 * m.var) <= gate;
+      now_.height_nu = nu;
+      ++now_.height_rejections;
+      if (agrees) {
+        st = now_.bias.updateHeight(m.z, m.var, gate, true);
+        now_.height_rejections = 0;
+      }
+    } else if (m.kind == Kind::kHeight) {
+      now_.height_rejections = 0;
+    }
+    if (m.kind == Kind::kLaserPosition && st == UpdateStatus::kRejectedGate) {
+      // Gated innovations that agree with the one before (within the gate on 2 R): the state has
+      // drifted from the laser (the flow's scale; small, as the laser holds it): fuse, widened.
+      // Large ones: a jump in the laser's chain (a wrong match);
+      // after laser_reanchor_rejections of them, start again from the estimate.
+      const Eigen::Vector2d nu = m.v - p_est.head<2>();
+      const Eigen::Vector2d d = nu - now_.laser_nu;
+      const bool agrees = now_.laser_position_rejections > 0 && d.dot((2.0 * m.cov).ldlt().solve(d)) <= gate;
+      now_.laser_nu = nu;
+      if (agrees && nu.norm() <= cfg_.laser_force_max_m) {
+        st = now_.bias.updatePosition(m.v, m.cov, gate, true);
+        now_.laser_position_rejections = 0;
+      } else if (++now_.laser_position_rejections >= cfg_.laser_reanchor_rejections && cfg_.laser_reanchor_rejections > 0) {
+        reanchor_ = true;
+        now_.laser_position_rejections = 0;
+      }
+    } else if (m.kind == Kind::kLaserPosition) {
+      now_.laser_position_rejections = 0;
+    }
+    finishFuse(m, st, gate);
+    return;
+  }
+  const bool baro = m.kind == Kind::kBaro;
+  const bool laser = m.kind == Kind::kLaser;
+  int& rejections = baro ? now_.baro_rejections : laser ? now_.laser_rejections : now_.flow_rejections;
+  int& agreeing = baro ? now_.baro_agreeing : laser ? now_.laser_agreeing : now_.flow_agreeing;
+  const double gate = baro ? cfg_.baro_gate_chi2 : laser ? cfg_.laser_gate_chi2 : cfg_.flow_gate_chi2;
+  Eigen::Vector2d& last_nu = laser ? now_.laser_nu : now_.flow_nu;
   if (baro) {
-    const double var = height ? m.var : cfg_.baro_sigma_m * cfg_.baro_sigma_m;
+    const double var = cfg_.baro_sigma_m * cfg_.baro_sigma_m;
     // Does this innovation agree with the last gated one (difference within the gate on 2 R)?
-    const double nu = m.z - p_est.z();
+    const double nu = m.z - p_est.z() - (paper ? 0.0 : now_.bias.baroOffset());
     const bool agrees = rejections > 0 && (nu - now_.baro_nu) * (nu - now_.baro_nu) / (2.0 * var) <= gate;
-    const bool force = !height && ((cfg_.max_consecutive_rejections > 0 && rejections >= cfg_.max_consecutive_rejections) ||
-                       (cfg_.consistent_rejections > 1 && agrees && agreeing + 2 >= cfg_.consistent_rejections));
-    st = paper ? now_.paper.updateHeight(m.z, var, gate, force) : now_.bias.updateHeight(m.z, var, gate, force);
-    if (st == UpdateStatus::kRejectedGate && !height) {
+    const bool force = (cfg_.max_consecutive_rejections > 0 && rejections >= cfg_.max_consecutive_rejections) ||
+                       (cfg_.consistent_rejections > 1 && agrees && agreeing + 2 >= cfg_.consistent_rejections);
+    st = paper ? now_.paper.updateBaro(m.z, var, gate, force) : now_.bias.updateBaro(m.z, var, gate, force);
+    if (st == UpdateStatus::kRejectedGate) {
       agreeing = agrees ? agreeing + 1 : 0;
       now_.baro_nu = nu;
     }
@@ -461,7 +643,14 @@ void StateEstimator::fuse(Measurement& m) {
       J << c, -sn, sn, c;
       uv = J * m.v;
     }
-    const Eigen::Matrix2d cov = J * m.cov * J.transpose();
+    Eigen::Matrix2d cov = J * m.cov * J.transpose();
+    if (!laser && !paper && offset_on_) {
+      // The flow scales its angular rate by our height: its velocity error along the motion is
+      // v * (height error / height). Only with a second height source (before it, and in the
+      // paper's filter, R stays as the first rounds identified it).
+      const double h = std::max(0.3, -p_est.z());
+      cov += uv * uv.transpose() * (now_.bias.covariance()(2, 2) / (h * h));
+    }
     const Eigen::Vector2d nu = uv - v_est.head<2>();
     const Eigen::Vector2d d = nu - last_nu;
     const bool agrees = rejections > 0 && d.dot((2.0 * cov).ldlt().solve(d)) <= gate;
@@ -474,6 +663,21 @@ void StateEstimator::fuse(Measurement& m) {
     }
   }
   if (st != UpdateStatus::kRejectedGate) agreeing = 0;
+  switch (st) {
+    case UpdateStatus::kAccepted:
+    case UpdateStatus::kForced:
+      rejections = 0;
+      break;
+    case UpdateStatus::kRejectedGate:
+      ++rejections;
+      break;
+    case UpdateStatus::kRejectedInvalid:
+      break;
+  }
+  finishFuse(m, st, gate);
+}
+
+void StateEstimator::finishFuse(Measurement& m, UpdateStatus st, double gate) {
   // Innovation likelihood of this measurement (replaced on a re-run).
   if (m.in_nll) {
     nll_ -= m.nll;
@@ -491,15 +695,12 @@ void StateEstimator::fuse(Measurement& m) {
   }
   switch (st) {
     case UpdateStatus::kAccepted:
-      rejections = 0;
       setDecision(m, Decision::kAccepted);
       break;
     case UpdateStatus::kForced:
-      rejections = 0;
       setDecision(m, Decision::kForced);
       break;
     case UpdateStatus::kRejectedGate:
-      ++rejections;
       setDecision(m, Decision::kGated);
       break;
     case UpdateStatus::kRejectedInvalid:
@@ -583,6 +784,8 @@ void StateEstimator::makeOutput(double t) {
   out_.heading_offset = heading_offset_;
   out_.heading_variance = heading_var_;
   out_.flow_scale = flow_scale_;
+  out_.baro_offset = now_.bias.baroOffset();
+  out_.baro_offset_variance = now_.bias.covariance()(9, 9);
   if (laserActive()) {
     heights_.emplace_back(t, -out_.position_ned.z());
     while (heights_.size() > 2 && heights_.front().first < t - 1.0) heights_.pop_front();
