@@ -31,6 +31,7 @@
   <arg name="realism" default="real" doc="config/realism/NAME.yaml: real | ideal (the ideal twin of the first rounds)"/>
   <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/NAME.yaml (default airframe_a; paper with realism:=ideal)"/>
   <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md); false: flow and baro only"/>
+  <arg name="range" default="none" doc="downward rangefinder simulated on range/down and fused as a height (bias filter): none | tof (4 m, 1 cm, 10 Hz)"/>
   <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
@@ -63,6 +64,7 @@
       <arg name="vehicle" value="$(arg vehicle)"/>
       <arg name="flight_height" value="$(arg start_height)"/>
       <arg name="faults" value="$(arg faults)"/>
+      <arg name="range" value="$(arg range)"/>
       <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
       <arg name="start_after_publishers" value="$(eval '[control/input, controller/input, flow/status, odom, reference, planner/reference, flight/state, metrics/progress'
            + (', /record/bag]' if arg('record') else ']'))"/>
@@ -157,7 +159,7 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="path" value="$(arg results_dir)/flight.bag"/>
     <arg name="topics" value="/tf /tf_static /imu/data /baro/pressure /scan /camera/camera_info /ground_truth/odom
-         /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers /planner/reference /controller/input /flight/state /laser_odom/odom /laser_odom/status
+         /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers /planner/reference /controller/input /flight/state /laser_odom/odom /laser_odom/status /range/down
          $(arg record_image_topic)"/>
   </include>
 

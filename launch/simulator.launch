@@ -21,6 +21,7 @@
   <arg name="noise" default="true" doc="false: every sensor noise off (geometry tests only)"/>
   <arg name="camera" default="true" doc="false: no camera rendering (no camera/image_raw, no flow lockstep)"/>
   <arg name="faults" default="" doc="YAML of scripted sensor faults (src/simulator/fault_injector.h); empty: none"/>
+  <arg name="range" default="none" doc="downward rangefinder on range/down: none | tof (4 m, 1 cm, 10 Hz)"/>
   <arg name="duration" default="0" doc="sim seconds after which stepping stops (0: never)"/>
   <arg name="real_time_factor_limit" default="0" doc="cap on sim/wall speed (0: as fast as the CPU allows)"/>
   <arg name="start_after_publishers" default="[]" doc="YAML list of topics that must have a publisher before stepping starts, e.g. [control/input, flow/status, reference]"/>
@@ -48,6 +49,7 @@
     <param name="camera" value="$(arg camera)"/>
     <param name="duration" value="$(arg duration)"/>
     <param name="faults" value="$(arg faults)"/>
+    <param name="range_down" value="$(arg range)"/>
     <param name="real_time_factor_limit" value="$(arg real_time_factor_limit)"/>
     <rosparam param="start_after_publishers" subst_value="true">$(arg start_after_publishers)</rosparam>
     <param name="start_timeout" value="$(arg start_timeout)"/>

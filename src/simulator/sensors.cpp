@@ -625,5 +625,14 @@ double BaroSimulator::sample(double height_up, double dt) {
   return p;
 }
 
+double downwardRange(const Eigen::Vector3d& position_enu, const Eigen::Quaterniond& q_enu_flu, const RangeConfig& c,
+                     std::mt19937& rng) {
+  const double c22 = q_enu_flu.toRotationMatrix()(2, 2);  // cos(tilt): the body's up axis, vertical part
+  if (c22 < 0.5 || position_enu.z() <= 0.0) return std::numeric_limits<double>::infinity();
+  std::normal_distribution<double> n(0.0, c.sigma_m);
+  const double r = position_enu.z() / c22 + n(rng);
+  return r > c.max_m ? std::numeric_limits<double>::infinity() : std::max(r, c.min_m);
+}
+
 }  // namespace simulator
 }  // namespace uav_indoor_nav

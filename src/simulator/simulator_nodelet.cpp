@@ -40,6 +40,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/Range.h>
 #include <sensor_msgs/image_encodings.h>
 #include <std_msgs/Float64.h>
 #include <std_msgs/UInt32.h>
@@ -120,6 +121,15 @@ class SimulatorNodelet : public nodelet::Nodelet {
     simulator::SimulationConfig cfg;
     cfg.seed = static_cast<unsigned>(seed);
     pnh.param("flight_height", cfg.flight_height, cfg.flight_height);
+    // Optional downward ToF rangefinder on range/down (none | tof).
+    std::string range_kind;
+    pnh.param<std::string>("range_down", range_kind, "none");
+    if (range_kind != "none" && range_kind != "tof") {
+      NODELET_FATAL("simulator: range_down '%s' is not one of none, tof", range_kind.c_str());
+      throw std::runtime_error("bad range_down");
+    }
+    range_on_ = range_kind == "tof";
+    range_rng_.seed(cfg.seed * 7919u + 211u);
     pnh.param("push_at", cfg.push_at, cfg.push_at);
     pnh.param("push_speed", cfg.push_speed, cfg.push_speed);
     pnh.param("push_direction", cfg.push_direction, cfg.push_direction);
@@ -203,6 +213,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
     scan_pub_ = nh.advertise<sensor_msgs::LaserScan>("scan", 100);
     truth_pub_ = nh.advertise<nav_msgs::Odometry>("ground_truth/odom", 500);
     clearance_pub_ = nh.advertise<std_msgs::Float64>("ground_truth/clearance", 500);
+    if (range_on_) range_pub_ = nh.advertise<sensor_msgs::Range>("range/down", 200);
     timeouts_pub_ = nh.advertise<std_msgs::UInt32>("simulator/lockstep_timeouts", 1, true);
     publishTimeouts();
     control_sub_ = nh.subscribe("control/input", 10, &SimulatorNodelet::onControl, this);
@@ -491,6 +502,18 @@ class SimulatorNodelet : public nodelet::Nodelet {
         if (rc.baro.enabled) m->variance += std::pow(rc.baro.ventilation_rms_pa, 2);
         if (!faults_.suppressed("baro/pressure", fault_t)) baro_pub_.publish(m);
       }
+      if (range_on_ && due.truth && (++range_count_ % 5 == 0 || range_count_ == 1)) {  // 10 Hz, as ToF sensors of this class
+        const simulator::Truth tr = sim_->truth();
+        sensor_msgs::RangePtr m(new sensor_msgs::Range);
+        m->header.stamp = t;
+        m->header.frame_id = "base_link";
+        m->radiation_type = sensor_msgs::Range::INFRARED;
+        m->field_of_view = 0.47;  // 27 deg
+        m->min_range = static_cast<float>(range_cfg_.min_m);
+        m->max_range = static_cast<float>(range_cfg_.max_m);
+        m->range = static_cast<float>(simulator::downwardRange(tr.position, tr.orientation, range_cfg_, range_rng_));
+        if (!faults_.suppressed("range/down", fault_t)) range_pub_.publish(m);
+      }
       if (due.truth) {
         const simulator::Truth tr = sim_->truth();
         nav_msgs::OdometryPtr m(new nav_msgs::Odometry);
@@ -566,6 +589,11 @@ class SimulatorNodelet : public nodelet::Nodelet {
   }
 
   ros::Publisher map_pub_;
+  bool range_on_ = false;
+  std::uint64_t range_count_ = 0;
+  simulator::RangeConfig range_cfg_;
+  std::mt19937 range_rng_;
+  ros::Publisher range_pub_;
   ros::Publisher clock_pub_, imu_pub_, baro_pub_, image_pub_, info_pub_, scan_pub_, truth_pub_, clearance_pub_;
   ros::Subscriber control_sub_, flow_sub_, reference_sub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;

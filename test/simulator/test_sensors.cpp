@@ -360,3 +360,28 @@ TEST(Baro, Eq13RoundTrip) {
   for (size_t k = 1; k < d.size(); ++k) var += 0.5 * (d[k] - d[k - 1]) * (d[k] - d[k - 1]);
   EXPECT_NEAR(std::sqrt(var / (d.size() - 1)), 1.0, 0.1);  // white part from successive differences
 }
+
+TEST(DownwardRange, NoiseTiltAndNoReturn) {
+  simulator::RangeConfig c;  // 1 cm, 4 m
+  std::mt19937 rng(5);
+  const Eigen::Quaterniond level = Eigen::Quaterniond::Identity();
+  double sum = 0.0, sum2 = 0.0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const double r = simulator::downwardRange(Eigen::Vector3d(1.0, 2.0, 1.5), level, c, rng);
+    sum += r - 1.5;
+    sum2 += (r - 1.5) * (r - 1.5);
+  }
+  EXPECT_NEAR(sum / n, 0.0, 0.001);
+  EXPECT_NEAR(std::sqrt(sum2 / n), 0.01, 0.001);
+  // Tilted 20 deg: the beam is longer by 1 / cos.
+  c.sigma_m = 0.0;
+  const Eigen::Quaterniond tilt(Eigen::AngleAxisd(20.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+  EXPECT_NEAR(simulator::downwardRange(Eigen::Vector3d(0, 0, 1.5), tilt, c, rng), 1.5 / std::cos(20.0 * M_PI / 180.0), 1e-9);
+  // Beyond 4 m, or tilted past 60 deg: no return (+inf, REP-117).
+  EXPECT_TRUE(std::isinf(simulator::downwardRange(Eigen::Vector3d(0, 0, 4.5), level, c, rng)));
+  const Eigen::Quaterniond steep(Eigen::AngleAxisd(65.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()));
+  EXPECT_TRUE(std::isinf(simulator::downwardRange(Eigen::Vector3d(0, 0, 1.0), steep, c, rng)));
+  // On the floor: the minimum.
+  EXPECT_EQ(simulator::downwardRange(Eigen::Vector3d(0, 0, 0.02), level, c, rng), c.min_m);
+}

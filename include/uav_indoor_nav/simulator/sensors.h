@@ -213,5 +213,17 @@ class BaroSimulator {
   double drift_ = 0.0;
 };
 
+/// A downward rangefinder (ToF class) at the body origin along the body's down axis over a flat
+/// floor at z = 0 (map ENU, body FLU): range [m] with white noise sigma_m, +inf beyond max_m or
+/// tilted more than 60 deg (no return, REP-117).
+struct RangeConfig {
+  double sigma_m = 0.01;
+  double max_m = 4.0;
+  double min_m = 0.05;
+  double rate_hz = 20.0;
+};
+double downwardRange(const Eigen::Vector3d& position_enu, const Eigen::Quaterniond& q_enu_flu, const RangeConfig& c,
+                     std::mt19937& rng);
+
 }  // namespace simulator
 }  // namespace uav_indoor_nav
