@@ -16,3 +16,25 @@ install(TARGETS uav_ident
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+
+# The excitation nodelet (mode:=identify).
+add_library(uav_ident_nodelet src/ident/excitation_nodelet.cpp src/ident/excitation_ros.cpp)
+target_link_libraries(uav_ident_nodelet uav_ident ${catkin_LIBRARIES})
+add_dependencies(uav_ident_nodelet ${UAV_GENERATED_DEPS})
+
+# The commands: identify (bags -> identified.yaml, CSVs, Bode PNGs), design_gains (-> gains YAML).
+add_executable(identify src/ident/identify_main.cpp)
+target_link_libraries(identify uav_ident ${catkin_LIBRARIES})
+add_dependencies(identify ${UAV_GENERATED_DEPS})
+add_executable(design_gains src/ident/design_gains_main.cpp)
+target_link_libraries(design_gains uav_ident yaml-cpp)
+set_target_properties(identify design_gains PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/bode_plot.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS uav_ident_nodelet
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS identify design_gains RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# Ceres' AutoDiff headers trip GCC 12's -Warray-bounds on their fixed-size Jet arrays (a known
+# false positive of the header, not of this code).
+set_source_files_properties(src/ident/transfer_function_fit.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)

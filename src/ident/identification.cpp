@@ -51,8 +51,11 @@ PairResult identifyPair(const std::string& name, Structure s, bool delay, const 
 }
 }  // namespace
 
-ChannelResult identifyChannel(const ChannelData& d, const IdentifyConfig& c) {
+ChannelResult identifyChannel(const ChannelData& d, const IdentifyConfig& c_in) {
   ChannelResult out;
+  // A short sweep gets shorter windows (at least three of them), so fewer averages.
+  IdentifyConfig c = c_in;
+  if (d.fit_end > d.fit_begin) c.frf.min_window_s = std::min(c.frf.min_window_s, (d.fit_end - d.fit_begin) * d.dt / 3.0);
   out.channel = d.channel;
   const bool horizontal = d.channel == Channel::kLat || d.channel == Channel::kLon;
   const std::size_t n = d.stick.size();

@@ -192,7 +192,15 @@ FitResult fitTransferFunction(const FrequencyResponse& frf, const FitConfig& c) 
       a.problem->AddResidualBlock(cost, nullptr, a.p.data(), a.tau.data());
     }
     for (int i = 0; i < np; ++i) a.problem->SetParameterLowerBound(a.p.data(), i, 1e-6);
-    if (c.structure == Structure::kFourthOrder) a.problem->SetParameterUpperBound(a.p.data(), 2, 5.0);
+    if (c.structure == Structure::kFourthOrder) {
+      // Poles far above the band are not identifiable (the delay would absorb them): keep the
+      // frequencies within 3 x the highest frequency used.
+      a.problem->SetParameterUpperBound(a.p.data(), 2, 5.0);
+      for (int i : {1, 3, 4}) {
+        a.problem->SetParameterUpperBound(a.p.data(), i, 3.0 * pts.back().w);
+        a.p[i] = std::min(a.p[i], 2.9 * pts.back().w);
+      }
+    }
     if (c.fit_delay) {
       a.problem->SetParameterLowerBound(a.tau.data(), 0, 0.0);
       a.problem->SetParameterUpperBound(a.tau.data(), 0, c.max_delay_s);
@@ -258,6 +266,7 @@ FitResult fitTransferFunction(const FrequencyResponse& frf, const FitConfig& c) 
   out.names.push_back("tau");
   out.values = best.p;
   out.values.push_back(best.tau[0]);
+  out.max_pole_rad_s = 3.0 * pts.back().w;
   out.ci95 = ci;
   if (!c.fit_delay) out.ci95.back() = 0.0;
   out.delay_s = best.tau[0];
@@ -356,6 +365,8 @@ bool refineInTimeDomain(FitResult& fit, const Record& r, bool fit_delay, double 
   cost->SetNumResiduals(static_cast<int>(r.u.size()));
   problem.AddResidualBlock(cost, nullptr, p.data(), tau.data());
   for (int i = 0; i < np; ++i) problem.SetParameterLowerBound(p.data(), i, 1e-6);
+  if (fit.structure == Structure::kFourthOrder && fit.max_pole_rad_s > 0.0)
+    for (int i : {1, 3, 4}) problem.SetParameterUpperBound(p.data(), i, std::max(p[i] * 1.001, fit.max_pole_rad_s));
   if (fit_delay) {
     problem.SetParameterLowerBound(tau.data(), 0, 0.0);
     problem.SetParameterUpperBound(tau.data(), 0, max_delay_s);

@@ -45,6 +45,7 @@ struct FitResult {
   double cost = 0.0;                 // Ceres' final cost (0.5 sum r^2)
   double mean_coherence = 0.0;       // over the points used
   bool time_domain = false;          // refined in the time domain (refineInTimeDomain)
+  double max_pole_rad_s = 0.0;       // fourth order: frequencies kept below this (3 x the band's top)
   /// Value and interval of the named parameter (NaN if absent).
   double value(const std::string& name) const;
   double interval(const std::string& name) const;
