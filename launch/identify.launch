@@ -15,7 +15,7 @@
   <arg name="validation_s" default="20" doc="held-out PRBS length [s]"/>
   <arg name="settle_s" default="2" doc="hover this long in mission first [s]"/>
   <arg name="box_half_m" default="2.5" doc="stop if farther than this horizontally from the start [m]"/>
-  <arg name="box_half_height_m" default="0.6" doc="or vertically [m]"/>
+  <arg name="box_half_height_m" default="1.0" doc="or vertically [m] (the estimate: a 6 Pa door step in the baro is 0.5 m)"/>
   <arg name="seed" default="1"/>
   <node pkg="nodelet" type="nodelet" name="identify" output="screen"
         args="load uav_indoor_nav/ExcitationNodelet $(arg manager)">

@@ -38,3 +38,15 @@ install(TARGETS identify design_gains RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_D
 # Ceres' AutoDiff headers trip GCC 12's -Warray-bounds on their fixed-size Jet arrays (a known
 # false positive of the header, not of this code).
 set_source_files_properties(src/ident/transfer_function_fit.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
+
+if(CATKIN_ENABLE_TESTING)
+  # The workflow end to end: a shortened identification flight, identify, design_gains, bad inputs.
+  catkin_install_python(PROGRAMS test/ident/identify_e2e_checker.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  add_rostest(test/ident/identify_e2e.test)
+endif()
+
+# Figures on the exact models (docs/identification.md).
+add_executable(bench_ident src/ident/bench_ident.cpp)
+target_link_libraries(bench_ident uav_ident)
+set_target_properties(bench_ident PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS bench_ident RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace uav_indoor_nav {
@@ -16,7 +17,21 @@ Record slice(double dt, const std::vector<double>& u, const std::vector<double>&
   return r;
 }
 
-PairResult identifyPair(const std::string& name, Structure s, bool delay, const ChannelData& d,
+// The same high-pass on input and output (y = H u still holds): takes out the slow content a
+// measured input carries besides the dynamics (AHRS tilt error, drafts) below w_c [rad/s].
+std::vector<double> highPass(const std::vector<double>& x, double dt, double wc) {
+  const model::TransferFunction hp{{1.0, 0.0, 0.0}, {1.0, std::sqrt(2.0) * wc, wc * wc}};
+  const model::StateSpace sd = model::discretizeZoh(model::toStateSpace(hp), dt);
+  Eigen::VectorXd s = Eigen::VectorXd::Zero(sd.order());
+  std::vector<double> y(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    y[i] = (sd.C * s)(0, 0) + sd.D(0, 0) * x[i];
+    s = sd.A * s + sd.B * x[i];
+  }
+  return y;
+}
+
+PairResult identifyPair(const std::string& name, Structure s, bool delay, bool stick_input, const ChannelData& d,
                         const std::vector<double>& u, const std::vector<double>& y, const IdentifyConfig& c,
                         std::string& error) {
   PairResult p;
@@ -40,8 +55,28 @@ PairResult identifyPair(const std::string& name, Structure s, bool delay, const 
     return p;
   }
   // Then the output error over the fit part, from the frequency-domain values.
+  // Only for the stick as input: the output error assumes an exact input, and a measured angle
+  // (AHRS noise, slow tilt error) would bias it, where the cross-spectral estimate is not.
   p.fit_frequency_domain = p.fit;
-  refineInTimeDomain(p.fit, slice(d.dt, u, y, d.fit_begin, d.fit_end), delay);
+  if (stick_input) {
+    refineInTimeDomain(p.fit, slice(d.dt, u, y, d.fit_begin, d.fit_end), delay);
+  } else {
+    const double wc = 2.0 * M_PI * c.frf.f_min_hz / 3.0;
+    FitResult td = p.fit;
+    refineInTimeDomain(td, slice(d.dt, highPass(u, d.dt, wc), highPass(y, d.dt, wc), d.fit_begin, d.fit_end), delay);
+    // Kept only if its delay agrees with the frequency response's (within 3 of its 95 % interval
+    // + 5 ms): angle -> velocity has no delay of its own, and an output error that needs one is
+    // explaining slow disturbances (drafts, tilt error) through the model.
+    const double ci = p.fit.ci95.back();
+    if (td.time_domain && std::isfinite(ci) && std::abs(td.delay_s - p.fit.delay_s) <= 3.0 * ci + 0.005) {
+      p.fit = td;
+    } else if (td.time_domain) {
+      std::ostringstream n;
+      n << "time-domain refinement not kept (its delay " << td.delay_s << " s disagrees with the frequency response's "
+        << p.fit.delay_s << " +- " << ci << " s)";
+      p.note = n.str();
+    }
+  }
   Record whole;
   whole.dt = d.dt;
   whole.u = u;
@@ -76,17 +111,17 @@ ChannelResult identifyChannel(const ChannelData& d, const IdentifyConfig& c_in) 
   std::string err;
   try {
     if (horizontal) {
-      out.pairs.push_back(identifyPair("stick->angle", Structure::kFourthOrder, true, d, d.stick, d.angle, c, err));
+      out.pairs.push_back(identifyPair("stick->angle", Structure::kFourthOrder, true, true, d, d.stick, d.angle, c, err));
       if (err.empty())
-        out.pairs.push_back(identifyPair("angle->velocity", Structure::kFirstOrder, true, d, d.angle, d.response, c, err));
+        out.pairs.push_back(identifyPair("angle->velocity", Structure::kFirstOrder, true, false, d, d.angle, d.response, c, err));
     } else if (d.channel == Channel::kCol) {
       // H5 maps collective to DOWN velocity with a negative gain: fit collective -> climb rate
       // (positive gain) and flip the sign when writing the model.
       std::vector<double> climb(d.response.size());
       for (std::size_t i = 0; i < climb.size(); ++i) climb[i] = -d.response[i];
-      out.pairs.push_back(identifyPair("stick->climb_rate", Structure::kFirstOrder, true, d, d.stick, climb, c, err));
+      out.pairs.push_back(identifyPair("stick->climb_rate", Structure::kFirstOrder, true, true, d, d.stick, climb, c, err));
     } else {
-      out.pairs.push_back(identifyPair("stick->yaw", Structure::kIntegrator, true, d, d.stick, d.response, c, err));
+      out.pairs.push_back(identifyPair("stick->yaw", Structure::kIntegrator, true, true, d, d.stick, d.response, c, err));
     }
   } catch (const std::exception& ex) {
     err = std::string(toString(d.channel)) + ": " + ex.what();

@@ -196,8 +196,16 @@ std::string describePair(Channel ch, const PairResult& p) {
     << p.frf.size() << " frequencies, mean coherence^2 " << p.fit.mean_coherence << "):";
   for (std::size_t i = 0; i < p.fit.names.size(); ++i)
     o << " " << p.fit.names[i] << " = " << p.fit.values[i] << " +- " << p.fit.ci95[i];
-  o << "; DC gain " << p.fit.dc_gain << " +- " << p.fit.dc_gain_ci95 << "; held-out VAF " << std::setprecision(3)
-    << p.vaf_percent << " %";
+  o << "; DC gain " << p.fit.dc_gain << " +- " << p.fit.dc_gain_ci95 << "; held-out VAF ";
+  if (std::isfinite(p.vaf_percent)) o << std::setprecision(3) << p.vaf_percent << " %";
+  else o << "none (no held-out part: the excitation stopped before it)";
+  if (!p.note.empty()) o << "; " << p.note;
+  if (p.fit.time_domain) {
+    o << std::setprecision(4) << "; frequency-domain fit before the time-domain refinement:";
+    for (std::size_t i = 0; i < p.fit_frequency_domain.names.size(); ++i)
+      o << " " << p.fit_frequency_domain.names[i] << " = " << p.fit_frequency_domain.values[i] << " +- "
+        << p.fit_frequency_domain.ci95[i];
+  }
   if (p.fit.structure == Structure::kFourthOrder) {
     const H1Figures f = h1Figures(p.fit.tf);
     o << std::setprecision(4) << "; poles -" << f.zeta * f.wn << " +- " << f.wn * std::sqrt(std::max(0.0, 1 - f.zeta * f.zeta))

@@ -295,13 +295,22 @@ namespace {
 // state and a constant input offset, both fitted by least squares: returns y - y_model.
 Eigen::VectorXd projectedError(const model::TransferFunction& tf, double delay_s, const Record& r, std::size_t begin,
                                std::size_t end) {
-  const model::StateSpace sd = model::discretizeZoh(model::toStateSpace(tf), r.dt);
+  const model::StateSpace sc = model::toStateSpace(tf);
+  const model::StateSpace sd = model::discretizeZoh(sc, r.dt);
   const int n = sd.order();
-  // The fitted delay holds the half sample of the zero-order hold the discrete model already
-  // has; the rest (may be -0.5 samples for a smooth, not held, input) by linear interpolation.
-  const double ds = delay_s / r.dt - 0.5;
-  const long d0 = static_cast<long>(std::floor(ds));
-  const double frac = ds - d0;
+  // The fitted delay holds the half sample of the zero-order hold the discrete model already has.
+  // The rest, for a held input (the stick): exact, x+ = A x + B1 u[k-d0-1] + B2 u[k-d0] with the
+  // switch a fraction f into the step; negative (a smooth input, not held): interpolated.
+  const double pure = delay_s / r.dt - 0.5;
+  const long d0 = static_cast<long>(std::floor(pure));
+  const double f = pure - d0;
+  Eigen::MatrixXd B1 = Eigen::MatrixXd::Zero(n, 1), B2 = sd.B;
+  const bool held = pure >= 0.0 && f > 1e-9;
+  if (held) {
+    const model::StateSpace late = model::discretizeZoh(sc, (1.0 - f) * r.dt);
+    B1 = late.A * model::discretizeZoh(sc, f * r.dt).B;
+    B2 = late.B;
+  }
   const long last = static_cast<long>(r.u.size()) - 1;
   auto at = [&](long j) { return r.u[std::max(0L, std::min(last, j))]; };
   const int m = static_cast<int>(end - begin);
@@ -311,14 +320,18 @@ Eigen::VectorXd projectedError(const model::TransferFunction& tf, double delay_s
   Eigen::MatrixXd X = Eigen::MatrixXd::Identity(n, n);
   for (int k = 0; k < m; ++k) {
     const long i = static_cast<long>(begin) + k;
-    const double u = (1.0 - frac) * at(i - d0) + frac * at(i - d0 - 1);
-    forced(k) = (sd.C * x)(0, 0) + sd.D(0, 0) * u;
+    forced(k) = (sd.C * x)(0, 0);  // the structures are strictly proper
     Phi.block(k, 0, 1, n) = sd.C * X;
-    Phi(k, n) = (sd.C * xo)(0, 0) + sd.D(0, 0);
+    Phi(k, n) = (sd.C * xo)(0, 0);
     y(k) = r.y[i];
-    x = sd.A * x + sd.B * u;
+    if (held) {
+      x = sd.A * x + B1 * at(i - d0 - 1) + B2 * at(i - d0);
+    } else {
+      const double u = (1.0 - f) * at(i - d0) + f * at(i - d0 - 1);
+      x = sd.A * x + sd.B * u;
+    }
     X = sd.A * X;
-    xo = sd.A * xo + sd.B;
+    xo = sd.A * xo + B1 + B2;
   }
   const Eigen::VectorXd theta = Phi.colPivHouseholderQr().solve(y - forced);
   return y - forced - Phi * theta;

@@ -42,6 +42,7 @@ struct PairResult {
   FitResult fit;                  // the model: refined in the time domain when that helped
   FitResult fit_frequency_domain;  // the coherence-weighted frequency-domain fit it started from
   double vaf_percent = std::nan("");
+  std::string note;                // e.g. why the time-domain refinement was not kept
 };
 
 struct ChannelResult {
