@@ -1,8 +1,8 @@
 # ident: identification of the vehicle (excitation, frequency responses, Ceres fits of the paper's
 # structures, VAF) and gain design (docs/identification.md): ROS-free library, excitation
 # nodelet, the identify / design_gains commands, tests. Paths relative to the package root.
-add_library(uav_ident src/ident/excitation.cpp src/ident/frequency_response.cpp src/ident/transfer_function_fit.cpp
-            src/ident/identification.cpp src/ident/gain_design.cpp src/ident/synthetic_flight.cpp)
+add_library(uav_ident src/ident/excitation.cpp src/ident/frequency_response.cpp src/ident/gain_design.cpp
+            src/ident/identification.cpp src/ident/synthetic_flight.cpp src/ident/transfer_function_fit.cpp)
 target_link_libraries(uav_ident uav_controller uav_model Ceres::ceres)
 
 if(CATKIN_ENABLE_TESTING)
@@ -34,7 +34,7 @@ install(TARGETS uav_ident_nodelet
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS identify design_gains RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS design_gains identify RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # Ceres' AutoDiff headers trip GCC 12's -Warray-bounds on their fixed-size Jet arrays (a known
 # false positive of the header, not of this code).
 set_source_files_properties(src/ident/transfer_function_fit.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
