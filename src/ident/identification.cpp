@@ -108,20 +108,28 @@ ChannelResult identifyChannel(const ChannelData& d, const IdentifyConfig& c_in) 
     out.error = e.str();
     return out;
   }
+  // No held-out PRBS (the excitation stopped before it): hold out the sweep's last 20 % instead.
+  ChannelData dd = d;
+  if (dd.val_end <= dd.val_begin) {
+    dd.val_end = dd.fit_end;
+    dd.fit_end = dd.fit_begin + (dd.fit_end - dd.fit_begin) * 4 / 5;
+    dd.val_begin = dd.fit_end;
+    out.held_out_note = "held out: the sweep's last 20 % (no PRBS part: the excitation stopped before it)";
+  }
   std::string err;
   try {
     if (horizontal) {
-      out.pairs.push_back(identifyPair("stick->angle", Structure::kFourthOrder, true, true, d, d.stick, d.angle, c, err));
+      out.pairs.push_back(identifyPair("stick->angle", Structure::kFourthOrder, true, true, dd, dd.stick, d.angle, c, err));
       if (err.empty())
-        out.pairs.push_back(identifyPair("angle->velocity", Structure::kFirstOrder, true, false, d, d.angle, d.response, c, err));
+        out.pairs.push_back(identifyPair("angle->velocity", Structure::kFirstOrder, true, false, dd, dd.angle, dd.response, c, err));
     } else if (d.channel == Channel::kCol) {
       // H5 maps collective to DOWN velocity with a negative gain: fit collective -> climb rate
       // (positive gain) and flip the sign when writing the model.
-      std::vector<double> climb(d.response.size());
-      for (std::size_t i = 0; i < climb.size(); ++i) climb[i] = -d.response[i];
-      out.pairs.push_back(identifyPair("stick->climb_rate", Structure::kFirstOrder, true, true, d, d.stick, climb, c, err));
+      std::vector<double> climb(dd.response.size());
+      for (std::size_t i = 0; i < climb.size(); ++i) climb[i] = -dd.response[i];
+      out.pairs.push_back(identifyPair("stick->climb_rate", Structure::kFirstOrder, true, true, dd, dd.stick, climb, c, err));
     } else {
-      out.pairs.push_back(identifyPair("stick->yaw", Structure::kIntegrator, true, true, d, d.stick, d.response, c, err));
+      out.pairs.push_back(identifyPair("stick->yaw", Structure::kIntegrator, true, true, dd, dd.stick, d.response, c, err));
     }
   } catch (const std::exception& ex) {
     err = std::string(toString(d.channel)) + ": " + ex.what();

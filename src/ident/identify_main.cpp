@@ -198,7 +198,7 @@ std::string describePair(Channel ch, const PairResult& p) {
     o << " " << p.fit.names[i] << " = " << p.fit.values[i] << " +- " << p.fit.ci95[i];
   o << "; DC gain " << p.fit.dc_gain << " +- " << p.fit.dc_gain_ci95 << "; held-out VAF ";
   if (std::isfinite(p.vaf_percent)) o << std::setprecision(3) << p.vaf_percent << " %";
-  else o << "none (no held-out part: the excitation stopped before it)";
+  else o << "none";
   if (!p.note.empty()) o << "; " << p.note;
   if (p.fit.time_domain) {
     o << std::setprecision(4) << "; frequency-domain fit before the time-domain refinement:";
@@ -268,6 +268,7 @@ int main(int argc, char** argv) {
       const ChannelResult r = identifyChannel(d, c);
       if (!r.ok()) throw Failure{r.error};
       for (const auto& p : r.pairs) report.push_back(describePair(r.channel, p));
+      if (!r.held_out_note.empty()) report.push_back(std::string(toString(r.channel)) + ": " + r.held_out_note);
       results.push_back(r);
     }
   } catch (const Failure& f) {

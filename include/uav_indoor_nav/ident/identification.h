@@ -49,6 +49,7 @@ struct ChannelResult {
   Channel channel = Channel::kLat;
   std::vector<PairResult> pairs;
   std::string error;              // one line when the channel could not be identified
+  std::string held_out_note;      // set when the held-out part is not the PRBS
   bool ok() const { return error.empty(); }
 };
 
