@@ -37,9 +37,9 @@ class IdentifyEndToEnd(unittest.TestCase):
         cls.dir = tempfile.mkdtemp(prefix="identify_e2e_")
         port = free_port()
         env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port)
-        # 2 s settle + 25 s sweep + 8 s held out, from the air, the light vehicle, the real twin.
+        # 2 s settle + 20 s sweep + 6 s held out, from the air, the light vehicle, the real twin.
         p = subprocess.run([FLY, "-p", str(port), "uav_indoor_nav", "sim.launch", "mode:=identify", "start:=air",
-                            "vehicle:=light", "duration:=38", "identify_sweep_s:=25", "identify_validation_s:=8",
+                            "vehicle:=light", "duration:=31", "identify_sweep_s:=20", "identify_validation_s:=6",
                             "results_dir:=" + cls.dir], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                            timeout=240, universal_newlines=True)
         cls.fly_rc, cls.fly_out = p.returncode, p.stdout
@@ -83,7 +83,7 @@ class IdentifyEndToEnd(unittest.TestCase):
         rc, so3, se3 = run("design_gains", "--model", os.path.join(out, "identified.yaml"), "--out", bad,
                            "--bandwidth", "6", "--damping", "0.7")
         self.assertEqual(rc, 3, so3 + se3)
-        self.assertEqual(len(se3.strip().splitlines()), 1, se3)
+        self.assertEqual(len(se3.strip().splitlines()), 1, se3)  # one line
         self.assertIn("margins fail", se3)
         self.assertFalse(os.path.exists(bad))
 
@@ -132,6 +132,17 @@ class IdentifyEndToEnd(unittest.TestCase):
         self.copy_bag(bag, change=scramble)
         self.expect_refused(bag, ["too small for coherence"])
 
+    def test_5_bad_gains_file_stops_the_controller(self):
+        # controller_gains:= with a key missing: one FATAL line naming the file and the key.
+        bad = os.path.join(self.dir, "bad_gains.yaml")
+        with open(bad, "w") as f:
+            f.write("f1: -0.3\nf2: -0.46\nf4: 0.07\nf5: -0.49\n")
+        # The controller nodelet on its own, on this test's master: it refuses to load.
+        p = subprocess.run(["rosrun", "nodelet", "nodelet", "standalone", "uav_indoor_nav/ControllerNodelet",
+                            "__name:=bad_gains_controller", "_gains_file:=" + bad], stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, timeout=60, universal_newlines=True)
+        self.assertNotEqual(p.returncode, 0, p.stdout[-2000:])
+        self.assertIn("controller gains %s: missing key f3" % bad, p.stdout)
 
 if __name__ == "__main__":
     rostest.rosrun("uav_indoor_nav", "identify_e2e", IdentifyEndToEnd)
