@@ -799,6 +799,13 @@ class Metrics:
         with open(path + ".tmp", "w") as f:  # readers see the whole file or none
             json.dump(m, f, indent=2)
         os.replace(path + ".tmp", path)
+        try:  # the ground-truth path for wall-following analysis (t, x, y, z, vx, vy; 5 Hz)
+            if truth.shape[0]:
+                keep = np.searchsorted(truth[:, 0], np.arange(truth[0, 0], truth[-1, 0], 0.2))
+                np.savetxt(os.path.join(self.results_dir, "truth_path.csv"), truth[keep][:, :6], fmt="%.3f",
+                           delimiter=",", header="t,x,y,z,vx,vy")
+        except Exception as e:  # noqa: BLE001
+            rospy.logerr("metrics: truth_path.csv failed: %s", e)
         try:
             self.plot(os.path.join(self.results_dir, "trajectory.png"), truth, est)
         except Exception as e:  # noqa: BLE001

@@ -241,6 +241,54 @@ bool pathClear(const Eigen::Vector2d& dir, double L, const std::vector<Eigen::Ve
 }
 }  // namespace
 
+namespace {
+// True if every point keeps r from the segment a-b.
+bool segmentClear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const std::vector<Eigen::Vector2d>& points,
+                  double r) {
+  const Eigen::Vector2d e = b - a;
+  const double l2 = std::max(1e-12, e.squaredNorm()), r2 = r * r;
+  for (const auto& q : points) {
+    const double u = clamp((q - a).dot(e) / l2, 0.0, 1.0);
+    if ((q - a - u * e).squaredNorm() < r2) return false;
+  }
+  return true;
+}
+}  // namespace
+
+SideOpening sideOpening(const std::vector<Eigen::Vector2d>& points, double sign, double radius, double max_ahead,
+                        double side_length, double step) {
+  SideOpening o;
+  if (!(max_ahead >= 0.0) || !(step > 0.0) || !(radius > 0.0)) return o;
+  // Free run straight ahead (radius kept), and the points that can block a side path.
+  double ahead = max_ahead;
+  std::vector<Eigen::Vector2d> cand;
+  for (const auto& q : points) {
+    if (q.x() > 0.0 && std::abs(q.y()) < radius) ahead = std::min(ahead, q.x() - std::sqrt(radius * radius - q.y() * q.y()));
+    const double lat = sign * q.y();
+    if (q.x() > -radius && q.x() < max_ahead + radius && lat > -radius && lat < side_length + radius) cand.push_back(q);
+  }
+  for (double d = 0.0; d <= ahead + 1e-9; d += step) {
+    const Eigen::Vector2d a(d, 0.0), b(d, sign * side_length);
+    const bool open = segmentClear(a, b, cand, radius);
+    if (open && !o.found()) o.first = d;
+    if (open) o.end = d;
+    if (!open && o.found()) break;
+  }
+  return o;
+}
+
+double freeDirection(const std::vector<Eigen::Vector2d>& points, double preferred, double sign, double radius,
+                     double length, double max_dev) {
+  const double step = 5.0 * M_PI / 180.0;
+  for (int k = 0; k * step <= max_dev + 1e-9; ++k)
+    for (double sg : {sign, -sign}) {
+      if (k == 0 && sg != sign) continue;
+      const double a = frames::wrapAngle(preferred + sg * k * step);
+      if (pathClear(Eigen::Vector2d(std::cos(a), std::sin(a)), length, points, radius)) return a;
+    }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 bool velocityAdmissible(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
                         const ClearanceParams& c) {
   const double v = u.norm();
@@ -292,6 +340,8 @@ WallFollowParams WallFollowParams::effective() const {
     e.passage_centring = false;
     e.orbit_escape = false;
     e.stuck_recovery = false;
+    e.junction_turns = false;
+    e.stall_escape = false;
     e.max_yaw_rate = 0.0;
   }
   return e;
@@ -318,6 +368,7 @@ void WallFollower::initialise(double t, const PlannerState& state) {
   have_prev_line_ = false;
   front_mode_ = false;
   escaping_ = false;
+  side_turn_ = junction_hold_ = false;
   travel_.clear();
   timeline_.clear();
   travel_total_ = heading_unwrapped_ = last_heading_ = 0.0;
@@ -425,7 +476,10 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   double front_factor = 1.0;
   if (p_.slow_distance > p_.stop_distance && v.x() > 0.0) {
     // Frontal clearance: full speed beyond slow_distance, 0 at stop_distance, backing off closer.
-    front_factor = clamp((debug_.front_clearance - p_.stop_distance) / (p_.slow_distance - p_.stop_distance), -0.5, 1.0);
+    // (With the stall escape no blind backing off: backing and surging made a limit cycle
+    // into what is behind; the guard still pushes away from the nearest point.)
+    front_factor = clamp((debug_.front_clearance - p_.stop_distance) / (p_.slow_distance - p_.stop_distance),
+                         p_.stall_escape ? 0.0 : -0.5, 1.0);
     v.x() *= front_factor;
   }
   // Real floors: something ahead that is not a wall being turned along (a chair, a pillar, a
@@ -534,6 +588,38 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     front_wall = !p_.gap_closing ||
                  longestRun(debug_.front_line, front_pts_, p_.line.distance_threshold, 0.3) >= p_.min_wall_length;
   }
+  // Junction turns (real floors): with a wall ahead, an opening on the followed side comes
+  // first (left-hand rule: the followed wall ends before the wall ahead): hold on to the middle
+  // of it, then turn toward the side. In a passage, the turn away from the side waits until
+  // the opening on the other side is abeam (turning 2 m early ends in the corner).
+  debug_.side_opening = debug_.other_opening = SideOpening{};
+  junction_hold_ = false;
+  const double probe_radius = p_.body_radius + p_.clearance_margin;
+  if (side_turn_) {
+    front_wall = false;
+    if (std::abs(frames::wrapAngle(front_target_ - yaw_ref_)) < turn_done || escaping_) side_turn_ = false;
+  } else if (p_.junction_turns && front_wall && !front_mode_ && side_ok) {  // following a wall that ends
+    const double ahead = std::max(0.0, debug_.front_clearance - probe_radius);
+    // An opening goes beyond the followed wall: 1 m past its line, at least junction_side_length.
+    const double side_len = std::max(p_.junction_side_length,
+                                     debug_.side_line.valid ? debug_.side_line.distance + 1.0 : 0.0);
+    debug_.side_opening = sideOpening(all_pts_, s, probe_radius, ahead, side_len);
+    if (debug_.side_opening.found()) {
+      front_wall = false;
+      if (debug_.side_opening.turnAt() <= 0.15) {
+        side_turn_ = true;
+        front_target_ = st.yaw + s * 0.5 * M_PI;
+      } else {
+        junction_hold_ = true;
+      }
+    } else if (passage) {
+      debug_.other_opening = sideOpening(all_pts_, -s, probe_radius, ahead, p_.junction_side_length);
+      if (debug_.other_opening.found() && debug_.other_opening.turnAt() > 0.15) {
+        front_wall = false;
+        junction_hold_ = true;
+      }
+    }
+  }
   if (front_wall) {
     Eigen::Vector2d d = debug_.front_line.valid ? debug_.front_line.direction : Eigen::Vector2d(0.0, 1.0);
     if (s * d.y() > 0.0) d = -d;
@@ -543,7 +629,7 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
              std::abs(frames::wrapAngle(front_target_ - yaw_ref_)) < turn_done) {
     front_mode_ = false;
   }
-  if (!p_.corner_handling || escaping_) front_mode_ = false;
+  if (!p_.corner_handling || escaping_) front_mode_ = side_turn_ = false;
   if (escaping_) {
     // Leaving an island / recovering: fly the escape heading; the followed wall is ignored.
     target = escape_heading_;
@@ -557,6 +643,10 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
       have_prev_line_ = false;
       lost_travel_ = lost_turned_ = 0.0;
     }
+  } else if (side_turn_) {
+    target = front_target_;
+    debug_.heading = H::kFrontWall;
+    lost_travel_ = lost_turned_ = 0.0;
   } else if (front_mode_) {
     target = front_target_;
     debug_.heading = H::kFrontWall;
@@ -582,6 +672,7 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
       debug_.heading = H::kGap;  // doorway: keep the heading
     }
   }
+  if (junction_hold_) v.x() = std::max(v.x(), std::min(0.3, p_.max_speed));  // on to the opening (path probed)
   debug_.heading_target = frames::wrapAngle(target);
   double dyaw = 0.01 * p_.heading_rate * frames::wrapAngle(target - yaw_ref_);
   if (p_.max_yaw_rate > 0.0 && dt > 0.0) dyaw = clamp(dyaw, -p_.max_yaw_rate * dt, p_.max_yaw_rate * dt);
@@ -592,14 +683,26 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   cp.radius = p_.body_radius + p_.clearance_margin;
   cp.reaction_time = p_.reaction_time;
   cp.max_decel = p_.max_decel;
+  const double reach = std::max(p_.max_speed * cp.reaction_time + p_.max_speed * p_.max_speed / (2.0 * cp.max_decel),
+                                 1.2) + cp.radius + 0.1;
+  near_pts_.clear();
+  for (const auto& q : all_pts_)
+    if (q.squaredNorm() < reach * reach) near_pts_.push_back(q);
+  // Stall escape (real floors): blocked ahead and (nearly) stopped in the field's local minimum:
+  // the free direction (1.2 m of path) nearest the heading target, at 0.3 m/s.
+  debug_.stalled = false;
+  if (p_.stall_escape && !escaping_ && v.x() < 0.1 && v.norm() < 0.25 && st.velocity.head<2>().norm() < 0.25 &&
+      debug_.front_clearance < p_.stop_distance + 0.3) {
+    const double dir = freeDirection(near_pts_, frames::wrapAngle(target - st.yaw), s, cp.radius, 1.2, 120.0 * M_PI / 180.0);
+    if (std::isfinite(dir)) {
+      v = std::min(0.3, p_.max_speed) * Eigen::Vector2d(std::cos(dir), std::sin(dir));
+      debug_.stalled = true;
+      debug_.free_direction = dir;
+    }
+  }
   debug_.velocity_requested = v;
   debug_.clearance_limited = false;
   if (p_.clearance_check) {
-    const double reach = p_.max_speed * cp.reaction_time + p_.max_speed * p_.max_speed / (2.0 * cp.max_decel) +
-                         cp.radius + 0.1;
-    near_pts_.clear();
-    for (const auto& q : all_pts_)
-      if (q.squaredNorm() < reach * reach) near_pts_.push_back(q);
     const Eigen::Vector2d u = admissibleVelocity(v, near_pts_, cp, p_.max_speed);
     debug_.clearance_limited = (u - v).squaredNorm() > 1e-12;
     v = u;
@@ -630,6 +733,17 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     const Eigen::Vector2d vb = toBody(v_f_);
     if (!velocityAdmissible(vb, near_pts_, cp)) {
       v_f_ = toWorld(admissibleVelocity(vb, near_pts_, cp, p_.max_speed));
+      a_f_.setZero();
+      debug_.clearance_limited = true;
+    }
+    // The vehicle's own motion too: if its velocity (the filter and the vehicle lag a reversed
+    // command) leads inside the radius within its stopping distance, the reference brakes it:
+    // no velocity or lead along that motion.
+    const Eigen::Vector2d va = toBody(st.velocity.head<2>());
+    if (va.norm() > 0.05 && !velocityAdmissible(va, near_pts_, cp)) {
+      const Eigen::Vector2d m = st.velocity.head<2>().normalized();
+      v_f_ -= std::max(0.0, v_f_.dot(m)) * m;
+      lead -= std::max(0.0, lead.dot(m)) * m;
       a_f_.setZero();
       debug_.clearance_limited = true;
     }

@@ -115,6 +115,9 @@ class WallFollowNodelet : public nodelet::Nodelet {
     p.stuck_window = c.stuck_window;
     p.stuck_distance = c.stuck_distance;
     p.escape_distance = c.escape_distance;
+    p.junction_turns = c.junction_turns;
+    p.junction_side_length = c.junction_side_length;
+    p.stall_escape = c.stall_escape;
     p.max_yaw_rate = c.max_yaw_rate;
     std::lock_guard<std::mutex> lock(mutex_);
     planner_.setParams(p);

@@ -53,6 +53,8 @@ int main(int argc, char** argv) {
     else if (k == "centre") p.passage_centring = v != 0.0;
     else if (k == "orbit") p.orbit_escape = v != 0.0;
     else if (k == "stuck") p.stuck_recovery = v != 0.0;
+    else if (k == "junction") p.junction_turns = v != 0.0;
+    else if (k == "stall") p.stall_escape = v != 0.0;
     else if (k == "sx") g.sx = v;
     else if (k == "sy") g.sy = v;
     else if (k == "syaw") g.syaw = v;

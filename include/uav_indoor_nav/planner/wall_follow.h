@@ -36,7 +36,12 @@
 //  - island orbits: a full turn toward the followed side within orbit_max_length of travel,
 //    back near where it began -> leave: turn away from the side, fly escape_distance, search;
 //  - stuck: net displacement under stuck_distance over stuck_window -> recover toward the most
-//    open direction of the scan for escape_distance, then search.
+//    open direction of the scan for escape_distance, then search;
+//  - junction turns: with a wall ahead, an opening on the followed side (a free path toward the
+//    side from a point ahead) is taken first (left-hand rule: the followed wall ends before the
+//    wall ahead); in a passage the turn away from the side waits until the opening on the other
+//    side is abeam (not 2 m early, into the corner);
+//  - stall escape: blocked ahead and (nearly) stopped: the free direction nearest the heading.
 // The state (following, corner, passage, escape, ...) and the reason of the last escape are in
 // PlannerDebug::status / reason.
 #pragma once
@@ -162,6 +167,26 @@ bool velocityAdmissible(const Eigen::Vector2d& u, const std::vector<Eigen::Vecto
 Eigen::Vector2d admissibleVelocity(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
                                    const ClearanceParams& c, double max_speed);
 
+/// Junction probe (real floors): the openings on one side ahead. For forward distances d in
+/// [0, max_ahead] (steps of `step`), the side is open at d if the straight path from the
+/// vehicle to (d, 0) and the straight path from there of side_length toward the side (+90 deg
+/// for sign +1 = left, -90 deg for -1 = right) keep `radius` from every point (body frame).
+/// Returns the first open d and the end of that open stretch (first, end; -1, -1 if never open).
+struct SideOpening {
+  double first = -1.0, end = -1.0;  // [m] ahead
+  bool found() const { return first >= 0.0; }
+  /// Where to turn into it: the middle of the stretch, at most 0.5 m past its start.
+  double turnAt() const { return std::min(0.5 * (first + end), first + 0.5); }
+};
+SideOpening sideOpening(const std::vector<Eigen::Vector2d>& points, double sign, double radius, double max_ahead,
+                        double side_length, double step = 0.1);
+
+/// Free direction (real floors, a local minimum of the field ahead): the body bearing closest
+/// to `preferred` [rad] (steps of 5 deg, up to max_dev either way, the followed side first on a
+/// tie) whose straight path of `length` keeps `radius` from every point; NaN if none.
+double freeDirection(const std::vector<Eigen::Vector2d>& points, double preferred, double sign, double radius,
+                     double length, double max_dev);
+
 /// What the planner adds to the paper where the paper leaves it open (see DESIGN.md).
 struct WallFollowParams {
   Side side = Side::kLeft;       // paper default: follow the left wall
@@ -224,6 +249,9 @@ struct WallFollowParams {
   double stuck_distance = 2.0;   // net displacement under this over stuck_window = stuck [m]
   double escape_distance = 3.0;  // travel of the leave / recovery manoeuvre [m]
   double escape_speed = 0.5;     // [m/s]
+  bool junction_turns = true;    // turn at a junction where the opening is, followed side first
+  double junction_side_length = 1.5;  // [m] of free path toward a side = an opening there
+  bool stall_escape = true;      // blocked ahead and stalled: move along the free direction nearest the heading
   double max_yaw_rate = 1.0;     // heading reference rate limit [rad/s] (0 = off; clutter made
                                  // the corner target jump and the vehicle spin)
   /// The literal law of the paper: target bearing 45 deg, all beams (n1..n2 = the full scan),
@@ -264,6 +292,9 @@ struct PlannerDebug {
   std::size_t gaps_closed = 0;      // openings closed in this scan
   bool clearance_limited = false;   // the command was replaced by an admissible one
   double sidestep = 0.0;            // lateral sidestep round a short obstacle ahead [m/s]
+  SideOpening side_opening, other_opening;  // junction probe (with a wall ahead), body frame
+  bool stalled = false;             // the stall escape chose the command
+  double free_direction = 0.0;      // ...along this body bearing [rad]
   double passage_width = 0.0;       // abeam free width [m] (+inf: open on a side)
   Eigen::Vector2d velocity_requested = Eigen::Vector2d::Zero();  // before the clearance check
   ScanStatus status = ScanStatus::kEmpty;
@@ -330,6 +361,8 @@ class WallFollower {
   std::vector<std::pair<double, Eigen::Vector2d>> timeline_;
   double travel_total_ = 0.0, heading_unwrapped_ = 0.0, last_heading_ = 0.0;
   double open_direction_ = 0.0;   // body bearing of the most open direction of the last scan
+  bool junction_hold_ = false;    // holding the heading to reach a junction's opening
+  bool side_turn_ = false;        // turning toward the side into a junction's opening (to front_target_)
   bool escaping_ = false;         // leaving an island or recovering...
   double escape_heading_ = 0.0;   // ...toward this world heading...
   double escape_travel_ = 0.0;    // ...for this much more travel [m]
