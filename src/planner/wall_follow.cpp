@@ -643,6 +643,9 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
       have_prev_line_ = false;
       lost_travel_ = lost_turned_ = 0.0;
     }
+  } else if (junction_hold_) {
+    target = yaw_ref_;  // straight on to the opening (the wall beyond it is no side wall)
+    debug_.heading = H::kGap;
   } else if (side_turn_) {
     target = front_target_;
     debug_.heading = H::kFrontWall;

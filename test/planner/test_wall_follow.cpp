@@ -559,3 +559,135 @@ TEST(RealFloors, StuckDetectedAndReasonGiven) {
   EXPECT_EQ(wf.debug().status_mode, PlannerStatus::kStuckRecovery);
   EXPECT_NE(wf.debug().reason.find("stuck"), std::string::npos);
 }
+
+// ---- Real floors: junctions in narrow passages, the stall escape ----
+namespace {
+double segmentDistance(const Eigen::Vector2d& q, const Segment& s) {
+  const Eigen::Vector2d e = s.b - s.a;
+  const double u = std::max(0.0, std::min(1.0, (q - s.a).dot(e) / e.squaredNorm()));
+  return (q - s.a - u * e).norm();
+}
+struct KinematicRun {
+  Eigen::Vector2d p;
+  double yaw = 0.0, min_clearance = std::numeric_limits<double>::infinity();
+};
+// The vehicle follows the reference velocity and yaw exactly (kinematic) for `steps` scans.
+KinematicRun flyKinematic(const std::vector<Segment>& world, WallFollowParams params, Eigen::Vector2d p, double yaw,
+                          int steps) {
+  WallFollower wf(params);
+  const double dt = 0.025;
+  KinematicRun run;
+  Eigen::Vector2d v = Eigen::Vector2d::Zero();
+  for (int k = 0; k < steps; ++k) {
+    PlannerState st;
+    st.position = {p.x(), p.y(), 1.5};
+    st.yaw = yaw;
+    st.velocity = {v.x(), v.y(), 0.0};
+    SyntheticScan s(inBody(world, p, yaw));
+    const PlannerReference r = wf.update(dt * k, s.view, st);
+    EXPECT_TRUE(finiteRef(r));
+    v = r.velocity.head<2>();
+    p += dt * v;
+    yaw = r.yaw;
+    if (std::getenv("KDEBUG") && k % 10 == 0)
+      std::printf("k %d p (%.2f %.2f) yaw %.2f %s front %.2f side %.2f..%.2f other %.2f..%.2f stalled %d v (%.2f %.2f)\n", k,
+                  p.x(), p.y(), yaw, toString(wf.debug().status_mode), wf.debug().front_clearance,
+                  wf.debug().side_opening.first, wf.debug().side_opening.end, wf.debug().other_opening.first,
+                  wf.debug().other_opening.end, wf.debug().stalled, v.x(), v.y());
+    for (const auto& seg : world) run.min_clearance = std::min(run.min_clearance, segmentDistance(p, seg));
+  }
+  run.p = p;
+  run.yaw = yaw;
+  return run;
+}
+// A 1.6 m corridor along +x (y = -0.8 .. 0.8) ending at x = 2.6; at its end a 1.6 m branch
+// goes north (x = 1.0 .. 2.6): an L junction, the left wall ends before the wall ahead.
+std::vector<Segment> lJunction() {
+  return {{{-12.0, 0.8}, {1.0, 0.8}}, {{1.0, 0.8}, {1.0, 12.0}}, {{-12.0, -0.8}, {2.6, -0.8}},
+          {{2.6, -0.8}, {2.6, 12.0}}};
+}
+}  // namespace
+
+TEST(RealFloors, SideOpeningProbe) {
+  // From (0, 0) in the L junction's corridor, 1.0 m before the branch: the left side opens
+  // from x = 1.0 + 0.48 (the corner kept at the radius) to the wall ahead less the radius.
+  const auto pts = points(SyntheticScan(lJunction()));
+  const SideOpening left = sideOpening(pts, 1.0, 0.48, 2.6 - 0.48, 1.5);
+  ASSERT_TRUE(left.found());
+  EXPECT_NEAR(left.first, 1.5, 0.1);
+  EXPECT_NEAR(left.end, 2.1, 0.1);
+  EXPECT_NEAR(left.turnAt(), 1.8, 0.1);
+  EXPECT_FALSE(sideOpening(pts, -1.0, 0.48, 2.6 - 0.48, 1.5).found()) << "the right wall runs into the wall ahead";
+  // A side door: 0.8 m (closed by the gap closing) is no opening, 1.2 m is.
+  for (const double w : {0.8, 1.2}) {
+    const std::vector<Segment> door = {{{-12.0, 0.8}, {1.5 - 0.5 * w, 0.8}}, {{1.5 + 0.5 * w, 0.8}, {12.0, 0.8}},
+                                       {{-12.0, -0.8}, {12.0, -0.8}}, {{-12.0, 4.0}, {12.0, 4.0}}};
+    const auto raw = points(SyntheticScan(door));
+    std::vector<Eigen::Vector2d> closed = raw;
+    closeNarrowGaps(raw, 0.96, 4.0, 0.05, closed);
+    EXPECT_EQ(sideOpening(closed, 1.0, 0.48, 3.0, 1.5).found(), w > 0.96) << w;
+  }
+}
+
+TEST(RealFloors, JunctionTurnsIntoTheOpening) {
+  // Following the left wall into the L junction: the left-hand rule takes the branch (the left
+  // wall ends before the wall ahead). Following the right wall: a concave corner, the turn
+  // waits for the branch to be abeam. Without the junction rule both turn 2 m early.
+  for (const Side side : {Side::kLeft, Side::kRight}) {
+    WallFollowParams p;
+    p.side = side;
+    const KinematicRun on = flyKinematic(lJunction(), p, {-6.0, 0.0}, 0.0, 1000);
+    EXPECT_GT(on.p.y(), 3.0) << (side == Side::kLeft ? "left" : "right") << ": not into the branch, at ("
+                             << on.p.x() << ", " << on.p.y() << ")";
+    EXPECT_NEAR(on.yaw, 0.5 * M_PI, 0.3);
+    EXPECT_GE(on.min_clearance, p.body_radius + 0.02);
+    if (side == Side::kLeft) {
+      p.junction_turns = false;  // the wall ahead first: turned right, back down the corridor
+      const KinematicRun off = flyKinematic(lJunction(), p, {-6.0, 0.0}, 0.0, 1000);
+      EXPECT_LT(off.p.y(), 1.0) << "without the junction rule it took the branch too";
+    }
+  }
+}
+
+TEST(RealFloors, StallEscapeFromLocalMinimum) {
+  // A 2.4 m corridor (y = -1.2 .. 1.2) narrows to 1.6 m (y = -0.4 .. 1.2) at a cabinet from
+  // x = 1.0; the vehicle comes along the centre line, the cabinet's end ahead inside the
+  // frontal corridor: the field stops it there (a local minimum). freeDirection finds the way
+  // in (to the left of the heading); the kinematic run gets through with the stall escape
+  // and stays in front of the cabinet without it.
+  const std::vector<Segment> world = {{{-12.0, 1.2}, {12.0, 1.2}}, {{-12.0, -1.2}, {12.0, -1.2}},
+                                      {{1.0, -1.2}, {1.0, -0.4}}, {{1.0, -0.4}, {8.0, -0.4}},
+                                      {{8.0, -0.4}, {8.0, -1.2}}};
+  const auto pts = points(SyntheticScan(inBody(world, {0.1, 0.0}, 0.0)));
+  const double dir = freeDirection(pts, 0.0, -1.0, 0.48, 1.2, 120.0 * kDeg);
+  ASSERT_TRUE(std::isfinite(dir));
+  EXPECT_GT(dir, 5.0 * kDeg) << "the free way in is to the left of the heading";
+  EXPECT_FALSE(std::isfinite(freeDirection(pts, 0.0, -1.0, 0.48, 1.2, 0.0))) << "straight on is blocked";
+  WallFollowParams p;
+  p.side = Side::kRight;
+  const KinematicRun on = flyKinematic(world, p, {-4.0, 0.0}, 0.0, 1200);
+  EXPECT_GT(on.p.x(), 4.0) << "stalled in front of the cabinet at (" << on.p.x() << ", " << on.p.y() << ")";
+  EXPECT_GE(on.min_clearance, p.body_radius + 0.02);
+  p.stall_escape = false;
+  p.stuck_recovery = false;
+  const KinematicRun off = flyKinematic(world, p, {-4.0, 0.0}, 0.0, 1200);
+  EXPECT_LT(off.p.x(), 1.0) << "without the stall escape it got in too";
+}
+
+TEST(RealFloors, OwnMotionBrakedBeforeContact) {
+  // The vehicle drifts toward the wall 0.7 m on its left at 0.6 m/s (the filter and the vehicle
+  // lag a reversed command): the published velocity and the lead have no component toward it.
+  SyntheticScan s({{{-10.0, 0.7}, {10.0, 0.7}}, {{-10.0, -3.0}, {10.0, -3.0}}});
+  WallFollower wf;
+  PlannerState st;
+  st.velocity = {0.0, 0.6, 0.0};
+  const PlannerReference r = wf.update(0.0, s.view, st);
+  EXPECT_LE(r.velocity.y(), 1e-9);
+  EXPECT_LE(r.position.y(), 1e-9);
+  EXPECT_TRUE(wf.debug().clearance_limited);
+  // Drifting along the wall instead is left alone.
+  WallFollower wf2;
+  st.velocity = {0.6, 0.0, 0.0};
+  wf2.update(0.0, s.view, st);
+  EXPECT_FALSE(wf2.debug().clearance_limited);
+}
