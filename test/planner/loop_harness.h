@@ -185,13 +185,27 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
   double loop_time = -1.0;
   int last_turn_sign = 0;
   const bool trace = std::getenv("TRACE") != nullptr;
+  // Optional estimate errors (EST_NOISE=<m/s>): a Gauss-Markov velocity bias (tau 5 s) on the
+  // state the planner and the controller get, and the position drift it integrates, as the
+  // flow-based estimate of the realistic twin (about 0.1 m/s RMSE).
+  const double est_noise = std::getenv("EST_NOISE") ? std::atof(std::getenv("EST_NOISE")) : 0.0;
+  std::mt19937 est_rng(std::getenv("EST_SEED") ? std::atoi(std::getenv("EST_SEED")) : 11);
+  std::normal_distribution<double> est_n(0.0, 1.0);
+  Eigen::Vector3d est_bias = Eigen::Vector3d::Zero(), est_drift = Eigen::Vector3d::Zero();
   const int steps = static_cast<int>(t_max / m.dt());
   for (int k = 0; k <= steps; ++k) {
     const double t = k * m.dt();
-    const Eigen::Vector3d p = frames::nedToEnu(m.positionNed()), v = frames::nedToEnu(m.velocityNed());
+    const Eigen::Vector3d p_true = frames::nedToEnu(m.positionNed()), v_true = frames::nedToEnu(m.velocityNed());
+    if (est_noise > 0.0) {
+      const double tau = 5.0, h = m.dt();
+      for (int i = 0; i < 2; ++i)
+        est_bias(i) += -est_bias(i) / tau * h + est_noise * std::sqrt(2.0 * h / tau) * est_n(est_rng);
+      est_drift += h * est_bias;
+    }
+    const Eigen::Vector3d p = p_true + est_drift, v = v_true + est_bias;
     const double yaw = frames::yawNedToEnu(m.yaw());
     if (k % 25 == 0) {  // 40 Hz scan -> reference
-      laser.scan(simulator::Pose2D{p.x(), p.y(), yaw}, ranges);
+      laser.scan(simulator::Pose2D{p_true.x(), p_true.y(), yaw}, ranges);
       ScanView sv;
       sv.ranges = ranges.data();
       sv.count = ranges.size();
@@ -205,7 +219,7 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
       if (trace && k % 250 == 0) {
         const auto& d = planner.debug();
         std::printf("t %6.2f p (%6.2f %6.2f) yaw %6.2f yref %6.2f clr %.2f %s vreq (%5.2f %5.2f) v (%5.2f %5.2f) "
-                    "width %.2f front %.2f side %d gaps %zu\n", t, p.x(), p.y(), yaw, ref.yaw, world.clearance(p.x(), p.y()),
+                    "width %.2f front %.2f side %d gaps %zu\n", t, p.x(), p.y(), yaw, ref.yaw, world.clearance(p_true.x(), p_true.y()),
                     toString(d.status_mode), d.velocity_requested.x(), d.velocity_requested.y(), d.velocity_body.x(),
                     d.velocity_body.y(), d.passage_width, d.front_clearance, d.side_line.valid ? 1 : 0, d.gaps_closed);
       }
@@ -239,16 +253,16 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
     }
     m.step(u);
     if (k % 10 == 0) {  // metrics at 100 Hz
-      const double c = world.clearance(p.x(), p.y());
+      const double c = world.clearance(p_true.x(), p_true.y());
       res.min_clearance = std::min(res.min_clearance, c);
       const bool contact = c < 0.43;
       if (contact && !in_contact) ++res.collisions;
       in_contact = contact;
-      res.distance += (p.head<2>() - last).norm();
-      last = p.head<2>();
-      res.max_speed = std::max(res.max_speed, v.head<2>().norm());
-      if (path && k % 100 == 0) path->push_back(p.head<2>());
-      const double from_start = std::hypot(p.x() - g.sx, p.y() - g.sy);
+      res.distance += (p_true.head<2>() - last).norm();
+      last = p_true.head<2>();
+      res.max_speed = std::max(res.max_speed, v_true.head<2>().norm());
+      if (path && k % 100 == 0) path->push_back(p_true.head<2>());
+      const double from_start = std::hypot(p_true.x() - g.sx, p_true.y() - g.sy);
       if (from_start > 5.0) far = true;
       if (far && from_start < 1.5 && !res.loop_closed) {
         res.loop_closed = true;
