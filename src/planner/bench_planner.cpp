@@ -2,7 +2,8 @@
 // line fit, heading law, reference; every real-floor rule on: gap closing, clearance
 // guarantee, passage centring, orbit and stuck tracking) and of the line fit alone. Two scan
 // sets: a clean room and the same room with chair-leg clutter and a 0.8 m door (gap closing
-// and the clearance check's candidate search at work).
+// and the clearance check's candidate search at work). A third: an L junction of 1.6 m
+// corridors (the junction probe and the stall escape at work).
 //   bench_planner [--out results/bench_planner.json]
 #include <algorithm>
 #include <chrono>
@@ -64,6 +65,30 @@ std::vector<float> clutterScan(double x, double y, double yaw, std::mt19937& rng
   }
   return r;
 }
+
+// An L junction of 1.6 m corridors (corridor along +x, y = -0.8 .. 0.8, ending at x = 2.6, the
+// branch going north over x = 1.0 .. 2.6) seen from (x, 0) heading +x: the junction probe and
+// the stall escape at work.
+std::vector<float> junctionScan(double x, std::mt19937& rng) {
+  struct Seg { double ax, ay, bx, by; };
+  const Seg w[] = {{-12, 0.8, 1.0, 0.8}, {1.0, 0.8, 1.0, 12}, {-12, -0.8, 2.6, -0.8}, {2.6, -0.8, 2.6, 12}};
+  const int n = 1081;
+  std::vector<float> r(n, std::numeric_limits<float>::infinity());
+  std::normal_distribution<double> noise(0.0, 0.01);
+  for (int i = 0; i < n; ++i) {
+    const double a = -0.75 * M_PI + i * 1.5 * M_PI / (n - 1), c = std::cos(a), s = std::sin(a);
+    double best = std::numeric_limits<double>::infinity();
+    for (const Seg& g : w) {
+      const double ax = g.ax - x, ex = g.bx - g.ax, ey = g.by - g.ay;
+      const double den = c * (-ey) + s * ex;
+      if (std::abs(den) < 1e-12) continue;
+      const double t = (ax * (-ey) + g.ay * ex) / den, u = (c * g.ay - s * ax) / den;
+      if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
+    }
+    if (best < 30.0) r[i] = static_cast<float>(best + noise(rng));
+  }
+  return r;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -121,6 +146,31 @@ int main(int argc, char** argv) {
         limited += wc.debug().clearance_limited ? 1 : 0;
       }
   }
+  // Junction scans: 2.5 m before the wall ahead to the crossing, both sides.
+  std::vector<double> t_junction;
+  std::size_t probed = 0;
+  {
+    std::vector<std::vector<float>> junction;
+    for (int k = 0; k < 100; ++k) junction.push_back(junctionScan(-1.0 + 0.025 * k, rng));
+    for (const Side side : {Side::kLeft, Side::kRight})
+      for (int rep = 0; rep < 5; ++rep) {
+        WallFollowParams jp = all_on;
+        jp.side = side;
+        WallFollower wj(jp);
+        for (int k = 0; k < 100; ++k) {
+          v.ranges = junction[k].data();
+          PlannerState sj;
+          sj.position = {-1.0 + 0.025 * k, 0.0, 1.5};
+          sj.velocity = {0.5, 0.0, 0.0};
+          const auto t0 = clk::now();
+          const PlannerReference r = wj.update(0.025 * k, v, sj);
+          const auto t1 = clk::now();
+          if (!std::isfinite(r.yaw)) return 1;
+          t_junction.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+          probed += (wj.debug().side_opening.found() || wj.debug().other_opening.found() || wj.debug().stalled) ? 1 : 0;
+        }
+      }
+  }
   // Line fit alone on the side points of one scan (~half the beams).
   {
     ScanPoints sp;
@@ -151,6 +201,8 @@ int main(int argc, char** argv) {
   stats(t_all, m_all, p_all, md_all);
   stats(t_fit, m_fit, p_fit, md_fit);
   stats(t_clutter, m_cl, p_cl, md_cl);
+  double m_j, p_j, md_j;
+  stats(t_junction, m_j, p_j, md_j);
   const bool pass = m_all <= 0.3;
   const std::vector<uav_indoor_nav::BenchRow> rows{
       {"planner", "time_per_1081_beam_scan_mean", m_all, "ms", "<= 0.3", pass},
@@ -158,6 +210,8 @@ int main(int argc, char** argv) {
       {"planner", "time_per_1081_beam_scan_p99", p_all, "ms", "info", true},
       {"planner", "time_per_1081_beam_clutter_scan_median", md_cl, "ms", "<= 0.3", md_cl <= 0.3},
       {"planner", "time_per_1081_beam_clutter_scan_p99", p_cl, "ms", "info", true},
+      {"planner", "time_per_1081_beam_junction_scan_median", md_j, "ms", "<= 0.3", md_j <= 0.3},
+      {"planner", "time_per_1081_beam_junction_scan_p99", p_j, "ms", "info", true},
       {"planner", "line_fit_ransac_lsq_mean_" + std::to_string(side_pts) + "_points", m_fit, "ms", "info", true},
   };
   uav_indoor_nav::printBenchRows(rows);
@@ -165,7 +219,9 @@ int main(int argc, char** argv) {
               t_all.size(), fitted, double(planner_side) / t_all.size(), side_pts);
   std::printf("  (clutter: %zu scans, %.1f openings closed per scan, clearance check replaced the command in %zu)\n",
               t_clutter.size(), double(gaps) / t_clutter.size(), limited);
+  std::printf("  (junction: %zu scans, an opening found or the stall escape on in %zu)\n", t_junction.size(), probed);
   if (fitted < t_all.size() / 2) return 1;  // the bench must exercise the line fit
+  if (probed == 0) return 1;                 // ... the junction probe
   if (gaps == 0) return 1;                   // ... and the gap closing
   if (!out.empty() && !uav_indoor_nav::writeBenchRows(out, rows)) return 1;
   return 0;
