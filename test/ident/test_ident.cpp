@@ -50,7 +50,9 @@ TEST(Excitation, SweepCoversTheBandWithinTheLimit) {
   double peak = 0.0;
   for (double t = 10.0; t < 10.0 + ex.totalDuration() + 1.0; t += 0.02) {
     peak = std::max(peak, std::abs(ex.update(t, Eigen::Vector3d::Zero(), 0.0)));
-    if (t < 10.9) EXPECT_EQ(ex.phase(), Phase::kWaiting);
+    if (t < 10.9) {
+      EXPECT_EQ(ex.phase(), Phase::kWaiting);
+    }
   }
   EXPECT_EQ(ex.phase(), Phase::kDone);
   EXPECT_LE(peak, c.amplitude + 1e-12);
