@@ -27,7 +27,7 @@
   <arg name="side" default="left" doc="left | right"/>
   <arg name="height" default="1.5" doc="flight height [m]"/>
   <arg name="initial_height" default="0.0" doc="height when the estimator starts [m] (0: on the ground)"/>
-  <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (docs/laser_odometry.md); false: flow and baro only"/>
+  <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (docs/laser_odometry.md); recommended where the walls are in range"/>
   <arg name="mount_sensors" default="true" doc="publish base_link -> laser / camera_optical (set false if your URDF does)"/>
   <arg name="laser_mount" default="[0.0, 0.0, 0.10, 0.0, 0.0, 0.0]" doc="[x, y, z, roll, pitch, yaw] m, rad in base_link"/>
   <arg name="camera_mount" default="[0.0, 0.0, 0.0, 3.14159265, 0.0, -1.57079633]" doc="optical frame, looking down"/>

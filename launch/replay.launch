@@ -19,7 +19,7 @@
   <arg name="manager" default="uav_manager"/>
   <arg name="rviz" default="false" doc="also start rviz (offboard.launch) and the offboard camera stream"/>
   <arg name="headless" default="false" doc="rviz under xvfb-run"/>
-  <arg name="laser_odom" default="true" doc="run the laser odometry on the bag's scans (set as the live flight had it)"/>
+  <arg name="laser_odom" default="false" doc="run the laser odometry on the bag's scans (set as the live flight had it)"/>
   <arg name="level_scan" default="false" doc="laser odometry: level scans with the IMU (true for a real vehicle's bag; the simulator's scans are planar)"/>
 
   <param name="use_sim_time" value="true"/>

@@ -30,7 +30,7 @@
   <!-- Realism of the twin (docs/realism.md): real (default) | ideal; the airframe flown. -->
   <arg name="realism" default="real" doc="config/realism/NAME.yaml: real | ideal (the ideal twin of the first rounds)"/>
   <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/NAME.yaml (default airframe_a; paper with realism:=ideal)"/>
-  <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md); false: flow and baro only"/>
+  <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md). Off by default: under CPU load the laser odometry and the estimator fell behind sim time in two rostests (estimate_stale, flow_innovation failsafes); see docs/laser_odometry.md"/>
   <arg name="range" default="none" doc="downward rangefinder simulated on range/down and fused as a height (bias filter): none | tof (4 m, 1 cm, 10 Hz)"/>
   <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
   <!-- Identification (mode:=identify, docs/identification.md) and the controller's gains. -->
