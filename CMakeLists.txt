@@ -69,7 +69,6 @@ include(src/laser_odom/area.cmake)
 include(src/system/area.cmake)
 include(src/mavlink/area.cmake)
 include(src/flight/area.cmake)
-include(src/ident/ident.cmake)
 
 if(CATKIN_ENABLE_TESTING)
   roslaunch_add_file_check(launch IGNORE_UNSET_ARGS)  # replay.launch requires bag:= and duration:=

@@ -10,14 +10,6 @@
     </class>
   </library>
 
-  <!-- ident -->
-  <library path="lib/libuav_ident_nodelet">
-    <class name="uav_indoor_nav/ExcitationNodelet" type="uav_indoor_nav::ExcitationNodelet" base_class_type="nodelet::Nodelet">
-      <description>Identification excitation (mode:=identify): a sweep or PRBS on one stick channel on top of
-        the controller's hold, within amplitude and box limits, while in mission.</description>
-    </class>
-  </library>
-
   <!-- simulator -->
   <library path="lib/libuav_simulator_nodelet">
     <class name="uav_indoor_nav/SimulatorNodelet" type="uav_indoor_nav::SimulatorNodelet" base_class_type="nodelet::Nodelet">

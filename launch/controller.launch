@@ -4,12 +4,9 @@
   <arg name="manager" default="uav_manager" doc="nodelet manager to load into"/>
   <arg name="state" default="odom" doc="state topic: odom (estimate) or ground_truth/odom (truth)"/>
   <arg name="reference" default="reference" doc="reference topic (uav_indoor_nav/Reference)"/>
-  <arg name="gains" default="$(find uav_indoor_nav)/config/gains/paper.yaml"
-       doc="gains YAML (f1..f5 + design model; config/gains/paper.yaml = Table I; design_gains writes others)"/>
   <node pkg="nodelet" type="nodelet" name="controller" output="screen"
         args="load uav_indoor_nav/ControllerNodelet $(arg manager)">
     <remap from="odom" to="$(arg state)"/>
     <remap from="reference" to="$(arg reference)"/>
-    <param name="gains_file" value="$(arg gains)"/>
   </node>
 </launch>

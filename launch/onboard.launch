@@ -21,9 +21,7 @@
   <arg name="autopilot" default="none" doc="none (your drivers on the *_topic args) | mavlink"/>
   <arg name="url" default="udp://:14540" doc="mavlink: serial:///dev/ttyACM0:921600 or udp://:14540"/>
   <arg name="stick_output" default="manual_control" doc="mavlink: manual_control (PX4) | rc_override (ArduPilot)"/>
-  <arg name="mode" default="wall_follow" doc="wall_follow | hover | identify (docs/identification.md)"/>
-  <arg name="controller_gains" default="$(find uav_indoor_nav)/config/gains/paper.yaml" doc="the controller's gains YAML"/>
-  <arg name="identify_channel" default="lat" doc="mode:=identify: lat | lon | col | ped"/>
+  <arg name="mode" default="wall_follow" doc="wall_follow | hover"/>
   <arg name="side" default="left" doc="left | right"/>
   <arg name="height" default="1.5" doc="flight height [m]"/>
   <arg name="initial_height" default="0.0" doc="height when the estimator starts [m] (0: on the ground)"/>
@@ -69,25 +67,18 @@
       <remap from="reference" to="planner/reference"/>
       <include file="$(find uav_indoor_nav)/launch/planner.launch">
         <arg name="manager" value="$(arg manager)"/>
-        <arg name="mode" value="$(eval 'hover' if mode == 'identify' else mode)"/>
+        <arg name="mode" value="$(arg mode)"/>
         <arg name="side" value="$(arg side)"/>
         <arg name="height" value="$(arg height)"/>
         <arg name="scan_topic" value="$(arg scan_topic)"/>
       </include>
     </group>
     <group>
-      <remap from="control/input" to="$(eval 'controller/hold_input' if mode == 'identify' else 'controller/input')"/>
+      <remap from="control/input" to="controller/input"/>
       <include file="$(find uav_indoor_nav)/launch/controller.launch">
         <arg name="manager" value="$(arg manager)"/>
-        <arg name="gains" value="$(arg controller_gains)"/>
       </include>
     </group>
-    <!-- mode:=identify: the excitation between the controller and the flight manager; record a bag
-         with /control/input /imu/data /odom /identify/excitation /identify/status for identify. -->
-    <include if="$(eval mode == 'identify')" file="$(find uav_indoor_nav)/launch/identify.launch">
-      <arg name="manager" value="$(arg manager)"/>
-      <arg name="channel" value="$(arg identify_channel)"/>
-    </include>
     <include file="$(find uav_indoor_nav)/launch/flight_manager.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="flight_height" value="$(arg height)"/>

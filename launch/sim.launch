@@ -5,7 +5,7 @@
 <launch>
   <arg name="world" default="$(find uav_indoor_nav)/worlds/hall.yaml" doc="map_server YAML of the world"/>
   <arg name="floor_texture" default="" doc="floor image; overrides the world's floor_texture"/>
-  <arg name="mode" default="wall_follow" doc="wall_follow | hover | identify (docs/identification.md)"/>
+  <arg name="mode" default="wall_follow" doc="wall_follow | hover"/>
   <arg name="side" default="left" doc="wall to follow: left | right"/>
   <arg name="start" default="floor"
        doc="floor: on the floor, disarmed; the flight manager arms, takes off, flies the mission and lands before duration. air: hovering at 1.5 m in mission from t = 0 (the earlier flights)"/>
@@ -33,15 +33,6 @@
   <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md). Off by default: under CPU load the laser odometry and the estimator fell behind sim time in two rostests (estimate_stale, flow_innovation failsafes); see docs/laser_odometry.md"/>
   <arg name="range" default="none" doc="downward rangefinder simulated on range/down and fused as a height (bias filter): none | tof (4 m, 1 cm, 10 Hz)"/>
   <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
-  <!-- Identification (mode:=identify, docs/identification.md) and the controller's gains. -->
-  <arg name="controller_gains" default="$(find uav_indoor_nav)/config/gains/paper.yaml"
-       doc="gains YAML the controller loads (f1..f5 and its design model); design_gains writes them"/>
-  <arg name="identify_channel" default="lat" doc="mode:=identify: lat | lon | col | ped"/>
-  <arg name="identify_kind" default="sweep" doc="mode:=identify: sweep | prbs"/>
-  <arg name="identify_f_max_hz" default="5.0" doc="mode:=identify: sweep end [Hz] (from 0.1 Hz)"/>
-  <arg name="identify_amplitude" default="$(eval 0.02 if identify_channel == 'col' else 0.08)" doc="mode:=identify: stick amplitude"/>
-  <arg name="identify_sweep_s" default="90" doc="mode:=identify: sweep length [sim s]"/>
-  <arg name="identify_validation_s" default="20" doc="mode:=identify: held-out PRBS length [sim s]"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
 
@@ -116,32 +107,19 @@
     <include file="$(find uav_indoor_nav)/launch/planner.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="state" value="$(arg state_topic)"/>
-      <arg name="mode" value="$(eval 'hover' if mode == 'identify' else mode)"/>
+      <arg name="mode" value="$(arg mode)"/>
       <arg name="side" value="$(arg side)"/>
       <arg name="literal" value="$(arg literal)"/>
     </include>
   </group>
 
   <group>
-    <remap from="control/input" to="$(eval 'controller/hold_input' if mode == 'identify' else 'controller/input')"/>
+    <remap from="control/input" to="controller/input"/>
     <include file="$(find uav_indoor_nav)/launch/controller.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="state" value="$(arg state_topic)"/>
-      <arg name="gains" value="$(arg controller_gains)"/>
     </include>
   </group>
-  <!-- mode:=identify: the excitation between the controller and the flight manager. -->
-  <include if="$(eval mode == 'identify')" file="$(find uav_indoor_nav)/launch/identify.launch">
-    <arg name="manager" value="$(arg manager)"/>
-    <arg name="state" value="$(arg state_topic)"/>
-    <arg name="channel" value="$(arg identify_channel)"/>
-    <arg name="kind" value="$(arg identify_kind)"/>
-    <arg name="f_max_hz" value="$(arg identify_f_max_hz)"/>
-    <arg name="amplitude" value="$(arg identify_amplitude)"/>
-    <arg name="fit_duration_s" value="$(arg identify_sweep_s)"/>
-    <arg name="validation_s" value="$(arg identify_validation_s)"/>
-    <arg name="seed" value="$(arg seed)"/>
-  </include>
 
   <!-- Flight manager: start:=floor arms at takeoff_at, climbs to 1.5 m, starts the mission and
        lands at land_at; start:=air begins hovering in mission. -->
@@ -182,7 +160,6 @@
     <arg name="path" value="$(arg results_dir)/flight.bag"/>
     <arg name="topics" value="/tf /tf_static /imu/data /baro/pressure /scan /camera/camera_info /ground_truth/odom
          /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers /planner/reference /controller/input /flight/state /laser_odom/odom /laser_odom/status /range/down
-         /identify/excitation /identify/status
          $(arg record_image_topic)"/>
   </include>
 

@@ -1,7 +1,6 @@
 # controller: outer-loop controller on the identified models (ROS-free library), its nodelet,
 # tests; and the flight harness's metrics node. Paths relative to the package root.
-add_library(uav_controller src/controller/closed_loop.cpp src/controller/gains_file.cpp
-            src/controller/outer_loop_controller.cpp)
+add_library(uav_controller src/controller/closed_loop.cpp src/controller/outer_loop_controller.cpp)
 target_link_libraries(uav_controller uav_model)
 
 add_executable(bench_controller src/controller/bench_controller.cpp)

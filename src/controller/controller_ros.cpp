@@ -9,7 +9,6 @@
 #include "uav_indoor_nav/ControlInput.h"
 #include "uav_indoor_nav/common/frames.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
-#include "uav_indoor_nav/controller/gains_file.h"
 
 namespace uav_indoor_nav {
 namespace controller {
@@ -42,27 +41,6 @@ ReferenceState toReferenceState(const uav_indoor_nav::Reference& msg) {
 ControllerRos::ControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
     : nh_(nh), pnh_(pnh), name_(name) {
   input_pub_ = nh_.advertise<uav_indoor_nav::ControlInput>("control/input", 100);
-  // The gains file (controller_gains:=): its F seeds the reconfigure server, its design model
-  // the feed-forward. One FATAL line naming the file and the problem if it is bad.
-  std::string gains_file;
-  pnh_.param("gains_file", gains_file, gains_file);
-  if (!gains_file.empty()) {
-    GainsFile g;
-    try {
-      g = readGainsFile(gains_file);
-    } catch (const std::runtime_error& e) {
-      NODELET_FATAL("%s", e.what());
-      throw;
-    }
-    design_model_ = g.model;
-    pnh_.setParam("f1", g.gains.f1);
-    pnh_.setParam("f2", g.gains.f2);
-    pnh_.setParam("f3", g.gains.f3);
-    pnh_.setParam("f4", g.gains.f4);
-    pnh_.setParam("f5", g.gains.f5);
-    NODELET_INFO("controller: gains '%s' from %s: F = (%.4f, %.4f, %.4f, %.4f, %.4f)", g.name.c_str(), gains_file.c_str(),
-                 g.gains.f1, g.gains.f2, g.gains.f3, g.gains.f4, g.gains.f5);
-  }
   reconfigure_server_.reset(
       new dynamic_reconfigure::Server<uav_indoor_nav::ControllerConfig>(reconfigure_mutex_, pnh_));
   reconfigure_server_->setCallback([this](uav_indoor_nav::ControllerConfig& c, uint32_t level) { reconfigure(c, level); });
@@ -81,7 +59,6 @@ void ControllerRos::reconfigure(uav_indoor_nav::ControllerConfig& config, uint32
   p.gains.f3 = config.f3;
   p.gains.f4 = config.f4;
   p.gains.f5 = config.f5;
-  p.model = design_model_;
   p.feed_forward = config.feed_forward;
   p.limit_lat = config.limit_lat;
   p.limit_lon = config.limit_lon;

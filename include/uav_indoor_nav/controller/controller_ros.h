@@ -46,7 +46,6 @@ class ControllerRos {
 
   std::mutex mutex_;
   OuterLoopController controller_;
-  model::ModelParams design_model_;  // the gains file's (the paper's by default): feed-forward
   double stale_reference_s_ = 0.5;
   bool have_reference_ = false;  // a planner reference arrived
   bool holding_ = false;         // hover at the first state until then
