@@ -96,7 +96,9 @@ UpdateStatus NavKalmanFilter<N>::updateBaro(double z_ned, double var, double gat
   if (!(var > 0.0)) return UpdateStatus::kRejectedInvalid;
   Eigen::Matrix<double, 1, N> H = Eigen::Matrix<double, 1, N>::Zero();
   H(0, 2) = 1.0;
-  if constexpr (kHasBaroOffset) {
+  // Offset not estimated (variance 0, no second height source): the 9-state update exactly (a
+  // forced update must not widen the offset and split the innovation with it).
+  if constexpr (kHasBaroOffset) if (P_(9, 9) > 0.0) {
     H(0, 9) = 1.0;
     // A forced update with an observed offset: the baro stepped (a door, a draught), not the
     // vehicle; only the offset is widened by the innovation.
