@@ -1,4 +1,5 @@
 #include "uav_indoor_nav/estimator/estimator_ros.h"
+#include "uav_indoor_nav/estimator/laser_sample_msg.h"
 
 #include <nav_msgs/Odometry.h>
 
@@ -168,17 +169,7 @@ void EstimatorRos::flowCallback(const geometry_msgs::TwistWithCovarianceStampedC
 
 void EstimatorRos::laserCallback(const nav_msgs::OdometryConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
-  LaserSample l;
-  l.t = msg->header.stamp.toSec();
-  l.velocity_flu = Eigen::Vector2d(msg->twist.twist.linear.x, msg->twist.twist.linear.y);
-  const auto& c = msg->twist.covariance;  // (x y z rx ry rz), laser frame (FLU)
-  l.covariance << c[0], c[1], c[6], c[7];
-  const auto& q = msg->pose.pose.orientation;
-  l.yaw_enu = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-  l.position = Eigen::Vector2d(msg->pose.pose.position.x, msg->pose.pose.position.y);
-  const auto& pc = msg->pose.covariance;
-  l.position_covariance << pc[0], pc[1], pc[6], pc[7];
-  l.has_position = true;
+  const LaserSample l = laserSampleFromOdometry(*msg);
   const InputStatus st = estimator_.addLaser(l);
   if (st != InputStatus::kAccepted) warnRejected("laser_odom/odom", st, l.t);
 }

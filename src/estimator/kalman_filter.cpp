@@ -110,21 +110,24 @@ UpdateStatus NavKalmanFilter<N>::updateBaro(double z_ned, double var, double gat
 }
 
 template <int N>
+UpdateStatus NavKalmanFilter<N>::updatePair(int first, const Eigen::Vector2d& y, const Eigen::Matrix2d& cov,
+                                            double gate_chi2, bool force) {
+  Eigen::Matrix<double, 2, N> H = Eigen::Matrix<double, 2, N>::Zero();
+  H(0, first) = 1.0;
+  H(1, first + 1) = 1.0;
+  return update<2>(H, y, cov, gate_chi2, force);
+}
+
+template <int N>
 UpdateStatus NavKalmanFilter<N>::updatePosition(const Eigen::Vector2d& xy_ned, const Eigen::Matrix2d& cov,
                                                 double gate_chi2, bool force) {
-  Eigen::Matrix<double, 2, N> H = Eigen::Matrix<double, 2, N>::Zero();
-  H(0, 0) = 1.0;
-  H(1, 1) = 1.0;
-  return update<2>(H, xy_ned, cov, gate_chi2, force);
+  return updatePair(0, xy_ned, cov, gate_chi2, force);
 }
 
 template <int N>
 UpdateStatus NavKalmanFilter<N>::updateVelocity(const Eigen::Vector2d& uv_ned, const Eigen::Matrix2d& cov,
                                                 double gate_chi2, bool force) {
-  Eigen::Matrix<double, 2, N> H = Eigen::Matrix<double, 2, N>::Zero();
-  H(0, 3) = 1.0;
-  H(1, 4) = 1.0;
-  return update<2>(H, uv_ned, cov, gate_chi2, force);
+  return updatePair(3, uv_ned, cov, gate_chi2, force);
 }
 
 template class NavKalmanFilter<6>;

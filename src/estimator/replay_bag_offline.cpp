@@ -30,6 +30,7 @@
 #include <string>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/estimator/laser_sample_msg.h"
 #include "uav_indoor_nav/estimator/state_estimator.h"
 #include "uav_indoor_nav/estimator/synthetic_flight.h"
 
@@ -167,18 +168,7 @@ int main(int argc, char** argv) {
       est.addFlow(fs);
     } else if (auto o = m.instantiate<nav_msgs::Odometry>()) {
       if (o->header.frame_id != "map" && o->header.frame_id != "odom") {  // laser odometry
-        estimator::LaserSample l;
-        l.t = o->header.stamp.toSec();
-        l.velocity_flu = Eigen::Vector2d(o->twist.twist.linear.x, o->twist.twist.linear.y);
-        const auto& c = o->twist.covariance;
-        l.covariance << c[0], c[1], c[6], c[7];
-        const auto& q = o->pose.pose.orientation;
-        l.yaw_enu = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-        l.position = Eigen::Vector2d(o->pose.pose.position.x, o->pose.pose.position.y);
-        const auto& pc = o->pose.covariance;
-        l.position_covariance << pc[0], pc[1], pc[6], pc[7];
-        l.has_position = true;
-        est.addLaser(l);
+        est.addLaser(estimator::laserSampleFromOdometry(*o));
         continue;
       }
       if (o->header.frame_id != "map") continue;  // ground truth only

@@ -442,7 +442,6 @@ Eigen::Vector2d StateEstimator::laserDisplacementNed(const LaserSample& s) const
 void StateEstimator::anchorLaser(const LaserSample& s) {
   anchor_laser_ = s;
   anchor_heading_ = laser_heading_;  // smooth (the laser's yaw chain), not one AHRS sample
-  anchor_heading_var_ = heading_var_ + cfg_.heading_meas_sigma * cfg_.heading_meas_sigma;
   // The estimate at the scan's stamp (a few ms before the last tick).
   anchor_p_ = out_.position_ned.head<2>() + out_.velocity_ned.head<2>() * (s.t - out_.t);
   scale_start_ = s;

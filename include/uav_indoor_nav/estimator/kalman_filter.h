@@ -98,6 +98,9 @@ class NavKalmanFilter {
   double lastLogDetS() const { return last_logdet_; }
 
  private:
+  /// y = (x_first, x_first+1): the horizontal position (0) or velocity (3).
+  UpdateStatus updatePair(int first, const Eigen::Vector2d& y, const Eigen::Matrix2d& cov, double gate_chi2,
+                          bool force);
   template <int M>
   UpdateStatus update(const Eigen::Matrix<double, M, N>& H, const Eigen::Matrix<double, M, 1>& y,
                       const Eigen::Matrix<double, M, M>& R, double gate_chi2, bool force);

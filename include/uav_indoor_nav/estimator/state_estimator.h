@@ -293,7 +293,7 @@ class StateEstimator {
   std::vector<LaserSample> laser_window_;  // samples since the window start (first = start)
   std::deque<std::pair<double, double>> heights_;  // (tick, height up) as published
   // Laser anchor: stamp, laser pose there, estimate there, corrected NED heading there.
-  double anchor_heading_ = 0.0, anchor_heading_var_ = 0.0;
+  double anchor_heading_ = 0.0;
   LaserSample anchor_laser_;
   Eigen::Vector2d anchor_p_ = Eigen::Vector2d::Zero();
   bool reanchor_ = false;
