@@ -8,12 +8,15 @@
   <arg name="p0" default="0.0" doc="reference pressure [Pa]; 0: mean of the first samples at rest"/>
   <arg name="publish_tf" default="true"/>
   <arg name="use_laser" default="true" doc="bias filter: fuse laser_odom/odom (velocity, heading, laser/flow height)"/>
+  <arg name="history" default="0.3" doc="[s of stamp time] how late a measurement may arrive; a bag played at rate R
+       delivers one late by the same wall time R times older"/>
   <node pkg="nodelet" type="nodelet" name="estimator" args="load uav_indoor_nav/EstimatorNodelet $(arg manager)" output="screen">
     <param name="filter" value="$(arg filter)"/>
     <param name="initial_height" value="$(arg initial_height)"/>
     <param name="p0" value="$(arg p0)"/>
     <param name="publish_tf" value="$(arg publish_tf)"/>
     <param name="use_laser" value="$(arg use_laser)"/>
+    <param name="history" value="$(arg history)"/>
     <param name="odom_frame" value="odom"/>
     <param name="base_frame" value="base_link"/>
   </node>

@@ -33,6 +33,8 @@
   <include file="$(find uav_indoor_nav)/launch/estimator.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="initial_height" value="$(arg initial_height)"/>
+    <!-- the onboard 0.3 s of wall time at the replay rate (a loaded machine delays a topic) -->
+    <arg name="history" value="$(eval max(0.3, 0.3 * float(arg('rate'))))"/>
   </include>
   <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
     <arg name="manager" value="$(arg manager)"/>

@@ -72,6 +72,10 @@ if(CATKIN_ENABLE_TESTING)
               ARGS bag:=${CMAKE_CURRENT_SOURCE_DIR}/test/estimator/data/sim_hall_wall_follow.bag
                    start_x:=2.5 start_y:=13.5 min_distance:=75 min_samples:=4800 name:=sim_wall_follow
               DEPENDENCIES estimator_replay_check uav_estimator_nodelet)
+  # The replay bags are in time order (rosbag play falls behind on one that is not).
+  catkin_run_tests_target("estimator" "bag_order" "estimator-bag_order.xml"
+    COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/estimator/check_bag_order.py --xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/estimator-bag_order.xml ${UAV_EST_BAG} ${CMAKE_CURRENT_SOURCE_DIR}/test/estimator/data/sim_hall_hover_push.bag ${CMAKE_CURRENT_SOURCE_DIR}/test/estimator/data/sim_hall_wall_follow.bag"
+    DEPENDENCIES estimator_replay_bag)
 endif()
 
 # Offline replay of a bag through the ROS-free estimator (no master), for analysis and tuning.

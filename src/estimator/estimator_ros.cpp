@@ -138,6 +138,9 @@ void EstimatorRos::imuCallback(const sensor_msgs::ImuConstPtr& msg) {
   const StateEstimator::ImuResult r = estimator_.addImu(s);
   if (r.reset)
     NODELET_WARN_THROTTLE(2.0, "IMU stamp jumped to %.3f s (bag loop or dropout): filter reset", s.t);
+  if (r.gap > 0.0)
+    NODELET_WARN_THROTTLE(2.0, "imu/data: %.3f s without samples before %.3f (lost: driver, queue overflow or a "
+                          "bag played faster than this machine can follow)", r.gap, s.t);
   if (r.status != InputStatus::kAccepted) {
     warnRejected("imu/data", r.status, s.t);
     return;
@@ -249,6 +252,9 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   };
   const double since_flow = estimator_.lastFlowTime() > -1e300 ? now - estimator_.lastFlowTime() : -1.0;
   stat.add("filter", estimator_.config().filter == FilterType::kPaper ? "paper" : "bias");
+  stat.add("imu samples", c.imu);
+  stat.add("baro samples", c.baro);
+  stat.add("flow samples", c.flow);
   stat.add("imu rate [Hz, stamp time]", rate(c.imu, last_counters_.imu));
   stat.add("baro rate [Hz, stamp time]", rate(c.baro, last_counters_.baro));
   stat.add("flow rate [Hz, stamp time]", rate(c.flow, last_counters_.flow));
@@ -278,6 +284,7 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("rejected backwards stamps", c.backwards);
   stat.add("rejected too old", c.too_old);
   stat.add("resets", c.resets);
+  stat.add("imu gaps", c.imu_gaps);
   stat.add("P0 [Pa]", estimator_.p0());
   stat.add("P0 calibrated", estimator_.baroCalibrated());
   if (!estimator_.initialized())

@@ -47,17 +47,33 @@ geometry_msgs::Vector3 toMsg(const Eigen::Vector3d& v) {
   m.z = v.z();
   return m;
 }
+// Copies a bag in time order into a compressed one. A bag written out of time order (the copied
+// topics first, the flow after them) keeps each part in its own chunks; rosbag play then
+// decompresses a chunk per message and cannot keep up even at 1x (a full core, messages late).
+int writeSorted(const std::string& unsorted, const std::string& out) {
+  try {
+    rosbag::Bag src(unsorted, rosbag::bagmode::Read), dst(out, rosbag::bagmode::Write);
+    dst.setCompression(rosbag::compression::BZ2);
+    for (const rosbag::MessageInstance& m : rosbag::View(src)) dst.write(m.getTopic(), m.getTime(), m);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_estimator_bag: cannot write %s: %s\n", out.c_str(), e.what());
+    return 1;
+  }
+  std::remove(unsorted.c_str());
+  return 0;
+}
+
 int flowFromBag(const std::string& in, const std::string& out, std::uint32_t seed) {
   const estimator::SyntheticNoise noise;
   rosbag::Bag src, dst;
+  const std::string unsorted = out + ".unsorted";
   try {
     src.open(in, rosbag::bagmode::Read);
-    dst.open(out, rosbag::bagmode::Write);
+    dst.open(unsorted, rosbag::bagmode::Write);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_estimator_bag: %s\n", e.what());
     return 1;
   }
-  dst.setCompression(rosbag::compression::BZ2);
   std::vector<std::pair<double, Eigen::Vector3d>> truth_v;  // (stamp, body FLU velocity)
   std::vector<double> frames;
   std::vector<geometry_msgs::TwistWithCovarianceStamped> recorded_flow;  // FlowNodelet's, if recorded
@@ -101,6 +117,7 @@ int flowFromBag(const std::string& in, const std::string& out, std::uint32_t see
       dst.write("flow/twist", ros::Time(arrival) - us, f);
     }
     dst.close();
+    if (writeSorted(unsorted, out) != 0) return 1;
     std::printf("make_estimator_bag: %zu messages and %zu recorded flow/twist copied -> %s\n", copied,
                 recorded_flow.size(), out.c_str());
     return 0;
@@ -134,6 +151,7 @@ int flowFromBag(const std::string& in, const std::string& out, std::uint32_t see
     ++flows;
   }
   dst.close();
+  if (writeSorted(unsorted, out) != 0) return 1;
   std::printf("make_estimator_bag: %zu messages copied, %zu flow/twist from ground truth (%zu frames) -> %s\n",
               copied, flows, frames.size(), out.c_str());
   return 0;

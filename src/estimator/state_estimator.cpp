@@ -143,6 +143,11 @@ StateEstimator::ImuResult StateEstimator::addImu(const ImuSample& s) {
       ++counters_.backwards;
       r.status = InputStatus::kRejectedBackwards;
       return r;
+    } else if (imu_dt_ > 0.0 && dt > 3.0 * imu_dt_) {
+      ++counters_.imu_gaps;
+      r.gap = dt;
+    } else {
+      imu_dt_ = imu_dt_ > 0.0 ? 0.95 * imu_dt_ + 0.05 * dt : dt;
     }
   }
   ImuSample imu = s;

@@ -3,6 +3,7 @@
 // given as params. Truth is in map; the estimate in odom = map shifted by ~start_x, ~start_y,
 // ~start_yaw (the simulator's start_pose; 0 for the synthetic bag).
 #include <gtest/gtest.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 
@@ -35,6 +36,7 @@ class ReplayCheck : public ::testing::Test {
   ros::WallTime last_truth;
   std::size_t n_truth = 0;
   bool bad_cov = false;
+  std::map<std::string, std::string> diag;  // the estimator's last diagnostic values
 };
 }  // namespace
 
@@ -73,6 +75,15 @@ TEST_F(ReplayCheck, AccuracyAgainstGroundTruth) {
     ++n_truth;
     cv.notify_all();
   });
+  // The estimator's counters: a failure names what it rejected (too old: a topic delivered late
+  // on a loaded machine; resets: an IMU gap) instead of leaving only an accuracy figure.
+  ros::Subscriber sd = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 20, [&](const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
+        std::lock_guard<std::mutex> l(mu);
+        for (const auto& st : m->status)
+          if (st.name.find("estimator") != std::string::npos)
+            for (const auto& kv : st.values) diag[kv.key] = kv.value;
+      });
   ros::AsyncSpinner spinner(1);
   spinner.start();
   const ros::WallTime start = ros::WallTime::now();
@@ -104,11 +115,16 @@ TEST_F(ReplayCheck, AccuracyAgainstGroundTruth) {
   RecordProperty("est_velocity_rmse_mps", std::to_string(score.velocityRmse()));
   RecordProperty("drift_percent", std::to_string(score.driftPercent()));
   RecordProperty("ate_rmse_m", std::to_string(score.ateRmse()));
-  EXPECT_GE(score.samples(), static_cast<std::size_t>(min_samples));
-  EXPECT_GE(score.distance(), min_distance);
-  EXPECT_LE(score.heightRmse(), height_max);
-  EXPECT_LE(score.velocityRmse(), vel_max);
-  EXPECT_LE(score.driftPercent(), drift_max);
+  std::string counters = "estimator:";
+  for (const char* k : {"imu samples", "flow samples", "rejected too old", "resets", "imu gaps", "flow gate rejections",
+                        "flow forced updates", "baro gate rejections"})
+    counters += std::string(" ") + k + " " + (diag.count(k) ? diag[k] : std::string("?"));
+  ROS_INFO("replay: %s", counters.c_str());
+  EXPECT_GE(score.samples(), static_cast<std::size_t>(min_samples)) << counters;
+  EXPECT_GE(score.distance(), min_distance) << counters;
+  EXPECT_LE(score.heightRmse(), height_max) << counters;
+  EXPECT_LE(score.velocityRmse(), vel_max) << counters;
+  EXPECT_LE(score.driftPercent(), drift_max) << counters;
   EXPECT_FALSE(bad_cov) << "odom covariance diagonal not positive";
 }
 

@@ -257,6 +257,20 @@ TEST(StateEstimator, LongForwardGapResets) {
   EXPECT_NEAR(e.output().t, 5.0, 1e-9);
 }
 
+TEST(StateEstimator, LostImuSamplesCountedAsGapWithoutReset) {
+  // 100 Hz with jitter, then 5 samples lost: one gap of 60 ms, reported, the filter runs on.
+  StateEstimator e;
+  for (int k = 0; k <= 100; ++k) e.addImu(restImu(0.01 * k + (k % 2 ? 0.002 : 0.0)));
+  EXPECT_EQ(e.counters().imu_gaps, 0u);
+  const auto r = e.addImu(restImu(1.06));
+  EXPECT_NEAR(r.gap, 0.06, 1e-9);
+  EXPECT_FALSE(r.reset);
+  EXPECT_EQ(r.status, InputStatus::kAccepted);
+  for (int k = 107; k <= 150; ++k) EXPECT_DOUBLE_EQ(e.addImu(restImu(0.01 * k)).gap, 0.0);
+  EXPECT_EQ(e.counters().imu_gaps, 1u);
+  EXPECT_EQ(e.counters().resets, 0u);
+}
+
 TEST(StateEstimator, PaperFilterSelectable) {
   EstimatorConfig c;
   c.filter = FilterType::kPaper;

@@ -146,6 +146,7 @@ enum class InputStatus {
 struct EstimatorCounters {
   std::uint64_t imu = 0, baro = 0, flow = 0, ticks = 0;
   std::uint64_t non_finite = 0, non_positive_dt = 0, backwards = 0, too_old = 0, resets = 0;
+  std::uint64_t imu_gaps = 0;  // intervals over 3 times the usual (samples lost), below max_gap_s
   std::uint64_t baro_gate_rejections = 0, flow_gate_rejections = 0;
   std::uint64_t baro_forced = 0, flow_forced = 0;
   std::uint64_t laser = 0, laser_gaps = 0, laser_gate_rejections = 0, laser_forced = 0;
@@ -186,6 +187,7 @@ class StateEstimator {
     InputStatus status = InputStatus::kAccepted;
     bool tick = false;   // a filter cycle ran; output() holds the state at the tick
     bool reset = false;  // the filter was reset by a time jump before this sample
+    double gap = 0.0;    // > 0: the IMU interval before this sample was a gap (samples lost) [s]
   };
   ImuResult addImu(const ImuSample& s);
   InputStatus addBaro(double t, double pressure_pa);
@@ -276,6 +278,7 @@ class StateEstimator {
   Eigen::Vector3d accel_integral_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d last_accel_ned_ = Eigen::Vector3d::Zero();
   double last_imu_t_, last_baro_t_, last_flow_t_;
+  double imu_dt_ = 0.0;  // usual IMU interval (running mean of the regular ones) [s]
   ImuSample last_imu_;
   EstimatorOutput out_;
   EstimatorCounters counters_;
