@@ -49,6 +49,8 @@ def main():
         else:
             print("ok   %s: %d chunks in time order" % (path, n))
     suite.set("failures", str(failures))
+    suite.set("errors", "0")
+    suite.set("skipped", "0")
     ET.ElementTree(suite).write(args.xml)
     return 1 if failures else 0
 

@@ -83,6 +83,9 @@ struct EstimatorConfig {
   double scale_window_s = 1.0;           // [s]
   double scale_min_distance_m = 0.3;     // flow displacement over the window at least this [m]
   double scale_height_min_sigma_m = 0.02;  // floor on the height measurement sigma [m]
+  // A window whose height sigma is over this fraction of the height is not used (the laser's
+  // displacement degenerate along the motion: a corridor's weak axis) [1]; 0: all are used.
+  double scale_max_relative_sigma = 0.1;
   double scale_gate_chi2 = 10.83;
   // Downward range (range/down: a ToF sensor, or laser beams deflected by a mirror): height above
   // the floor along the body's down axis, tilt-compensated; gated, never forced (a table or a
@@ -260,6 +263,7 @@ class StateEstimator {
   ProcessNoise biasNoise() const;
   void enableBaroOffset();
   void anchorLaser(const LaserSample& s);
+  static Eigen::Matrix2d covarianceGrowth(const LaserSample& from, const LaserSample& to);
   Eigen::Vector2d laserDisplacementNed(const LaserSample& s) const;
   Eigen::Matrix2d laserToNed() const;
   Eigen::Vector2d flowDisplacementAt(double t) const;
@@ -307,6 +311,7 @@ class StateEstimator {
   struct ScaleWindow {
     double t0, t1;
     Eigen::Vector2d d_laser;
+    Eigen::Matrix2d cov_laser;  // of d_laser (NED): the chain's growth over the window
   };
   std::deque<ScaleWindow> scale_windows_;
   LaserSample scale_start_;
