@@ -38,7 +38,7 @@ struct LaserPlan {
   // A downward range at 10 Hz (1 cm); a table 0.7 m high under it over [table_start, +table_length).
   bool range = false;
   double table_start = -1.0, table_length = 0.0;
-  double scale_max_relative_sigma = 0.1;  // EstimatorConfig's
+  double scale_max_relative_sigma = 0.0;  // EstimatorConfig's
 };
 
 struct Trace {
@@ -301,6 +301,7 @@ TEST(LaserFusion, DegenerateStretchOfLaserPositionsGivesNoHeight) {
   lp.baro_drift_mps = 0.005;
   lp.degenerate_start = 20.0;
   lp.degenerate_length = 10.0;
+  lp.scale_max_relative_sigma = 0.1;
   const Trace tr = fly(p, lp, 8);
   LaserPlan ref_plan = lp;
   ref_plan.degenerate_start = -1.0;

@@ -84,8 +84,9 @@ struct EstimatorConfig {
   double scale_min_distance_m = 0.3;     // flow displacement over the window at least this [m]
   double scale_height_min_sigma_m = 0.02;  // floor on the height measurement sigma [m]
   // A window whose height sigma is over this fraction of the height is not used (the laser's
-  // displacement degenerate along the motion: a corridor's weak axis) [1]; 0: all are used.
-  double scale_max_relative_sigma = 0.1;
+  // displacement degenerate along the motion: a corridor's weak axis) [1]; 0: all are used
+  // (the default: in single flights of the hall and the corridor loop 0.1 was not better).
+  double scale_max_relative_sigma = 0.0;
   double scale_gate_chi2 = 10.83;
   // Downward range (range/down: a ToF sensor, or laser beams deflected by a mirror): height above
   // the floor along the body's down axis, tilt-compensated; gated, never forced (a table or a
