@@ -67,7 +67,7 @@
       <arg name="range" value="$(arg range)"/>
       <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
       <arg name="start_after_publishers" value="$(eval '[control/input, controller/input, flow/status, odom, reference, planner/reference, flight/state, metrics/progress'
-           + (', laser_odom/status' if arg('laser_odom') else '') + (', /record/bag]' if arg('record') else ']'))"/>
+           + (', /record/bag]' if arg('record') else ']'))"/>
       <!-- Stop stepping a little after the metrics node ends the flight (exit_when_done:=false). -->
       <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>
     </include>

@@ -4,7 +4,7 @@
 // Order within one 1 ms step at time t (fixed, so that a flight is deterministic for a seed):
 //   model step with the last valid control/input -> /clock t
 //   -> scan (t % 25 ms) and camera/image_raw + camera_info (frame n at round(n*1000/30) ms)
-//   -> wait for reference(t) and laser_odom/status(t) after a scan, flow/status(t) after an image
+//   -> wait for reference(t) after a scan and flow/status(t) after an image
 //   -> imu/data (10 ms), baro/pressure (20 ms), ground_truth/odom + clearance + TF (20 ms)
 //   -> after a 20 ms tick, wait for control/input(t).
 // Each wait only while that topic has a publisher connected; ~lockstep_timeout (wall) bounds it,
@@ -49,7 +49,6 @@
 
 #include "uav_indoor_nav/ControlInput.h"
 #include "uav_indoor_nav/FlowStatus.h"
-#include "uav_indoor_nav/LaserOdomStatus.h"
 #include "uav_indoor_nav/Reference.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
 #include "uav_indoor_nav/simulator/fault_injector.h"
@@ -101,7 +100,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
  public:
   ~SimulatorNodelet() override {
     stop_ = true;
-    for (StampLatch* l : {&flow_latch_, &reference_latch_, &control_latch_, &laser_odom_latch_}) l->cv.notify_all();
+    for (StampLatch* l : {&flow_latch_, &reference_latch_, &control_latch_}) l->cv.notify_all();
     if (thread_.joinable()) thread_.join();
   }
 
@@ -220,7 +219,6 @@ class SimulatorNodelet : public nodelet::Nodelet {
     control_sub_ = nh.subscribe("control/input", 10, &SimulatorNodelet::onControl, this);
     flow_sub_ = nh.subscribe("flow/status", 10, &SimulatorNodelet::onFlowStatus, this);
     reference_sub_ = nh.subscribe("reference", 10, &SimulatorNodelet::onReference, this);
-    laser_odom_sub_ = nh.subscribe("laser_odom/status", 10, &SimulatorNodelet::onLaserOdomStatus, this);
     tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
     static_tf_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
 
@@ -254,7 +252,6 @@ class SimulatorNodelet : public nodelet::Nodelet {
 
   void onFlowStatus(const FlowStatus::ConstPtr& m) { flow_latch_.set(m->header.stamp); }
   void onReference(const Reference::ConstPtr& m) { reference_latch_.set(m->header.stamp); }
-  void onLaserOdomStatus(const LaserOdomStatus::ConstPtr& m) { laser_odom_latch_.set(m->header.stamp); }
 
   void onControl(const ControlInput::ConstPtr& m) {
     model::StickInput u{m->lat, m->lon, m->col, m->ped};
@@ -323,7 +320,6 @@ class SimulatorNodelet : public nodelet::Nodelet {
           if (want == "control/input") connected = connected && control_sub_.getNumPublishers() > 0;
           if (want == "flow/status") connected = connected && flow_sub_.getNumPublishers() > 0;
           if (want == "reference") connected = connected && reference_sub_.getNumPublishers() > 0;
-          if (want == "laser_odom/status") connected = connected && laser_odom_sub_.getNumPublishers() > 0;
         }
         if (connected) {
           std::this_thread::sleep_for(std::chrono::duration<double>(start_delay_));
@@ -455,10 +451,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         flow_waits.push_back(images.front().wait_stamp);
         images.pop_front();
       }
-      if (due.scan) {
-        await(reference_latch_, reference_sub_, t, "reference");
-        await(laser_odom_latch_, laser_odom_sub_, t, "laser_odom/status");  // before the IMU it levels the next scan with
-      }
+      if (due.scan) await(reference_latch_, reference_sub_, t, "reference");
       for (const ros::Time& s : flow_waits) await(flow_latch_, flow_sub_, s, "flow/status");
 
       // 2) proprioceptive data and ground truth; the estimator's tick, then the controller's.
@@ -602,7 +595,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::mt19937 range_rng_;
   ros::Publisher range_pub_;
   ros::Publisher clock_pub_, imu_pub_, baro_pub_, image_pub_, info_pub_, scan_pub_, truth_pub_, clearance_pub_;
-  ros::Subscriber control_sub_, flow_sub_, reference_sub_, laser_odom_sub_;
+  ros::Subscriber control_sub_, flow_sub_, reference_sub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_tf_;
   std::mutex input_mutex_;
@@ -612,7 +605,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::atomic<uint64_t> rejected_inputs_{0};
   std::mutex warn_mutex_;
   std::chrono::steady_clock::time_point last_reject_warning_;
-  StampLatch flow_latch_, reference_latch_, control_latch_, laser_odom_latch_;
+  StampLatch flow_latch_, reference_latch_, control_latch_;
 };
 
 }  // namespace uav_indoor_nav
