@@ -99,7 +99,6 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.laser_min_sigma_mps = c.laser_min_sigma;
   e.laser_position = c.laser_position;
   e.laser_position_min_sigma_m = c.laser_position_min_sigma;
-  e.scale_max_relative_sigma = c.scale_max_relative_sigma;
   e.scale_window_s = c.scale_window;
   e.use_range = c.use_range;
   e.range_min_sigma_m = c.range_min_sigma;

@@ -391,15 +391,14 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
       // covariance does not see (mount, calibration). The anchor heading's error is not in it:
       // it turns the whole frame, as it turns the flow's velocities (both use that heading).
       const Eigen::Matrix2d T = laserToNed();
-      const Eigen::Matrix2d rel = covarianceGrowth(anchor_laser_, s);
+      Eigen::Matrix2d rel = s.position_covariance - anchor_laser_.position_covariance;
+      if (!(rel(0, 0) >= 0.0 && rel(1, 1) >= 0.0 && rel.determinant() >= 0.0)) rel = s.position_covariance;
       const double f = cfg_.laser_position_min_sigma_m;
       m.cov = T * rel * T.transpose() + Eigen::Matrix2d::Identity() * f * f;
       pending_.push_back(m);
     }
     if (cfg_.laser_flow_height && have_scale_start_ && s.t - scale_start_.t >= cfg_.scale_window_s) {
-      const Eigen::Matrix2d T = laserToNed();
-      scale_windows_.push_back({scale_start_.t, s.t, T * (s.position - scale_start_.position),
-                                T * covarianceGrowth(scale_start_, s) * T.transpose()});
+      scale_windows_.push_back({scale_start_.t, s.t, laserToNed() * (s.position - scale_start_.position)});
       scale_start_ = s;
       scaleFromWindows();
     }
@@ -445,13 +444,6 @@ Eigen::Vector2d StateEstimator::laserDisplacementNed(const LaserSample& s) const
   return laserToNed() * (s.position - anchor_laser_.position);
 }
 
-Eigen::Matrix2d StateEstimator::covarianceGrowth(const LaserSample& from, const LaserSample& to) {
-  // The chain's covariance accumulated between two samples (cumulative, so the difference).
-  Eigen::Matrix2d rel = to.position_covariance - from.position_covariance;
-  if (!(rel(0, 0) >= 0.0 && rel(1, 1) >= 0.0 && rel.determinant() >= 0.0)) rel = to.position_covariance;
-  return rel;
-}
-
 void StateEstimator::anchorLaser(const LaserSample& s) {
   anchor_laser_ = s;
   anchor_heading_ = laser_heading_;  // smooth (the laser's yaw chain), not one AHRS sample
@@ -494,15 +486,10 @@ void StateEstimator::scaleFromWindows() {
     // d_laser = k d_flow, k = true height / used height (least squares over the two axes).
     const double k = w.d_laser.dot(dF) / n2;
     if (!(k > 1.0 / 3.0 && k < 3.0)) continue;
-    // Errors: the laser displacement along the motion (the chain's growth over the window: large
-    // where the matches were degenerate along it, plus the floor) and the flow's integrated
-    // white noise.
+    // Errors: the laser displacement (its floor sigma) and the flow's integrated white noise.
     const double sl = cfg_.laser_position_min_sigma_m;
-    const double var_l = dF.dot(w.cov_laser * dF) / n2 + sl * sl;
     const double sf = cfg_.flow_sigma_mps * std::sqrt((w.t1 - w.t0) / 30.0);
-    const double var_k = (var_l + k * k * sf * sf) / n2;
-    const double rs = cfg_.scale_max_relative_sigma;
-    if (rs > 0.0 && var_k > rs * rs) continue;  // says nothing about the height (a corridor's weak axis)
+    const double var_k = (sl * sl + k * k * sf * sf) / n2;
     flow_scale_ = k;
     ++counters_.scale_heights;
     enableBaroOffset();

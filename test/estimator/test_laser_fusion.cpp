@@ -38,7 +38,6 @@ struct LaserPlan {
   // A downward range at 10 Hz (1 cm); a table 0.7 m high under it over [table_start, +table_length).
   bool range = false;
   double table_start = -1.0, table_length = 0.0;
-  double scale_max_relative_sigma = 0.0;  // EstimatorConfig's
 };
 
 struct Trace {
@@ -58,7 +57,6 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   c.filter = FilterType::kBias;
   c.initial_height = plan.height;
   c.laser_flow_height = lp.flow_height;
-  c.scale_max_relative_sigma = lp.scale_max_relative_sigma;
   StateEstimator est(c);
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -104,16 +102,9 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
       if (lp.positions) {
         // The displacement (FLU of the previous scan) into the chain's frame (turned by the
         // chain's heading error); each scan's match 3 mm off the chain (matched to a keyframe).
-        Eigen::Vector2d d_flu(b.x(), -b.y());
-        chain_cov += Eigen::Matrix2d::Identity() * 1e-7;  // a keyframe chain: ~1 cm after a minute
-        if (e.stamp >= lp.degenerate_start && e.stamp < lp.degenerate_start + lp.degenerate_length) {
-          // Degenerate along body x: the match keeps most of its guess there (60 % of the
-          // motion), and says so (0.2 m per scan).
-          d_flu.x() *= 0.6;
-          const Eigen::Matrix2d rot = Eigen::Rotation2Dd(yaw_enu_prev).toRotationMatrix();
-          chain_cov += rot * Eigen::Vector2d(0.04, 0.0).asDiagonal() * rot.transpose();
-        }
+        const Eigen::Vector2d d_flu(b.x(), -b.y());
         chain += Eigen::Rotation2Dd(yaw_enu_prev) * d_flu;
+        chain_cov += Eigen::Matrix2d::Identity() * 1e-7;  // a keyframe chain: ~1 cm after a minute
         if (lp.chain_jump_at >= 0.0 && prev->stamp < lp.chain_jump_at && e.stamp >= lp.chain_jump_at)
           chain += Eigen::Vector2d(0.3, 0.0);
         s.position = chain + 0.003 * Eigen::Vector2d(g(rng), g(rng));
@@ -286,33 +277,6 @@ TEST(LaserFusion, DegenerateAxisCarriedByFlow) {
   // plus what the flow alone drifts over 20 s.
   EXPECT_LT(tr.score.driftPercent(), ref.score.driftPercent() + 0.5);
   EXPECT_GT(at(tr, tr.vel_var, 39.9), at(ref, ref.vel_var, 39.9));
-}
-
-TEST(LaserFusion, DegenerateStretchOfLaserPositionsGivesNoHeight) {
-  // Laser positions and the laser/flow height; 10 s of matches degenerate along body x (the
-  // chain moves 60 % of the motion there, its covariance says so). The estimate follows the
-  // flow and takes no height from those windows.
-  const SyntheticPlan p = loopPlan(60.0, 48);
-  LaserPlan lp;
-  lp.positions = true;
-  lp.yaw_noise = 2e-5;
-  lp.flow_scaled = true;
-  lp.flow_height = true;
-  lp.baro_drift_mps = 0.005;
-  lp.degenerate_start = 20.0;
-  lp.degenerate_length = 10.0;
-  lp.scale_max_relative_sigma = 0.1;
-  const Trace tr = fly(p, lp, 8);
-  LaserPlan ref_plan = lp;
-  ref_plan.degenerate_start = -1.0;
-  ref_plan.degenerate_length = 0.0;
-  const Trace ref = fly(p, ref_plan, 8);
-  // About ten 1 s windows of the stretch give no height (their sigma from the chain's growth);
-  // the baro (its offset no longer observed) carries the height there.
-  EXPECT_LE(tr.counters.scale_heights + 8, ref.counters.scale_heights);
-  EXPECT_LT(tr.score.heightRmse(), ref.score.heightRmse() + 0.03);
-  EXPECT_LT(tr.max_step_m, 0.01);
-  EXPECT_LT(tr.score.driftPercent(), 2.0);
 }
 
 TEST(LaserFusion, PaperFilterIgnoresLaserAndBadInputNamed) {

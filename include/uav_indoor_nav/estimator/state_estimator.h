@@ -83,10 +83,6 @@ struct EstimatorConfig {
   double scale_window_s = 1.0;           // [s]
   double scale_min_distance_m = 0.3;     // flow displacement over the window at least this [m]
   double scale_height_min_sigma_m = 0.02;  // floor on the height measurement sigma [m]
-  // A window whose height sigma is over this fraction of the height is not used (the laser's
-  // displacement degenerate along the motion: a corridor's weak axis) [1]; 0: all are used
-  // (the default: in single flights of the hall and the corridor loop 0.1 was not better).
-  double scale_max_relative_sigma = 0.0;
   double scale_gate_chi2 = 10.83;
   // Downward range (range/down: a ToF sensor, or laser beams deflected by a mirror): height above
   // the floor along the body's down axis, tilt-compensated; gated, never forced (a table or a
@@ -264,7 +260,6 @@ class StateEstimator {
   ProcessNoise biasNoise() const;
   void enableBaroOffset();
   void anchorLaser(const LaserSample& s);
-  static Eigen::Matrix2d covarianceGrowth(const LaserSample& from, const LaserSample& to);
   Eigen::Vector2d laserDisplacementNed(const LaserSample& s) const;
   Eigen::Matrix2d laserToNed() const;
   Eigen::Vector2d flowDisplacementAt(double t) const;
@@ -312,7 +307,6 @@ class StateEstimator {
   struct ScaleWindow {
     double t0, t1;
     Eigen::Vector2d d_laser;
-    Eigen::Matrix2d cov_laser;  // of d_laser (NED): the chain's growth over the window
   };
   std::deque<ScaleWindow> scale_windows_;
   LaserSample scale_start_;
