@@ -5,7 +5,7 @@
   <arg name="state" default="odom" doc="state topic: odom (estimate) or ground_truth/odom (truth)"/>
   <arg name="reference" default="reference" doc="reference topic (uav_indoor_nav/Reference)"/>
   <node pkg="nodelet" type="nodelet" name="controller" output="screen"
-        args="load uav_indoor_nav/ControllerNodelet $(arg manager)">
+        args="load uav_indoor_nav/ControllerNodelet $(arg manager) --no-bond">
     <remap from="odom" to="$(arg state)"/>
     <remap from="reference" to="$(arg reference)"/>
   </node>

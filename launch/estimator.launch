@@ -10,7 +10,7 @@
   <arg name="use_laser" default="true" doc="bias filter: fuse laser_odom/odom (velocity, heading, laser/flow height)"/>
   <arg name="history" default="0.3" doc="[s of stamp time] how late a measurement may arrive; a bag played at rate R
        delivers one late by the same wall time R times older"/>
-  <node pkg="nodelet" type="nodelet" name="estimator" args="load uav_indoor_nav/EstimatorNodelet $(arg manager)" output="screen">
+  <node pkg="nodelet" type="nodelet" name="estimator" args="load uav_indoor_nav/EstimatorNodelet $(arg manager) --no-bond" output="screen">
     <param name="filter" value="$(arg filter)"/>
     <param name="initial_height" value="$(arg initial_height)"/>
     <param name="p0" value="$(arg p0)"/>

@@ -14,7 +14,7 @@
   <arg name="auto_mission" default="false" doc="start the mission once hovering"/>
   <arg name="auto_land_at" default="-1" doc="land at this time [s]; negative: wait for flight/land"/>
   <node pkg="nodelet" type="nodelet" name="flight_manager" output="screen"
-        args="load uav_indoor_nav/FlightManagerNodelet $(arg manager)">
+        args="load uav_indoor_nav/FlightManagerNodelet $(arg manager) --no-bond">
     <remap from="state" to="$(arg state)"/>
     <param name="flight_height_m" value="$(arg flight_height)"/>
     <param name="ground_height_m" value="$(arg ground_height)"/>

@@ -10,7 +10,7 @@
   <arg name="baro_initial_height_m" default="1.5" doc="height of the first baro sample (used until odom exists)"/>
   <arg name="imu_wait_s" default="0.1" doc="stamp time an image waits for imu/data covering it [s] (docs/flow.md)"/>
   <arg name="time_offset_s" default="0.0" doc="camera-IMU clock offset, t_imu = t_image + time_offset_s [s]"/>
-  <node pkg="nodelet" type="nodelet" name="flow" args="load uav_indoor_nav/FlowNodelet $(arg manager)" output="screen">
+  <node pkg="nodelet" type="nodelet" name="flow" args="load uav_indoor_nav/FlowNodelet $(arg manager) --no-bond" output="screen">
     <param name="method" value="$(arg method)"/>
     <param name="rotation_source" value="$(arg rotation_source)"/>
     <param name="base_frame" value="$(arg base_frame)"/>

@@ -11,7 +11,7 @@
   <arg name="heartbeat_timeout_s" default="2.0" doc="autopilot heartbeat older than this: link lost, failsafe requested"/>
   <arg name="send_odometry" default="false" doc="send odom to the autopilot as ODOMETRY"/>
   <node pkg="nodelet" type="nodelet" name="mavlink" output="screen"
-        args="load uav_indoor_nav/MavlinkNodelet $(arg manager)">
+        args="load uav_indoor_nav/MavlinkNodelet $(arg manager) --no-bond">
     <param name="url" value="$(arg url)"/>
     <param name="stick_output" value="$(arg stick_output)"/>
     <param name="target_system_id" value="$(arg target_system_id)"/>

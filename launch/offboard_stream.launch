@@ -8,7 +8,7 @@
   <arg name="image_topic" default="camera/image_raw" doc="the full camera stream onboard"/>
   <arg name="max_rate_hz" default="5.0" doc="offboard image rate [Hz of image stamps]"/>
   <arg name="downscale" default="4" doc="width and height divided by this (640x480 -> 160x120)"/>
-  <node pkg="nodelet" type="nodelet" name="offboard_image" args="load uav_indoor_nav/ImageThrottleNodelet $(arg manager)">
+  <node pkg="nodelet" type="nodelet" name="offboard_image" args="load uav_indoor_nav/ImageThrottleNodelet $(arg manager) --no-bond">
     <remap from="camera/image_raw" to="$(arg image_topic)"/>
     <param name="max_rate_hz" value="$(arg max_rate_hz)"/>
     <param name="downscale" value="$(arg downscale)"/>

@@ -8,7 +8,7 @@
   <arg name="state" default="odom" doc="state topic the planner reads (ground_truth/odom for state_source:=truth)"/>
   <arg name="scan_topic" default="scan"/>
   <arg name="literal" default="false" doc="the paper's law as written"/>
-  <node pkg="nodelet" type="nodelet" name="wall_follow" args="load uav_indoor_nav/WallFollowNodelet $(arg manager)" output="screen">
+  <node pkg="nodelet" type="nodelet" name="wall_follow" args="load uav_indoor_nav/WallFollowNodelet $(arg manager) --no-bond" output="screen">
     <param name="mode" value="$(arg mode)"/>
     <param name="side" value="$(arg side)"/>
     <param name="height" value="$(arg height)"/>

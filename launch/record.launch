@@ -9,7 +9,7 @@
   <arg name="compression" default="lz4" doc="none | lz4 | bz2"/>
   <arg name="latched" default="/tf_static /map" doc="topics written as latched (rosbag play re-latches them)"/>
   <arg name="name" default="record"/>
-  <node pkg="nodelet" type="nodelet" name="$(arg name)" args="load uav_indoor_nav/BagRecorderNodelet $(arg manager)"
+  <node pkg="nodelet" type="nodelet" name="$(arg name)" args="load uav_indoor_nav/BagRecorderNodelet $(arg manager) --no-bond"
         output="screen">
     <param name="path" value="$(arg path)"/>
     <param name="topics" value="$(arg topics)"/>
