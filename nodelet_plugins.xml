@@ -37,6 +37,9 @@
     <class name="uav_indoor_nav/LaserOdomNodelet" type="uav_indoor_nav::LaserOdomNodelet" base_class_type="nodelet::Nodelet">
       <description>Laser scan-matching odometry (point-to-line ICP against keyframes, IMU de-skew): laser_odom/odom, laser_odom/status.</description>
     </class>
+    <class name="uav_indoor_nav/MirrorHeightNodelet" type="uav_indoor_nav::MirrorHeightNodelet" base_class_type="nodelet::Nodelet">
+      <description>Height from the laser's height mirror (beams deflected to the floor): range/down, and scan_planar without those beams.</description>
+    </class>
   </library>
 
   <!-- planner -->

@@ -26,6 +26,8 @@
   <arg name="height" default="1.5" doc="flight height [m]"/>
   <arg name="initial_height" default="0.0" doc="height when the estimator starts [m] (0: on the ground)"/>
   <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (docs/laser_odometry.md); recommended where the walls are in range"/>
+  <arg name="laser_height" default="none" doc="none | mirror: your laser has a height mirror (config/laser_mirror.yaml: measure its beams, angle and distance): range/down from it, the planner and the laser odometry on scan_planar"/>
+  <arg name="mirror_file" default="$(find uav_indoor_nav)/config/laser_mirror.yaml"/>
   <arg name="mount_sensors" default="true" doc="publish base_link -> laser / camera_optical (set false if your URDF does)"/>
   <arg name="laser_mount" default="[0.0, 0.0, 0.10, 0.0, 0.0, 0.0]" doc="[x, y, z, roll, pitch, yaw] m, rad in base_link"/>
   <arg name="camera_mount" default="[0.0, 0.0, 0.0, 3.14159265, 0.0, -1.57079633]" doc="optical frame, looking down"/>
@@ -57,8 +59,13 @@
       <arg name="initial_height" value="$(arg initial_height)"/>
       <arg name="use_laser" value="$(arg laser_odom)"/>
     </include>
+    <include if="$(eval laser_height == 'mirror')" file="$(find uav_indoor_nav)/launch/mirror_height.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="mirror_file" value="$(arg mirror_file)"/>
+    </include>
     <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
       <arg name="manager" value="$(arg manager)"/>
+      <arg name="scan_topic" value="$(eval 'scan_planar' if laser_height == 'mirror' else 'scan')"/>
     </include>
     <!-- Planner and controller talk through the flight manager: it owns arming, take-off,
          landing and failsafes (call flight/arm, flight/takeoff, flight/mission_start,
@@ -70,7 +77,7 @@
         <arg name="mode" value="$(arg mode)"/>
         <arg name="side" value="$(arg side)"/>
         <arg name="height" value="$(arg height)"/>
-        <arg name="scan_topic" value="$(arg scan_topic)"/>
+        <arg name="scan_topic" value="$(eval 'scan_planar' if laser_height == 'mirror' else scan_topic)"/>
       </include>
     </group>
     <group>
@@ -93,7 +100,7 @@
   </include>
 
   <node if="$(arg mount_sensors)" pkg="nodelet" type="nodelet" name="mounts"
-        args="load uav_indoor_nav/MountsNodelet $(arg manager)">
+        args="load uav_indoor_nav/MountsNodelet $(arg manager) --no-bond">
     <rosparam param="laser_mount" subst_value="true">$(arg laser_mount)</rosparam>
     <rosparam param="camera_mount" subst_value="true">$(arg camera_mount)</rosparam>
   </node>

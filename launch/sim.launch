@@ -31,6 +31,7 @@
   <arg name="realism" default="real" doc="config/realism/NAME.yaml: real | ideal (the ideal twin of the first rounds)"/>
   <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/NAME.yaml (default airframe_a; paper with realism:=ideal)"/>
   <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md). Off by default: under CPU load the laser odometry and the estimator fell behind sim time in two rostests (estimate_stale, flow_innovation failsafes); see docs/laser_odometry.md"/>
+  <arg name="laser_height" default="none" doc="none | mirror: a mirror deflects the first 12 beams of the scan to the floor; MirrorHeightNodelet gives range/down (a height, fused by the bias filter) and scan_planar for the planner and the laser odometry (config/laser_mirror.yaml, docs/laser_odometry.md)"/>
   <arg name="range" default="none" doc="downward rangefinder simulated on range/down and fused as a height (bias filter): none | tof (4 m, 1 cm, 10 Hz)"/>
   <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
   <arg name="exit_when_done" default="true"
@@ -65,6 +66,7 @@
       <arg name="flight_height" value="$(arg start_height)"/>
       <arg name="faults" value="$(arg faults)"/>
       <arg name="range" value="$(arg range)"/>
+      <arg name="laser_height" value="$(arg laser_height)"/>
       <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
       <arg name="start_after_publishers" value="$(eval '[control/input, controller/input, flow/status, odom, reference, planner/reference, flight/state, metrics/progress'
            + (', /record/bag]' if arg('record') else ']'))"/>
@@ -96,8 +98,12 @@
     <arg name="use_laser" value="$(arg laser_odom)"/>
   </include>
   <!-- The simulator casts the scan in the horizontal plane whatever the tilt (simulation.cpp). -->
+  <include if="$(eval laser_height == 'mirror')" file="$(find uav_indoor_nav)/launch/mirror_height.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
   <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="scan_topic" value="$(eval 'scan_planar' if laser_height == 'mirror' else 'scan')"/>
     <arg name="level_scan" value="false"/>
   </include>
   <!-- Planner and controller talk through the flight manager (planner/reference -> reference,
@@ -110,6 +116,7 @@
       <arg name="mode" value="$(arg mode)"/>
       <arg name="side" value="$(arg side)"/>
       <arg name="literal" value="$(arg literal)"/>
+      <arg name="scan_topic" value="$(eval 'scan_planar' if laser_height == 'mirror' else 'scan')"/>
     </include>
   </group>
 

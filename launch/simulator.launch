@@ -22,6 +22,8 @@
   <arg name="camera" default="true" doc="false: no camera rendering (no camera/image_raw, no flow lockstep)"/>
   <arg name="faults" default="" doc="YAML of scripted sensor faults (src/simulator/fault_injector.h); empty: none"/>
   <arg name="range" default="none" doc="downward rangefinder on range/down: none | tof (4 m, 1 cm, 10 Hz)"/>
+  <arg name="laser_height" default="none" doc="none | mirror: a mirror deflects the first scan beams to the floor (config/laser_mirror.yaml)"/>
+  <arg name="mirror_file" default="$(find uav_indoor_nav)/config/laser_mirror.yaml"/>
   <arg name="duration" default="0" doc="sim seconds after which stepping stops (0: never)"/>
   <arg name="real_time_factor_limit" default="0" doc="cap on sim/wall speed (0: as fast as the CPU allows)"/>
   <arg name="start_after_publishers" default="[]" doc="YAML list of topics that must have a publisher before stepping starts, e.g. [control/input, flow/status, reference]"/>
@@ -30,7 +32,10 @@
 
   <param name="/use_sim_time" value="true"/>
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
-  <node pkg="nodelet" type="nodelet" name="simulator" args="load uav_indoor_nav/SimulatorNodelet $(arg manager)"
+  <!-- Every nodelet loader runs without a bond (the no-bond option): under CPU load the bond's wall-clock heartbeats from a busy manager
+       came late, the loader exited "cleanly" and roslaunch ended the flight (seen on a 2-core
+       machine with two flights and a build: 7 of 8 flights cut at 33-114 s). -->
+  <node pkg="nodelet" type="nodelet" name="simulator" args="load uav_indoor_nav/SimulatorNodelet $(arg manager) --no-bond"
         output="screen" required="true">
     <param name="world" value="$(arg world)"/>
     <param name="floor_texture" value="$(arg floor_texture)"/>
@@ -50,6 +55,8 @@
     <param name="duration" value="$(arg duration)"/>
     <param name="faults" value="$(arg faults)"/>
     <param name="range_down" value="$(arg range)"/>
+    <param name="laser_height" value="$(arg laser_height)"/>
+    <rosparam if="$(eval laser_height == 'mirror')" command="load" file="$(arg mirror_file)"/>
     <param name="real_time_factor_limit" value="$(arg real_time_factor_limit)"/>
     <rosparam param="start_after_publishers" subst_value="true">$(arg start_after_publishers)</rosparam>
     <param name="start_timeout" value="$(arg start_timeout)"/>

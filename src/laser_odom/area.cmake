@@ -1,6 +1,6 @@
 # laser_odom: laser scan-matching odometry (point-to-line ICP against keyframes, covariance from
 # the match Hessian, IMU de-skew). ROS-free library, synthetic scans, nodelet, CARMEN-log tool.
-add_library(uav_laser_odom src/laser_odom/carmen_log.cpp src/laser_odom/scan_matcher.cpp)
+add_library(uav_laser_odom src/laser_odom/carmen_log.cpp src/laser_odom/mirror_height.cpp src/laser_odom/scan_matcher.cpp)
 add_library(uav_laser_odom_synthetic src/laser_odom/synthetic_scans.cpp)
 target_link_libraries(uav_laser_odom_synthetic uav_laser_odom)
 
@@ -17,11 +17,14 @@ target_link_libraries(make_carmen_log uav_laser_odom_synthetic uav_laser_odom)
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_laser_odom_matcher test/laser_odom/test_scan_matcher.cpp
     LIBS uav_laser_odom_synthetic uav_laser_odom)
+  uav_add_gtest(test_mirror_height test/laser_odom/test_mirror_height.cpp
+    LIBS uav_laser_odom uav_sim_sensors)
   uav_add_gtest(test_laser_odom_carmen test/laser_odom/test_carmen_log.cpp
     LIBS uav_laser_odom_synthetic uav_laser_odom)
 endif()
 
-add_library(uav_laser_odom_nodelet src/laser_odom/laser_odom_nodelet.cpp src/laser_odom/laser_odom_ros.cpp)
+add_library(uav_laser_odom_nodelet src/laser_odom/laser_odom_nodelet.cpp src/laser_odom/laser_odom_ros.cpp
+  src/laser_odom/mirror_height_nodelet.cpp)
 add_dependencies(uav_laser_odom_nodelet ${UAV_GENERATED_DEPS})
 target_link_libraries(uav_laser_odom_nodelet uav_laser_odom ${catkin_LIBRARIES})
 
@@ -35,4 +38,8 @@ if(CATKIN_ENABLE_TESTING AND TARGET test_laser_odom_carmen)
   target_compile_definitions(test_laser_odom_carmen PRIVATE
     UAV_CARMEN_TOOL="$<TARGET_FILE:carmen_laser_odom>" UAV_MAKE_CARMEN_LOG="$<TARGET_FILE:make_carmen_log>")
   add_dependencies(test_laser_odom_carmen carmen_laser_odom make_carmen_log)
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  add_rostest(test/laser_odom/mirror_height.test)  # the height mirror's nodelet, synthetic scans
 endif()

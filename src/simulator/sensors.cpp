@@ -159,6 +159,34 @@ void LaserSimulator::scan3d(const Eigen::Isometry3d& T, const LaserRealism& r, s
   }
 }
 
+void LaserSimulator::mirrorBeams(const Eigen::Isometry3d& T, const LaserMirror& mirror, std::mt19937& rng,
+                                 std::vector<float>& ranges) const {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const float inf = std::numeric_limits<float>::infinity();
+  for (int i = mirror.first_beam; i < mirror.first_beam + mirror.beams && i < static_cast<int>(ranges.size()); ++i) {
+    const double b = angleMin() + i * angleIncrement();
+    const Eigen::Vector3d p = T * mirror.mirrorPoint(b), d = T.linear() * mirror.ray(b);
+    const double n = n01(rng);
+    if (p.z() <= 0.0) {
+      ranges[i] = -inf;  // the mirror at or below the floor: closer than anything
+      continue;
+    }
+    if (d.z() > -1e-6) {
+      ranges[i] = inf;  // tilted so far the deflected beam misses the floor
+      continue;
+    }
+    double t = p.z() / -d.z();
+    const double c = std::hypot(d.x(), d.y());
+    if (c * t > 1e-3) {  // a wall before the floor
+      bool xf = false;
+      const double th = walk(p.x(), p.y(), std::atan2(d.y(), d.x()), 0.0, c * t, &xf);
+      if (std::isfinite(th) && th < c * t) t = th / c;
+    }
+    const double r = mirror.mirror_distance_m + t + (cfg_.noise ? cfg_.range_sigma * n : 0.0);
+    ranges[i] = static_cast<float>(r > cfg_.range_max ? inf : (r < cfg_.range_min ? -inf : r));
+  }
+}
+
 double LaserSimulator::refineHit(const Pose2D& pose, double beam_angle, double coarse) const {
   // MRPT marches the ray in steps of 0.8 cell, so its range overshoots the cell boundary by up
   // to a step (~4 cm at 5 cm cells, more than the 1 cm noise). Walk the cells exactly

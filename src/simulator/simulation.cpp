@@ -55,6 +55,11 @@ Simulation::Simulation(World world, const CameraIntrinsics& intrinsics, const Si
     imu_->enableRealism(r.ahrs, realismSeed(cfg_.seed, RealismPart::kAhrs), realismSeed(cfg_.seed, RealismPart::kVibration));
   if (r.baro.enabled) baro_->enableRealism(r.baro, realismSeed(cfg_.seed, RealismPart::kBaro));
   laser_rng_.seed(realismSeed(cfg_.seed, RealismPart::kLaser));
+  mirror_rng_.seed(cfg_.seed * 7919u + 223u);
+  if (cfg_.laser_mirror) {
+    const std::string e = cfg_.mirror.check(cfg_.laser.beams);
+    if (!e.empty()) throw std::invalid_argument("simulation: " + e);
+  }
   draft_rng_.seed(realismSeed(cfg_.seed, RealismPart::kDraft));
   if (r.draft.enabled) {
     draft_x_ = GaussMarkov(r.draft.speed_rms_mps, r.draft.tau_s, draft_rng_);
@@ -188,14 +193,15 @@ Eigen::Isometry3d Simulation::bodyPose() const {
 }
 
 void Simulation::scan(std::vector<float>& ranges) {
-  if (cfg_.realism.laser.enabled) {
-    laser_->scan3d(bodyPose() * cfg_.base_to_laser, cfg_.realism.laser, laser_rng_, ranges);
-    return;
-  }
-  // The laser is a 2D scanner: its planar pose (walls are vertical, tilt is ignored).
   const Eigen::Isometry3d T = bodyPose() * cfg_.base_to_laser;
-  const Eigen::Vector3d x_axis = T.linear().col(0);
-  laser_->scan({T.translation().x(), T.translation().y(), std::atan2(x_axis.y(), x_axis.x())}, ranges);
+  if (cfg_.realism.laser.enabled) {
+    laser_->scan3d(T, cfg_.realism.laser, laser_rng_, ranges);
+  } else {
+    // The laser is a 2D scanner: its planar pose (walls are vertical, tilt is ignored).
+    const Eigen::Vector3d x_axis = T.linear().col(0);
+    laser_->scan({T.translation().x(), T.translation().y(), std::atan2(x_axis.y(), x_axis.x())}, ranges);
+  }
+  if (cfg_.laser_mirror) laser_->mirrorBeams(T, cfg_.mirror, mirror_rng_, ranges);
 }
 
 void Simulation::render(cv::Mat& out) {

@@ -130,6 +130,19 @@ class SimulatorNodelet : public nodelet::Nodelet {
     }
     range_on_ = range_kind == "tof";
     range_rng_.seed(cfg.seed * 7919u + 211u);
+    // Optional height mirror (docs/laser_odometry.md): ~laser_height and its geometry, the
+    // same parameters the onboard mirror_height nodelet reads (config/laser_mirror.yaml).
+    std::string laser_height;
+    pnh.param<std::string>("laser_height", laser_height, "none");
+    if (laser_height != "none" && laser_height != "mirror") {
+      NODELET_FATAL("simulator: laser_height '%s' is not one of none, mirror", laser_height.c_str());
+      throw std::runtime_error("bad laser_height");
+    }
+    cfg.laser_mirror = laser_height == "mirror";
+    pnh.param("mirror_first_beam", cfg.mirror.first_beam, cfg.mirror.first_beam);
+    pnh.param("mirror_beams", cfg.mirror.beams, cfg.mirror.beams);
+    pnh.param("mirror_deflection_deg", cfg.mirror.deflection_deg, cfg.mirror.deflection_deg);
+    pnh.param("mirror_distance_m", cfg.mirror.mirror_distance_m, cfg.mirror.mirror_distance_m);
     pnh.param("push_at", cfg.push_at, cfg.push_at);
     pnh.param("push_speed", cfg.push_speed, cfg.push_speed);
     pnh.param("push_direction", cfg.push_direction, cfg.push_direction);
@@ -235,10 +248,11 @@ class SimulatorNodelet : public nodelet::Nodelet {
       }
       const simulator::Pose2D& s = sim_->world().start_pose;
       NODELET_INFO("simulator: world %s (%.1f x %.1f m), start (%.2f, %.2f, %.1f deg) at %.2f m, seed %u, lockstep %s%s, "
-                   "realism %s, vehicle %s",
+                   "realism %s, vehicle %s%s",
                    sim_->world().yaml_path.c_str(), sim_->world().widthM(), sim_->world().heightM(), s.x, s.y,
                    s.yaw * 180.0 / M_PI, cfg.flight_height, cfg.seed, lockstep_ ? "on" : "off",
-                   cfg.noise ? "" : ", NOISE OFF", cfg.realism.profile.c_str(), cfg.vehicle.name.c_str());
+                   cfg.noise ? "" : ", NOISE OFF", cfg.realism.profile.c_str(), cfg.vehicle.name.c_str(),
+                   cfg.laser_mirror ? ", height mirror on the laser" : "");
       p.set_value("");
       run();
       sim_.reset();  // the renderer's EGL context goes with the thread that made it

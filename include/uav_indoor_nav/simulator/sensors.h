@@ -18,6 +18,7 @@ class CImage;
 }
 }  // namespace mrpt
 
+#include "uav_indoor_nav/common/laser_mirror.h"
 #include "uav_indoor_nav/model/quadrotor_model.h"
 #include "uav_indoor_nav/simulator/realism.h"
 #include "uav_indoor_nav/simulator/world.h"
@@ -49,6 +50,11 @@ class LaserSimulator {
   /// part's own generator (seed).
   void scan3d(const Eigen::Isometry3d& T_map_laser, const LaserRealism& realism, std::mt19937& realism_rng,
               std::vector<float>& ranges);
+  /// The height mirror: the ranges of mirror.beams from the laser frame's full pose, each
+  /// mirror_distance_m to the mirror plus the deflected path to the floor (z = 0), or to a wall
+  /// met first; white noise range_sigma from rng (one draw per beam). The rest is untouched.
+  void mirrorBeams(const Eigen::Isometry3d& T_map_laser, const LaserMirror& mirror, std::mt19937& rng,
+                   std::vector<float>& ranges) const;
   double angleMin() const { return -0.5 * cfg_.fov; }
   double angleIncrement() const { return cfg_.fov / (cfg_.beams - 1); }
   const LaserConfig& config() const { return cfg_; }

@@ -40,6 +40,8 @@ struct SimulationConfig {
   Eigen::Isometry3d base_to_laser = defaultLaserMount();
   Eigen::Isometry3d base_to_camera = defaultCameraMount();
   LaserConfig laser;
+  bool laser_mirror = false;  // the height mirror deflects mirror's beams to the floor
+  LaserMirror mirror;
   CameraConfig camera_cfg;
   ImuConfig imu;
   BaroConfig baro;
@@ -140,7 +142,7 @@ class Simulation {
   std::deque<std::pair<int64_t, model::StickInput>> commands_;  // (acts at [ns], input)
   model::StickInput applied_;
   std::deque<Eigen::Isometry3d> history_;  // body poses, newest last, one per step
-  std::mt19937 laser_rng_, draft_rng_, calib_rng_;
+  std::mt19937 laser_rng_, draft_rng_, calib_rng_, mirror_rng_;
   GaussMarkov draft_x_, draft_y_;
   Eigen::Isometry3d onboard_laser_, onboard_camera_;
   CameraIntrinsics onboard_K_;
