@@ -13,6 +13,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <algorithm>
 #include <memory>
 #include <mutex>
 
@@ -35,6 +36,9 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
     pnh.param("max_tilt_deg", params_.max_tilt_deg, params_.max_tilt_deg);
     pnh.param("imu_max_age_s", imu_max_age_s_, imu_max_age_s_);
     pnh.param<std::string>("base_frame", base_frame_, "base_link");
+    double warn_period_s = 5.0;
+    pnh.param("warn_period_s", warn_period_s, warn_period_s);
+    throttle_ = std::make_unique<LogThrottle>(std::max(0.0, warn_period_s));
     const std::string e = mirror_.check(1 << 20);
     if (!e.empty() || params_.min_beams < 1 || params_.min_beams > mirror_.beams || !(params_.max_spread_m > 0.0) ||
         !(params_.max_tilt_deg > 0.0 && params_.max_tilt_deg < 90.0) || !(imu_max_age_s_ > 0.0)) {
@@ -58,7 +62,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
     const auto& q = m->orientation;
     const Eigen::Quaterniond qe(q.w, q.x, q.y, q.z);
     if (!qe.coeffs().allFinite() || qe.norm() < 0.5) {
-      if (throttle_.allow("imu")) NODELET_WARN("mirror_height: imu/data with a non-finite or zero orientation ignored");
+      if (throttle_->allow("imu")) NODELET_WARN("mirror_height: imu/data with a non-finite or zero orientation ignored");
       return;
     }
     std::lock_guard<std::mutex> l(mutex_);
@@ -74,7 +78,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
 
     const std::string e = mirror_.check(static_cast<int>(m->ranges.size()));
     if (!e.empty()) {
-      if (throttle_.allow("geometry")) NODELET_ERROR("mirror_height: scan of %zu beams: %s; no height", m->ranges.size(), e.c_str());
+      if (throttle_->allow("geometry")) NODELET_ERROR("mirror_height: scan of %zu beams: %s; no height", m->ranges.size(), e.c_str());
       return;
     }
     if (!have_mount_) {
@@ -82,7 +86,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
         T_base_laser_ = tf2::transformToEigen(tf_buffer_->lookupTransform(base_frame_, m->header.frame_id, ros::Time(0)));
         have_mount_ = true;
       } catch (const tf2::TransformException& ex) {
-        if (throttle_.allow("tf"))
+        if (throttle_->allow("tf"))
           NODELET_WARN("mirror_height: no transform %s <- %s yet (%s); no height", base_frame_.c_str(),
                        m->header.frame_id.c_str(), ex.what());
         return;
@@ -92,7 +96,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
     {
       std::lock_guard<std::mutex> l(mutex_);
       if (!have_imu_ || std::abs(m->header.stamp.toSec() - imu_t_) > imu_max_age_s_) {
-        if (throttle_.allow("imu_age"))
+        if (throttle_->allow("imu_age"))
           NODELET_WARN("mirror_height: no imu/data within %.2f s of the scan at %.3f; no height", imu_max_age_s_,
                        m->header.stamp.toSec());
         return;
@@ -103,7 +107,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
                                                                 m->angle_increment, mirror_, params_, R, T_base_laser_);
     if (h.status != laser_odom::MirrorStatus::kOk) {
       std::size_t held = 0;
-      if (throttle_.allow(toString(h.status), &held))
+      if (throttle_->allow(toString(h.status), &held))
         NODELET_WARN("mirror_height: %s (%d of %d returned, spread %.3f m); no height (%zu more since the last warning)",
                      toString(h.status), h.used, mirror_.beams, h.spread_m, held);
       return;
@@ -132,7 +136,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
   double imu_t_ = 0.0;
   bool have_imu_ = false, have_mount_ = false;
   Eigen::Isometry3d T_base_laser_ = Eigen::Isometry3d::Identity();
-  LogThrottle throttle_{5.0};
+  std::unique_ptr<LogThrottle> throttle_;  // ~warn_period_s per kind of warning (0: every one)
 };
 
 }  // namespace uav_indoor_nav

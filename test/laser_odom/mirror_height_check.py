@@ -38,7 +38,7 @@ class MirrorHeightNodelet(unittest.TestCase):
         self.ranges, self.planar, self.log = [], [], []
         self.lock = threading.Lock()
         self.stamp = rospy.Time(1000.0)
-        rospy.Subscriber("/rosout_agg", Log, lambda m: self._add(self.log, m.msg))
+        rospy.Subscriber("/rosout", Log, lambda m: self._add(self.log, m.msg))  # from every node directly
         rospy.Subscriber("range/down", Range, lambda m: self._add(self.ranges, m))
         rospy.Subscriber("scan_planar", LaserScan, lambda m: self._add(self.planar, m))
         self.scan_pub = rospy.Publisher("scan", LaserScan, queue_size=10)
@@ -123,9 +123,21 @@ class MirrorHeightNodelet(unittest.TestCase):
                 r[FIRST + i] = float("nan") if i % 2 else float("inf")
         n_planar = len(self.planar)
         stamp = self.stamp
-        self.send_scan(1.2, 0.0, 0.0, edit=sill)
-        self.send_scan(1.2, 0.0, 0.0, edit=lost)
-        self.send_scan(1.2, 0.0, 0.0, n_beams=8)
+        # Each bad scan until its warning shows on /rosout (the nodelet warns for every one
+        # here, warn_period_s 0; the first may go before this node's subscription connects).
+        for reason, kw in (("mirror beams disagree", dict(edit=sill)),
+                           ("too few mirror beams returned (2 of 12", dict(edit=lost)),
+                           ("scan of 8 beams: mirror beams 0..11 outside the scan", dict(n_beams=8))):
+            deadline = rospy.Time.now() + rospy.Duration(20)
+            seen = False
+            while not seen and rospy.Time.now() < deadline:
+                self.send_scan(1.2, 0.0, 0.0, **kw)
+                t_end = rospy.Time.now() + rospy.Duration(0.5)
+                while not seen and rospy.Time.now() < t_end:
+                    rospy.sleep(0.02)
+                    with self.lock:
+                        seen = any(reason in x for x in self.log)
+            self.assertTrue(seen, "no warning '%s'" % reason)
         self.assertTrue(self.wait_for(self.planar, n_planar + 3))
         # A good scan after them: its range/down comes on the same connection after any the
         # three might have given.
@@ -133,12 +145,6 @@ class MirrorHeightNodelet(unittest.TestCase):
         with self.lock:
             self.assertEqual(len([m for m in self.ranges if m.header.stamp == stamp]), 1,
                              "a refused scan gave a range/down")
-        for reason in ("mirror beams disagree", "too few mirror beams returned (2 of 12",
-                       "scan of 8 beams: mirror beams 0..11 outside the scan"):
-            deadline = rospy.Time.now() + rospy.Duration(5)
-            while rospy.Time.now() < deadline and not any(reason in x for x in list(self.log)):
-                rospy.sleep(0.05)
-            self.assertTrue(any(reason in x for x in list(self.log)), "no warning '%s'" % reason)
 
 
 if __name__ == "__main__":
