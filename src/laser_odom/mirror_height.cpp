@@ -28,19 +28,19 @@ MirrorHeight mirrorHeight(const float* ranges, std::size_t count, double angle_m
   // Floor point in base_link: T_base_laser (mirror point + s ray), s = range - mirror distance;
   // its level-frame z is minus the height.
   const Eigen::Isometry3d T = Eigen::Isometry3d(R_level_body) * T_base_laser;
-  double h[256];
-  const int n_max = 256;
-  int n = 0;
-  for (int i = mirror.first_beam; i < mirror.first_beam + mirror.beams && i < static_cast<int>(count); ++i) {
+  std::vector<double> h;
+  h.reserve(static_cast<std::size_t>(std::max(0, mirror.beams)));
+  for (int i = std::max(0, mirror.first_beam); i < mirror.first_beam + mirror.beams && i < static_cast<int>(count); ++i) {
     const double r = ranges[i];
-    if (!std::isfinite(r) || r <= mirror.mirror_distance_m || n >= n_max) continue;
+    if (!std::isfinite(r) || r <= mirror.mirror_distance_m) continue;
     const double b = angle_min + i * angle_increment;
     const Eigen::Vector3d f = T * (mirror.mirrorPoint(b) + (r - mirror.mirror_distance_m) * mirror.ray(b));
-    h[n++] = -f.z();
+    h.push_back(-f.z());
   }
+  const int n = static_cast<int>(h.size());
   out.used = n;
   if (n < std::max(1, p.min_beams)) return out;
-  std::sort(h, h + n);
+  std::sort(h.begin(), h.end());
   // With 6 or more, the extremes are left out (one beam's 6-sigma noise is no step).
   const int trim = n >= 6 ? 1 : 0;
   out.spread_m = h[n - 1 - trim] - h[trim];

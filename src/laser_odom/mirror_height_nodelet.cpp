@@ -27,10 +27,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    pnh.param("mirror_first_beam", mirror_.first_beam, mirror_.first_beam);
-    pnh.param("mirror_beams", mirror_.beams, mirror_.beams);
-    pnh.param("mirror_deflection_deg", mirror_.deflection_deg, mirror_.deflection_deg);
-    pnh.param("mirror_distance_m", mirror_.mirror_distance_m, mirror_.mirror_distance_m);
+    mirror_.readParams(pnh);
     pnh.param("min_beams", params_.min_beams, params_.min_beams);
     pnh.param("max_spread_m", params_.max_spread_m, params_.max_spread_m);
     pnh.param("max_tilt_deg", params_.max_tilt_deg, params_.max_tilt_deg);

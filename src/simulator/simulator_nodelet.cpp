@@ -139,10 +139,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
       throw std::runtime_error("bad laser_height");
     }
     cfg.laser_mirror = laser_height == "mirror";
-    pnh.param("mirror_first_beam", cfg.mirror.first_beam, cfg.mirror.first_beam);
-    pnh.param("mirror_beams", cfg.mirror.beams, cfg.mirror.beams);
-    pnh.param("mirror_deflection_deg", cfg.mirror.deflection_deg, cfg.mirror.deflection_deg);
-    pnh.param("mirror_distance_m", cfg.mirror.mirror_distance_m, cfg.mirror.mirror_distance_m);
+    cfg.mirror.readParams(pnh);
     pnh.param("push_at", cfg.push_at, cfg.push_at);
     pnh.param("push_speed", cfg.push_speed, cfg.push_speed);
     pnh.param("push_direction", cfg.push_direction, cfg.push_direction);

@@ -9,22 +9,12 @@
 
 #include "uav_indoor_nav/laser_odom/mirror_height.h"
 #include "uav_indoor_nav/simulator/sensors.h"
+#include "../simulator/walled_room.h"
 
 using namespace uav_indoor_nav;
 using namespace uav_indoor_nav::simulator;
 
 namespace {
-
-World room(double w, double h) {
-  const auto free = static_cast<unsigned char>(Cell::Free), occ = static_cast<unsigned char>(Cell::Occupied);
-  const int cols = static_cast<int>(std::lround(w / 0.05)), rows = static_cast<int>(std::lround(h / 0.05));
-  cv::Mat c(rows, cols, CV_8U, cv::Scalar(free));
-  c.colRange(0, 4).setTo(occ);
-  c.colRange(cols - 4, cols).setTo(occ);
-  c.rowRange(0, 4).setTo(occ);
-  c.rowRange(rows - 4, rows).setTo(occ);
-  return World(c, 0.05, 0.0, 0.0);
-}
 
 // base_link at (x, y, z) in the map, roll/pitch/yaw (FLU in ENU); the laser 0.1 m above it.
 struct Pose {
@@ -59,7 +49,7 @@ TEST(MirrorHeight, GeometryChecked) {
 }
 
 TEST(MirrorHeight, SimulatedBeamsGiveTheTrueHeightLevelAndTilted) {
-  const World w = room(10, 8);
+  const World w = walledRoom(10, 8);
   LaserSimulator laser(w, quietLaser());
   const LaserMirror mirror;
   std::mt19937 rng(3);
@@ -87,7 +77,7 @@ TEST(MirrorHeight, SimulatedBeamsGiveTheTrueHeightLevelAndTilted) {
 }
 
 TEST(MirrorHeight, NoiseIsTheLasersAndAveragesDown) {
-  const World w = room(10, 8);
+  const World w = walledRoom(10, 8);
   LaserSimulator laser(w, LaserConfig{});  // range_sigma 0.01
   LaserMirror mirror;
   mirror.deflection_deg = 80.0;  // slanted: the floor point is off to the side of the vehicle
@@ -115,7 +105,7 @@ TEST(MirrorHeight, NoiseIsTheLasersAndAveragesDown) {
 }
 
 TEST(MirrorHeight, StepUnderPartOfTheBeamsLostReturnsAndTiltGiveNone) {
-  const World w = room(10, 8);
+  const World w = walledRoom(10, 8);
   LaserSimulator laser(w, quietLaser());
   const LaserMirror mirror;
   std::mt19937 rng(1);
@@ -160,7 +150,7 @@ TEST(MirrorHeight, StepUnderPartOfTheBeamsLostReturnsAndTiltGiveNone) {
 }
 
 TEST(MirrorHeight, SimulatorMisses) {
-  const World w = room(10, 8);
+  const World w = walledRoom(10, 8);
   LaserSimulator laser(w, quietLaser());
   LaserMirror mirror;
   std::mt19937 rng(1);

@@ -16,23 +16,17 @@
 #include "uav_indoor_nav/common/frames.h"
 #include "uav_indoor_nav/simulator/realism.h"
 #include "uav_indoor_nav/simulator/simulation.h"
+#include "walled_room.h"
 
 using namespace uav_indoor_nav;
 using namespace uav_indoor_nav::simulator;
 
 namespace {
 const std::string kRoot = UAV_SOURCE_DIR;
-constexpr unsigned char kFree = static_cast<unsigned char>(Cell::Free);
-constexpr unsigned char kOcc = static_cast<unsigned char>(Cell::Occupied);
 
+// The walled room with a blurred-noise floor texture (for the camera parts).
 World room(double w, double h) {
-  const int cols = static_cast<int>(std::lround(w / 0.05)), rows = static_cast<int>(std::lround(h / 0.05));
-  cv::Mat c(rows, cols, CV_8U, cv::Scalar(kFree));
-  c.colRange(0, 4).setTo(kOcc);
-  c.colRange(cols - 4, cols).setTo(kOcc);
-  c.rowRange(0, 4).setTo(kOcc);
-  c.rowRange(rows - 4, rows).setTo(kOcc);
-  World wd(c, 0.05, 0.0, 0.0);
+  World wd = walledRoom(w, h);
   cv::Mat t(512, 512, CV_8UC1);
   cv::RNG rng(5);
   rng.fill(t, cv::RNG::UNIFORM, 0, 256);

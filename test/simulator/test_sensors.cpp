@@ -11,25 +11,12 @@
 
 #include "uav_indoor_nav/common/frames.h"
 #include "uav_indoor_nav/simulator/sensors.h"
+#include "walled_room.h"
 
 using namespace uav_indoor_nav;
 using namespace uav_indoor_nav::simulator;
 
 namespace {
-
-constexpr unsigned char kFree = static_cast<unsigned char>(Cell::Free);
-constexpr unsigned char kOcc = static_cast<unsigned char>(Cell::Occupied);
-
-// A w x h metre room at 0.05 m, walls 0.2 m thick inside the border, origin (0, 0).
-World room(double w, double h) {
-  const int cols = static_cast<int>(std::lround(w / 0.05)), rows = static_cast<int>(std::lround(h / 0.05));
-  cv::Mat c(rows, cols, CV_8U, cv::Scalar(kFree));
-  c.colRange(0, 4).setTo(kOcc);
-  c.colRange(cols - 4, cols).setTo(kOcc);
-  c.rowRange(0, 4).setTo(kOcc);
-  c.rowRange(rows - 4, rows).setTo(kOcc);
-  return World(c, 0.05, 0.0, 0.0);
-}
 
 cv::Mat blobTexture(int n, unsigned seed) {
   cv::Mat t(n, n, CV_8UC1);
@@ -67,7 +54,7 @@ cv::Point2d shiftBetween(const cv::Mat& a, const cv::Mat& b) {
 
 // ---------------------------------------------------------------- laser
 TEST(Laser, BeamCountAndAngles) {
-  const World w = room(10, 8);
+  const World w = walledRoom(10, 8);
   LaserSimulator laser(w, LaserConfig{});
   std::vector<float> r;
   laser.scan({5.0, 4.0, 0.0}, r);
@@ -78,7 +65,7 @@ TEST(Laser, BeamCountAndAngles) {
 
 TEST(Laser, CentralAndSideBeamsHitWallsAtKnownDistance) {
   // Inner wall faces at x = 0.2, x = 9.8, y = 0.2, y = 7.8. Laser at (6.3, 3.1), heading +x.
-  const World w = room(10, 8);
+  const World w = walledRoom(10, 8);
   LaserConfig cfg;
   cfg.noise = false;
   LaserSimulator exact(w, cfg);
@@ -113,7 +100,7 @@ TEST(Laser, CentralAndSideBeamsHitWallsAtKnownDistance) {
 }
 
 TEST(Laser, OutOfRangeIsInfinity) {
-  const World w = room(40, 6);  // 40 m long: +x from x = 2 sees the wall at 37.8 m > 30 m
+  const World w = walledRoom(40, 6);  // 40 m long: +x from x = 2 sees the wall at 37.8 m > 30 m
   LaserSimulator laser(w, LaserConfig{});
   std::vector<float> r;
   laser.scan({2.0, 3.0, 0.0}, r);
@@ -122,7 +109,7 @@ TEST(Laser, OutOfRangeIsInfinity) {
 }
 
 TEST(Laser, DeterministicForASeed) {
-  const World w = room(10, 8);
+  const World w = walledRoom(10, 8);
   LaserSimulator a(w, LaserConfig{}), b(w, LaserConfig{});
   std::vector<float> ra, rb;
   a.scan({5.0, 4.0, 0.1}, ra);
@@ -134,7 +121,7 @@ TEST(Laser, DeterministicForASeed) {
 class Camera : public ::testing::Test {
  protected:
   static World texturedRoom() {
-    World w = room(20, 20);
+    World w = walledRoom(20, 20);
     w.floor_texture = blobTexture(512, 5);
     w.floor_texture_size = 2.0;
     return w;

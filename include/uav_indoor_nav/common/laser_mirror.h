@@ -28,6 +28,16 @@ struct LaserMirror {
       return "mirror distance " + std::to_string(mirror_distance_m) + " m outside [0, 0.5]";
     return "";
   }
+  /// The keys of config/laser_mirror.yaml, one reader for the simulator and the onboard
+  /// nodelet: nh is a ros::NodeHandle (any type with param(key, value, default)); the current
+  /// values are the defaults.
+  template <class NodeHandle>
+  void readParams(NodeHandle& nh) {
+    nh.param("mirror_first_beam", first_beam, first_beam);
+    nh.param("mirror_beams", beams, beams);
+    nh.param("mirror_deflection_deg", deflection_deg, deflection_deg);
+    nh.param("mirror_distance_m", mirror_distance_m, mirror_distance_m);
+  }
   bool covers(int beam) const { return beam >= first_beam && beam < first_beam + beams; }
   /// Where the beam of bearing b (laser frame, z up) leaves the mirror ...
   Eigen::Vector3d mirrorPoint(double bearing) const {

@@ -31,7 +31,8 @@ struct MirrorHeight {
 };
 
 /// ranges: the whole scan (beam i at angle_min + i angle_increment, laser frame); R_level_body:
-/// the body's attitude without yaw (roll, pitch); T_base_laser: the laser in base_link. Beams
+/// the body's attitude (only its roll and pitch matter: the height is the vertical part);
+/// T_base_laser: the laser in base_link. Beams
 /// with NaN, +-inf or a range at or below the mirror distance are no return.
 MirrorHeight mirrorHeight(const float* ranges, std::size_t count, double angle_min, double angle_increment,
                           const LaserMirror& mirror, const MirrorHeightParams& p,
