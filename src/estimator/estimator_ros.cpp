@@ -1,4 +1,5 @@
 #include "uav_indoor_nav/estimator/estimator_ros.h"
+#include "uav_indoor_nav/common/checked_param.h"
 #include "uav_indoor_nav/estimator/laser_sample_msg.h"
 
 #include <nav_msgs/Odometry.h>
@@ -62,8 +63,7 @@ EstimatorRos::EstimatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
 
   updater_.setHardwareID("state_estimator");
   updater_.add("estimator", this, &EstimatorRos::diagnose);
-  double period = 1.0;
-  pnh_.param("diagnostic_period", period, 1.0);
+  const double period = checkedParam(pnh_, "estimator", "diagnostic_period", 1.0, 0.01, 3600.0);  // [s]
   // Wall timer: diagnostics keep coming when sim time stops; not in the data path.
   diag_timer_ = nh_.createWallTimer(ros::WallDuration(period), [this](const ros::WallTimerEvent&) {
     updater_.force_update();
@@ -123,7 +123,10 @@ bool EstimatorRos::recalibrate(std_srvs::Trigger::Request&, std_srvs::Trigger::R
 }
 
 void EstimatorRos::warnRejected(const char* topic, InputStatus s, double stamp) {
-  NODELET_WARN_THROTTLE(2.0, "%s rejected (%s) at stamp %.3f", topic, statusText(s), stamp);
+  std::size_t held = 0;
+  if (warn_.allow(std::string(topic) + ":" + statusText(s), &held))
+    NODELET_WARN("%s rejected (%s) at stamp %.3f (%zu more like it since the last warning)", topic, statusText(s),
+                 stamp, held);
 }
 
 void EstimatorRos::imuCallback(const sensor_msgs::ImuConstPtr& msg) {
@@ -133,14 +136,14 @@ void EstimatorRos::imuCallback(const sensor_msgs::ImuConstPtr& msg) {
   s.q_ned_frd = frames::enuFluToNedFrd(toEigen(msg->orientation));
   s.specific_force_frd = frames::fluToFrd(toEigen(msg->linear_acceleration));
   s.angular_velocity_frd = frames::fluToFrd(toEigen(msg->angular_velocity));
-  const Eigen::Quaterniond q_raw = toEigen(msg->orientation);
-  if (!q_raw.coeffs().allFinite() || q_raw.norm() < 0.5) s.q_ned_frd.coeffs().setConstant(std::numeric_limits<double>::quiet_NaN());
+  // A zero quaternion would convert to the identity: mark it unusable before the conversion hides it.
+  if (!frames::usableQuaternion(toEigen(msg->orientation))) s.q_ned_frd.coeffs().setConstant(std::nan(""));
   const StateEstimator::ImuResult r = estimator_.addImu(s);
-  if (r.reset)
-    NODELET_WARN_THROTTLE(2.0, "IMU stamp jumped to %.3f s (bag loop or dropout): filter reset", s.t);
-  if (r.gap > 0.0)
-    NODELET_WARN_THROTTLE(2.0, "imu/data: %.3f s without samples before %.3f (lost: driver, queue overflow or a "
-                          "bag played faster than this machine can follow)", r.gap, s.t);
+  if (r.reset && warn_.allow("imu/data reset"))
+    NODELET_WARN("IMU stamp jumped to %.3f s (bag loop or dropout): filter reset", s.t);
+  if (r.gap > 0.0 && warn_.allow("imu/data gap"))
+    NODELET_WARN("imu/data: %.3f s without samples before %.3f (lost: driver, queue overflow or a "
+                 "bag played faster than this machine can follow)", r.gap, s.t);
   if (r.status != InputStatus::kAccepted) {
     warnRejected("imu/data", r.status, s.t);
     return;
@@ -162,9 +165,13 @@ void EstimatorRos::flowCallback(const geometry_msgs::TwistWithCovarianceStampedC
   const Eigen::Vector3d v_frd = frames::fluToFrd(Eigen::Vector3d(lin.x, lin.y, lin.z));
   f.velocity_frd = v_frd.head<2>();
   const auto& c = msg->twist.covariance;  // row-major 6x6, (x y z rx ry rz), FLU
-  if (c[0] > 0.0 || c[7] > 0.0 || !std::isfinite(c[0]) || !std::isfinite(c[7]) || !std::isfinite(c[1])) {
-    // FLU -> FRD flips y: the xy covariance changes sign.
+  const bool finite = std::isfinite(c[0]) && std::isfinite(c[7]) && std::isfinite(c[1]) && std::isfinite(c[6]);
+  if (!finite || (c[0] > 0.0 && c[7] > 0.0)) {
+    // FLU -> FRD flips y: the xy covariance changes sign (non-finite: the estimator refuses it).
     f.covariance << c[0], -c[1], -c[6], c[7];
+  } else if (c[0] > 0.0 || c[7] > 0.0) {  // one axis given, the other 0 or -1: flow_sigma for both
+    if (warn_.allow("flow/twist partial covariance"))
+      NODELET_WARN("flow/twist: covariance given for one axis only (xx %g, yy %g): flow_sigma used", c[0], c[7]);
   }  // else (zeros or -1 "unknown"): none given, flow_sigma is used
   const InputStatus st = estimator_.addFlow(f);
   if (st != InputStatus::kAccepted) warnRejected("flow/twist", st, f.t);

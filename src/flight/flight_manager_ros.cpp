@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "uav_indoor_nav/FlightState.h"
+#include "uav_indoor_nav/common/reference_msg.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
 #include "uav_indoor_nav/controller/controller_ros.h"
 
@@ -159,7 +160,7 @@ void FlightManagerRos::onState(const nav_msgs::Odometry::ConstPtr& m) {
   const double now = m->header.stamp.toSec();
   state_frame_ = m->header.frame_id;
   const bool finite = s.position.allFinite() && s.velocity.allFinite() && std::isfinite(s.yaw);
-  if (!finite) NODELET_WARN_THROTTLE(1.0, "flight: non-finite state (stamp %.3f) ignored", now);
+  if (!finite && warn_.allow("state non-finite")) NODELET_WARN("flight: non-finite state (stamp %.3f) ignored", now);
   if (start_airborne_ && machine_.mode() == FlightMode::kDisarmed && finite && !started_) {
     const Decision d = machine_.startAirborne(now, s);
     NODELET_INFO("flight: %s", d.reason.c_str());
@@ -188,7 +189,7 @@ void FlightManagerRos::onFlowTwist(const geometry_msgs::TwistWithCovarianceStamp
   const auto& lin = m->twist.twist.linear;
   const auto& c = m->twist.covariance;
   if (!(std::isfinite(lin.x) && std::isfinite(lin.y) && std::isfinite(c[0]) && std::isfinite(c[7]))) {
-    NODELET_WARN_THROTTLE(1.0, "flight: non-finite flow/twist (stamp %.3f) not tested", t);
+    if (warn_.allow("flow non-finite")) NODELET_WARN("flight: non-finite flow/twist (stamp %.3f) not tested", t);
     return;
   }
   std::lock_guard<std::mutex> l(mutex_);
@@ -244,22 +245,12 @@ void FlightManagerRos::onPlannerReference(const Reference::ConstPtr& m) {
       planner_ = r;
       have_planner_ = true;
     } else {
-      NODELET_WARN_THROTTLE(1.0, "flight: non-finite planner reference (stamp %.3f) ignored; keeping the last one", now);
+      if (warn_.allow("reference non-finite")) NODELET_WARN("flight: non-finite planner reference (stamp %.3f) ignored; keeping the last one", now);
     }
     const controller::ReferenceState x = machine_.reference(now, have_planner_ ? &planner_ : nullptr);
     out->header.stamp = m->header.stamp;  // lockstep: one reference per planner reference
     out->header.frame_id = machine_.mode() == FlightMode::kMission ? m->header.frame_id : state_frame_;
-    out->position.x = x.position.x();
-    out->position.y = x.position.y();
-    out->position.z = x.position.z();
-    out->velocity.x = x.velocity.x();
-    out->velocity.y = x.velocity.y();
-    out->velocity.z = x.velocity.z();
-    out->acceleration.x = x.acceleration.x();
-    out->acceleration.y = x.acceleration.y();
-    out->acceleration.z = x.acceleration.z();
-    out->yaw = x.yaw;
-    out->yaw_rate = x.yaw_rate;
+    fillReferenceMsg(x, *out);
   }
   ZeroCopyLedger::instance().notePublished(reference_pub_.getTopic(), out);
   reference_pub_.publish(out);  // never touched after this
@@ -298,15 +289,17 @@ void FlightManagerRos::onManual(const ControlInput::ConstPtr& m) {
   const model::StickInput u{m->lat, m->lon, m->col, m->ped};
   std::lock_guard<std::mutex> l(mutex_);
   if (!u.valid()) {
-    NODELET_WARN_THROTTLE(1.0, "flight: manual/input (lat %g, lon %g, col %g, ped %g) refused: each must be finite "
-                          "and in [-1, 1]", m->lat, m->lon, m->col, m->ped);
+    if (warn_.allow("manual out of range"))
+      NODELET_WARN("flight: manual/input (lat %g, lon %g, col %g, ped %g) refused: each must be finite "
+                   "and in [-1, 1]", m->lat, m->lon, m->col, m->ped);
     return;
   }
   const double now = ros::Time::now().toSec();
   const double t = m->header.stamp.toSec();
   if (now - t > manual_timeout_s_ || t > now + 0.05) {
-    NODELET_WARN_THROTTLE(1.0, "flight: manual/input refused: stale stamp %.3f s (now %.3f s, timeout %.2f s)", t, now,
-                          manual_timeout_s_);
+    if (warn_.allow("manual stale"))
+      NODELET_WARN("flight: manual/input refused: stale stamp %.3f s (now %.3f s, timeout %.2f s)", t, now,
+                   manual_timeout_s_);
     return;
   }
   const bool was = manualActive(now);
@@ -390,12 +383,12 @@ void FlightManagerRos::autoSequence(double now) {
   if (auto_takeoff_at_s_ >= 0.0 && !auto_takeoff_done_ && now >= auto_takeoff_at_s_) {
     if (machine_.mode() == FlightMode::kDisarmed) {
       const Decision d = machine_.request(Command::kArm, now, now);
-      if (!d.accepted) NODELET_WARN_THROTTLE(2.0, "flight: auto arm: %s", d.reason.c_str());
+      if (!d.accepted && warn_.allow("auto arm " + LogThrottle::kind(d.reason), 2.0)) NODELET_WARN("flight: auto arm: %s", d.reason.c_str());
     }
     if (machine_.mode() == FlightMode::kArmed) {
       const Decision d = machine_.request(Command::kTakeoff, now, now);
       if (d.accepted) auto_takeoff_done_ = true;
-      else NODELET_WARN_THROTTLE(2.0, "flight: auto take-off: %s", d.reason.c_str());
+      else if (warn_.allow("auto take-off " + LogThrottle::kind(d.reason), 2.0)) NODELET_WARN("flight: auto take-off: %s", d.reason.c_str());
     }
   }
   if (auto_mission_ && !auto_mission_done_ && machine_.mode() == FlightMode::kHovering &&

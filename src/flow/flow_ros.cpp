@@ -1,5 +1,6 @@
 #include "uav_indoor_nav/flow/flow_ros.h"
 
+#include "uav_indoor_nav/common/checked_param.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
 
 #include <cv_bridge/cv_bridge.h>
@@ -7,7 +8,6 @@
 #include <tf2_eigen/tf2_eigen.h>
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,39 +19,25 @@ namespace flow {
 
 namespace enc = sensor_msgs::image_encodings;
 
-namespace {
-// Reads a double parameter and range-checks it: one clear line naming a bad one, then the
-// default is used.
-double param(ros::NodeHandle& pnh, const std::string& name, double def, double lo, double hi) {
-  double v = def;
-  pnh.param(name, v, def);
-  if (!(v >= lo && v <= hi)) {
-    ROS_ERROR("flow: parameter ~%s = %g outside [%g, %g]: using %g", name.c_str(), v, lo, hi, def);
-    v = def;
-  }
-  return v;
-}
-}  // namespace
-
 FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), updater_(nh, pnh), tf_listener_(tf_buffer_) {
   pnh_.param<std::string>("base_frame", base_frame_, "base_link");
   pnh_.param<std::string>("camera_frame", camera_frame_, "camera_optical");
-  mount_wait_s_ = param(pnh_, "mount_wait_s", 1.0, 0.0, 60.0);
-  baro_initial_height_ = param(pnh_, "baro_initial_height_m", 1.5, -100.0, 100.0);
-  baro_tau_s_ = param(pnh_, "baro_tau_s", 0.5, 1e-3, 60.0);
-  const int baro_samples = static_cast<int>(param(pnh_, "baro_init_samples", 25, 1, 10000));
+  mount_wait_s_ = checkedParam(pnh_, "flow", "mount_wait_s", 1.0, 0.0, 60.0);
+  baro_initial_height_ = checkedParam(pnh_, "flow", "baro_initial_height_m", 1.5, -100.0, 100.0);
+  baro_tau_s_ = checkedParam(pnh_, "flow", "baro_tau_s", 0.5, 1e-3, 60.0);
+  const int baro_samples = static_cast<int>(checkedParam(pnh_, "flow", "baro_init_samples", 25, 1, 10000));
   baro_reference_ = estimator::BaroReference(static_cast<std::size_t>(baro_samples));
-  const double imu_max_gap = param(pnh_, "imu_max_gap_s", 0.05, 1e-3, 1.0);
-  const double imu_max_extrapolation = param(pnh_, "imu_max_extrapolation_s", 0.02, 0.0, 0.5);
-  const double height_max_hold = param(pnh_, "height_max_hold_s", 0.2, 1e-3, 10.0);
+  const double imu_max_gap = checkedParam(pnh_, "flow", "imu_max_gap_s", 0.05, 1e-3, 1.0);
+  const double imu_max_extrapolation = checkedParam(pnh_, "flow", "imu_max_extrapolation_s", 0.02, 0.0, 0.5);
+  const double height_max_hold = checkedParam(pnh_, "flow", "height_max_hold_s", 0.2, 1e-3, 10.0);
   FrameQueueConfig qc;
-  qc.max_wait_s = param(pnh_, "imu_wait_s", 0.1, 0.0, 2.0);
-  qc.max_wait_wall_s = param(pnh_, "imu_wait_wall_s", 0.5, 0.0, 10.0);
+  qc.max_wait_s = checkedParam(pnh_, "flow", "imu_wait_s", 0.1, 0.0, 2.0);
+  qc.max_wait_wall_s = checkedParam(pnh_, "flow", "imu_wait_wall_s", 0.5, 0.0, 10.0);
   qc.max_extrapolation_s = imu_max_extrapolation;
-  qc.max_frames = static_cast<std::size_t>(param(pnh_, "max_queued_frames", 10, 1, 100));
+  qc.max_frames = static_cast<std::size_t>(checkedParam(pnh_, "flow", "max_queued_frames", 10, 1, 100));
   queue_.setConfig(qc);
-  time_offset_s_ = param(pnh_, "time_offset_s", 0.0, -0.5, 0.5);
+  time_offset_s_ = checkedParam(pnh_, "flow", "time_offset_s", 0.0, -0.5, 0.5);
   attitude_ = AttitudeBuffer(imu_max_gap, imu_max_extrapolation);
   odom_height_ = ScalarBuffer(0.2, height_max_hold);
   baro_height_ = ScalarBuffer(0.2, height_max_hold);
@@ -71,7 +57,7 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     std::lock_guard<std::mutex> lock(mutex_);
     releaseFrames();
   });
-  const double diag_period = param(pnh_, "diagnostic_period", 1.0, 0.01, 3600.0);
+  const double diag_period = checkedParam(pnh_, "flow", "diagnostic_period", 1.0, 0.01, 3600.0);
   diag_timer_ = nh_.createWallTimer(ros::WallDuration(diag_period),
                                     [this](const ros::WallTimerEvent&) { updater_.force_update(); });
 
@@ -85,24 +71,6 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
            "them; attitude extrapolated at most %.0f ms; camera-IMU time offset %.1f ms",
            1e3 * qc.max_wait_s, 1e3 * qc.max_wait_wall_s, 1e3 * imu_max_extrapolation,
            1e3 * time_offset_s_);
-}
-
-// Warnings throttled per topic and reason, on wall time (sim time may stand still, and ROS-time
-// throttles are silent until the first /clock).
-bool FlowRos::warnDue(const std::string& key, double period_s) {
-  const double now = wallNow();
-  auto it = last_warn_.find(key);
-  if (it != last_warn_.end() && now - it->second < period_s) return false;
-  last_warn_[key] = now;
-  return true;
-}
-
-// A frame's reason without its numbers: one throttle per kind of failure.
-std::string FlowRos::reasonKey(const std::string& why) {
-  std::string k;
-  for (char c : why.substr(0, 80))
-    if (!std::isdigit(static_cast<unsigned char>(c)) && c != '.' && c != '-') k += c;
-  return k;
 }
 
 double FlowRos::wallNow() const {
@@ -173,7 +141,7 @@ void FlowRos::cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
   k.height = static_cast<int>(msg->height);
   if (!(k.fx > 0.0) || !(k.fy > 0.0) || !std::isfinite(k.fx) || !std::isfinite(k.fy) ||
       !std::isfinite(k.cx) || !std::isfinite(k.cy) || k.width <= 0 || k.height <= 0) {
-    if (warnDue("camera_info intrinsics", 5.0))
+    if (warn_.allow("camera_info intrinsics", 5.0))
       ROS_WARN("flow: camera_info with fx %.1f fy %.1f size %dx%d ignored", k.fx, k.fy,
                k.width, k.height);
     return;
@@ -187,7 +155,7 @@ void FlowRos::cameraInfoCb(const sensor_msgs::CameraInfoConstPtr& msg) {
   if (!finite || (k.distorted() && (!known_model || (k.D.size() != 4 && k.D.size() != 5 &&
                                                     k.D.size() != 8 && k.D.size() != 12 &&
                                                     k.D.size() != 14)))) {
-    if (warnDue("camera_info distortion", 5.0))
+    if (warn_.allow("camera_info distortion", 5.0))
       ROS_WARN("flow: camera_info distortion '%s' with %zu coefficients%s ignored",
                msg->distortion_model.c_str(), k.D.size(), finite ? "" : " (not finite)");
     return;
@@ -207,7 +175,7 @@ void FlowRos::imuCb(const sensor_msgs::ImuConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!attitude_.add(msg->header.stamp.toSec(), Eigen::Quaterniond(o.w, o.x, o.y, o.z),
                      Eigen::Vector3d(w.x, w.y, w.z)))
-    if (warnDue("imu/data stamp", 5.0))
+    if (warn_.allow("imu/data stamp", 5.0))
       ROS_WARN("flow: imu/data sample at %.3f ignored (stamp not increasing or not finite)",
                msg->header.stamp.toSec());
   releaseFrames();
@@ -221,7 +189,7 @@ void FlowRos::odomCb(const nav_msgs::OdometryConstPtr& msg) {
 void FlowRos::baroCb(const sensor_msgs::FluidPressureConstPtr& msg) {
   const double t = msg->header.stamp.toSec(), p = msg->fluid_pressure;
   if (!(p > 0.0) || !std::isfinite(p)) {
-    if (warnDue("baro/pressure value", 5.0))
+    if (warn_.allow("baro/pressure value", 5.0))
       ROS_WARN("flow: baro/pressure %.1f Pa at %.3f ignored (not a positive number)",
                p, t);
     return;
@@ -247,7 +215,7 @@ bool FlowRos::heightAt(double t, double* h, std::string* why) {
   const LookupStatus b = baro_height_.lookup(t, h);
   if (b == LookupStatus::kOk) {
     if (!odom_height_.empty())
-      if (warnDue("odom height", 5.0))
+      if (warn_.allow("odom height", 5.0))
         ROS_WARN("flow: odom height not available at %.3f: using barometer height", t);
     return true;
   }
@@ -271,7 +239,7 @@ void FlowRos::updateMounting() {
              camera_frame_.c_str(), m.t_bc.x(), m.t_bc.y(), m.t_bc.z());
   } catch (const tf2::TransformException& e) {
     if (latest_image_t_ - first_image_t_ < mount_wait_s_) return;  // static TF may be on its way
-    if (warnDue("tf mounting", 10.0))
+    if (warn_.allow("tf mounting", 10.0))
       ROS_WARN("flow: no TF %s -> %s (%s): using the default mounting, looking straight down at "
                "the body origin",
                base_frame_.c_str(), camera_frame_.c_str(), e.what());
@@ -311,7 +279,7 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
                     "stamp %.6f not after the last processed frame %.6f: refused (out of order)",
                     msg->header.stamp.toSec(), last - time_offset_s_);
     ++n_refused_order_;
-    if (warnDue("order", 2.0)) ROS_WARN("flow: %s", buf);
+    if (warn_.allow("order", 2.0)) ROS_WARN("flow: %s", buf);
     uav_indoor_nav::FlowStatusPtr status(new uav_indoor_nav::FlowStatus);
     status->header = msg->header;
     publishStatus(status, buf, wall0);
@@ -357,19 +325,19 @@ void FlowRos::processFrame(const FrameQueue<Queued>::Frame& f, Release why_relea
       cv::cvtColor(shared->image, gray,
                    msg->encoding == enc::BGR8 ? cv::COLOR_BGR2GRAY : cv::COLOR_RGB2GRAY);
     } else {
-      if (warnDue("encoding", 5.0))
+      if (warn_.allow("encoding", 5.0))
         ROS_WARN("flow: image encoding '%s' not supported (mono8, bgr8, rgb8)",
                  msg->encoding.c_str());
       finish("unsupported encoding " + msg->encoding);
       return;
     }
   } catch (const cv_bridge::Exception& e) {
-    if (warnDue("cv_bridge", 5.0)) ROS_WARN("flow: cv_bridge: %s", e.what());
+    if (warn_.allow("cv_bridge", 5.0)) ROS_WARN("flow: cv_bridge: %s", e.what());
     finish(std::string("cv_bridge: ") + e.what());
     return;
   }
   if (!have_info_) {
-    if (warnDue("no camera_info", 5.0)) ROS_WARN("flow: no camera/camera_info yet: no velocity");
+    if (warn_.allow("no camera_info", 5.0)) ROS_WARN("flow: no camera/camera_info yet: no velocity");
     finish("no camera_info");
     return;
   }
@@ -409,7 +377,7 @@ void FlowRos::processFrame(const FrameQueue<Queued>::Frame& f, Release why_relea
       why += std::string("; gyro: ") + lookupStatusName(g);
     if (!info.has_height) why += "; " + height_why;
     if (why.rfind("first frame", 0) != 0)
-      if (warnDue(reasonKey(why), 2.0))
+      if (warn_.allow(LogThrottle::kind(why), 2.0))
         ROS_WARN("flow: frame at %.3f gave no velocity: %s", t, why.c_str());
     finish(why);
     return;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "uav_indoor_nav/LaserOdomStatus.h"
+#include "uav_indoor_nav/common/frames.h"
 
 namespace uav_indoor_nav {
 namespace laser_odom {
@@ -46,8 +47,8 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
 void LaserOdomRos::imuCb(const sensor_msgs::ImuConstPtr& msg) {
   const auto& q = msg->orientation;
   const Eigen::Quaterniond qe(q.w, q.x, q.y, q.z);
-  if (!std::isfinite(msg->angular_velocity.z) || !qe.coeffs().allFinite() || qe.norm() < 0.5) {
-    ROS_WARN_THROTTLE(5.0, "laser_odom: imu/data sample with non-finite rate or orientation ignored");
+  if (!std::isfinite(msg->angular_velocity.z) || !frames::usableQuaternion(qe)) {
+    if (warn_.allow("imu non-finite")) ROS_WARN("laser_odom: imu/data sample with non-finite rate or orientation ignored");
     return;
   }
   // Roll/pitch of the FLU body in ENU (the laser is mounted level, yaw-aligned with base_link).
@@ -78,8 +79,8 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
       s.pitch = pitch_;
     }
   } else {
-    ROS_WARN_THROTTLE(5.0, "laser_odom: no imu/data within %.2f s of the scan: not levelled, not de-skewed",
-                      imu_max_age_s_);
+    if (warn_.allow("no imu"))
+      ROS_WARN("laser_odom: no imu/data within %.2f s of the scan: not levelled, not de-skewed", imu_max_age_s_);
   }
   const OdometryStep st = odometry_.addScan(s);
   const double latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -98,7 +99,8 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
   status->latency_ms = static_cast<float>(latency_ms);
   status->message = st.has_increment ? std::string() : st.message;
   if (!st.has_increment && st.status != MatchStatus::kOk)
-    ROS_WARN_THROTTLE(5.0, "laser_odom: scan at %.3f gave no motion: %s", s.stamp, st.message.c_str());
+    if (warn_.allow("no motion " + LogThrottle::kind(st.message)))
+      ROS_WARN("laser_odom: scan at %.3f gave no motion: %s", s.stamp, st.message.c_str());
 
   if (st.has_increment) {
     nav_msgs::OdometryPtr o(new nav_msgs::Odometry);

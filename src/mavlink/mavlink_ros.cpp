@@ -107,8 +107,9 @@ void MavlinkRos::readLoop() {
         link_open_ = true;
         NODELET_INFO("mavlink: %s open%s", endpoint_.toString().c_str(), reconnects_ ? " again" : "");
       } else {
-        NODELET_WARN_THROTTLE(5.0, "mavlink: cannot open %s (%s); retrying every %.1f s",
-                                    endpoint_.toString().c_str(), error.c_str(), reconnect_period_s_);
+        if (warn_.allow("open " + LogThrottle::kind(error), 5.0))
+          NODELET_WARN("mavlink: cannot open %s (%s); retrying every %.1f s",
+                       endpoint_.toString().c_str(), error.c_str(), reconnect_period_s_);
         std::unique_lock<std::mutex> lock(stop_mutex_);
         stop_cv_.wait_for(lock, std::chrono::duration<double>(reconnect_period_s_), [this] { return stop_.load(); });
         continue;
@@ -190,8 +191,9 @@ void MavlinkRos::onControl(const ControlInput::ConstPtr& msg) {
   }
   if (!ok) {
     ++control_rejected_;
-    NODELET_WARN_THROTTLE(2.0, "mavlink: %s: not sent (%lu rejected so far)", error.c_str(),
-                                static_cast<unsigned long>(control_rejected_.load()));
+    if (warn_.allow("not sent " + LogThrottle::kind(error), 2.0))
+      NODELET_WARN("mavlink: %s: not sent (%lu rejected so far)", error.c_str(),
+                   static_cast<unsigned long>(control_rejected_.load()));
     return;
   }
   send(frame);
@@ -281,11 +283,13 @@ void MavlinkRos::onLinkTimer(const ros::WallTimerEvent&) {
   bad = c.bad_crc + c.unknown + c.parse_errors;
   if (bad != warned_bad_) {
     warned_bad_ = bad;
-    NODELET_WARN_THROTTLE(5.0, "mavlink: %lu corrupt frames (bad CRC), %lu unknown message ids (last %u), %lu framing errors so far",
-                                static_cast<unsigned long>(c.bad_crc), static_cast<unsigned long>(c.unknown),
-                                c.last_unknown_id, static_cast<unsigned long>(c.parse_errors));
+    if (warn_.allow("bad frames", 5.0))
+      NODELET_WARN("mavlink: %lu corrupt frames (bad CRC), %lu unknown message ids (last %u), %lu framing errors so far",
+                   static_cast<unsigned long>(c.bad_crc), static_cast<unsigned long>(c.unknown),
+                   c.last_unknown_id, static_cast<unsigned long>(c.parse_errors));
   }
-  for (const auto& m : mismatches) NODELET_WARN_THROTTLE(10.0, "mavlink: %s", m.c_str());
+  for (const auto& m : mismatches)  // each mismatch its own throttle (one site, several messages)
+    if (warn_.allow("mismatch " + LogThrottle::kind(m), 10.0)) NODELET_WARN("mavlink: %s", m.c_str());
   updater_.update();
 }
 

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "uav_indoor_nav/ControlInput.h"
+#include "uav_indoor_nav/common/log_throttle.h"
 #include "uav_indoor_nav/mavlink/bridge_core.h"
 #include "uav_indoor_nav/mavlink/transport.h"
 
@@ -43,6 +44,7 @@ class MavlinkRos {
   std::unique_ptr<mavlink::BridgeCore> core_;
   std::unique_ptr<mavlink::Transport> transport_;
   std::mutex mutex_;  // guards core_
+  LogThrottle warn_{5.0};  // per reason, on wall time (thread-safe)
   std::thread reader_;
   std::atomic<bool> stop_{false};
   std::mutex stop_mutex_;

@@ -8,7 +8,8 @@
 //        search | wall_lost | leave_island: <reason> | stuck_recovery: <reason> | hover | bad_input)
 //   params (dynamic_reconfigure WallFollow.cfg): mode hover|wall_follow, side left|right, ...
 //        ~base_frame (base_link), ~hover_position [x, y] (default: where hover started)
-// Threading: callbacks may run on several manager threads; one mutex guards the planner.
+// Threading: the callbacks are serialised on the nodelet's own queue; the mutex guards the
+// planner against onInit's first reconfigure call and keeps it correct on a multi-threaded queue.
 #include <dynamic_reconfigure/server.h>
 #include <nav_msgs/Odometry.h>
 #include <nodelet/nodelet.h>
@@ -18,6 +19,9 @@
 #include <std_msgs/String.h>
 #include <tf2/utils.h>
 
+#include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/common/log_throttle.h"
+#include "uav_indoor_nav/common/reference_msg.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -148,8 +152,9 @@ class WallFollowNodelet : public nodelet::Nodelet {
       mount_frame_ = laser_frame;
       planner_.setMount(mount_);
     } catch (const tf2::TransformException& e) {
-      NODELET_WARN_THROTTLE(5.0, "no TF %s -> %s yet (%s); assuming the laser at the body origin",
-                            base_frame_.c_str(), laser_frame.c_str(), e.what());
+      if (warn_.allow("tf mount", 5.0))
+        NODELET_WARN("no TF %s -> %s yet (%s); assuming the laser at the body origin",
+                     base_frame_.c_str(), laser_frame.c_str(), e.what());
       planner_.setMount(planner::LaserMount{});
     }
   }
@@ -163,9 +168,10 @@ class WallFollowNodelet : public nodelet::Nodelet {
     planner::PlannerReference r;
     if (!odom_) {
       // Lockstep needs one reference per scan: hover at the state frame's origin, flight height.
-      NODELET_WARN_THROTTLE(2.0, "no state on %s yet: hover reference at %s (%.2f, %.2f, height) in 'odom'",
-                            odom_sub_.getTopic().c_str(), hover_param_ ? "~hover_position" : "the origin",
-                            hover_xy_.x(), hover_xy_.y());
+      if (warn_.allow("no state"))
+        NODELET_WARN("no state on %s yet: hover reference at %s (%.2f, %.2f, height) in 'odom'",
+                     odom_sub_.getTopic().c_str(), hover_param_ ? "~hover_position" : "the origin",
+                     hover_xy_.x(), hover_xy_.y());
       ref->header.frame_id = "odom";
       r = planner_.hover(t, hover_xy_, 0.0);
     } else {
@@ -173,7 +179,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
       planner::PlannerState st;
       const auto& pp = odom_->pose.pose;
       st.position = Eigen::Vector3d(pp.position.x, pp.position.y, pp.position.z);
-      st.yaw = tf2::getYaw(pp.orientation);
+      st.yaw = frames::quaternionToYaw({pp.orientation.w, pp.orientation.x, pp.orientation.y, pp.orientation.z});
       // Twist is in the child (body) frame: rotate to the world frame by yaw.
       const auto& tw = odom_->twist.twist.linear;
       const double c = std::cos(st.yaw), s = std::sin(st.yaw);
@@ -198,26 +204,16 @@ class WallFollowNodelet : public nodelet::Nodelet {
         v.range_max = scan->range_max;
         r = planner_.update(t, v, st);
         const auto& dbg = planner_.debug();
-        if (dbg.status != planner::ScanStatus::kOk)
-          NODELET_WARN_THROTTLE(2.0, "bad scan (%s; %zu beams, increment %.6f rad over [%.4f, %.4f]): hover reference",
-                                planner::toString(dbg.status), scan->ranges.size(), scan->angle_increment,
-                                scan->angle_min, scan->angle_max);
-        else if (r.hover)
-          NODELET_WARN_THROTTLE(2.0, "state is not finite: hover reference at the last reference");
+        if (dbg.status != planner::ScanStatus::kOk && warn_.allow(std::string("bad scan ") + planner::toString(dbg.status)))
+          NODELET_WARN("bad scan (%s; %zu beams, increment %.6f rad over [%.4f, %.4f]): hover reference",
+                       planner::toString(dbg.status), scan->ranges.size(), scan->angle_increment,
+                       scan->angle_min, scan->angle_max);
+        else if (dbg.status == planner::ScanStatus::kOk && r.hover && warn_.allow("state not finite"))
+          NODELET_WARN("state is not finite: hover reference at the last reference");
         if (marker_pub_.getNumSubscribers() > 0) publishMarkers(*ref, st);
       }
     }
-    ref->position.x = r.position.x();
-    ref->position.y = r.position.y();
-    ref->position.z = r.position.z();
-    ref->velocity.x = r.velocity.x();
-    ref->velocity.y = r.velocity.y();
-    ref->velocity.z = r.velocity.z();
-    ref->acceleration.x = r.acceleration.x();
-    ref->acceleration.y = r.acceleration.y();
-    ref->acceleration.z = r.acceleration.z();
-    ref->yaw = r.yaw;
-    ref->yaw_rate = r.yaw_rate;
+    fillReferenceMsg(r, *ref);
     ZeroCopyLedger::instance().notePublished(ref_pub_.getTopic(), ref);
     ref_pub_.publish(ref);
     publishStatus();
@@ -286,6 +282,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
   }
 
   std::mutex mutex_;
+  LogThrottle warn_{2.0};  // per reason, on wall time (sim time may stand still)
   boost::recursive_mutex reconf_mutex_;
   planner::WallFollower planner_;
   nav_msgs::Odometry::ConstPtr odom_;

@@ -47,6 +47,7 @@
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include "uav_indoor_nav/common/checked_param.h"
 #include "uav_indoor_nav/ControlInput.h"
 #include "uav_indoor_nav/FlowStatus.h"
 #include "uav_indoor_nav/Reference.h"
@@ -150,7 +151,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
     pnh.param<std::string>("vehicle_file", vehicle_file, "");
     pnh.param("camera", cfg.camera, cfg.camera);
     pnh.param("lockstep", lockstep_, true);
-    pnh.param("lockstep_timeout", lockstep_timeout_, 2.0);
+    lockstep_timeout_ = checkedParam(pnh, "simulator", "lockstep_timeout", 2.0, 1e-3, 600.0);  // [s] wall
     pnh.param("duration", duration_, 0.0);
     pnh.param("real_time_factor_limit", rtf_limit_, 0.0);
     pnh.param("start_timeout", start_timeout_, 30.0);

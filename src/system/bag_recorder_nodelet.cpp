@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "uav_indoor_nav/common/checked_param.h"
+
 namespace uav_indoor_nav {
 
 class BagRecorderNodelet : public nodelet::Nodelet {
@@ -82,7 +84,7 @@ class BagRecorderNodelet : public nodelet::Nodelet {
     updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh);
     updater_->setHardwareID("bag_recorder");
     updater_->add("bag_recorder", this, &BagRecorderNodelet::diagnose);
-    diag_timer_ = nh.createWallTimer(ros::WallDuration(pnh.param("diagnostic_period", 1.0)),
+    diag_timer_ = nh.createWallTimer(ros::WallDuration(checkedParam(pnh, "bag_recorder", "diagnostic_period", 1.0, 0.01, 3600.0)),
                                      [this](const ros::WallTimerEvent&) { updater_->force_update(); });
     // Latched, advertised once every subscription exists: sim.launch lists it in the simulator's
     // ~start_after_publishers, so the flight (and its latched /tf_static) starts after this.

@@ -59,23 +59,23 @@ void ImageThrottleRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!sub_ || !gate_.pass(msg->header.stamp.toSec())) return;  // unsubscribed meanwhile, or not due
   } catch (const std::invalid_argument& e) {
-    ROS_WARN_THROTTLE(5.0, "image_throttle: %s; frame dropped", e.what());
+    if (warn_.allow("rate")) ROS_WARN("image_throttle: %s; frame dropped", e.what());
     return;
   }
   if (sensor_msgs::image_encodings::isBayer(msg->encoding) || msg->encoding.empty()) {
-    ROS_WARN_THROTTLE(5.0, "image_throttle: encoding '%s' cannot be averaged (debayer first); frame dropped",
-                      msg->encoding.c_str());
+    if (warn_.allow("encoding " + msg->encoding))
+      ROS_WARN("image_throttle: encoding '%s' cannot be averaged (debayer first); frame dropped", msg->encoding.c_str());
     return;
   }
   cv_bridge::CvImageConstPtr in;
   try {
     in = cv_bridge::toCvShare(msg);  // no copy of the camera's buffer
   } catch (const cv_bridge::Exception& e) {
-    ROS_WARN_THROTTLE(5.0, "image_throttle: %s; frame dropped", e.what());
+    if (warn_.allow("cv_bridge")) ROS_WARN("image_throttle: %s; frame dropped", e.what());
     return;
   }
   if (in->image.empty()) {
-    ROS_WARN_THROTTLE(5.0, "image_throttle: empty image (%ux%u); frame dropped", msg->width, msg->height);
+    if (warn_.allow("empty")) ROS_WARN("image_throttle: empty image (%ux%u); frame dropped", msg->width, msg->height);
     return;
   }
   cv_bridge::CvImage out(msg->header, msg->encoding, downscale(in->image, cfg_.downscale));

@@ -10,6 +10,7 @@
 
 #include <sstream>
 
+#include "uav_indoor_nav/common/checked_param.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
 
 namespace uav_indoor_nav {
@@ -18,9 +19,9 @@ class ZeroCopyCheckNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    const double period = getPrivateNodeHandle().param("period", 1.0);  // [s], > 0
+    const double period = checkedParam(getPrivateNodeHandle(), "zero_copy_check", "period", 1.0, 0.01, 3600.0);  // [s]
     pub_ = nh.advertise<std_msgs::String>("zero_copy/report", 1, true);
-    timer_ = nh.createTimer(ros::Duration(period > 0.0 ? period : 1.0), &ZeroCopyCheckNodelet::report, this);
+    timer_ = nh.createTimer(ros::Duration(period), &ZeroCopyCheckNodelet::report, this);
   }
 
   void report(const ros::TimerEvent&) {

@@ -26,3 +26,23 @@ TEST(LogThrottle, NonPositivePeriodLetsEverythingThrough) {
   EXPECT_TRUE(th.allow("a"));
   EXPECT_TRUE(th.allow("a"));
 }
+
+TEST(LogThrottle, AKeyMayHaveAPeriodOfItsOwn) {
+  double t = 0.0;
+  LogThrottle th(2.0, [&] { return t; });
+  EXPECT_TRUE(th.allow("tf mounting", 10.0));
+  EXPECT_TRUE(th.allow("order"));
+  t = 5.0;
+  EXPECT_FALSE(th.allow("tf mounting", 10.0));  // 5 s < its 10 s
+  EXPECT_TRUE(th.allow("order"));               // 5 s >= the default 2 s
+  t = 10.0;
+  std::size_t n = 0;
+  EXPECT_TRUE(th.allow("tf mounting", 10.0, &n));
+  EXPECT_EQ(n, 1u);
+}
+
+TEST(LogThrottle, KindDropsTheNumbers) {
+  EXPECT_EQ(LogThrottle::kind("3 of 40 points tracked (min 12)"), LogThrottle::kind("15 of 400 points tracked (min 12)"));
+  EXPECT_NE(LogThrottle::kind("too few points"), LogThrottle::kind("homography degenerate"));
+  EXPECT_EQ(LogThrottle::kind(std::string(200, 'a')).size(), 80u);
+}

@@ -21,17 +21,29 @@ class LogThrottle {
 
   /// True when a message for `key` may be logged now. `suppressed` (optional) receives how many
   /// messages for that key were held back since the last one that was allowed.
-  bool allow(const std::string& key, std::size_t* suppressed = nullptr) {
+  bool allow(const std::string& key, std::size_t* suppressed = nullptr) { return allow(key, period_s_, suppressed); }
+
+  /// The same with a period of this key's own [s] (non-positive: every message).
+  bool allow(const std::string& key, double period_s, std::size_t* suppressed = nullptr) {
     const double t = now_();
     std::lock_guard<std::mutex> lock(mutex_);
     Entry& e = entries_[key];
-    if (e.ever && t - e.last_s < period_s_) {
+    if (e.ever && t - e.last_s < period_s) {
       ++e.suppressed;
       return false;
     }
     if (suppressed) *suppressed = e.suppressed;
     e = Entry{t, 0, true};
     return true;
+  }
+
+  /// A message's kind without its numbers (digits, '.', '-' dropped; the first 80 characters), to
+  /// key a throttle on a reason that carries values ("3 of 40 points" and "5 of 40 points" alike).
+  static std::string kind(const std::string& message) {
+    std::string k;
+    for (char c : message.substr(0, 80))
+      if (!(c >= '0' && c <= '9') && c != '.' && c != '-') k += c;
+    return k;
   }
 
   static double steadySeconds() {

@@ -21,6 +21,7 @@
 #include <string>
 
 #include "uav_indoor_nav/EstimatorConfig.h"
+#include "uav_indoor_nav/common/log_throttle.h"
 #include "uav_indoor_nav/estimator/state_estimator.h"
 
 namespace uav_indoor_nav {
@@ -47,6 +48,7 @@ class EstimatorRos {
   ros::NodeHandle nh_, pnh_;
   std::string name_;
   std::mutex mutex_;
+  LogThrottle warn_{2.0};  // per topic and reason, on wall time (sim time may stand still)
   StateEstimator estimator_;
   EstimatorConfig base_config_;
   std::string odom_frame_, base_frame_;

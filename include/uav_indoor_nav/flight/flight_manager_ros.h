@@ -30,6 +30,7 @@
 #include "uav_indoor_nav/FlightCommand.h"
 #include "uav_indoor_nav/FlowStatus.h"
 #include "uav_indoor_nav/Reference.h"
+#include "uav_indoor_nav/common/log_throttle.h"
 #include "uav_indoor_nav/flight/flight_state_machine.h"
 #include "uav_indoor_nav/flight/health_monitor.h"
 
@@ -71,6 +72,7 @@ class FlightManagerRos {
   ros::NodeHandle nh_, pnh_;
   std::string name_;
   std::mutex mutex_;
+  LogThrottle warn_{1.0};  // per reason, on wall time (sim time may stand still)
   FlightStateMachine machine_;
   HealthMonitor health_;
   bool started_ = false;

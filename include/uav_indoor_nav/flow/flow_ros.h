@@ -3,7 +3,8 @@
 // exists), reads the camera mounting from TF, publishes flow/twist, flow/status and
 // diagnostics. Images wait (boundedly) in a FrameQueue until imu/data covers their stamps.
 // Only translates; the work is in FlowVelocity. The callbacks run on the nodelet's own
-// single-threaded queue; the mutex guards the state against the reconfigure server's thread.
+// single-threaded queue (reconfigure and timers too); the mutex guards the state against the
+// first reconfigure call, made from onInit.
 #pragma once
 
 #include <boost/thread/recursive_mutex.hpp>
@@ -20,13 +21,13 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <chrono>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 
 #include "uav_indoor_nav/FlowConfig.h"
 #include "uav_indoor_nav/FlowStatus.h"
+#include "uav_indoor_nav/common/log_throttle.h"
 #include "uav_indoor_nav/estimator/baro_height.h"
 #include "uav_indoor_nav/flow/flow_velocity.h"
 #include "uav_indoor_nav/flow/frame_queue.h"
@@ -61,8 +62,6 @@ class FlowRos {
                      std::chrono::steady_clock::time_point wall0);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   double wallNow() const;
-  bool warnDue(const std::string& key, double period_s);
-  static std::string reasonKey(const std::string& why);
 
   ros::NodeHandle nh_, pnh_;
   ros::Subscriber image_sub_, info_sub_, imu_sub_, odom_sub_, baro_sub_;
@@ -86,7 +85,7 @@ class FlowRos {
       n_refused_order_{0}, n_valid_{0};
   std::vector<double> wait_ms_;  // ring of the last 1000 waits
   std::size_t wait_next_{0};
-  std::map<std::string, double> last_warn_;  // wall time of the last warning per key
+  LogThrottle warn_{5.0};  // per topic and reason, on wall time (sim time may stand still)
   bool have_info_{false};
   CameraIntrinsics intrinsics_;
   bool have_mount_{false};

@@ -3,7 +3,8 @@
 // laser_odom/odom (nav_msgs/Odometry: pose of the laser in the laser_odom frame, twist = the
 // relative motion since the previous scan, both with covariance; only for scans that gave one)
 // and laser_odom/status for every scan. Only translates; the work is in LaserOdometry.
-// Callbacks may run on several worker threads: one mutex guards the state.
+// The callbacks are serialised on the nodelet's own queue; the mutex guards the state against
+// onInit and keeps it correct on a multi-threaded queue.
 #pragma once
 
 #include <nav_msgs/Odometry.h>
@@ -14,6 +15,7 @@
 #include <mutex>
 #include <string>
 
+#include "uav_indoor_nav/common/log_throttle.h"
 #include "uav_indoor_nav/laser_odom/scan_matcher.h"
 
 namespace uav_indoor_nav {
@@ -31,6 +33,7 @@ class LaserOdomRos {
   ros::Subscriber scan_sub_, imu_sub_;
   ros::Publisher odom_pub_, status_pub_;
   std::mutex mutex_;
+  LogThrottle warn_{5.0};  // per reason, on wall time (sim time may stand still)
   LaserOdometry odometry_;
   std::string frame_id_;
   bool have_imu_ = false;

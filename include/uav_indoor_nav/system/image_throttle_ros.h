@@ -10,6 +10,7 @@
 
 #include <mutex>
 
+#include "uav_indoor_nav/common/log_throttle.h"
 #include "uav_indoor_nav/system/image_throttle.h"
 
 namespace uav_indoor_nav {
@@ -25,7 +26,8 @@ class ImageThrottleRos {
 
   ros::NodeHandle nh_;
   ImageThrottleConfig cfg_;
-  std::mutex mutex_;  // connect callbacks (poll thread) against the image callback
+  std::mutex mutex_;  // the (un)subscribe made in connection callbacks against the image callback
+  LogThrottle warn_{5.0};  // per reason, on wall time (sim time may stand still)
   RateGate gate_;
   ros::Publisher pub_;
   ros::Subscriber sub_;
