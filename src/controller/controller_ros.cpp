@@ -21,10 +21,10 @@ VehicleState toVehicleState(const nav_msgs::Odometry& msg) {
   VehicleState s;
   s.position = {p.x, p.y, p.z};
   // nav_msgs/Odometry: twist in the child (body FLU) frame -> world (the state's frame).
-  const double n = q.norm();
-  s.velocity = (n > 0.0 ? q.normalized() : q).toRotationMatrix() * Eigen::Vector3d(v.x, v.y, v.z);
-  s.yaw = frames::quaternionToYaw(q);
-  if (!(n > 0.0)) s.velocity.setConstant(std::nan(""));
+  const bool usable = frames::usableQuaternion(q);
+  s.velocity = (usable ? q.normalized() : q).toRotationMatrix() * Eigen::Vector3d(v.x, v.y, v.z);
+  s.yaw = usable ? frames::quaternionToYaw(q) : std::nan("");
+  if (!usable) s.velocity.setConstant(std::nan(""));
   return s;
 }
 

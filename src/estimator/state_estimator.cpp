@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "uav_indoor_nav/common/frames.h"
+
 namespace uav_indoor_nav {
 namespace estimator {
 
@@ -122,8 +124,8 @@ void StateEstimator::initialize(double t) {
 
 StateEstimator::ImuResult StateEstimator::addImu(const ImuSample& s) {
   ImuResult r;
-  if (!std::isfinite(s.t) || !s.q_ned_frd.coeffs().allFinite() || !s.specific_force_frd.allFinite() ||
-      !s.angular_velocity_frd.allFinite() || s.q_ned_frd.norm() < 0.5) {
+  if (!std::isfinite(s.t) || !frames::usableQuaternion(s.q_ned_frd) || !s.specific_force_frd.allFinite() ||
+      !s.angular_velocity_frd.allFinite()) {
     ++counters_.non_finite;
     r.status = InputStatus::kRejectedNonFinite;
     return r;
@@ -155,8 +157,7 @@ StateEstimator::ImuResult StateEstimator::addImu(const ImuSample& s) {
   ++counters_.imu;
   if (laserActive()) {
     // Heading corrected by the laser: the offset is added to the AHRS yaw (NED, about down).
-    const Eigen::Matrix3d r = imu.q_ned_frd.toRotationMatrix();
-    raw_yaw_.emplace_back(imu.t, std::atan2(r(1, 0), r(0, 0)));
+    raw_yaw_.emplace_back(imu.t, frames::quaternionToYaw(imu.q_ned_frd));
     while (raw_yaw_.size() > 2 && raw_yaw_.front().first < imu.t - 1.0) raw_yaw_.pop_front();
     imu.q_ned_frd = Eigen::Quaterniond(Eigen::AngleAxisd(heading_offset_, Eigen::Vector3d::UnitZ())) * imu.q_ned_frd;
   }
@@ -643,7 +644,7 @@ void StateEstimator::fuse(Measurement& m) {
     Eigen::Matrix2d J = R.topLeftCorner<2, 2>();
     if (laser) {
       // The laser velocity is in the levelled frame: only the heading rotates it to NED.
-      const double yaw = std::atan2(R(1, 0), R(0, 0)), c = std::cos(yaw), sn = std::sin(yaw);
+      const double yaw = frames::matrixYaw(R), c = std::cos(yaw), sn = std::sin(yaw);
       J << c, -sn, sn, c;
       uv = J * m.v;
     }

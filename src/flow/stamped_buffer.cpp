@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "uav_indoor_nav/common/frames.h"
+
 namespace uav_indoor_nav {
 namespace flow {
 
@@ -19,7 +21,7 @@ const char* lookupStatusName(LookupStatus s) {
 
 bool AttitudeBuffer::add(double t, const Eigen::Quaterniond& q, const Eigen::Vector3d& w) {
   if (!samples_.empty() && t <= samples_.back().t) return false;
-  if (!q.coeffs().allFinite() || q.norm() < 1e-6 || !w.allFinite()) return false;
+  if (!frames::usableQuaternion(q) || !w.allFinite()) return false;
   samples_.push_back({t, q.normalized(), w});
   while (samples_.size() > 2 && samples_.front().t < t - keep_) samples_.pop_front();
   return true;

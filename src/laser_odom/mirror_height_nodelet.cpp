@@ -18,6 +18,7 @@
 #include <mutex>
 
 #include "uav_indoor_nav/common/log_throttle.h"
+#include "uav_indoor_nav/common/frames.h"
 #include "uav_indoor_nav/laser_odom/mirror_height.h"
 
 namespace uav_indoor_nav {
@@ -58,7 +59,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
   void onImu(const sensor_msgs::ImuConstPtr& m) {
     const auto& q = m->orientation;
     const Eigen::Quaterniond qe(q.w, q.x, q.y, q.z);
-    if (!qe.coeffs().allFinite() || qe.norm() < 0.5) {
+    if (!frames::usableQuaternion(qe)) {
       if (throttle_->allow("imu")) NODELET_WARN("mirror_height: imu/data with a non-finite or zero orientation ignored");
       return;
     }

@@ -181,8 +181,10 @@ void BridgeCore::onImu(const ImuReading& r) {
       ++stale_attitude_;
     } else {
       const Eigen::Quaterniond q_ned_frd(attitude_.q_wxyz[0], attitude_.q_wxyz[1], attitude_.q_wxyz[2], attitude_.q_wxyz[3]);
-      out.orientation_enu_flu = frames::nedFrdToEnuFlu(q_ned_frd.normalized());
-      out.has_orientation = true;
+      if (frames::usableQuaternion(q_ned_frd)) {
+        out.orientation_enu_flu = frames::nedFrdToEnuFlu(q_ned_frd.normalized());
+        out.has_orientation = true;
+      }  // else the sample goes out without orientation (covariance -1), as without ATTITUDE_QUATERNION
     }
   }
   const Eigen::Vector3d rates_frd = r.has_gyro ? Eigen::Vector3d(r.gyro_frd[0], r.gyro_frd[1], r.gyro_frd[2])

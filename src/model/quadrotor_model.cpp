@@ -24,7 +24,6 @@ TransferFunction designH3(const ModelParams& p) {
 QuadrotorModel::QuadrotorModel(const ModelParams& params, double dt) : p_(params), dt_(dt) {
   if (!(dt > 0.0)) throw std::invalid_argument("QuadrotorModel: dt must be > 0");
   h1c_ = toStateSpace(p_.h1);
-  h1d_ = discretizeZoh(h1c_, dt_);
   // Per-axis chain: h1 (n states) -> v' = -p2 v + k2 angle -> dp' = v.
   const int n = h1c_.order();
   StateSpace chain;

@@ -95,8 +95,7 @@ double LaserSimulator::walk(double x, double y, double a, double t, double t_end
 void LaserSimulator::scan3d(const Eigen::Isometry3d& T, const LaserRealism& r, std::mt19937& rrng,
                             std::vector<float>& ranges) {
   const Eigen::Vector3d o = T.translation();
-  const Eigen::Vector3d xa = T.linear().col(0);
-  const double yaw = std::atan2(xa.y(), xa.x());
+  const double yaw = frames::matrixYaw(T.linear());
   // The level scan at the projected heading gives a coarse horizontal range per azimuth.
   std::vector<float> level;
   {

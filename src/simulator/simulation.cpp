@@ -198,8 +198,7 @@ void Simulation::scan(std::vector<float>& ranges) {
     laser_->scan3d(T, cfg_.realism.laser, laser_rng_, ranges);
   } else {
     // The laser is a 2D scanner: its planar pose (walls are vertical, tilt is ignored).
-    const Eigen::Vector3d x_axis = T.linear().col(0);
-    laser_->scan({T.translation().x(), T.translation().y(), std::atan2(x_axis.y(), x_axis.x())}, ranges);
+    laser_->scan({T.translation().x(), T.translation().y(), frames::matrixYaw(T.linear())}, ranges);
   }
   if (cfg_.laser_mirror) laser_->mirrorBeams(T, cfg_.mirror, mirror_rng_, ranges);
 }

@@ -110,3 +110,20 @@ TEST(Frames, CovariancesToMavlink) {
   EXPECT_DOUBLE_EQ(f(1, 1), 2.0);
   EXPECT_DOUBLE_EQ(f(3, 5), -0.25);
 }
+
+TEST(Frames, MatrixYawAndQuaternionYawAgree) {
+  const Euler e{0.2, -0.3, 2.5};
+  const Eigen::Matrix3d r = eulerToMatrix(e);
+  EXPECT_NEAR(matrixYaw(r), 2.5, 1e-12);
+  EXPECT_NEAR(quaternionToYaw(Eigen::Quaterniond(r)), 2.5, 1e-12);
+  const Eigen::Quaterniond scaled(Eigen::Vector4d(3.0 * Eigen::Quaterniond(r).coeffs()));
+  EXPECT_NEAR(quaternionToYaw(scaled), 2.5, 1e-12);  // not normalised: the same yaw
+}
+
+TEST(Frames, UsableQuaternionRefusesZeroAndNaN) {
+  EXPECT_TRUE(usableQuaternion(Eigen::Quaterniond::Identity()));
+  EXPECT_TRUE(usableQuaternion(Eigen::Quaterniond(0.9, 0.0, 0.0, 0.0)));  // a driver's rounding: normalise it
+  EXPECT_FALSE(usableQuaternion(Eigen::Quaterniond(0.0, 0.0, 0.0, 0.0)));  // "no attitude"
+  EXPECT_FALSE(usableQuaternion(Eigen::Quaterniond(std::nan(""), 0.0, 0.0, 1.0)));
+  EXPECT_FALSE(usableQuaternion(Eigen::Quaterniond(1e-3, 0.0, 0.0, 0.0)));
+}

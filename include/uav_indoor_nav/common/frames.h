@@ -68,13 +68,18 @@ inline Eigen::Matrix3d eulerToMatrix(const Euler& e) {
           Eigen::AngleAxisd(e.roll, Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
+/// Yaw (Z-Y-X Euler) of a rotation matrix: the heading of the body x axis in the world.
+inline double matrixYaw(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
 inline Euler matrixToEuler(const Eigen::Matrix3d& r) {
   Euler e;
   e.pitch = std::asin(std::max(-1.0, std::min(1.0, -r(2, 0))));
   e.roll = std::atan2(r(2, 1), r(2, 2));
-  e.yaw = std::atan2(r(1, 0), r(0, 0));
+  e.yaw = matrixYaw(r);
   return e;
 }
+/// An attitude a message may carry: finite and of norm about 1 (> 0.5; a zero or NaN quaternion,
+/// as drivers send when they have no attitude, is not one). Normalise it before use.
+inline bool usableQuaternion(const Eigen::Quaterniond& q) { return q.coeffs().allFinite() && q.norm() > 0.5; }
 /// Yaw (Z-Y-X Euler) of a rotation given as a quaternion, normalised or not; NaN for a zero one.
 inline double quaternionToYaw(const Eigen::Quaterniond& q) {
   if (!(q.norm() > 0.0)) return std::nan("");

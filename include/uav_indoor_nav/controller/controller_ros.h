@@ -1,8 +1,9 @@
 // ROS wrapper of the outer-loop controller: owns the subscribers, publisher and the
 // dynamic_reconfigure server, translates messages to controller::OuterLoopController calls.
 // Data-driven (docs/CONTRACT.md): one control/input per state message, stamped with it.
-// Threading: callbacks may run concurrently in a multi-threaded nodelet manager; the
-// reference, the controller and the warnings' state are guarded by one mutex.
+// Threading: the callbacks (messages, reconfigure, timers) are serialised on the nodelet's own
+// queue; the mutex guards the state against onInit's first reconfigure call and keeps it correct
+// if the nodelet is moved to a multi-threaded queue.
 #pragma once
 
 #include <dynamic_reconfigure/server.h>

@@ -67,8 +67,7 @@ class QuadrotorModel {
   /// Body angular rates (p, q, r) in FRD [rad/s], from the Euler-angle rates.
   Eigen::Vector3d angularVelocityFrd() const;
 
-  /// Discrete stick -> angle model and the continuous one it came from.
-  const StateSpace& h1Discrete() const { return h1d_; }
+  /// The continuous stick -> angle model (H1).
   const StateSpace& h1Continuous() const { return h1c_; }
 
  private:
@@ -77,7 +76,7 @@ class QuadrotorModel {
 
   ModelParams p_;
   double dt_;
-  StateSpace h1c_, h1d_;
+  StateSpace h1c_;
   StateSpace chain_d_;  // [h1 states, v, dp] per axis, exact ZOH for constant heading
   Eigen::VectorXd x_lon_, x_lat_;
   Eigen::Vector3d position_ = Eigen::Vector3d::Zero();
