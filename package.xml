@@ -44,6 +44,7 @@
   <depend>libceres-dev</depend>
   <depend>mrpt2</depend>
   <depend>yaml-cpp</depend>
+  <depend>boost</depend>
 
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>rospy</exec_depend>
@@ -51,6 +52,12 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>rostopic</exec_depend>
+  <exec_depend>rospkg</exec_depend>
+  <!-- pymavlink (the MAVLink generator and the test autopilot) is not in Debian: scripts/install_deps.sh
+       puts it in a virtual environment under catkin_ws/ (docs/mavlink.md). -->
   <exec_depend>rviz</exec_depend>
 
   <test_depend>roslaunch</test_depend>

@@ -8,7 +8,8 @@
   <arg name="mode" default="wall_follow" doc="wall_follow | hover"/>
   <arg name="side" default="left" doc="wall to follow: left | right"/>
   <arg name="start" default="floor"
-       doc="floor: on the floor, disarmed; the flight manager arms, takes off, flies the mission and lands before duration. air: hovering at 1.5 m in mission from t = 0 (the earlier flights)"/>
+       doc="floor: on the floor, disarmed; the flight manager arms, takes off, flies the mission and lands before duration. air: hovering at the flight height in mission from t = 0 (the earlier flights)"/>
+  <arg name="height" default="1.5" doc="flight height [m] (take-off target, planner reference, start:=air hover), 0.3..3"/>
   <arg name="faults" default="" doc="YAML of scripted sensor faults (docs/flight.md); empty: none"/>
   <arg name="takeoff_at" default="1.0" doc="start:=floor: arm and take off at this sim time [s]"/>
   <arg name="literal" default="false" doc="the planner's literal paper law (no real-floor rules)"/>
@@ -41,7 +42,7 @@
   <arg if="$(eval state_source == 'estimate')" name="state_topic" value="odom"/>
 
   <!-- Start height: standing on the floor (the body centre 0.1 m up on its legs) or hovering. -->
-  <arg name="start_height" value="$(eval 0.1 if start == 'floor' else 1.5)"/>
+  <arg name="start_height" value="$(eval 0.1 if start == 'floor' else float(arg('height')))"/>
   <param name="use_sim_time" value="true"/>
 
   <include file="$(find uav_indoor_nav)/launch/manager.launch">
@@ -117,6 +118,7 @@
       <arg name="side" value="$(arg side)"/>
       <arg name="literal" value="$(arg literal)"/>
       <arg name="scan_topic" value="$(eval 'scan_planar' if laser_height == 'mirror' else 'scan')"/>
+      <arg name="height" value="$(arg height)"/>
     </include>
   </group>
 
@@ -128,12 +130,13 @@
     </include>
   </group>
 
-  <!-- Flight manager: start:=floor arms at takeoff_at, climbs to 1.5 m, starts the mission and
+  <!-- Flight manager: start:=floor arms at takeoff_at, climbs to `height`, starts the mission and
        lands at land_at; start:=air begins hovering in mission. -->
   <include file="$(find uav_indoor_nav)/launch/flight_manager.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="state" value="$(arg state_topic)"/>
     <arg name="ground_height" value="$(eval arg('start_height') if start == 'floor' else 0.0)"/>
+    <arg name="flight_height" value="$(arg height)"/>
     <arg name="start_airborne" value="$(eval start == 'air')"/>
     <arg name="auto_takeoff_at" value="$(eval arg('takeoff_at') if start == 'floor' else -1)"/>
     <arg name="auto_mission" value="true"/>
@@ -152,7 +155,7 @@
     <param name="push_at" value="$(arg push_at)"/>
     <param name="start" value="$(arg start)"/>
     <param name="faults" value="$(arg faults)"/>
-    <param name="flight_height" value="1.5"/>
+    <param name="flight_height" value="$(arg height)"/>
     <param name="ground_height" value="0.1"/>
     <param name="side" value="$(arg side)"/>
     <param name="literal" value="$(arg literal)"/>

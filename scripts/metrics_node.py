@@ -26,7 +26,7 @@ Definitions (keys of metrics.json):
   lockstep_timeouts     simulator lockstep waits that timed out (simulator/lockstep_timeouts);
                         any > 0: the flight is not deterministic; null if never received
   distance_flown_m      sum of the horizontal (x, y) ground-truth position increments
-  collisions            contact events: times the clearance went from >= body_radius (0.43 m)
+  collisions            contact events: times the clearance went from >= body_radius (0.43 m, config/metrics.yaml)
                         to < body_radius (a contact lasting many samples counts once)
   min_clearance_m       smallest ground_truth/clearance value
   loop_closed           true if the truth got > 5 m (horizontal) from the start (start_pose,
@@ -106,6 +106,17 @@ from std_msgs.msg import Float64, String, UInt32
 from uav_indoor_nav.msg import FlightState, FlowStatus
 
 
+def _definition_file():
+    here = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "config", "metrics.yaml")
+    if os.path.isfile(here):
+        return here
+    import rospkg  # installed: config/ is under share/, not beside the script
+    return os.path.join(rospkg.RosPack().get_path("uav_indoor_nav"), "config", "metrics.yaml")
+
+
+DEFS = yaml.safe_load(open(_definition_file()))  # config/metrics.yaml: body_radius, loop_leave_m, loop_return_m
+
+
 def quat_to_matrix(q):
     """Rotation matrix of a (normalised) quaternion message (x, y, z, w)."""
     x, y, z, w = q.x, q.y, q.z, q.w
@@ -137,8 +148,8 @@ def interp_rows(t_query, t, rows):
 class Definitions:
     """The numbers in the metric definitions (see the module doc); defaults as DESIGN.md."""
 
-    def __init__(self, mode="wall_follow", t_start=0.0, push_at=-1.0, body_radius=0.43, loop_leave_m=5.0,
-                 loop_return_m=1.5, drift_min_distance_m=10.0, hover_skip_s=2.0, push_skip_s=8.0,
+    def __init__(self, mode="wall_follow", t_start=0.0, push_at=-1.0, body_radius=DEFS["body_radius"],
+                 loop_leave_m=DEFS["loop_leave_m"], loop_return_m=DEFS["loop_return_m"], drift_min_distance_m=10.0, hover_skip_s=2.0, push_skip_s=8.0,
                  push_radius_m=0.2):
         self.mode, self.t_start, self.push_at = mode, t_start, push_at
         self.body_radius, self.loop_leave_m, self.loop_return_m = body_radius, loop_leave_m, loop_return_m
@@ -425,7 +436,7 @@ def island_orbits(loops, same_m=1.5, more_than=2):
     return sum(1 for g in groups if g[2] > more_than)
 
 
-def perimeter_coverage(xy, start, occ, free, res, origin, body_radius=0.43, reach_m=1.5):
+def perimeter_coverage(xy, start, occ, free, res, origin, body_radius=DEFS["body_radius"], reach_m=1.5):
     """Fraction of the reachable free-space boundary within reach_m of the path."""
     from scipy import ndimage
     if xy.shape[0] < 1:
@@ -448,7 +459,7 @@ def perimeter_coverage(xy, start, occ, free, res, origin, body_radius=0.43, reac
     return round(float(np.mean(d[boundary] <= reach_m)), 4)
 
 
-def wall_following_metrics(truth, world_yaml, side, standoff, start, body_radius=0.43):
+def wall_following_metrics(truth, world_yaml, side, standoff, start, body_radius=DEFS["body_radius"]):
     """The five wall-following keys (None where they cannot be computed)."""
     out = {"wall_hold_fraction": None, "standoff_rms_m": None, "stuck_events": None, "island_orbits": None,
            "perimeter_coverage": None}
@@ -476,9 +487,9 @@ class Metrics:
         push_at = rospy.get_param("~push_at", -1.0)
         self.push_at = float(push_at) if str(push_at).strip() not in ("", "none", "None") else -1.0
         self.progress_period = float(rospy.get_param("~progress_period", 5.0))
-        self.body_radius = float(rospy.get_param("~body_radius", 0.43))
-        self.loop_leave_m = float(rospy.get_param("~loop_leave_m", 5.0))
-        self.loop_return_m = float(rospy.get_param("~loop_return_m", 1.5))
+        self.body_radius = float(rospy.get_param("~body_radius", DEFS["body_radius"]))
+        self.loop_leave_m = float(rospy.get_param("~loop_leave_m", DEFS["loop_leave_m"]))
+        self.loop_return_m = float(rospy.get_param("~loop_return_m", DEFS["loop_return_m"]))
         self.drift_min_distance_m = float(rospy.get_param("~drift_min_distance_m", 10.0))
         self.hover_skip_s = float(rospy.get_param("~hover_skip_s", 2.0))
         self.push_skip_s = float(rospy.get_param("~push_skip_s", 8.0))

@@ -22,12 +22,14 @@ if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_wall_follow_loop test/planner/test_wall_follow_loop.cpp
     LIBS uav_planner uav_model uav_controller uav_sim_sensors ${OpenCV_LIBRARIES} yaml-cpp)
   if(TARGET test_wall_follow_loop)
-    target_compile_definitions(test_wall_follow_loop PRIVATE UAV_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds")
+    target_compile_definitions(test_wall_follow_loop PRIVATE UAV_WORLDS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/worlds"
+      UAV_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
   endif()
   # Tuning / measuring tool on the same harness (not a test): planner_loop <world.yaml|hall|...>
   add_executable(planner_loop test/planner/planner_loop.cpp)
   install(TARGETS planner_loop RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   target_link_libraries(planner_loop uav_planner uav_model uav_controller uav_sim_sensors ${OpenCV_LIBRARIES} yaml-cpp)
+  target_compile_definitions(planner_loop PRIVATE UAV_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
   add_rostest_gtest(test_wall_follow_nodelet test/planner/wall_follow_nodelet.test
     test/planner/test_wall_follow_nodelet.cpp)
   target_link_libraries(test_wall_follow_nodelet ${catkin_LIBRARIES} GTest::gtest)

@@ -33,7 +33,6 @@ namespace harness {
 struct Grid {
   double res = 0.05, ox = 0.0, oy = 0.0;
   cv::Mat occ;   // CV_8U, 1 = occupied
-  cv::Mat dist;  // CV_32F, metres from the cell centre to the nearest occupied cell centre
   double sx = 0, sy = 0, syaw = 0;  // start pose
   std::string yaml;                 // the map_server file it came from ("" = procedural)
   bool flip_for_right = false;      // start heading + pi when following the right wall
@@ -52,17 +51,6 @@ struct Grid {
     fill(x0 - t, y1, x1 + t, y1 + t);
     fill(x0 - t, y0, x0, y1);
     fill(x1, y0, x1 + t, y1);
-  }
-  void finish() {
-    cv::Mat free = (occ == 0);
-    cv::distanceTransform(free, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-    dist *= res;
-  }
-  /// Distance [m] from (x, y) to the nearest occupied cell's edge (approx.; 0 inside/outside).
-  double clearance(double x, double y) const {
-    const int c = int(std::floor((x - ox) / res)), r = int(std::floor((y - oy) / res));
-    if (r < 0 || c < 0 || r >= occ.rows || c >= occ.cols) return 0.0;
-    return std::max(0.0, dist.at<float>(r, c) - 0.5 * res);
   }
 };
 
@@ -91,7 +79,6 @@ inline Grid loadMapServer(const std::string& yaml_path) {
     g.syaw = y["start_pose"][2].as<double>();
   }
   g.yaml = yaml_path;
-  g.finish();
   return g;
 }
 
@@ -118,7 +105,6 @@ inline Grid hall() {  // 20 x 12 m hall, a 2 x 1.5 m block on the south wall, a 
   g.fill(14, 12.0, 15, 12.2, false);
   g.flip_for_right = true;
   g.sx = 3.0, g.sy = 1.5, g.syaw = M_PI;  // wall on the left when heading west
-  g.finish();
   return g;
 }
 /// 24 x 16 m outer, a corridor of the given width [m] around an inner block.
@@ -129,7 +115,6 @@ inline Grid corridorLoop(double width = 3.0) {
   g.fill(width, width, 24 - width, 16 - width);
   g.flip_for_right = true;
   g.sx = 12.0, g.sy = 0.5 * width, g.syaw = M_PI;
-  g.finish();
   return g;
 }
 inline Grid lRoom() {  // 12 x 12 m minus the 6 x 6 m north-east quarter
@@ -139,11 +124,18 @@ inline Grid lRoom() {  // 12 x 12 m minus the 6 x 6 m north-east quarter
   g.fill(6, 6, 12.2, 12.2);
   g.flip_for_right = true;
   g.sx = 8.0, g.sy = 1.5, g.syaw = M_PI;
-  g.finish();
   return g;
 }
 
-/// 1081-beam, 270 deg laser by sphere tracing on the distance field; out of range -> +inf.
+/// The metric definitions' numbers, from the file metrics_node.py reads (config/metrics.yaml).
+struct MetricDefs {
+  double body_radius = 0.0, loop_leave_m = 0.0, loop_return_m = 0.0;
+};
+inline MetricDefs metricDefs() {
+  const YAML::Node y = YAML::LoadFile(UAV_CONFIG_DIR "/metrics.yaml");
+  return {y["body_radius"].as<double>(), y["loop_leave_m"].as<double>(), y["loop_return_m"].as<double>()};
+}
+
 struct Result {
   bool loop_closed = false;
   int collisions = 0;
@@ -159,7 +151,8 @@ struct Result {
 };
 
 /// Flies the planner in g from its start pose for up to t_max [s] (stops after loop closure
-/// plus 5 s). Controller (here only): u = F (x - x_ref) + feed-forward from H3, Table I gains.
+/// plus 5 s), with the product's controller, the simulator's laser and world, and the metric
+/// definitions of metrics_node.py (contact and loop closure, config/metrics.yaml).
 inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool stop_at_loop = true,
                   std::vector<Eigen::Vector2d>* path = nullptr) {
   model::ModelParams mp;
@@ -175,6 +168,7 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
   std::vector<float> ranges;
   controller::OuterLoopController ctl;  // Table I + feed-forward, as in the product
   Result res;
+  const MetricDefs defs = metricDefs();
   PlannerReference ref;
   ref.position = Eigen::Vector3d(g.sx, g.sy, wp.height);
   ref.yaw = syaw;
@@ -259,7 +253,7 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
     if (k % 10 == 0) {  // metrics at 100 Hz
       const double c = world.clearance(p_true.x(), p_true.y());
       res.min_clearance = std::min(res.min_clearance, c);
-      const bool contact = c < 0.43;
+      const bool contact = c < defs.body_radius;
       if (contact && !in_contact) ++res.collisions;
       in_contact = contact;
       res.distance += (p_true.head<2>() - last).norm();
@@ -267,8 +261,8 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
       res.max_speed = std::max(res.max_speed, v_true.head<2>().norm());
       if (path && k % 100 == 0) path->push_back(p_true.head<2>());
       const double from_start = std::hypot(p_true.x() - g.sx, p_true.y() - g.sy);
-      if (from_start > 5.0) far = true;
-      if (far && from_start < 1.5 && !res.loop_closed) {
+      if (from_start > defs.loop_leave_m) far = true;
+      if (far && from_start < defs.loop_return_m && !res.loop_closed) {
         res.loop_closed = true;
         loop_time = t;
       }
