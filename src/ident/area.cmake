@@ -1,8 +1,8 @@
 # ident: identification of the airframe from flight records (the paper's identification step):
 # sweep/PRBS excitation and the excursion box, Welch frequency response and coherence, Ceres fits
 # of H1, H2, H4, H5, and gain design with margins on the identified model (ROS-free).
-add_library(uav_ident src/ident/excitation.cpp src/ident/frequency_response.cpp src/ident/tf_fit.cpp
-  src/ident/gain_design.cpp)
+add_library(uav_ident src/ident/excitation.cpp src/ident/frequency_response.cpp src/ident/gain_design.cpp
+  src/ident/tf_fit.cpp)
 target_link_libraries(uav_ident uav_controller uav_model Ceres::ceres)
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_excitation test/ident/test_excitation.cpp LIBS uav_ident)
