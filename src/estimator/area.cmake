@@ -1,8 +1,10 @@
 # estimator: targets of this area (ROS-free library, nodelet, tests); paths relative to the package root.
 # ROS-free core: barometer height (eq. 13), the paper's KF (eq. 14) and the bias variant, the
 # 50 Hz estimator with delayed-measurement handling.
-add_library(uav_estimator src/estimator/baro_height.cpp src/estimator/kalman_filter.cpp
-            src/estimator/state_estimator.cpp)
+# The barometer height of eq. 13 alone: the simulator's barometer uses it too (one implementation).
+add_library(uav_baro src/estimator/baro_height.cpp)
+add_library(uav_estimator src/estimator/kalman_filter.cpp src/estimator/state_estimator.cpp)
+target_link_libraries(uav_estimator uav_baro)
 # Synthetic logs from the identified model (Q/R identification, accuracy tests, bench, bags).
 add_library(uav_estimator_synth src/estimator/synthetic_flight.cpp)
 target_link_libraries(uav_estimator_synth uav_estimator uav_model)

@@ -5,7 +5,7 @@ target_link_libraries(uav_world mrpt::maps yaml-cpp ${OpenCV_LIBRARIES})
 
 # Sensors: laser, camera (headless EGL), IMU/AHRS, barometer (ROS-free).
 add_library(uav_sim_sensors src/simulator/realism.cpp src/simulator/sensors.cpp)
-target_link_libraries(uav_sim_sensors uav_world uav_model mrpt::maps mrpt::obs mrpt::opengl yaml-cpp ${OpenCV_LIBRARIES})
+target_link_libraries(uav_sim_sensors uav_world uav_model uav_baro mrpt::maps mrpt::obs mrpt::opengl yaml-cpp ${OpenCV_LIBRARIES})
 
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_sim_world test/simulator/test_world.cpp LIBS uav_world)

@@ -22,6 +22,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/estimator/baro_height.h"
 
 namespace uav_indoor_nav {
 namespace simulator {
@@ -611,13 +612,6 @@ ImuSample ImuSimulator::sample(const model::QuadrotorModel& m, double dt) {
 }
 
 // ================================================================ barometer
-double baroHeightFromPressure(double pressure, double p0) {
-  return 44307.0 * (1.0 - std::pow(pressure / p0, 0.1902));  // -z of eq. 13
-}
-double pressureFromBaroHeight(double height_up, double p0) {
-  return p0 * std::pow(1.0 - height_up / 44307.0, 1.0 / 0.1902);
-}
-
 BaroSimulator::BaroSimulator(const BaroConfig& cfg) : cfg_(cfg), rng_(cfg.seed) {}
 
 void BaroSimulator::enableRealism(const BaroRealism& r, unsigned seed) {
@@ -644,7 +638,7 @@ double BaroSimulator::sample(double height_up, double dt, double horizontal_spee
 }
 
 double BaroSimulator::sample(double height_up, double dt) {
-  double p = pressureFromBaroHeight(height_up, cfg_.p0);
+  double p = estimator::pressureAtHeightNed(-height_up, cfg_.p0);  // eq. 13 inverted
   if (cfg_.noise) {
     drift_ += cfg_.drift_walk * std::sqrt(std::max(dt, 0.0)) * n01_(rng_);
     p += drift_ + cfg_.sigma * n01_(rng_);

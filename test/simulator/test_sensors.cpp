@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/estimator/baro_height.h"
 #include "uav_indoor_nav/simulator/sensors.h"
 #include "walled_room.h"
 
@@ -329,6 +330,10 @@ TEST(Imu, GyroBiasWithinItsBoundAndYawRateBiasIsTheYawDrift) {
 }
 
 // ---------------------------------------------------------------- barometer
+// The simulator's barometer inverts the estimator's eq. 13 (estimator/baro_height.h), one implementation.
+double baroHeightFromPressure(double p, double p0) { return -uav_indoor_nav::estimator::baroHeightNed(p, p0); }
+double pressureFromBaroHeight(double h, double p0) { return uav_indoor_nav::estimator::pressureAtHeightNed(-h, p0); }
+
 TEST(Baro, Eq13RoundTrip) {
   const double p0 = 101325.0;
   EXPECT_DOUBLE_EQ(pressureFromBaroHeight(0.0, p0), p0);

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/estimator/baro_height.h"
 #include "uav_indoor_nav/simulator/simulation.h"
 
 using namespace uav_indoor_nav;
@@ -69,7 +70,7 @@ TEST(Simulation, StartsHoveringAtStartPoseAndStaysWithZeroSticks) {
   EXPECT_NEAR(t.linear_velocity_body.norm(), 0.0, 1e-12);
   EXPECT_NEAR(sim.time(), 2.0, 1e-12);
   // At rest the barometer reads the pressure 1.5 m above the floor, the IMU +g up.
-  EXPECT_NEAR(baroHeightFromPressure(sim.pressure(), 101325.0), 1.5, 1e-9);
+  EXPECT_NEAR(-estimator::baroHeightNed(sim.pressure(), 101325.0), 1.5, 1e-9);
   EXPECT_NEAR(sim.imu().linear_acceleration_flu.z(), 9.80665, 1e-9);
 }
 

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "uav_indoor_nav/common/camera_intrinsics.h"
+
 namespace uav_indoor_nav {
 namespace flow {
 
@@ -24,19 +26,9 @@ const char* rotationSourceName(RotationSource s);
 bool rotationSourceFromName(const std::string& name, RotationSource* s);
 bool methodFromName(const std::string& name, TranslationMethod* m);
 
-/// Pinhole intrinsics of the downward camera [px] and its lens distortion: the plumb_bob
-/// (OpenCV) coefficients k1 k2 p1 p2 [k3 ...] of camera_info's D, empty or all zero for a
-/// rectified image. Tracked points are undistorted (cv::undistortPoints), not the image.
-struct CameraIntrinsics {
-  double fx{457.0}, fy{457.0}, cx{319.5}, cy{239.5};
-  int width{640}, height{480};
-  std::vector<double> D;
-  bool distorted() const {
-    for (double d : D)
-      if (d != 0.0) return true;
-    return false;
-  }
-};
+/// The camera's intrinsics and distortion (common/camera_intrinsics.h). Tracked points are
+/// undistorted (cv::undistortPoints), not the image.
+using uav_indoor_nav::CameraIntrinsics;
 
 struct FlowConfig {
   /// sigma of the relative rotation of the configured source [rad]

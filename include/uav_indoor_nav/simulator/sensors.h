@@ -18,6 +18,7 @@ class CImage;
 }
 }  // namespace mrpt
 
+#include "uav_indoor_nav/common/camera_intrinsics.h"
 #include "uav_indoor_nav/common/laser_mirror.h"
 #include "uav_indoor_nav/model/quadrotor_model.h"
 #include "uav_indoor_nav/simulator/realism.h"
@@ -72,13 +73,9 @@ class LaserSimulator {
 };
 
 // ---------------------------------------------------------------- camera
-/// Pinhole intrinsics of the camera file (its distortion must be zero: the lens distortion of
-/// the twin is a realism part, CameraRealism::distortion).
-struct CameraIntrinsics {
-  int width = 640, height = 480;
-  double fx = 457.0, fy = 457.0, cx = 319.5, cy = 239.5;
-  std::string camera_name = "camera_down";
-};
+/// The camera file's intrinsics (common/camera_intrinsics.h); its distortion must be zero, D
+/// stays empty: the lens distortion of the twin is a realism part, CameraRealism::distortion.
+using uav_indoor_nav::CameraIntrinsics;
 /// Reads a camera_calibration_parsers YAML (image_width, image_height, camera_matrix, ...).
 /// Throws std::runtime_error with one line naming the file and the problem.
 CameraIntrinsics readCameraIntrinsics(const std::string& yaml_path);
@@ -191,10 +188,6 @@ struct BaroConfig {
   bool noise = true;
   unsigned seed = 4;
 };
-
-/// Paper eq. 13, z = -44307 [1 - (P/P0)^0.1902] (z down), and its inverse.
-double baroHeightFromPressure(double pressure, double p0);  // height up [m]
-double pressureFromBaroHeight(double height_up, double p0);  // [Pa]
 
 class BaroSimulator {
  public:
