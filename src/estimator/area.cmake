@@ -29,7 +29,7 @@ endif()
 add_library(uav_estimator_nodelet src/estimator/estimator_nodelet.cpp src/estimator/estimator_ros.cpp)
 add_dependencies(uav_estimator_nodelet ${UAV_GENERATED_DEPS})
 target_link_libraries(uav_estimator_nodelet uav_estimator uav_common ${catkin_LIBRARIES})
-install(TARGETS uav_estimator uav_estimator_nodelet
+install(TARGETS uav_baro uav_estimator uav_estimator_nodelet
         LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 
 # Writes a bag (imu/data, baro/pressure, flow/twist, ground_truth/odom, ENU/FLU as the simulator
