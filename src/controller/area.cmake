@@ -1,7 +1,8 @@
 # controller: outer-loop controller on the identified models (ROS-free library), its nodelet,
 # tests; and the flight harness's metrics node. Paths relative to the package root.
-add_library(uav_controller src/controller/closed_loop.cpp src/controller/outer_loop_controller.cpp)
-target_link_libraries(uav_controller uav_model)
+add_library(uav_controller src/controller/closed_loop.cpp src/controller/gains_file.cpp
+  src/controller/outer_loop_controller.cpp)
+target_link_libraries(uav_controller uav_model yaml-cpp)
 
 add_executable(bench_controller src/controller/bench_controller.cpp)
 target_link_libraries(bench_controller uav_controller)
@@ -9,6 +10,7 @@ set_target_properties(bench_controller PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CAT
 
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_controller test/controller/test_controller.cpp LIBS uav_controller)
+  uav_add_gtest(test_gains_file test/controller/test_gains_file.cpp LIBS uav_controller)
 endif()
 
 add_library(uav_controller_nodelet src/controller/controller_nodelet.cpp src/controller/controller_ros.cpp)

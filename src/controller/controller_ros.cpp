@@ -9,6 +9,7 @@
 #include "uav_indoor_nav/ControlInput.h"
 #include "uav_indoor_nav/common/frames.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
+#include "uav_indoor_nav/controller/gains_file.h"
 
 namespace uav_indoor_nav {
 namespace controller {
@@ -41,6 +42,26 @@ ReferenceState toReferenceState(const uav_indoor_nav::Reference& msg) {
 ControllerRos::ControllerRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::string& name)
     : nh_(nh), pnh_(pnh), name_(name) {
   input_pub_ = nh_.advertise<uav_indoor_nav::ControlInput>("control/input", 100);
+  // ~gains_file (controller_gains:=): f1..f5 from a designed gains YAML, set as the private
+  // parameters the reconfigure server starts from; empty: Table I (cfg/Controller.cfg defaults).
+  std::string gains_file;
+  pnh_.param("gains_file", gains_file, gains_file);
+  if (!gains_file.empty()) {
+    Gains g;
+    try {
+      g = readGainsFile(gains_file);
+    } catch (const std::runtime_error& e) {
+      NODELET_FATAL("controller: %s", e.what());
+      throw;
+    }
+    pnh_.setParam("f1", g.f1);
+    pnh_.setParam("f2", g.f2);
+    pnh_.setParam("f3", g.f3);
+    pnh_.setParam("f4", g.f4);
+    pnh_.setParam("f5", g.f5);
+    NODELET_INFO("controller: gains from %s: f1 %.4f f2 %.4f f3 %.4f f4 %.4f f5 %.4f", gains_file.c_str(), g.f1, g.f2,
+                 g.f3, g.f4, g.f5);
+  }
   reconfigure_server_.reset(
       new dynamic_reconfigure::Server<uav_indoor_nav::ControllerConfig>(reconfigure_mutex_, pnh_));
   reconfigure_server_->setCallback([this](uav_indoor_nav::ControllerConfig& c, uint32_t level) { reconfigure(c, level); });
