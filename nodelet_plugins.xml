@@ -10,6 +10,15 @@
     </class>
   </library>
 
+  <!-- ident -->
+  <library path="lib/libuav_ident_nodelet">
+    <class name="uav_indoor_nav/IdentifyNodelet" type="uav_indoor_nav::IdentifyNodelet" base_class_type="nodelet::Nodelet">
+      <description>Identification flight (issue 14): from a steady hover, a frequency sweep and a PRBS added to one stick
+        channel at a time (controller/input_raw + excitation -> controller/input), within an excursion box and a tilt
+        limit; ident/excitation, ident/status (latched).</description>
+    </class>
+  </library>
+
   <!-- simulator -->
   <library path="lib/libuav_simulator_nodelet">
     <class name="uav_indoor_nav/SimulatorNodelet" type="uav_indoor_nav::SimulatorNodelet" base_class_type="nodelet::Nodelet">

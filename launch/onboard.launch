@@ -21,7 +21,15 @@
   <arg name="autopilot" default="none" doc="none (your drivers on the *_topic args) | mavlink"/>
   <arg name="url" default="udp://:14540" doc="mavlink: serial:///dev/ttyACM0:921600 or udp://:14540"/>
   <arg name="stick_output" default="manual_control" doc="mavlink: manual_control (PX4) | rc_override (ArduPilot)"/>
-  <arg name="mode" default="wall_follow" doc="wall_follow | hover"/>
+  <arg name="mode" default="wall_follow"
+       doc="wall_follow | hover | identify (identification flight from a hover in mission; the pilot lands when ident/status says done or aborted; docs/identify.md)"/>
+  <arg name="controller_gains" default="" doc="controller gains YAML (f1..f5, from the identify tool); empty: the paper's Table I"/>
+  <arg name="ident_config" default="$(find uav_indoor_nav)/config/identify.yaml" doc="mode identify: session YAML"/>
+  <arg name="ident_channels" default="" doc="mode identify: channels in order; empty: the config's"/>
+  <arg name="ident_sweep_s" default="" doc="mode identify: sweep duration of every channel [s]; empty: the config's"/>
+  <arg name="ident_prbs_s" default="" doc="mode identify: PRBS duration of every channel [s]; empty: the config's"/>
+  <arg name="ident_amplitude" default="" doc="mode identify: excitation amplitude of every channel; empty: the config's"/>
+  <arg name="ident_box_m" default="" doc="mode identify: horizontal half size of the excursion box [m]; empty: the config's"/>
   <arg name="side" default="left" doc="left | right"/>
   <arg name="height" default="1.5" doc="flight height [m]"/>
   <arg name="initial_height" default="0.0" doc="height when the estimator starts [m] (0: on the ground)"/>
@@ -74,18 +82,31 @@
       <remap from="reference" to="planner/reference"/>
       <include file="$(find uav_indoor_nav)/launch/planner.launch">
         <arg name="manager" value="$(arg manager)"/>
-        <arg name="mode" value="$(arg mode)"/>
+        <arg name="mode" value="$(eval 'hover' if mode == 'identify' else mode)"/>
         <arg name="side" value="$(arg side)"/>
         <arg name="height" value="$(arg height)"/>
         <arg name="scan_topic" value="$(eval 'scan_planar' if laser_height == 'mirror' else scan_topic)"/>
       </include>
     </group>
     <group>
-      <remap from="control/input" to="controller/input"/>
+      <remap from="control/input" to="$(eval 'controller/input_raw' if mode == 'identify' else 'controller/input')"/>
       <include file="$(find uav_indoor_nav)/launch/controller.launch">
         <arg name="manager" value="$(arg manager)"/>
+        <arg name="controller_gains" value="$(arg controller_gains)"/>
       </include>
     </group>
+    <!-- mode identify: controller/input_raw + excitation -> controller/input (record with record.launch:
+         /control/input /controller/input /controller/input_raw /ident/excitation /ident/status /imu/data /odom
+         /baro/pressure /tf /tf_static). -->
+    <include if="$(eval mode == 'identify')" file="$(find uav_indoor_nav)/launch/identify.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="config" value="$(arg ident_config)"/>
+      <arg name="ident_channels" value="$(arg ident_channels)"/>
+      <arg name="ident_sweep_s" value="$(arg ident_sweep_s)"/>
+      <arg name="ident_prbs_s" value="$(arg ident_prbs_s)"/>
+      <arg name="ident_amplitude" value="$(arg ident_amplitude)"/>
+      <arg name="ident_box_m" value="$(arg ident_box_m)"/>
+    </include>
     <include file="$(find uav_indoor_nav)/launch/flight_manager.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="flight_height" value="$(arg height)"/>

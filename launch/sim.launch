@@ -5,7 +5,8 @@
 <launch>
   <arg name="world" default="$(find uav_indoor_nav)/worlds/hall.yaml" doc="map_server YAML of the world"/>
   <arg name="floor_texture" default="" doc="floor image; overrides the world's floor_texture"/>
-  <arg name="mode" default="wall_follow" doc="wall_follow | hover"/>
+  <arg name="mode" default="wall_follow"
+       doc="wall_follow | hover | identify (identification flight: the planner hovers, IdentifyNodelet excites one channel at a time; docs/identify.md)"/>
   <arg name="side" default="left" doc="wall to follow: left | right"/>
   <arg name="start" default="floor"
        doc="floor: on the floor, disarmed; the flight manager arms, takes off, flies the mission and lands before duration. air: hovering at the flight height in mission from t = 0 (the earlier flights)"/>
@@ -15,7 +16,8 @@
   <arg name="literal" default="false" doc="the planner's literal paper law (no real-floor rules)"/>
   <arg name="state_source" default="estimate"
        doc="what the planner and controller are fed: estimate (odom) | truth (ground_truth/odom)"/>
-  <arg name="duration" default="300" doc="flight length [sim s]; the launch exits after it"/>
+  <arg name="duration" default="$(eval 900 if mode == 'identify' else 300)"
+       doc="flight length [sim s]; the launch exits after it (mode identify: an upper bound, 900 by default; the flight lands and ends once ident/status is done or aborted)"/>
   <arg name="land_at" default="$(eval float(arg('duration')) - 12.0)" doc="start:=floor: land at this sim time [s]"/>
   <arg name="seed" default="1" doc="seed of every random source"/>
   <arg name="push_at" default="-1" doc="sim time of a 1 m/s horizontal push [s]; negative = none"/>
@@ -35,6 +37,15 @@
   <arg name="laser_height" default="none" doc="none | mirror: a mirror deflects the first 12 beams of the scan to the floor; MirrorHeightNodelet gives range/down (a height, fused by the bias filter) and scan_planar for the planner and the laser odometry (config/laser_mirror.yaml, docs/laser_odometry.md)"/>
   <arg name="range" default="none" doc="downward rangefinder simulated on range/down and fused as a height (bias filter): none | tof (4 m, 1 cm, 10 Hz)"/>
   <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
+  <arg name="controller_gains" default="" doc="controller gains YAML (f1..f5, from the identify tool); empty: the paper's Table I"/>
+  <!-- mode:=identify (launch/identify.launch, config/identify.yaml); empty: the config's value. -->
+  <arg name="ident_config" default="$(find uav_indoor_nav)/config/identify.yaml" doc="identification session YAML"/>
+  <arg name="ident_channels" default="" doc="channels flown in order, e.g. &quot;lat lon col ped&quot;"/>
+  <arg name="ident_sweep_s" default="" doc="sweep duration of every channel [s]"/>
+  <arg name="ident_prbs_s" default="" doc="PRBS duration of every channel [s]"/>
+  <arg name="ident_amplitude" default="" doc="excitation amplitude of every channel [stick]"/>
+  <arg name="ident_box_m" default="" doc="horizontal half size of the excursion box [m]"/>
+  <arg name="ident_land_delay_s" default="10" doc="mode identify: land this long after the session is done or aborted [sim s]"/>
   <arg name="exit_when_done" default="true"
        doc="the metrics node is required: the launch ends with it (false: keep running, for rostests)"/>
 
@@ -70,6 +81,7 @@
       <arg name="laser_height" value="$(arg laser_height)"/>
       <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
       <arg name="start_after_publishers" value="$(eval '[control/input, controller/input, flow/status, odom, reference, planner/reference, flight/state, metrics/progress'
+           + (', controller/input_raw, ident/status' if mode == 'identify' else '')
            + (', /record/bag]' if arg('record') else ']'))"/>
       <!-- Stop stepping a little after the metrics node ends the flight (exit_when_done:=false). -->
       <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>
@@ -114,7 +126,7 @@
     <include file="$(find uav_indoor_nav)/launch/planner.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="state" value="$(arg state_topic)"/>
-      <arg name="mode" value="$(arg mode)"/>
+      <arg name="mode" value="$(eval 'hover' if mode == 'identify' else mode)"/>
       <arg name="side" value="$(arg side)"/>
       <arg name="literal" value="$(arg literal)"/>
       <arg name="scan_topic" value="$(eval 'scan_planar' if laser_height == 'mirror' else 'scan')"/>
@@ -122,13 +134,26 @@
     </include>
   </group>
 
+  <!-- mode identify: controller -> controller/input_raw -> IdentifyNodelet (+ excitation) -> controller/input. -->
   <group>
-    <remap from="control/input" to="controller/input"/>
+    <remap from="control/input" to="$(eval 'controller/input_raw' if mode == 'identify' else 'controller/input')"/>
     <include file="$(find uav_indoor_nav)/launch/controller.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="state" value="$(arg state_topic)"/>
+      <arg name="controller_gains" value="$(arg controller_gains)"/>
     </include>
   </group>
+  <!-- The box, tilt and steadiness are judged on the onboard estimate (odom), as on a vehicle. -->
+  <include if="$(eval mode == 'identify')" file="$(find uav_indoor_nav)/launch/identify.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="config" value="$(arg ident_config)"/>
+    <arg name="state" value="odom"/>
+    <arg name="ident_channels" value="$(arg ident_channels)"/>
+    <arg name="ident_sweep_s" value="$(arg ident_sweep_s)"/>
+    <arg name="ident_prbs_s" value="$(arg ident_prbs_s)"/>
+    <arg name="ident_amplitude" value="$(arg ident_amplitude)"/>
+    <arg name="ident_box_m" value="$(arg ident_box_m)"/>
+  </include>
 
   <!-- Flight manager: start:=floor arms at takeoff_at, climbs to `height`, starts the mission and
        lands at land_at; start:=air begins hovering in mission. -->
@@ -159,18 +184,21 @@
     <param name="ground_height" value="0.1"/>
     <param name="side" value="$(arg side)"/>
     <param name="literal" value="$(arg literal)"/>
+    <param name="ident_land_delay_s" value="$(arg ident_land_delay_s)"/>
   </node>
 
   <!-- Absolute names: the bag stores topic names as given, and replay.launch plays /name.
        Recorded in the manager (record.launch): rosbag record, out of process, drops messages
        when the simulator outruns it on a loaded machine. -->
   <arg name="record_image_topic" value="$(eval '/camera/image_raw' if record_images else '')"/>
+  <arg name="record_ident_topics" value="$(eval '/controller/input_raw /ident/excitation /ident/status' if mode == 'identify' else '')"/>
   <include if="$(arg record)" file="$(find uav_indoor_nav)/launch/record.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="path" value="$(arg results_dir)/flight.bag"/>
     <arg name="topics" value="/tf /tf_static /imu/data /baro/pressure /scan /camera/camera_info /ground_truth/odom
          /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers /planner/reference /controller/input /flight/state /laser_odom/odom /laser_odom/status /range/down
-         $(arg record_image_topic)"/>
+         $(arg record_ident_topics) $(arg record_image_topic)"/>
+    <arg name="latched" value="$(eval '/tf_static /map /ident/status' if mode == 'identify' else '/tf_static /map')"/>
   </include>
 
   <!-- The offboard camera stream (offboard/camera/image; lazy: idle while nobody watches). -->

@@ -86,6 +86,11 @@ Wall following (mode wall_follow, from ground truth and the world's map; null wi
   perimeter_coverage    fraction of the reachable free-space boundary (free cells next to
                         occupied or unknown ones, bordering the free space reachable from the
                         start with body_radius clearance) within 1.5 m of the path
+Identification (mode identify; ident/status, std_msgs/String from IdentifyNodelet): no hover
+figures (the excitation moves the vehicle on purpose); ident_status (the last status line) and
+ident_phases (every status change {time, status}, time = the latest ground-truth stamp when it
+arrived). Once the status is done or aborted, ~ident_land_delay_s (10) sim s later it calls
+flight/land (std_srvs/Trigger), and the flight ends when disarmed (~end_when_disarmed).
 Publishes its progress lines on metrics/progress (std_msgs/String).
 Extra keys: mode, state_source, seed, world, side, literal, push_at, push_recovered, counts of each input.
 """
@@ -103,6 +108,7 @@ from geometry_msgs.msg import TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from tf2_msgs.msg import TFMessage
 from std_msgs.msg import Float64, String, UInt32
+from std_srvs.srv import Trigger
 from uav_indoor_nav.msg import FlightState, FlowStatus
 
 
@@ -511,6 +517,9 @@ class Metrics:
         self.end_when_disarmed = bool(rospy.get_param("~end_when_disarmed", True))
         self.faults = self.read_faults(rospy.get_param("~faults", ""))
         self.states = []  # (t, state_name, reason) from flight/state
+        self.ident_land_delay_s = float(rospy.get_param("~ident_land_delay_s", 10.0))
+        self.ident_phases = []     # (t, status) from ident/status, mode identify
+        self.ident_land_at = None  # sim time to call flight/land (mode identify, once finished)
 
         self.lock = threading.Lock()
         self.truth = []      # (t, x, y, z, vx, vy, vz world, vbx, vby body)
@@ -541,6 +550,8 @@ class Metrics:
             rospy.Subscriber("simulator/lockstep_timeouts", UInt32, self.on_lockstep_timeouts, queue_size=10),
             rospy.Subscriber("flight/state", FlightState, self.on_flight_state, queue_size=q),
         ]
+        if self.mode == "identify":
+            self.subs.append(rospy.Subscriber("ident/status", String, self.on_ident_status, queue_size=100))
         # Advertised once the ground-truth topics are connected (bounded wait): the simulator
         # waits for this publisher (start_after_publishers), so the flight starts with this node
         # listening and no early sample is lost.
@@ -605,6 +616,31 @@ class Metrics:
             entry = (msg.header.stamp.to_sec(), msg.state_name, msg.reason)
             if not self.states or self.states[-1][1:] != entry[1:]:
                 self.states.append(entry)
+
+    def on_ident_status(self, msg):
+        with self.lock:
+            t = self.latest_truth_t if self.latest_truth_t is not None else 0.0
+            self.ident_phases.append((t, msg.data))
+            if self.ident_land_at is None and (msg.data == "done" or msg.data.startswith("aborted")):
+                self.ident_land_at = t + self.ident_land_delay_s
+                rospy.loginfo("metrics: identification %s at sim %.2f s; landing at %.2f s", msg.data, t,
+                              self.ident_land_at)
+
+    def land_after_identification(self, now):
+        """mode identify: flight/land once the session has been over for ident_land_delay_s."""
+        with self.lock:
+            due = self.ident_land_at is not None and now >= self.ident_land_at
+            if due:
+                self.ident_land_at = float("inf")  # once
+        if not due:
+            return
+        try:
+            rospy.wait_for_service("flight/land", timeout=5.0)
+            r = rospy.ServiceProxy("flight/land", Trigger)()
+            rospy.loginfo("metrics: flight/land after the identification: %s (%s)",
+                          "accepted" if r.success else "refused", r.message)
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            rospy.logerr("metrics: flight/land failed after the identification: %s", e)
 
     @staticmethod
     def read_faults(path):
@@ -750,6 +786,11 @@ class Metrics:
         m.update(fs)
         if self.faults:
             m["fault_reactions"] = fault_reactions(self.faults, fs["failsafes"], truth)
+        if self.mode == "identify":
+            with self.lock:
+                phases = list(self.ident_phases)
+            m["ident_status"] = phases[-1][1] if phases else None
+            m["ident_phases"] = [{"time": round(t, 3), "status": st} for t, st in phases]
         m.update(extra)
         return m, truth, est
 
@@ -855,6 +896,8 @@ class Metrics:
                 next_progress += self.progress_period
             if now >= end - 1e-9:
                 break
+            if self.mode == "identify":
+                self.land_after_identification(now)
             if self.end_when_disarmed and self.flown_and_disarmed():
                 rospy.loginfo("metrics: disarmed after the flight at sim %.3f s; ending it", now)
                 break

@@ -16,7 +16,12 @@ if(CATKIN_ENABLE_TESTING)
     endif()
   endforeach()
 endif()
-install(TARGETS uav_ident
+
+add_library(uav_ident_nodelet src/ident/identify_nodelet.cpp src/ident/identify_ros.cpp)
+target_link_libraries(uav_ident_nodelet uav_ident uav_controller_nodelet uav_common ${catkin_LIBRARIES})  # toVehicleState
+add_dependencies(uav_ident_nodelet ${UAV_GENERATED_DEPS})
+
+install(TARGETS uav_ident uav_ident_nodelet
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
