@@ -25,3 +25,9 @@ install(TARGETS uav_ident uav_ident_nodelet
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  # Identification flights in the simulator (sim.launch mode:=identify), each on its own master.
+  add_rostest(test/ident/identify_flight.test)
+  add_rostest(test/ident/identify_abort.test)
+endif()
