@@ -5,7 +5,10 @@
 # 0.1 Hz and 0.9 m at 0.5 Hz, and tilts ~1 rad near the 0.5 Hz closed-loop resonance; z moves
 # ~3 m at 0.2 Hz (6 m at 0.1 Hz: too much for the vertical box); yaw ~2 rad at 0.1 Hz. At 5 Hz
 # the angle response is only 0.011 rad per unit (H1 rolls off past its 2.5 Hz pair), so the
-# lat/lon amplitude is as large as the box allows.
+# lat/lon amplitude is as large as the tilt limit allows on every vehicle file: config/vehicles/
+# light.yaml under Table I resonates at 0.7 Hz (realism real: 0.12 gave 24.5 deg of tilt there and
+# tripped the 25 deg limit on the estimate; 0.1 ~20 deg; ~6 deg on paper). On the other vehicles
+# ident_amplitude:=0.15 gives more coherence near 5 Hz.
 channels: "lat lon col ped"   # flown in this order
 start_settle_s: 5.0           # ready (flight state mission) and steady this long first [s], 0..600
 settle_s: 5.0                 # before and after each channel, at least [s], 0..60
@@ -21,11 +24,11 @@ max_state_age_s: 0.2          # odom older than this behind the stick: no state 
 
 # Per channel: the sweep (fitted by `identify`) then the PRBS (its held-out check).
 lat:
-  sweep: {f0_hz: 0.1, f1_hz: 5.0, amplitude: 0.15, duration_s: 80.0, fade_s: 2.0}  # x within ~0.45 m, tilt < 9 deg
-  prbs: {bit_period_s: 0.05, amplitude: 0.15, duration_s: 25.0, seed: 1}
+  sweep: {f0_hz: 0.1, f1_hz: 5.0, amplitude: 0.1, duration_s: 80.0, fade_s: 2.0}  # x within ~0.3 m, tilt < 6 deg (paper)
+  prbs: {bit_period_s: 0.05, amplitude: 0.1, duration_s: 25.0, seed: 1}
 lon:
-  sweep: {f0_hz: 0.1, f1_hz: 5.0, amplitude: 0.15, duration_s: 80.0, fade_s: 2.0}
-  prbs: {bit_period_s: 0.05, amplitude: 0.15, duration_s: 25.0, seed: 2}
+  sweep: {f0_hz: 0.1, f1_hz: 5.0, amplitude: 0.1, duration_s: 80.0, fade_s: 2.0}
+  prbs: {bit_period_s: 0.05, amplitude: 0.1, duration_s: 25.0, seed: 2}
 col:
   # H5's pole is at 0.37 Hz; below 0.2 Hz the weak height loop (F3) lets z wander out of the box.
   sweep: {f0_hz: 0.2, f1_hz: 3.0, amplitude: 0.08, duration_s: 80.0, fade_s: 2.0}  # z within ~0.25 m

@@ -54,8 +54,8 @@ ChannelPlan defaultPlan(StickChannel c) {
     case StickChannel::kLon:
       p.sweep.f0_hz = 0.1;
       p.sweep.f1_hz = 5.0;
-      p.sweep.amplitude = 0.15;
-      p.prbs.amplitude = 0.15;
+      p.sweep.amplitude = 0.1;
+      p.prbs.amplitude = 0.1;
       break;
     case StickChannel::kCol:
       p.sweep.f0_hz = 0.2;

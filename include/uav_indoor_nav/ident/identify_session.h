@@ -49,7 +49,8 @@ struct ChannelPlan {
 };
 
 /// Defaults chosen on the paper's models in closed loop with the Table I gains (docs/identify.md):
-/// lat/lon 0.1-5 Hz at 0.15 (the hold keeps the position within ~0.45 m, the tilt under ~9 deg),
+/// lat/lon 0.1-5 Hz at 0.1 (the hold keeps the position within ~0.3 m and the tilt under ~6 deg
+/// on 'paper'; 'light' resonates at 0.7 Hz: 0.12 gave 24.5 deg there, 0.1 ~20, under the 25 deg limit),
 /// col 0.2-3 Hz at 0.08 (z moves ~3 m per stick unit at 0.2 Hz: ~0.25 m in a 0.5 m box), ped
 /// 0.1-5 Hz at 0.12 (yaw within ~14 deg). Sweeps 80 s, PRBS 25 s (0.05 s bits; col 0.1 s).
 ChannelPlan defaultPlan(StickChannel c);
