@@ -62,16 +62,19 @@ std::string SpectralConfig::check() const {
   return "";
 }
 
-FrequencyResponse estimateFrequencyResponse(const std::vector<double>& u_rec,
-                                            const std::vector<double>& y_rec, const SpectralConfig& c) {
+namespace {
+// Welch's estimate of u -> y; with r (not null) the instrument-variable estimate Sry / Sru.
+FrequencyResponse welch(const std::vector<double>* r_rec, const std::vector<double>& u_rec,
+                        const std::vector<double>& y_rec, const SpectralConfig& c) {
   FrequencyResponse r;
   r.sample_rate_hz = c.sample_rate_hz;
   r.resolution_hz = c.sample_rate_hz / c.segment_samples;
   r.error = c.check();
   if (!r.error.empty()) return r;
   const int L = c.segment_samples;
-  if (u_rec.size() != y_rec.size()) {
-    r.error = "u has " + std::to_string(u_rec.size()) + " samples, y " + std::to_string(y_rec.size());
+  if (u_rec.size() != y_rec.size() || (r_rec && r_rec->size() != u_rec.size())) {
+    r.error = (r_rec ? "r has " + std::to_string(r_rec->size()) + " samples, " : std::string()) + "u has " +
+              std::to_string(u_rec.size()) + " samples, y " + std::to_string(y_rec.size());
     return r;
   }
   if (u_rec.size() < 2u * L) {
@@ -82,25 +85,34 @@ FrequencyResponse estimateFrequencyResponse(const std::vector<double>& u_rec,
   }
   r.error = firstNonFinite(u_rec, "u");
   if (r.error.empty()) r.error = firstNonFinite(y_rec, "y");
+  if (r.error.empty() && r_rec) r.error = firstNonFinite(*r_rec, "r");
   if (!r.error.empty()) return r;
-  if (std::all_of(u_rec.begin(), u_rec.end(), [&](double v) { return v == u_rec.front(); })) {
-    r.error = "u is constant (no input power)";
+  // The signal whose power the estimate needs: the input, or the instrument.
+  const std::vector<double>& x_rec = r_rec ? *r_rec : u_rec;
+  const char* x_name = r_rec ? "r" : "u";
+  if (std::all_of(x_rec.begin(), x_rec.end(), [&](double v) { return v == x_rec.front(); })) {
+    r.error = std::string(x_name) + " is constant (no " + (r_rec ? "excitation" : "input power") + ")";
     return r;
   }
-  // First differences: the same filter 1 - z^-1 on u and y leaves H and gamma^2 as they are.
-  std::vector<double> du, dy;
-  for (size_t k = 1; c.difference && k < u_rec.size(); ++k) {
-    du.push_back(u_rec[k] - u_rec[k - 1]);
-    dy.push_back(y_rec[k] - y_rec[k - 1]);
-  }
+  // First differences: the same filter 1 - z^-1 on r, u and y leaves H and gamma^2 as they are.
+  auto differenced = [&](const std::vector<double>& v) {
+    std::vector<double> d;
+    for (size_t k = 1; k < v.size(); ++k) d.push_back(v[k] - v[k - 1]);
+    return d;
+  };
+  const std::vector<double> du = c.difference ? differenced(u_rec) : std::vector<double>(),
+                            dy = c.difference ? differenced(y_rec) : std::vector<double>(),
+                            dr = c.difference && r_rec ? differenced(*r_rec) : std::vector<double>();
   const std::vector<double>& u = c.difference ? du : u_rec;
   const std::vector<double>& y = c.difference ? dy : y_rec;
+  const std::vector<double>& x = !r_rec ? u : c.difference ? dr : *r_rec;
 
   const int m = c.points;
   for (int k = 0; k < m; ++k)
     r.f_hz.push_back(c.f_min_hz * std::pow(c.f_max_hz / c.f_min_hz, static_cast<double>(k) / (m - 1)));
-  std::vector<double> suu(m, 0.0), syy(m, 0.0);
-  std::vector<Complex> syu(m, 0.0);
+  // x is u (H1 estimator) or r (instrument): H = Sxy / Sxu.
+  std::vector<double> suu(m, 0.0), syy(m, 0.0), sxx(m, 0.0);
+  std::vector<Complex> sxy(m, 0.0), sxu(m, 0.0);
   // Segments spread evenly from the first sample to the last, overlapping by >= config.overlap.
   const size_t span = u.size() - L;
   const double hop = (1.0 - c.overlap) * L;
@@ -108,32 +120,53 @@ FrequencyResponse estimateFrequencyResponse(const std::vector<double>& u_rec,
   for (int i = 0; i < r.segments; ++i) {
     const size_t start = span * i / (r.segments - 1);
     const std::vector<double> us = detrendedHann(u.data() + start, L),
-                              ys = detrendedHann(y.data() + start, L);
+                              ys = detrendedHann(y.data() + start, L),
+                              xs = r_rec ? detrendedHann(x.data() + start, L) : std::vector<double>();
     for (int k = 0; k < m; ++k) {
       const Complex U = dft(us, r.f_hz[k], c.sample_rate_hz), Y = dft(ys, r.f_hz[k], c.sample_rate_hz);
+      const Complex X = r_rec ? dft(xs, r.f_hz[k], c.sample_rate_hz) : U;
       suu[k] += std::norm(U);
       syy[k] += std::norm(Y);
-      syu[k] += std::conj(U) * Y;
+      sxx[k] += std::norm(X);
+      sxy[k] += std::conj(X) * Y;
+      sxu[k] += std::conj(X) * U;
     }
   }
-  // A sine in the band gives max Suu ~ segments L^2 var(u) / 8, white noise ~ / L; a ramp or an
+  // A sine in the band gives max Sxx ~ segments L^2 var(x) / 8, white noise ~ / L; a ramp or an
   // out-of-band input only rounding error.
   double mean = 0.0, var = 0.0;
-  for (double v : u) mean += v / u.size();
-  for (double v : u) var += (v - mean) * (v - mean) / u.size();
-  const double suu_max = *std::max_element(suu.begin(), suu.end());
-  if (!(suu_max > 1e-10 * r.segments * static_cast<double>(L) * L * var)) {
-    r.error = "u has no power in [" + std::to_string(c.f_min_hz) + ", " + std::to_string(c.f_max_hz) + "] Hz";
+  for (double v : x) mean += v / x.size();
+  for (double v : x) var += (v - mean) * (v - mean) / x.size();
+  const double sxx_max = *std::max_element(sxx.begin(), sxx.end());
+  if (!(sxx_max > 1e-10 * r.segments * static_cast<double>(L) * L * var)) {
+    r.error = std::string(x_name) + " has no power in [" + std::to_string(c.f_min_hz) + ", " +
+              std::to_string(c.f_max_hz) + "] Hz";
     return r;
   }
   r.h.assign(m, 0.0);
   r.coherence.assign(m, 0.0);
+  if (r_rec) r.input_coherence.assign(m, 0.0);
+  double sxu_max = 0.0;
+  for (int k = 0; k < m; ++k) sxu_max = std::max(sxu_max, std::abs(sxu[k]));
   for (int k = 0; k < m; ++k) {
-    if (suu[k] <= 1e-12 * suu_max) continue;
-    r.h[k] = syu[k] / suu[k];
-    if (syy[k] > 0.0) r.coherence[k] = std::min(1.0, std::norm(syu[k]) / (suu[k] * syy[k]));
+    if (!r_rec && suu[k] <= 1e-12 * sxx_max) continue;
+    if (r_rec && !(sxx[k] > 1e-12 * sxx_max && std::abs(sxu[k]) > 1e-12 * sxu_max)) continue;
+    r.h[k] = sxy[k] / sxu[k];
+    if (syy[k] > 0.0) r.coherence[k] = std::min(1.0, std::norm(sxy[k]) / (sxx[k] * syy[k]));
+    if (r_rec && suu[k] > 0.0) r.input_coherence[k] = std::min(1.0, std::norm(sxu[k]) / (sxx[k] * suu[k]));
   }
   return r;
+}
+}  // namespace
+
+FrequencyResponse estimateFrequencyResponse(const std::vector<double>& u, const std::vector<double>& y,
+                                            const SpectralConfig& c) {
+  return welch(nullptr, u, y, c);
+}
+
+FrequencyResponse estimateFrequencyResponse(const std::vector<double>& r, const std::vector<double>& u,
+                                            const std::vector<double>& y, const SpectralConfig& c) {
+  return welch(&r, u, y, c);
 }
 
 UniformSeries resampleUniform(const std::vector<double>& t, const std::vector<double>& v, double t_start,

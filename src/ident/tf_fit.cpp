@@ -278,6 +278,7 @@ TfFit fitTransferFunction(const FrequencyResponse& fr, const FitConfig& c) {
     independent += std::min(1.0, spacing / (2.0 * fr.resolution_hz));
   }
   std::vector<double> var(n, std::nan(""));
+  std::vector<double> cov_full;  // n x n, row major, scaled as var
   {
     ceres::Problem problem;
     buildProblem(problem, best, pts, c, best_sign);
@@ -289,6 +290,8 @@ TfFit fitTransferFunction(const FrequencyResponse& fr, const FitConfig& c) {
     if (cov.Compute(blocks, &problem) && cov.GetCovarianceBlock(best.data(), best.data(), m.data())) {
       const double s2 = 2.0 * best_cost / std::max(1, 2 * fit.points - n) * fit.points / independent;
       for (int i = 0; i < n; ++i) var[i] = s2 * m[i * n + i];
+      for (double& v : m) v *= s2;
+      cov_full = m;
     }
   }
   fit.cost = best_cost;
@@ -312,6 +315,17 @@ TfFit fitTransferFunction(const FrequencyResponse& fr, const FitConfig& c) {
                                       fit.slow_pole.value * fit.fast_pole.value);
       break;
   }
+  // ln|H(0)| = g . x over the log parameters (the delay does not enter).
+  std::vector<double> g(n, 0.0);
+  g[0] = 1.0;
+  if (c.structure == TfStructure::kFirstOrder) g[1] = -1.0;
+  if (c.structure == TfStructure::kFourthOrder) g[1] = -2.0, g[3] = -1.0, g[4] = -1.0;
+  double ln_dc = 0.0, var_dc = cov_full.empty() ? std::nan("") : 0.0;
+  for (int i = 0; i < n; ++i) {
+    ln_dc += g[i] * best[i];
+    for (int j = 0; j < n && !cov_full.empty(); ++j) var_dc += g[i] * g[j] * cov_full[i * n + j];
+  }
+  fit.dc = estimate(ln_dc, var_dc, true, best_sign);
   return fit;
 }
 

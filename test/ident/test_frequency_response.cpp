@@ -155,6 +155,68 @@ TEST(FrequencyResponse, DriftingIntegratorOutputOnDifferences) {
   EXPECT_GT(worst_plain, 3.0 * worst);
 }
 
+TEST(FrequencyResponse, ClosedLoopInstrumentRemovesTheFeedbackBias) {
+  // H5's climb sense, G = 13.35 / (s + 2.32), under a proportional climb-rate hold u = r - K y
+  // with K = 0.5, the output disturbed by low-passed noise d (gusts, ground effect) that the
+  // feedback carries into u. Syu / Suu then tends to -1 / K where d dominates r's share of y;
+  // the excitation r as instrument, Sry / Sru, stays on G (the exact ZOH response).
+  const model::TransferFunction g{{13.35}, {1.0, 2.32}};
+  const model::StateSpace d = model::discretizeZoh(model::toStateSpace(g), 1.0 / kFs);
+  PrbsConfig p;
+  p.amplitude = 0.2;
+  p.duration_s = 1200.0;
+  const std::vector<double> r = sampled(Prbs(p));
+  std::mt19937 rng(29);
+  std::normal_distribution<double> white(0.0, 1.0);
+  const double k_fb = 0.5, alpha = std::exp(-2.0 * M_PI * 0.5 / kFs);  // d: 0.5 Hz low pass
+  std::vector<double> u(r.size()), y(r.size());
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(d.order());
+  double dist = 0.0;
+  for (size_t k = 0; k < r.size(); ++k) {
+    dist = alpha * dist + (1.0 - alpha) * 0.6 * white(rng);
+    y[k] = (d.C * x)(0) + dist + 0.01 * white(rng);  // and a little sensor noise
+    u[k] = r[k] - k_fb * y[k];
+    x = d.A * x + d.B.col(0) * u[k];
+  }
+  SpectralConfig c;  // 10 s segments: many to average (the instrument's variance), band from 0.2 Hz
+  c.segment_samples = 1000;
+  c.f_min_hz = 0.2;
+  const FrequencyResponse open = estimateFrequencyResponse(u, y, c);
+  const FrequencyResponse iv = estimateFrequencyResponse(r, u, y, c);
+  ASSERT_TRUE(open.ok()) << open.error;
+  ASSERT_TRUE(iv.ok()) << iv.error;
+  ASSERT_EQ(iv.input_coherence.size(), iv.f_hz.size());
+  EXPECT_TRUE(open.input_coherence.empty());
+  std::vector<double> err_open, err_iv;
+  for (size_t k = 0; k < iv.f_hz.size(); ++k) {
+    if (iv.coherence[k] < 0.6) continue;
+    const Complex exact = discreteResponse(g, iv.f_hz[k]);
+    err_iv.push_back(std::abs(iv.h[k] / exact - 1.0));
+    err_open.push_back(std::abs(open.h[k] / exact - 1.0));
+  }
+  ASSERT_GE(err_iv.size(), 20u);
+  const double worst_iv = *std::max_element(err_iv.begin(), err_iv.end()),
+               worst_err_open = *std::max_element(err_open.begin(), err_open.end());
+  std::printf(
+      "[ figures  ] closed loop, %zu/60 points with r -> y coherence >= 0.6: |H/G - 1| median %.4f worst "
+      "%.4f with Sry/Sru; median %.3f worst %.3f with Syu/Suu; Syu/Suu at 0.2 Hz %.3f (G %.3f) (-1/K = %.1f)\n",
+      err_iv.size(), median(err_iv), worst_iv, median(err_open), worst_err_open, open.h.front().real(),
+      discreteResponse(g, open.f_hz.front()).real(), -1.0 / k_fb);
+  EXPECT_LT(median(err_iv), 0.04);
+  EXPECT_LT(worst_iv, 0.1);
+  EXPECT_GT(worst_err_open, 0.3);
+  EXPECT_GT(median(err_open), 3.0 * median(err_iv));
+  // Where d dominates (the lowest points), Syu / Suu is pulled from G towards -1 / K.
+  const Complex g_low = discreteResponse(g, open.f_hz.front()), inverse(-1.0 / k_fb, 0.0);
+  EXPECT_LT(std::abs(open.h.front() - inverse), 0.8 * std::abs(g_low - inverse));
+
+  // Errors name the instrument.
+  EXPECT_EQ(estimateFrequencyResponse(std::vector<double>(u.size(), 0.0), u, y, c).error,
+            "r is constant (no excitation)");
+  EXPECT_EQ(estimateFrequencyResponse(std::vector<double>(10, 0.0), u, y, c).error,
+            "r has 10 samples, u has 120000 samples, y 120000");
+}
+
 TEST(FrequencyResponse, BadRecordsNamed) {
   const SpectralConfig c;
   std::vector<double> u = sampled(FrequencySweep(sweep(0.05, 8.0, 60.0))), y = u;

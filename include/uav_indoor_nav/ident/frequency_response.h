@@ -31,11 +31,15 @@ struct SpectralConfig {
   std::string check() const;
 };
 
-/// H(f) = Syu(f) / Suu(f) and gamma^2(f) = |Syu|^2 / (Suu Syy) on log-spaced frequencies.
+/// H(f) = Syu(f) / Suu(f) and gamma^2(f) = |Syu|^2 / (Suu Syy) on log-spaced frequencies; with
+/// an instrument r (the closed-loop overload below) H = Sry / Sru and gamma^2 = |Sry|^2 / (Srr Syy).
 struct FrequencyResponse {
   std::vector<double> f_hz;             // the frequencies [Hz], ascending
   std::vector<std::complex<double>> h;  // output per input unit, at f_hz
-  std::vector<double> coherence;        // gamma^2 in [0, 1], at f_hz
+  std::vector<double> coherence;        // gamma^2 in [0, 1], at f_hz (u -> y; r -> y with an instrument)
+  // With an instrument only: |Sru|^2 / (Srr Suu), how much of the input the instrument explains
+  // (low where the feedback, not the excitation, drives u). Empty otherwise.
+  std::vector<double> input_coherence;
   double sample_rate_hz = 0.0;          // fs of the data [Hz]
   int segments = 0;                     // Welch segments averaged
   double resolution_hz = 0.0;           // fs / L: estimates closer than ~2 of it are correlated
@@ -53,6 +57,15 @@ struct FrequencyResponse {
 /// within a few segment resolutions (1/L s) of a sweep's ends the estimate is biased.
 FrequencyResponse estimateFrequencyResponse(const std::vector<double>& u, const std::vector<double>& y,
                                             const SpectralConfig& config);
+
+/// Closed loop: the excitation r injected at the input (u = controller + r) is the instrument,
+/// H = Sry / Sru. Noise that the feedback carries into u is correlated with u but not with r, so
+/// Syu / Suu tends to -1 / controller where that noise dominates, while Sry / Sru stays unbiased.
+/// Same Welch segments, detrending, window and differencing as above; coherence is r -> y and
+/// input_coherence r -> u. Where Sru is below 1e-12 of its band maximum h = 0 and both coherences
+/// are 0. Errors as above, with r in place of u for the power checks, and sizes of r, u, y.
+FrequencyResponse estimateFrequencyResponse(const std::vector<double>& r, const std::vector<double>& u,
+                                            const std::vector<double>& y, const SpectralConfig& config);
 
 /// Samples on a uniform grid: values[k] at t0_s + k / sample_rate_hz.
 struct UniformSeries {

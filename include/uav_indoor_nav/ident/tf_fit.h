@@ -69,6 +69,9 @@ struct TfFit {
   Estimate fast_pole;          // the larger real pole [1/s]
   Estimate delay;              // tau [s]; value 0 when not fitted
   double dc_gain = std::numeric_limits<double>::quiet_NaN();  // H(0); integrator: K (s H at 0)
+  // dc_gain with its 95 % interval: ln|H(0)| is linear in the log parameters (ln K - ln a, or
+  // ln K - 2 ln wn - ln p1 - ln p2), its variance from the full covariance (correlations in).
+  Estimate dc;
   double cost = std::numeric_limits<double>::quiet_NaN();     // 0.5 sum W |log error|^2 at the optimum
   int points = 0;                                             // frequencies used (gamma^2 >= min_coherence)
   double sample_rate_hz = 0.0;                                // of the data, for simulate()
