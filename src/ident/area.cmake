@@ -20,3 +20,25 @@ install(TARGETS uav_ident
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+
+# The offline commands on an identification flight's bag (docs/identify.md): identify (rosbag
+# API) and design_gains; the Bode plots by scripts/plot_bode.py (matplotlib).
+add_executable(identify src/ident/identify_main.cpp src/ident/design_command.cpp)
+add_dependencies(identify ${UAV_GENERATED_DEPS})
+target_link_libraries(identify uav_ident yaml-cpp ${catkin_LIBRARIES})
+target_compile_definitions(identify PRIVATE
+  UAV_PLOT_BODE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_bode.py")
+add_executable(design_gains src/ident/design_gains_main.cpp src/ident/design_command.cpp)
+target_link_libraries(design_gains uav_ident yaml-cpp)
+install(TARGETS identify design_gains RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS scripts/plot_bode.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+if(CATKIN_ENABLE_TESTING)
+  # Writes real bags of closed-loop flights and runs the two commands on them as processes.
+  catkin_add_gtest(test_identify_bag test/ident/test_identify_bag.cpp)
+  if(TARGET test_identify_bag)
+    add_dependencies(test_identify_bag identify design_gains ${UAV_GENERATED_DEPS})
+    target_link_libraries(test_identify_bag uav_ident ${catkin_LIBRARIES} GTest::gtest_main)
+    target_compile_definitions(test_identify_bag PRIVATE UAV_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+      IDENTIFY_EXE="$<TARGET_FILE:identify>" DESIGN_GAINS_EXE="$<TARGET_FILE:design_gains>")
+  endif()
+endif()
