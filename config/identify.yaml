@@ -30,9 +30,10 @@ lon:
   sweep: {f0_hz: 0.1, f1_hz: 5.0, amplitude: 0.1, duration_s: 80.0, fade_s: 2.0}
   prbs: {bit_period_s: 0.05, amplitude: 0.1, duration_s: 25.0, seed: 2}
 col:
-  # H5's pole is at 0.37 Hz; below 0.2 Hz the weak height loop (F3) lets z wander out of the box.
-  sweep: {f0_hz: 0.2, f1_hz: 3.0, amplitude: 0.08, duration_s: 80.0, fade_s: 2.0}  # z within ~0.25 m
-  prbs: {bit_period_s: 0.1, amplitude: 0.06, duration_s: 25.0, seed: 3}
+  # H5's pole is at 0.37 Hz; below 0.25 Hz the weak height loop (F3) lets z wander out of the box
+  # (0.08 from 0.2 Hz left the 0.5 m box 5 s into the sweep on paper.yaml, ideal twin).
+  sweep: {f0_hz: 0.25, f1_hz: 3.0, amplitude: 0.04, duration_s: 80.0, fade_s: 2.0}
+  prbs: {bit_period_s: 0.1, amplitude: 0.04, duration_s: 25.0, seed: 3}
 ped:
   sweep: {f0_hz: 0.1, f1_hz: 5.0, amplitude: 0.12, duration_s: 80.0, fade_s: 2.0}  # yaw within ~14 deg
   prbs: {bit_period_s: 0.05, amplitude: 0.12, duration_s: 25.0, seed: 4}

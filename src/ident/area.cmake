@@ -2,7 +2,8 @@
 # sweep/PRBS excitation and the excursion box, Welch frequency response and coherence, Ceres fits
 # of H1, H2, H4, H5, and gain design with margins on the identified model (ROS-free).
 add_library(uav_ident src/ident/excitation.cpp src/ident/frequency_response.cpp src/ident/gain_design.cpp
-  src/ident/identify.cpp src/ident/identify_session.cpp src/ident/tf_fit.cpp)
+  src/ident/identify.cpp src/ident/identify_session.cpp src/ident/stick_channel.cpp
+  src/ident/tf_fit.cpp)
 target_link_libraries(uav_ident uav_controller uav_model Ceres::ceres)
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_excitation test/ident/test_excitation.cpp LIBS uav_ident)
@@ -30,14 +31,14 @@ install(TARGETS uav_ident uav_ident_nodelet
 
 # The offline commands on an identification flight's bag (docs/identify.md): identify (rosbag
 # API) and design_gains; the Bode plots by scripts/plot_bode.py (matplotlib).
-add_executable(identify src/ident/identify_main.cpp src/ident/design_command.cpp)
+add_executable(identify src/ident/design_command.cpp src/ident/identify_main.cpp)
 add_dependencies(identify ${UAV_GENERATED_DEPS})
 target_link_libraries(identify uav_ident yaml-cpp ${catkin_LIBRARIES})
 target_compile_definitions(identify PRIVATE
   UAV_PLOT_BODE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_bode.py")
-add_executable(design_gains src/ident/design_gains_main.cpp src/ident/design_command.cpp)
+add_executable(design_gains src/ident/design_command.cpp src/ident/design_gains_main.cpp)
 target_link_libraries(design_gains uav_ident yaml-cpp)
-install(TARGETS identify design_gains RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS design_gains identify RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(PROGRAMS scripts/plot_bode.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   # Writes real bags of closed-loop flights and runs the two commands on them as processes.

@@ -140,29 +140,6 @@ std::string fitLine(const Identified& id) {
 }
 }  // namespace
 
-const char* toString(StickChannel c) {
-  switch (c) {
-    case StickChannel::kLat:
-      return "lat";
-    case StickChannel::kLon:
-      return "lon";
-    case StickChannel::kCol:
-      return "col";
-    case StickChannel::kPed:
-      return "ped";
-  }
-  return "?";
-}
-
-bool parseStickChannel(const std::string& name, StickChannel* c) {
-  for (StickChannel x : {StickChannel::kLat, StickChannel::kLon, StickChannel::kCol, StickChannel::kPed})
-    if (name == toString(x)) {
-      *c = x;
-      return true;
-    }
-  return false;
-}
-
 std::string IdentifyConfig::check() const {
   if (!(segment_s > 0.0 && velocity_segment_s > 0.0)) return "segment_s and velocity_segment_s must be > 0";
   if (!(min_sweep_s > 0.0 && min_prbs_s > 0.0)) return "min_sweep_s and min_prbs_s must be > 0";

@@ -24,25 +24,6 @@ std::string inRange(const std::string& name, double v, double lo, double hi, boo
 
 }  // namespace
 
-const char* toString(StickChannel c) {
-  switch (c) {
-    case StickChannel::kLat: return "lat";
-    case StickChannel::kLon: return "lon";
-    case StickChannel::kCol: return "col";
-    case StickChannel::kPed: return "ped";
-  }
-  return "?";
-}
-
-bool parseStickChannel(const std::string& name, StickChannel* out) {
-  for (StickChannel c : {StickChannel::kLat, StickChannel::kLon, StickChannel::kCol, StickChannel::kPed})
-    if (name == toString(c)) {
-      *out = c;
-      return true;
-    }
-  return false;
-}
-
 ChannelPlan defaultPlan(StickChannel c) {
   ChannelPlan p;
   p.sweep.duration_s = 80.0;

@@ -11,6 +11,10 @@ the recorded bag and metrics.json:
                     horizontal distance of where it was when the first "settle" began
                     (the box centre) before the landing starts
   ~timeout          wall seconds for the flight
+  ~identify_args    if set: the offline `identify` command is run on the bag with these args
+                    (the end-to-end chain) and must exit 0 and write model.yaml; then
+  ~h1_wn_true, ~h1_max_error  H1's fitted natural frequency (fit_report.yaml, each channel
+                    flown) must be within h1_max_error (relative) of h1_wn_true [rad/s]
 Each flight runs on a free port (roslaunch -p); the rostest master only hosts this test."""
 import json
 import math
@@ -22,6 +26,7 @@ import tempfile
 import unittest
 
 import rosbag
+import yaml
 import rospy
 import rostest
 
@@ -81,6 +86,23 @@ class IdentifyFlight(unittest.TestCase):
         self.assertEqual(m.get("ident_status"), lines[-1])
         self.assertEqual(m.get("collisions"), 0)
         self.assertTrue(m.get("landed"), "not landed: %s" % m.get("flight_states"))
+        identify_args = rospy.get_param("~identify_args", "").split()
+        if identify_args:
+            out = os.path.join(work, "ident")
+            res = subprocess.run(["rosrun", "uav_indoor_nav", "identify", bag_path, "--out", out] + identify_args,
+                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=300)
+            print(res.stdout)
+            self.assertEqual(res.returncode, 0, "identify exited with %d: %s" % (res.returncode, res.stdout[-400:]))
+            self.assertTrue(os.path.exists(os.path.join(out, "model.yaml")), "identify wrote no model.yaml")
+            wn_true = float(rospy.get_param("~h1_wn_true", 0.0))
+            if wn_true > 0.0:
+                with open(os.path.join(out, "fit_report.yaml")) as f:
+                    report = yaml.safe_load(f)
+                wns = [c["H1"]["natural_frequency_rad_s"]["value"] for c in report["channels"].values() if "H1" in c]
+                self.assertTrue(wns, "no H1 fit in %s" % report)
+                for wn in wns:
+                    print("H1 natural frequency %.3f rad/s (vehicle file %.3f)" % (wn, wn_true))
+                    self.assertLess(abs(wn / wn_true - 1.0), float(rospy.get_param("~h1_max_error", 0.05)))
         if radius > 0.0:
             t_settle = next(t for t, s in status if s.startswith("settle"))
             t_end = status[-1][0]

@@ -28,18 +28,12 @@
 #include <vector>
 
 #include "uav_indoor_nav/ident/frequency_response.h"
+#include "uav_indoor_nav/ident/stick_channel.h"
 #include "uav_indoor_nav/ident/tf_fit.h"
 #include "uav_indoor_nav/model/vehicle.h"
 
 namespace uav_indoor_nav {
 namespace ident {
-
-/// The stick channels of msg/ControlInput.msg.
-enum class StickChannel { kLat, kLon, kCol, kPed };
-/// "lat", "lon", "col", "ped".
-const char* toString(StickChannel c);
-/// Parses "lat" | "lon" | "col" | "ped"; false otherwise.
-bool parseStickChannel(const std::string& name, StickChannel* c);
 
 /// Samples [begin, end) of a record.
 struct Window {

@@ -28,17 +28,10 @@
 #include <vector>
 
 #include "uav_indoor_nav/ident/excitation.h"
+#include "uav_indoor_nav/ident/stick_channel.h"
 
 namespace uav_indoor_nav {
 namespace ident {
-
-/// The four sticks of uav_indoor_nav/ControlInput, in its order.
-enum class StickChannel { kLat = 0, kLon = 1, kCol = 2, kPed = 3 };
-constexpr int kStickChannels = 4;
-/// "lat", "lon", "col", "ped".
-const char* toString(StickChannel c);
-/// Parses "lat" | "lon" | "col" | "ped"; false for anything else.
-bool parseStickChannel(const std::string& name, StickChannel* out);
 
 using Sticks = std::array<double, kStickChannels>;  // lat, lon, col, ped [-1, 1]
 
