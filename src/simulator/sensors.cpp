@@ -577,17 +577,17 @@ void ImuSimulator::enableRealism(const AhrsRealism& r, unsigned tilt_seed, unsig
 }
 
 ImuSample ImuSimulator::sample(const model::QuadrotorModel& m, double dt) {
-  ImuSample s;
+  // Made in ROS conventions (the AHRS's errors are defined on them), held in the paper's frames.
   frames::Euler e = frames::eulerNedFrdToEnuFlu({m.roll(), m.pitch(), m.yaw()});
   e.yaw = frames::wrapAngle(e.yaw - start_yaw_);  // odom frame: x axis = start heading
-  s.linear_acceleration_flu = frames::frdToFlu(m.specificForceFrd());
-  s.angular_velocity_flu = frames::frdToFlu(m.angularVelocityFrd());
+  Eigen::Vector3d accel_flu = frames::frdToFlu(m.specificForceFrd());
+  Eigen::Vector3d gyro_flu = frames::frdToFlu(m.angularVelocityFrd());
   if (cfg_.noise) {
     const double sdt = std::sqrt(std::max(dt, 0.0));
     accel_bias_ += cfg_.accel_bias_walk * sdt * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
     yaw_drift_ += yaw_drift_rate_ * dt;
-    s.linear_acceleration_flu += accel_bias_ + cfg_.accel_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
-    s.angular_velocity_flu += gyro_bias_ + cfg_.gyro_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
+    accel_flu += accel_bias_ + cfg_.accel_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
+    gyro_flu += gyro_bias_ + cfg_.gyro_sigma * Eigen::Vector3d(n01_(rng_), n01_(rng_), n01_(rng_));
     const double n_roll = n01_(rng_), n_pitch = n01_(rng_);  // drawn either way: same sequence
     if (!real_) {
       e.roll += roll_bias_ + cfg_.roll_pitch_sigma * n_roll;
@@ -603,11 +603,14 @@ ImuSample ImuSimulator::sample(const model::QuadrotorModel& m, double dt) {
     const double f = realism_.rotor_frequency_hz + freq_wander_.step(dt, vib_rng_);
     phase_ = std::fmod(phase_ + 2.0 * M_PI * f * dt, 2.0 * M_PI);
     for (int i = 0; i < 3; ++i) {
-      s.linear_acceleration_flu[i] += realism_.accel_vibration_mps2 * std::sin(phase_ + accel_phase_[i]);
-      s.angular_velocity_flu[i] += realism_.gyro_vibration_radps * std::sin(phase_ + gyro_phase_[i]);
+      accel_flu[i] += realism_.accel_vibration_mps2 * std::sin(phase_ + accel_phase_[i]);
+      gyro_flu[i] += realism_.gyro_vibration_radps * std::sin(phase_ + gyro_phase_[i]);
     }
   }
-  s.orientation_odom_flu = Eigen::Quaterniond(frames::eulerToMatrix(e)).normalized();
+  ImuSample s;
+  s.q_ned_frd = frames::enuFluToNedFrd(Eigen::Quaterniond(frames::eulerToMatrix(e)).normalized());
+  s.specific_force_frd = frames::fluToFrd(accel_flu);
+  s.angular_velocity_frd = frames::fluToFrd(gyro_flu);
   return s;
 }
 

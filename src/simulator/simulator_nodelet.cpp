@@ -472,16 +472,18 @@ class SimulatorNodelet : public nodelet::Nodelet {
         sensor_msgs::ImuPtr m(new sensor_msgs::Imu);
         m->header.stamp = t;
         m->header.frame_id = "base_link";
-        m->orientation.x = s.orientation_odom_flu.x();
-        m->orientation.y = s.orientation_odom_flu.y();
-        m->orientation.z = s.orientation_odom_flu.z();
-        m->orientation.w = s.orientation_odom_flu.w();
-        m->angular_velocity.x = s.angular_velocity_flu.x();
-        m->angular_velocity.y = s.angular_velocity_flu.y();
-        m->angular_velocity.z = s.angular_velocity_flu.z();
-        m->linear_acceleration.x = s.linear_acceleration_flu.x();
-        m->linear_acceleration.y = s.linear_acceleration_flu.y();
-        m->linear_acceleration.z = s.linear_acceleration_flu.z();
+        const Eigen::Quaterniond q = s.orientationEnuFlu();
+        const Eigen::Vector3d w = s.angularVelocityFlu(), f = s.linearAccelerationFlu();
+        m->orientation.x = q.x();
+        m->orientation.y = q.y();
+        m->orientation.z = q.z();
+        m->orientation.w = q.w();
+        m->angular_velocity.x = w.x();
+        m->angular_velocity.y = w.y();
+        m->angular_velocity.z = w.z();
+        m->linear_acceleration.x = f.x();
+        m->linear_acceleration.y = f.y();
+        m->linear_acceleration.z = f.z();
         // Covariances: the white floor plus the bias bound; with AHRS realism its tilt RMS and
         // the vibration's RMS (a/sqrt 2).
         double rp = std::pow(ic.roll_pitch_sigma + ic.roll_pitch_bias_max, 2), yw = std::pow(ic.yaw_sigma, 2);

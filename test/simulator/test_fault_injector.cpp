@@ -135,7 +135,7 @@ TEST(Ground, TheSimulatedVehicleStandsOnTheFloorAndLiftsOff) {
     if (sim.step(idle).baro) baro_idle = sim.pressure();
   EXPECT_NEAR(sim.truth().position.z(), c.ground.contact_height_m, 1e-9);
   EXPECT_NEAR((sim.truth().position - p0).norm(), 0.0, 1e-9);
-  EXPECT_NEAR(sim.imu().linear_acceleration_flu.z(), 9.80665, 1e-6);  // at rest: gravity only
+  EXPECT_NEAR(sim.imu().linearAccelerationFlu().z(), 9.80665, 1e-6);  // at rest: gravity only
   // Rotors turning near the floor: the baro reads more (ground effect) before it climbs away.
   const model::StickInput neutral{0.0, 0.0, 0.0, 0.0};
   double baro_turning = 0.0;

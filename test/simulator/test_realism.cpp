@@ -118,7 +118,7 @@ TEST(Ahrs, TiltErrorIsGaussMarkovWithItsRmsAndCorrelationTime) {
     imu.enableRealism(r.ahrs, realismSeed(seed, RealismPart::kAhrs), realismSeed(seed, RealismPart::kVibration));
     for (int k = 0; k < 100 * 600; ++k) {  // 10 min at 100 Hz, level hover
       const ImuSample s = imu.sample(m, 0.01);
-      const frames::Euler e = frames::matrixToEuler(s.orientation_odom_flu.toRotationMatrix());
+      const frames::Euler e = frames::matrixToEuler(s.orientationEnuFlu().toRotationMatrix());
       if (k % 10 == 0) roll_err.push_back(e.roll), pitch_err.push_back(e.pitch);
     }
   }
@@ -143,7 +143,7 @@ TEST(Ahrs, RotorVibrationAliasesIntoTheSamples) {
   ImuSimulator imu(ic, 0.0);
   imu.enableRealism(r.ahrs, 11, 12);
   std::vector<double> ax;
-  for (int k = 0; k < 1024; ++k) ax.push_back(imu.sample(m, 0.01).linear_acceleration_flu.x());
+  for (int k = 0; k < 1024; ++k) ax.push_back(imu.sample(m, 0.01).linearAccelerationFlu().x());
   // Amplitude spectrum: its peak is the blade-pass frequency folded into 0..50 Hz.
   double best = 0.0, f_best = 0.0;
   for (int b = 1; b < 512; ++b) {
@@ -503,7 +503,7 @@ TEST(Realism, SwitchingOnePartLeavesTheOtherSequencesBitIdentical) {
     std::vector<float> s;
     for (int k = 0; k < 2000; ++k) {
       const Due d = sim.step(model::StickInput{0.01, 0.0, 0.0, 0.0});
-      if (d.imu) out.accel.push_back(sim.imu().linear_acceleration_flu.x());
+      if (d.imu) out.accel.push_back(sim.imu().linearAccelerationFlu().x());
       if (d.baro) out.pressure.push_back(sim.pressure());
       if (d.scan) sim.scan(s), out.scans.insert(out.scans.end(), s.begin(), s.end());
     }

@@ -243,11 +243,11 @@ TEST(Imu, AtRestReadsPlusGUpAndStartRelativeYaw) {
   cfg.noise = false;
   ImuSimulator imu(cfg, start_yaw_enu);
   const ImuSample s = imu.sample(m, 0.01);
-  EXPECT_NEAR(s.linear_acceleration_flu.x(), 0.0, 1e-9);
-  EXPECT_NEAR(s.linear_acceleration_flu.y(), 0.0, 1e-9);
-  EXPECT_NEAR(s.linear_acceleration_flu.z(), 9.80665, 1e-9);
-  EXPECT_NEAR(s.angular_velocity_flu.norm(), 0.0, 1e-12);
-  const frames::Euler e = frames::matrixToEuler(s.orientation_odom_flu.toRotationMatrix());
+  EXPECT_NEAR(s.linearAccelerationFlu().x(), 0.0, 1e-9);
+  EXPECT_NEAR(s.linearAccelerationFlu().y(), 0.0, 1e-9);
+  EXPECT_NEAR(s.linearAccelerationFlu().z(), 9.80665, 1e-9);
+  EXPECT_NEAR(s.angularVelocityFlu().norm(), 0.0, 1e-12);
+  const frames::Euler e = frames::matrixToEuler(s.orientationEnuFlu().toRotationMatrix());
   EXPECT_NEAR(e.yaw, 0.2, 1e-9);  // relative to the start heading (odom frame)
   EXPECT_NEAR(e.roll, 0.0, 1e-12);
   EXPECT_NEAR(e.pitch, 0.0, 1e-12);
@@ -260,8 +260,8 @@ TEST(Imu, NoiseFloorsAndSeed) {
   std::vector<double> az;
   for (int k = 0; k < 2000; ++k) {
     const ImuSample s = a.sample(m, 0.01), t = b.sample(m, 0.01);
-    ASSERT_EQ(s.linear_acceleration_flu, t.linear_acceleration_flu);
-    az.push_back(s.linear_acceleration_flu.z());
+    ASSERT_EQ(s.linearAccelerationFlu(), t.linearAccelerationFlu());
+    az.push_back(s.linearAccelerationFlu().z());
   }
   const double mean = std::accumulate(az.begin(), az.end(), 0.0) / az.size();
   double var = 0;
@@ -278,7 +278,7 @@ TEST(Imu, AttitudeNoiseBiasAndYawDrift) {
   const double deg = M_PI / 180.0;
   std::vector<double> roll, yaw_first, yaw_last;
   for (int k = 0; k < 6000; ++k) {  // 60 s at 100 Hz, at rest
-    const frames::Euler e = frames::matrixToEuler(imu.sample(m, 0.01).orientation_odom_flu.toRotationMatrix());
+    const frames::Euler e = frames::matrixToEuler(imu.sample(m, 0.01).orientationEnuFlu().toRotationMatrix());
     roll.push_back(e.roll);
     if (k < 100) yaw_first.push_back(e.yaw);
     if (k >= 5900) yaw_last.push_back(e.yaw);
@@ -306,8 +306,8 @@ TEST(Imu, GyroBiasWithinItsBoundAndYawRateBiasIsTheYawDrift) {
     const int n = 4000;  // 40 s at rest
     for (int k = 0; k < n; ++k) {
       const ImuSample s = imu.sample(m, 0.01);
-      sum += s.angular_velocity_flu;
-      const double yaw = frames::matrixToEuler(s.orientation_odom_flu.toRotationMatrix()).yaw;
+      sum += s.angularVelocityFlu();
+      const double yaw = frames::matrixToEuler(s.orientationEnuFlu().toRotationMatrix()).yaw;
       if (k < 100) first.z() += yaw / 100.0;
       if (k >= n - 100) last.z() += yaw / 100.0;
     }
@@ -326,7 +326,7 @@ TEST(Imu, GyroBiasWithinItsBoundAndYawRateBiasIsTheYawDrift) {
   ImuConfig quiet;
   quiet.noise = false;
   ImuSimulator exact(quiet, 0.0);
-  EXPECT_NEAR(exact.sample(m, 0.01).angular_velocity_flu.norm(), 0.0, 1e-12);
+  EXPECT_NEAR(exact.sample(m, 0.01).angularVelocityFlu().norm(), 0.0, 1e-12);
 }
 
 // ---------------------------------------------------------------- barometer

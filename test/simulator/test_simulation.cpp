@@ -71,7 +71,7 @@ TEST(Simulation, StartsHoveringAtStartPoseAndStaysWithZeroSticks) {
   EXPECT_NEAR(sim.time(), 2.0, 1e-12);
   // At rest the barometer reads the pressure 1.5 m above the floor, the IMU +g up.
   EXPECT_NEAR(-estimator::baroHeightNed(sim.pressure(), 101325.0), 1.5, 1e-9);
-  EXPECT_NEAR(sim.imu().linear_acceleration_flu.z(), 9.80665, 1e-9);
+  EXPECT_NEAR(sim.imu().linearAccelerationFlu().z(), 9.80665, 1e-9);
 }
 
 TEST(Simulation, SensorScheduleMatchesTheContract) {
@@ -144,7 +144,7 @@ TEST(Simulation, DeterministicForASeedAndDifferentAcrossSeeds) {
     std::vector<float> r;
     for (int k = 0; k < 200; ++k) {
       const Due d = sim.step({0.1, 0.05, 0.0, 0.0});
-      if (d.imu) out.push_back(sim.imu().linear_acceleration_flu.x());
+      if (d.imu) out.push_back(sim.imu().linearAccelerationFlu().x());
       if (d.baro) out.push_back(sim.pressure());
       if (d.scan) {
         sim.scan(r);

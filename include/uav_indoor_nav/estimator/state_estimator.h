@@ -18,6 +18,7 @@
 #include <deque>
 #include <vector>
 
+#include "uav_indoor_nav/common/imu_sample.h"
 #include "uav_indoor_nav/estimator/baro_height.h"
 #include "uav_indoor_nav/estimator/kalman_filter.h"
 
@@ -119,13 +120,9 @@ struct RangeSample {
   double offset_m = 0.0;  // the sensor's origin below the body origin, along the body's down axis [m]
 };
 
-/// One AHRS sample: attitude of the FRD body in NED, specific force and rates in FRD.
-struct ImuSample {
-  double t = 0.0;                                 // [s]
-  Eigen::Quaterniond q_ned_frd = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d specific_force_frd = Eigen::Vector3d::Zero();  // [m/s^2] (~(0, 0, -g) at rest)
-  Eigen::Vector3d angular_velocity_frd = Eigen::Vector3d::Zero(); // [rad/s]
-};
+/// One AHRS sample: attitude of the FRD body in NED, specific force and rates in FRD
+/// (common/imu_sample.h, the type the simulator's AHRS makes).
+using uav_indoor_nav::ImuSample;
 
 /// One flow velocity: the FRD body's horizontal body-axis velocity (x, y) [m/s] at stamp t (the
 /// middle of the frame interval), with covariance (zero matrix: not given).

@@ -19,6 +19,7 @@ class CImage;
 }  // namespace mrpt
 
 #include "uav_indoor_nav/common/camera_intrinsics.h"
+#include "uav_indoor_nav/common/imu_sample.h"
 #include "uav_indoor_nav/common/laser_mirror.h"
 #include "uav_indoor_nav/model/quadrotor_model.h"
 #include "uav_indoor_nav/simulator/realism.h"
@@ -144,13 +145,9 @@ struct ImuConfig {
   unsigned seed = 3;
 };
 
-/// One AHRS sample, ROS conventions (docs/CONTRACT.md): orientation of base_link (FLU) in the
-/// odom frame (ENU, x axis = start heading), specific force and angular velocity in FLU.
-struct ImuSample {
-  Eigen::Quaterniond orientation_odom_flu = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d linear_acceleration_flu = Eigen::Vector3d::Zero();  // [m/s^2]
-  Eigen::Vector3d angular_velocity_flu = Eigen::Vector3d::Zero();     // [rad/s]
-};
+/// One AHRS sample (common/imu_sample.h, the estimator's type): the world is the odom frame
+/// (x axis = start heading); orientationEnuFlu() etc. give the ROS view (docs/CONTRACT.md).
+using uav_indoor_nav::ImuSample;
 
 class ImuSimulator {
  public:
