@@ -38,11 +38,11 @@ ChannelPlan defaultPlan(StickChannel c) {
       p.sweep.amplitude = 0.1;
       p.prbs.amplitude = 0.1;
       break;
-    case StickChannel::kCol:
-      p.sweep.f0_hz = 0.2;
+    case StickChannel::kCol:  // as config/identify.yaml (0.08 from 0.2 Hz left the 0.5 m box)
+      p.sweep.f0_hz = 0.25;
       p.sweep.f1_hz = 3.0;
-      p.sweep.amplitude = 0.08;
-      p.prbs.amplitude = 0.06;
+      p.sweep.amplitude = 0.04;
+      p.prbs.amplitude = 0.04;
       p.prbs.bit_period_s = 0.1;
       break;
     case StickChannel::kPed:
