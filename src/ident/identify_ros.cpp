@@ -196,18 +196,16 @@ void IdentifyRos::onStick(const uav_indoor_nav::ControlInput::ConstPtr& msg) {
     NODELET_WARN("identify: stick + excitation saturated at +-1 on %s (stamp %.3f): lower the amplitude",
                  toString(session_->channel()), t);
 
-  uav_indoor_nav::ControlInputPtr input = boost::make_shared<uav_indoor_nav::ControlInput>();
-  input->header = msg->header;
-  input->lat = out.sticks[0];
-  input->lon = out.sticks[1];
-  input->col = out.sticks[2];
-  input->ped = out.sticks[3];
-  uav_indoor_nav::ControlInputPtr excitation = boost::make_shared<uav_indoor_nav::ControlInput>();
-  excitation->header = msg->header;
-  excitation->lat = out.excitation[0];
-  excitation->lon = out.excitation[1];
-  excitation->col = out.excitation[2];
-  excitation->ped = out.excitation[3];
+  auto toMsg = [&](const Sticks& s) {  // same header as the stick it answers (lockstep)
+    uav_indoor_nav::ControlInputPtr m = boost::make_shared<uav_indoor_nav::ControlInput>();
+    m->header = msg->header;
+    m->lat = s[0];
+    m->lon = s[1];
+    m->col = s[2];
+    m->ped = s[3];
+    return m;
+  };
+  const uav_indoor_nav::ControlInputPtr input = toMsg(out.sticks), excitation = toMsg(out.excitation);
   ZeroCopyLedger::instance().notePublished(input_pub_.getTopic(), input);
   input_pub_.publish(input);  // never touched after this
   ZeroCopyLedger::instance().notePublished(excitation_pub_.getTopic(), excitation);

@@ -152,20 +152,9 @@ std::vector<std::vector<double>> shapeStarts(TfStructure s, const std::vector<Po
   Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(4, 4);
   for (int i = 0; i < 4; ++i) companion(0, i) = -d(3 - i);
   companion.bottomLeftCorner(3, 3).setIdentity();
-  if (companion.allFinite()) {
-    const Eigen::VectorXcd r = companion.eigenvalues();
-    std::vector<double> real_poles;
-    Complex pair = 0.0;
-    for (int i = 0; i < 4; ++i) {
-      if (std::abs(r[i].imag()) < 1e-9 * std::abs(r[i]))
-        real_poles.push_back(-r[i].real());
-      else if (r[i].imag() > 0.0)
-        pair = r[i];
-    }
-    if (real_poles.size() == 2 && pair.real() < 0.0 && real_poles[0] > 0.0 && real_poles[1] > 0.0)
-      starts.push_back({std::abs(pair), -pair.real() / std::abs(pair), std::min(real_poles[0], real_poles[1]),
-                        std::max(real_poles[0], real_poles[1])});
-  }
+  FourthOrderPoles q;
+  if (companion.allFinite() && splitFourthOrderPoles(companion.eigenvalues(), &q))
+    starts.push_back({q.wn, q.zeta, q.slow, q.fast});
   starts.push_back({4.0 * wb, 0.5, wb, 4.0 * wb});
   starts.push_back({2.0 * wb, 0.3, wb, 8.0 * wb});
   return starts;
@@ -403,6 +392,24 @@ double varianceAccountedFor(const std::vector<double>& y, const std::vector<doub
   const double vy = variance(y);
   if (!(vy > 0.0)) return std::nan("");
   return 100.0 * (1.0 - variance(e) / vy);
+}
+
+bool splitFourthOrderPoles(const Eigen::VectorXcd& poles, FourthOrderPoles* out) {
+  if (poles.size() != 4) return false;
+  std::vector<double> real_poles;
+  Complex pair = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    if (std::abs(poles[i].imag()) < 1e-9 * std::abs(poles[i]))
+      real_poles.push_back(-poles[i].real());
+    else if (poles[i].imag() > 0.0)
+      pair = poles[i];
+  }
+  if (!(real_poles.size() == 2 && pair.real() < 0.0 && real_poles[0] > 0.0 && real_poles[1] > 0.0)) return false;
+  out->wn = std::abs(pair);
+  out->zeta = -pair.real() / out->wn;
+  out->slow = std::min(real_poles[0], real_poles[1]);
+  out->fast = std::max(real_poles[0], real_poles[1]);
+  return true;
 }
 
 }  // namespace ident

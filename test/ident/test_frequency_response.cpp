@@ -11,9 +11,11 @@
 #include "uav_indoor_nav/ident/frequency_response.h"
 #include "uav_indoor_nav/ident/tf_fit.h"
 #include "uav_indoor_nav/model/quadrotor_model.h"
+#include "ident_test_util.h"
 
 using namespace uav_indoor_nav;
 using namespace uav_indoor_nav::ident;
+using ident_test::sweep;
 using Complex = std::complex<double>;
 
 namespace {
@@ -64,13 +66,6 @@ double worstError(const FrequencyResponse& fr, const model::TransferFunction& tf
   return worst;
 }
 
-SweepConfig sweep(double f0, double f1, double duration) {
-  SweepConfig c;
-  c.f0_hz = f0;
-  c.f1_hz = f1;
-  c.duration_s = duration;
-  return c;
-}
 }  // namespace
 
 TEST(FrequencyResponse, SweepOnH1MatchesTheDiscreteModel) {

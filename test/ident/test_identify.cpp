@@ -11,33 +11,15 @@
 #include <fstream>
 
 #include "ident_flight.h"
+#include "ident_test_util.h"
 
 using namespace uav_indoor_nav;
 using namespace uav_indoor_nav::ident;
+using ident_test::H1Truth;
+using ident_test::rel;
+using ident_test::truthOf;
 
 namespace {
-double rel(double a, double b) { return std::abs(a / b - 1.0); }
-
-struct H1Truth {
-  double wn, zeta, slow, fast, dc;
-};
-H1Truth truthOf(const model::TransferFunction& h1) {
-  const Eigen::VectorXcd p = model::toStateSpace(h1).poles();
-  H1Truth t{0.0, 0.0, 0.0, 0.0, h1.evaluate(0.0).real()};
-  std::vector<double> real;
-  for (int i = 0; i < p.size(); ++i) {
-    if (std::abs(p[i].imag()) > 1e-6) {
-      t.wn = std::abs(p[i]);
-      t.zeta = -p[i].real() / t.wn;
-    } else {
-      real.push_back(-p[i].real());
-    }
-  }
-  std::sort(real.begin(), real.end());
-  t.slow = real.at(0);
-  t.fast = real.at(1);
-  return t;
-}
 
 model::VehicleParams vehicle(const std::string& name) {
   return model::readVehicle(std::string(UAV_SOURCE_DIR) + "/config/vehicles/" + name + ".yaml");

@@ -19,8 +19,10 @@
 
 #include "ident_flight.h"
 #include "uav_indoor_nav/ControlInput.h"
+#include "ident_test_util.h"
 
 using namespace uav_indoor_nav;
+using ident_test::rel;
 
 namespace {
 constexpr double kT0 = 100.0;  // bag time of the flight's t = 0 [s]
@@ -126,8 +128,6 @@ std::string tempDir(const std::string& name) {
   std::system(("rm -rf '" + d + "' && mkdir -p '" + d + "'").c_str());
   return d;
 }
-
-double rel(double a, double b) { return std::abs(a / b - 1.0); }
 
 // wn, zeta, slow, fast real poles and DC gain of an H1.
 std::vector<double> h1Figures(const model::TransferFunction& h1) {

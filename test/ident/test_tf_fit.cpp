@@ -12,9 +12,14 @@
 #include "uav_indoor_nav/ident/frequency_response.h"
 #include "uav_indoor_nav/ident/tf_fit.h"
 #include "uav_indoor_nav/model/vehicle.h"
+#include "ident_test_util.h"
 
 using namespace uav_indoor_nav;
 using namespace uav_indoor_nav::ident;
+using ident_test::H1Truth;
+using ident_test::rel;
+using ident_test::sweep;
+using ident_test::truthOf;
 
 namespace {
 constexpr double kFs = 100.0;
@@ -24,14 +29,6 @@ std::vector<double> sampled(const Signal& s) {
   std::vector<double> u(static_cast<size_t>(s.duration() * kFs));
   for (size_t k = 0; k < u.size(); ++k) u[k] = s.value(k / kFs);
   return u;
-}
-
-SweepConfig sweep(double f0, double f1, double duration) {
-  SweepConfig c;
-  c.f0_hz = f0;
-  c.f1_hz = f1;
-  c.duration_s = duration;
-  return c;
 }
 
 std::vector<double> prbs(unsigned seed, double duration, double bit_period = 0.05) {
@@ -84,30 +81,6 @@ Record fly(const model::ModelParams& p, Pair ch, const std::vector<double>& stic
   }
   return r;
 }
-
-// The truth in the fit's terms: complex pair (wn, zeta), real poles, DC gain of H1.
-struct H1Truth {
-  double wn, zeta, slow, fast, dc;
-};
-H1Truth truthOf(const model::TransferFunction& h1) {
-  const Eigen::VectorXcd p = model::toStateSpace(h1).poles();
-  H1Truth t{0.0, 0.0, 0.0, 0.0, h1.evaluate(0.0).real()};
-  std::vector<double> real;
-  for (int i = 0; i < p.size(); ++i) {
-    if (std::abs(p[i].imag()) > 1e-6) {
-      t.wn = std::abs(p[i]);
-      t.zeta = -p[i].real() / t.wn;
-    } else {
-      real.push_back(-p[i].real());
-    }
-  }
-  std::sort(real.begin(), real.end());
-  t.slow = real.at(0);
-  t.fast = real.at(1);
-  return t;
-}
-
-double rel(double a, double b) { return std::abs(a / b - 1.0); }
 
 FrequencyResponse response(const Record& r, double f_min, double f_max, int segment = 2048,
                            bool difference = false) {

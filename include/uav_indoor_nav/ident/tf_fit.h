@@ -90,6 +90,14 @@ struct TfFit {
 /// config, fr has an error, or fewer than max(3, 2 x parameters) coherent points.
 TfFit fitTransferFunction(const FrequencyResponse& fr, const FitConfig& config);
 
+/// Four poles named as the fourth-order fit names them: one stable complex pair (natural frequency
+/// wn [rad/s], damping zeta) and two stable real poles as rates slow <= fast [1/s]. False (out
+/// untouched) unless the poles are exactly that.
+struct FourthOrderPoles {
+  double wn = 0.0, zeta = 0.0, slow = 0.0, fast = 0.0;
+};
+bool splitFourthOrderPoles(const Eigen::VectorXcd& poles, FourthOrderPoles* out);
+
 /// y[k] of tf with delay_s [s] driven by u sampled at sample_rate_hz, from rest (u = 0 before
 /// the record). Exact ZOH discretisation (model::discretizeZoh); each step holds the mean of
 /// the delayed input over it: u at k - delay fs when input_held, else at k + 1/2 - delay fs
