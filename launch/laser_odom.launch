@@ -4,13 +4,17 @@
      laser_odom/status (uav_indoor_nav/LaserOdomStatus) out. See docs/laser_odometry.md. -->
 <launch>
   <arg name="manager" default="uav_manager" doc="name of the nodelet manager to join"/>
-  <arg name="keyframe_distance_m" default="0.5" doc="new keyframe after this translation [m]"/>
-  <arg name="keyframe_angle_deg" default="15" doc="... or this rotation [deg]"/>
+  <arg name="keyframe_distance_m" default="2.0" doc="new keyframe after this translation [m]"/>
+  <arg name="keyframe_angle_deg" default="30" doc="... or this rotation [deg]"/>
+  <arg name="keyframe_max_age_s" default="20" doc="... or this long [s]"/>
+  <arg name="keyframe_symmetric" default="true" doc="a switch's relative pose as the mean of the match both ways"/>
   <arg name="scan_topic" default="scan" doc="scan_planar with laser_height:=mirror"/>
   <arg name="level_scan" default="true" doc="level the scan with the IMU roll/pitch (false: the scanner is kept level, or the scans are planar as today's simulator makes them)"/>
   <node pkg="nodelet" type="nodelet" name="laser_odom" args="load uav_indoor_nav/LaserOdomNodelet $(arg manager) --no-bond" output="screen">
     <param name="keyframe_distance_m" value="$(arg keyframe_distance_m)"/>
     <param name="keyframe_angle_deg" value="$(arg keyframe_angle_deg)"/>
+    <param name="keyframe_max_age_s" value="$(arg keyframe_max_age_s)"/>
+    <param name="keyframe_symmetric" value="$(arg keyframe_symmetric)"/>
     <param name="level_scan" value="$(arg level_scan)"/>
     <remap from="scan" to="$(arg scan_topic)"/>
   </node>

@@ -33,6 +33,7 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
   k.max_angle_rad = checkedParam(pnh_, "keyframe_angle_deg", k.max_angle_rad * 180.0 / M_PI, 0.1, 90.0) * M_PI / 180.0;
   k.min_overlap = checkedParam(pnh_, "keyframe_min_overlap", k.min_overlap, 0.0, 1.0);
   k.max_age_s = checkedParam(pnh_, "keyframe_max_age_s", k.max_age_s, 0.1, 3600.0);
+  pnh_.param("keyframe_symmetric", k.symmetric, k.symmetric);
   imu_max_age_s_ = checkedParam(pnh_, "imu_max_age_s", imu_max_age_s_, 0.0, 10.0);
   pnh_.param<std::string>("frame_id", frame_id_, "laser_odom");
   pnh_.param("level_scan", level_scan_, true);

@@ -313,7 +313,9 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
     last_pose_cov_ = composeCovariance(last_pose_, last_pose_cov_, pred, grow);
     last_pose_ = last_pose_ * pred;
     has_keyframe_ = false;
+    has_previous_ = false;
     last_matched_ = false;
+    out.new_keyframe = false;
     out.pose = last_pose_;
     out.pose_covariance = last_pose_cov_;
     out.message = why;
@@ -358,7 +360,21 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
     return out;
   }
   const Pose2 guess = last_rel_ * last_increment_;
-  const MatchResult m = matchScans(keyframe_, prepared, guess, mcfg_);
+  MatchResult m = matchScans(keyframe_, prepared, guess, mcfg_);
+  if (!m.usable() && has_previous_ && last_matched_) {
+    // The keyframe is too far from this scan: the previous scan (matched, one step away)
+    // becomes the keyframe and the match is tried once more against it.
+    previous_.buildLineIndex(mcfg_);
+    keyframe_ = std::move(previous_);
+    keyframe_pose_ = last_pose_;
+    keyframe_cov_ = last_pose_cov_;
+    last_rel_ = Pose2{};
+    last_rel_cov_.setZero();
+    ++keyframes_;
+    out.new_keyframe = true;
+    m = matchScans(keyframe_, prepared, last_increment_, mcfg_);
+  }
+  has_previous_ = false;
   out.match = m;
   out.status = m.status;
   if (!m.usable()) {
@@ -375,7 +391,12 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
   out.has_increment = last_matched_ && dt > 0.0;
   out.pose = keyframe_pose_ * rel;
   out.pose_covariance = composeCovariance(keyframe_pose_, keyframe_cov_, rel, m.covariance);
-  if (dt > 0.0) velocity_ = out.increment.t() / dt;
+  if (dt > 0.0) {
+    // Carried on after a failure and used to de-skew: one increment's noise is ~mm per scan,
+    // so the velocity is averaged over about 0.1 s.
+    const double a = out.has_increment ? std::exp(-dt / 0.1) : 0.0;
+    velocity_ = a * velocity_ + (1.0 - a) * out.increment.t() / dt;
+  }
   last_increment_ = out.increment;
   last_pose_ = out.pose;
   last_pose_cov_ = out.pose_covariance;
@@ -384,6 +405,19 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
                          m.overlap < kcfg_.min_overlap || in.stamp - keyframe_.stamp() > kcfg_.max_age_s;
   if (switch_kf) {
     prepared.buildLineIndex(mcfg_);
+    if (kcfg_.symmetric) {
+      // The keyframe matched against the new scan estimates rel the other way; used when it
+      // agrees (5 cm, 0.6 deg), else rel alone.
+      const MatchResult back = matchScans(prepared, keyframe_, rel.inverse(), mcfg_);
+      if (back.status == MatchStatus::kOk && back.overlap >= kcfg_.min_overlap) {
+        const Pose2 rel2 = back.pose.inverse();
+        const Eigen::Vector3d d(rel2.x - rel.x, rel2.y - rel.y, wrapAngle(rel2.yaw - rel.yaw));
+        if (d.head<2>().norm() < 0.05 && std::abs(d.z()) < 0.01) {
+          out.pose = keyframe_pose_ * Pose2{rel.x + 0.5 * d.x(), rel.y + 0.5 * d.y(), wrapAngle(rel.yaw + 0.5 * d.z())};
+          last_pose_ = out.pose;
+        }
+      }
+    }
     keyframe_ = std::move(prepared);
     keyframe_pose_ = out.pose;
     keyframe_cov_ = out.pose_covariance;
@@ -394,6 +428,8 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
   } else {
     last_rel_ = rel;
     last_rel_cov_ = m.covariance;
+    previous_ = std::move(prepared);
+    has_previous_ = true;
   }
   out.keyframes = keyframes_;
   return out;

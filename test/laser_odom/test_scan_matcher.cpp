@@ -150,7 +150,7 @@ TEST(LaserOdometry, LoopInFurnishedRoomDriftsLittle) {
   EXPECT_LT(err / flown, 0.002) << "error " << err << " m over " << flown << " m";
   EXPECT_NEAR(wrapAngle(last.pose.yaw - truth_rel.yaw), 0.0, 0.3 * kDeg);
   EXPECT_EQ(increments, 1200);
-  EXPECT_GT(last.keyframes, 20);
+  EXPECT_GT(last.keyframes, 8);  // 344 deg of loop at 30 deg per keyframe: the chain is exercised
   // The pose covariance grows with the keyframes but stays honest about the small error.
   EXPECT_GT(std::sqrt(last.pose_covariance(0, 0) + last.pose_covariance(1, 1)), 1e-4);
 }

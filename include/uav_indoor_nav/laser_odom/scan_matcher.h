@@ -59,10 +59,17 @@ struct MatcherConfig {
 };
 
 struct KeyframeConfig {
-  double max_distance_m = 0.5;    // new keyframe after this translation from it [m]
-  double max_angle_rad = 0.26;    // ... or this rotation (15 deg) [rad]
-  double min_overlap = 0.6;       // ... or when fewer than this fraction of points matched
-  double max_age_s = 5.0;         // ... or after this long [s]
+  // Every switch adds one match's error to the chain: few switches, as far as the overlap allows.
+  double max_distance_m = 2.0;    // new keyframe after this translation from it [m]
+  double max_angle_rad = 0.52;    // ... or this rotation (30 deg) [rad]
+  // ... or when fewer than this fraction of points matched (0.6 switched on nearly every scan
+  // in the office's clutter, whose dots and edges have no line normal to match)
+  double min_overlap = 0.4;
+  double max_age_s = 20.0;        // ... or after this long [s]
+  // The switch's relative pose as the mean of the match both ways (the new scan against the
+  // keyframe and the keyframe against the new scan): a scan's noise enters the chain as query
+  // and as reference alike, and the two nearly cancel along the chain.
+  bool symmetric = true;
 };
 
 /// Points ready for matching: levelled, de-skewed, with line normals (zero when a point has no
@@ -164,6 +171,9 @@ class LaserOdometry {
   double yaw_rate_ = 0.0;
   int keyframes_ = 0;
   bool started_ = false;
+  // The previous scan (matched, not the keyframe): the keyframe a failed match falls back to.
+  bool has_previous_ = false;
+  PreparedScan previous_;
 };
 
 /// Covariance of a * b given independent covariances of a and b (first-order).

@@ -1,0 +1,199 @@
+// bag_laser_odom: runs the scan matcher alone on a recorded flight (sensor_msgs/LaserScan, the
+// AHRS for levelling and de-skew, as LaserOdomNodelet does) and scores its heading and path
+// against the bag's ground truth: the chain's yaw error against time and at the end, and the
+// yaw error of each match against its keyframe.
+//   bag_laser_odom BAG [--scan /scan] [--imu /imu/data] [--truth /ground_truth/odom]
+//                  [--skip-beams N] [--keyframe-distance-m 2] [--keyframe-angle-deg 30]
+//                  [--keyframe-age-s 20] [--keyframe-min-overlap 0.6] [--no-level] [--no-deskew] [--csv out.csv]
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <nav_msgs/Odometry.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/LaserScan.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "uav_indoor_nav/laser_odom/scan_matcher.h"
+
+using namespace uav_indoor_nav::laser_odom;
+
+namespace {
+struct Stamped {
+  double t;
+  double v;
+};
+double yawOf(const geometry_msgs::Quaternion& q) {
+  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+}
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string bag_path, scan_topic = "/scan", imu_topic = "/imu/data", truth_topic = "/ground_truth/odom", csv;
+  int skip_beams = 0;
+  double truth_shift = 0.0;
+  bool level = true, deskew = true;
+  MatcherConfig mc;
+  KeyframeConfig kc;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bag_laser_odom: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--scan") scan_topic = next();
+    else if (a == "--imu") imu_topic = next();
+    else if (a == "--truth") truth_topic = next();
+    else if (a == "--skip-beams") skip_beams = std::atoi(next().c_str());
+    else if (a == "--keyframe-distance-m") kc.max_distance_m = std::atof(next().c_str());
+    else if (a == "--keyframe-angle-deg") kc.max_angle_rad = std::atof(next().c_str()) * M_PI / 180.0;
+    else if (a == "--keyframe-age-s") kc.max_age_s = std::atof(next().c_str());
+    else if (a == "--keyframe-min-overlap") kc.min_overlap = std::atof(next().c_str());
+    else if (a == "--truth-shift-s") truth_shift = std::atof(next().c_str());
+    else if (a == "--no-symmetric") kc.symmetric = false;
+    else if (a == "--no-level") level = false;
+    else if (a == "--no-deskew") deskew = false;
+    else if (a == "--csv") csv = next();
+    else if (a[0] != '-' && bag_path.empty()) bag_path = a;
+    else {
+      std::fprintf(stderr, "bag_laser_odom: unknown argument %s\n", a.c_str());
+      return 2;
+    }
+  }
+  if (bag_path.empty()) {
+    std::fprintf(stderr, "usage: bag_laser_odom BAG [--scan T] [--imu T] [--truth T] [--skip-beams N] "
+                         "[--keyframe-distance-m D] [--keyframe-angle-deg A] [--keyframe-age-s S] [--keyframe-min-overlap F] "
+                         "[--no-level] [--no-deskew] [--csv out.csv]\n");
+    return 2;
+  }
+  rosbag::Bag bag;
+  try {
+    bag.open(bag_path, rosbag::bagmode::Read);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bag_laser_odom: cannot open %s: %s\n", bag_path.c_str(), e.what());
+    return 1;
+  }
+  // Truth first (its yaw at any scan stamp, interpolated on the unwrapped angle).
+  std::vector<Stamped> truth;
+  {
+    rosbag::View v(bag, rosbag::TopicQuery(truth_topic));
+    double last = 0.0;
+    for (const rosbag::MessageInstance& m : v) {
+      auto o = m.instantiate<nav_msgs::Odometry>();
+      if (!o) continue;
+      double y = yawOf(o->pose.pose.orientation);
+      if (!truth.empty()) y = last + wrapAngle(y - last);
+      last = y;
+      truth.push_back({o->header.stamp.toSec(), y});
+    }
+  }
+  if (truth.size() < 2) {
+    std::fprintf(stderr, "bag_laser_odom: %s has no %s (nav_msgs/Odometry) to score against\n", bag_path.c_str(),
+                 truth_topic.c_str());
+    return 1;
+  }
+  auto truthYaw = [&](double t) {
+    auto it = std::lower_bound(truth.begin(), truth.end(), t, [](const Stamped& s, double x) { return s.t < x; });
+    if (it == truth.begin()) return it->v;
+    if (it == truth.end()) return truth.back().v;
+    const Stamped& a = *(it - 1);
+    const Stamped& b = *it;
+    return a.v + (b.v - a.v) * (t - a.t) / (b.t - a.t);
+  };
+  LaserOdometry odo(mc, kc);
+  double roll = 0.0, pitch = 0.0, yaw_rate = 0.0;
+  bool have_imu = false;
+  std::ofstream out;
+  if (!csv.empty()) {
+    out.open(csv);
+    out << "t,chain_yaw_error_deg,match_yaw_error_deg,new_keyframe,status,overlap\n";
+  }
+  double yaw0 = NAN, truth0 = NAN, last_yaw = 0.0, kf_truth = NAN;
+  std::vector<double> match_err, chain_err;
+  int scans = 0, unusable = 0, keyframes = 0;
+  rosbag::View v(bag, rosbag::TopicQuery(std::vector<std::string>{scan_topic, imu_topic}));
+  for (const rosbag::MessageInstance& m : v) {
+    if (auto imu = m.instantiate<sensor_msgs::Imu>()) {
+      const auto& q = imu->orientation;
+      const Eigen::Matrix3d r = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
+      pitch = std::asin(std::max(-1.0, std::min(1.0, -r(2, 0))));
+      roll = std::atan2(r(2, 1), r(2, 2));
+      yaw_rate = imu->angular_velocity.z;
+      have_imu = true;
+      continue;
+    }
+    auto msg = m.instantiate<sensor_msgs::LaserScan>();
+    if (!msg) continue;
+    Scan s;
+    s.stamp = msg->header.stamp.toSec();
+    s.angle_min = msg->angle_min;
+    s.angle_increment = msg->angle_increment;
+    s.time_increment = deskew ? msg->time_increment : 0.0;
+    s.range_min = msg->range_min;
+    s.range_max = msg->range_max;
+    s.ranges = msg->ranges;
+    for (int k = 0; k < skip_beams && k < static_cast<int>(s.ranges.size()); ++k) s.ranges[k] = NAN;
+    if (have_imu) {
+      s.yaw_rate = deskew ? yaw_rate : 0.0;
+      if (level) {
+        s.roll = roll;
+        s.pitch = pitch;
+      }
+    }
+    const OdometryStep st = odo.addScan(s);
+    ++scans;
+    const double ty = truthYaw(s.stamp + truth_shift);
+    if (std::isnan(yaw0)) {
+      yaw0 = st.pose.yaw;
+      truth0 = ty;
+    }
+    const double y = last_yaw + wrapAngle(st.pose.yaw - last_yaw);
+    last_yaw = y;
+    const double chain = (y - yaw0) - (ty - truth0);
+    double match = NAN;
+    if (st.match.usable() && !std::isnan(kf_truth)) {
+      // The match's relative yaw against the truth's since the keyframe's stamp.
+      match = wrapAngle(st.match.pose.yaw - (ty - kf_truth));
+      match_err.push_back(std::abs(match));
+    } else if (!st.new_keyframe) {
+      ++unusable;
+    }
+    if (st.new_keyframe) {
+      kf_truth = ty;
+      ++keyframes;
+    }
+    chain_err.push_back(chain);
+    if (out) out << s.stamp << ',' << chain * 180.0 / M_PI << ',' << match * 180.0 / M_PI << ',' << st.new_keyframe << ','
+                 << toString(st.status) << ',' << st.match.overlap << '\n';
+  }
+  if (scans == 0) {
+    std::fprintf(stderr, "bag_laser_odom: %s has no %s (sensor_msgs/LaserScan)\n", bag_path.c_str(), scan_topic.c_str());
+    return 1;
+  }
+  std::vector<double> abs_chain;
+  for (double c : chain_err) abs_chain.push_back(std::abs(c));
+  std::printf("bag_laser_odom: %d scans, %d keyframes, %d without a match; chain yaw error final %.3f deg, "
+              "max %.3f deg; match yaw error median %.4f deg, 95%% %.4f deg\n",
+              scans, keyframes, unusable, chain_err.back() * 180.0 / M_PI,
+              *std::max_element(abs_chain.begin(), abs_chain.end()) * 180.0 / M_PI, median(match_err) * 180.0 / M_PI,
+              [&] {
+                std::vector<double> e = match_err;
+                if (e.empty()) return std::nan("");
+                std::sort(e.begin(), e.end());
+                return e[static_cast<std::size_t>(0.95 * (e.size() - 1))];
+              }() * 180.0 / M_PI);
+  return 0;
+}
