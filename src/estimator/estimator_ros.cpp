@@ -44,6 +44,9 @@ EstimatorRos::EstimatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
     NODELET_ERROR("range_offset_m %.3f is outside [-1, 1] m: using 0", range_offset_m_);
     range_offset_m_ = 0.0;
   }
+  // [s] 0 = the AHRS yaw + laser offset as it comes
+  base_config_.heading_smoothing_s =
+      checkedParam(pnh_, "estimator", "heading_smoothing_s", base_config_.heading_smoothing_s, 0.0, 10.0);
   estimator_.setConfig(base_config_);
 
   // The reconfigure server reads the private parameters (filter, initial_height, p0, Q, R, ...)

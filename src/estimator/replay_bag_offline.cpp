@@ -7,6 +7,7 @@
 //   --max-gap S: IMU gap that resets (default 1 s; rosbag record can drop messages under load)
 //   --no-laser, --laser-velocity, --no-laser-height: laser odometry (laser_odom/odom in the bag) off,
 //   fused as windowed velocities instead of positions, without the laser/flow height
+//   --heading-smoothing-s S: the corrected heading's smoothing time constant (0: off)
 //   --no-rescale: feed the flow as recorded (by default it is rescaled by this replay's height
 //   over the live one's, as the flow would have scaled it)
 //   --recorded: score the bag's own odom (recorded from a live flight) instead of replaying
@@ -60,6 +61,7 @@ int main(int argc, char** argv) {
     else if (a == "--no-rescale") rescale_flow = false;
     else if (a == "--laser-velocity") c.laser_position = false;
     else if (a == "--no-laser-height") c.laser_flow_height = false;
+    else if (a == "--heading-smoothing-s" && more) c.heading_smoothing_s = std::stod(argv[++i]);
     else if (a == "--recorded") recorded = true;
     else if (a == "--max-gap" && more) c.max_gap_s = std::stod(argv[++i]);  // e.g. across a recorder's drop
     else {
@@ -80,6 +82,7 @@ int main(int argc, char** argv) {
   const Eigen::Vector3d T(sx, sy, 0.0);
   std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> outs;
   std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> truths;
+  std::map<long, double> yaws, truth_yaws;  // ENU yaw in map [rad]
   struct Item {
     double key;
     int order;
@@ -138,6 +141,7 @@ int main(int argc, char** argv) {
         outs[std::lround(o->header.stamp.toSec() * 1000)] = {
             T + Rz * Eigen::Vector3d(p.x, p.y, p.z),
             Rz * (Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized() * Eigen::Vector3d(l.x, l.y, l.z))};
+        yaws[std::lround(o->header.stamp.toSec() * 1000)] = frames::quaternionToYaw(Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized()) + syaw;
         continue;
       }
       if (!o) continue;
@@ -149,11 +153,14 @@ int main(int argc, char** argv) {
       s.q_ned_frd = frames::enuFluToNedFrd(Eigen::Quaterniond(q.w, q.x, q.y, q.z));
       const auto& a = i->linear_acceleration;
       s.specific_force_frd = frames::fluToFrd(Eigen::Vector3d(a.x, a.y, a.z));
+      const auto& g = i->angular_velocity;
+      s.angular_velocity_frd = frames::fluToFrd(Eigen::Vector3d(g.x, g.y, g.z));
       const auto r = est.addImu(s);
       if (r.reset && verbose) std::printf("reset at %.3f\n", s.t);
       if (r.tick) {
         const auto& o = est.output();
         outs[std::lround(o.t * 1000)] = {T + Rz * frames::nedToEnu(o.position_ned), Rz * frames::nedToEnu(o.velocity_ned)};
+        yaws[std::lround(o.t * 1000)] = frames::quaternionToYaw(frames::nedFrdToEnuFlu(o.q_ned_frd)) + syaw;
       }
     } else if (auto b = m.instantiate<sensor_msgs::FluidPressure>()) {
       est.addBaro(b->header.stamp.toSec(), b->fluid_pressure);
@@ -177,6 +184,8 @@ int main(int argc, char** argv) {
       const auto& l = o->twist.twist.linear;
       truths[std::lround(o->header.stamp.toSec() * 1000)] = {
           Eigen::Vector3d(p.x, p.y, p.z), Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized() * Eigen::Vector3d(l.x, l.y, l.z)};
+      truth_yaws[std::lround(o->header.stamp.toSec() * 1000)] =
+          frames::quaternionToYaw(Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized());
     }
   }
   estimator::EstimatorScore score;
@@ -190,11 +199,23 @@ int main(int argc, char** argv) {
                   (e->second.second - t.second.second).head<2>().norm(), e->second.first.z() - t.second.first.z(),
                   (e->second.first - t.second.first).head<2>().norm());
   }
+  // Heading: estimate (ENU yaw in map) - truth, RMS and at the last pair.
+  double yaw_sq = 0.0, yaw_last = NAN;
+  std::size_t yaw_n = 0;
+  for (const auto& t : truth_yaws) {
+    const auto e = yaws.find(t.first);
+    if (e == yaws.end()) continue;
+    yaw_last = std::remainder(e->second - t.second, 2.0 * M_PI) * 180.0 / M_PI;
+    yaw_sq += yaw_last * yaw_last;
+    ++yaw_n;
+  }
   const auto& k = est.counters();
   std::printf("%s filter: %zu pairs, %.1f m flown: est_height_rmse_m %.4f est_velocity_rmse_mps %.4f drift_percent %.3f "
               "position_drift_m %.3f ate_rmse_m %.3f\n",
               c.filter == estimator::FilterType::kPaper ? "paper" : "bias", score.samples(), score.distance(),
               score.heightRmse(), score.velocityRmse(), score.driftPercent(), score.positionDrift(), score.ateRmse());
+  std::printf("heading: yaw_error_deg rms %.3f, final %.3f (ENU yaw in map - truth yaw)\n",
+              yaw_n ? std::sqrt(yaw_sq / yaw_n) : NAN, yaw_last);
   std::printf("counters: ticks %lu imu %lu baro %lu flow %lu | gated baro %lu flow %lu | forced baro %lu flow %lu | "
               "non-finite %lu dt<=0 %lu backwards %lu too old %lu resets %lu\n",
               (unsigned long)k.ticks, (unsigned long)k.imu, (unsigned long)k.baro, (unsigned long)k.flow,

@@ -67,6 +67,7 @@ void StateEstimator::reset() {
   nll_ = 0.0;
   nll_count_ = 0;
   raw_yaw_.clear();
+  have_smooth_yaw_ = false;
   heading_offset_ = heading_var_ = heading_t_ = 0.0;
   heading_gated_ = 0;
   heading_init_n_ = 0;
@@ -157,9 +158,25 @@ StateEstimator::ImuResult StateEstimator::addImu(const ImuSample& s) {
   ++counters_.imu;
   if (laserActive()) {
     // Heading corrected by the laser: the offset is added to the AHRS yaw (NED, about down).
-    raw_yaw_.emplace_back(imu.t, frames::quaternionToYaw(imu.q_ned_frd));
+    const double raw = frames::quaternionToYaw(imu.q_ned_frd);
+    raw_yaw_.emplace_back(imu.t, raw);
     while (raw_yaw_.size() > 2 && raw_yaw_.front().first < imu.t - 1.0) raw_yaw_.pop_front();
-    imu.q_ned_frd = Eigen::Quaterniond(Eigen::AngleAxisd(heading_offset_, Eigen::Vector3d::UnitZ())) * imu.q_ned_frd;
+    const double corrected = frames::wrapAngle(raw + heading_offset_);
+    const double h = imu.t - smooth_yaw_t_;
+    if (!have_smooth_yaw_ || cfg_.heading_smoothing_s <= 0.0 || !(h > 0.0) || h > 0.5) {
+      smooth_yaw_ = corrected;
+    } else {
+      // Euler yaw rate from the body rates (FRD): (q sin(roll) + r cos(roll)) / cos(pitch).
+      const Eigen::Matrix3d R = imu.q_ned_frd.toRotationMatrix();
+      const double roll = std::atan2(R(2, 1), R(2, 2)), cp = std::sqrt(R(2, 1) * R(2, 1) + R(2, 2) * R(2, 2));
+      const Eigen::Vector3d& w = imu.angular_velocity_frd;
+      const double rate = cp > 0.1 ? (w.y() * std::sin(roll) + w.z() * std::cos(roll)) / cp : w.z();
+      const double pred = smooth_yaw_ + (std::isfinite(rate) ? rate : 0.0) * h;
+      smooth_yaw_ = frames::wrapAngle(pred + h / (cfg_.heading_smoothing_s + h) * frames::wrapAngle(corrected - pred));
+    }
+    have_smooth_yaw_ = true;
+    smooth_yaw_t_ = imu.t;
+    imu.q_ned_frd = Eigen::Quaterniond(Eigen::AngleAxisd(frames::wrapAngle(smooth_yaw_ - raw), Eigen::Vector3d::UnitZ())) * imu.q_ned_frd;
   }
   const Eigen::Vector3d a = accelNed(imu);
   attitudes_.emplace_back(imu.t, imu.q_ned_frd);

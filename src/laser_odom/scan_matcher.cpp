@@ -341,16 +341,10 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
       Pose2 pred{velocity_.x() * dt, velocity_.y() * dt, yaw_rate_ * dt};
       last_pose_ = last_pose_ * pred;
     }
-    prepared.buildLineIndex(mcfg_);
-    keyframe_ = std::move(prepared);
-    keyframe_pose_ = last_pose_;
-    keyframe_cov_ = last_pose_cov_;
-    last_rel_ = Pose2{};
-    last_rel_cov_.setZero();
+    makeKeyframe(std::move(prepared), last_pose_, last_pose_cov_);
     last_increment_ = Pose2{};
     has_keyframe_ = true;
     last_matched_ = true;
-    ++keyframes_;
     out.status = MatchStatus::kOk;
     out.new_keyframe = true;
     out.keyframes = keyframes_;
@@ -364,13 +358,7 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
   if (!m.usable() && has_previous_ && last_matched_) {
     // The keyframe is too far from this scan: the previous scan (matched, one step away)
     // becomes the keyframe and the match is tried once more against it.
-    previous_.buildLineIndex(mcfg_);
-    keyframe_ = std::move(previous_);
-    keyframe_pose_ = last_pose_;
-    keyframe_cov_ = last_pose_cov_;
-    last_rel_ = Pose2{};
-    last_rel_cov_.setZero();
-    ++keyframes_;
+    makeKeyframe(std::move(previous_), last_pose_, last_pose_cov_);
     out.new_keyframe = true;
     m = matchScans(keyframe_, prepared, last_increment_, mcfg_);
   }
@@ -418,12 +406,7 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
         }
       }
     }
-    keyframe_ = std::move(prepared);
-    keyframe_pose_ = out.pose;
-    keyframe_cov_ = out.pose_covariance;
-    last_rel_ = Pose2{};
-    last_rel_cov_.setZero();
-    ++keyframes_;
+    makeKeyframe(std::move(prepared), out.pose, out.pose_covariance);
     out.new_keyframe = true;
   } else {
     last_rel_ = rel;
@@ -433,6 +416,16 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
   }
   out.keyframes = keyframes_;
   return out;
+}
+
+void LaserOdometry::makeKeyframe(PreparedScan&& scan, const Pose2& pose, const Eigen::Matrix3d& cov) {
+  scan.buildLineIndex(mcfg_);
+  keyframe_ = std::move(scan);
+  keyframe_pose_ = pose;
+  keyframe_cov_ = cov;
+  last_rel_ = Pose2{};
+  last_rel_cov_.setZero();
+  ++keyframes_;
 }
 
 }  // namespace laser_odom

@@ -43,7 +43,11 @@ struct LaserPlan {
 struct Trace {
   std::vector<double> t, err, pos_var, vel_var;       // horizontal error [m], trace of the xy covariance
   std::vector<Eigen::Vector2d> pos;
+  // Heading error averaged over the flight's last 5 s [deg]: one sample would carry the AHRS
+  // yaw's white noise (0.2 deg) when the heading is not smoothed.
   double final_yaw_error_deg = 0.0;
+  double yaw_sum_ = 0.0;
+  int yaw_n_ = 0;
   std::uint64_t heading_rejections = 0;
   double max_step_m = 0.0;  // largest tick-to-tick position change minus truth's, +-1 s around the laser's return
   double table_height_error_m = 0.0;  // largest height error while the table is under the range
@@ -172,8 +176,10 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         const Eigen::Matrix3d re = o.q_ned_frd.toRotationMatrix(), rt = t.truth_q_ned_frd.toRotationMatrix();
         if (o.t >= lp.table_start && o.t < lp.table_start + lp.table_length)
           tr.table_height_error_m = std::max(tr.table_height_error_m, std::abs(o.position_ned.z() - t.position_ned.z()));
-        tr.final_yaw_error_deg =
-            frames::wrapAngle(std::atan2(re(1, 0), re(0, 0)) - std::atan2(rt(1, 0), rt(0, 0))) / kDeg;
+        if (o.t > plan.duration - 5.0) {
+          tr.yaw_sum_ += frames::wrapAngle(std::atan2(re(1, 0), re(0, 0)) - std::atan2(rt(1, 0), rt(0, 0))) / kDeg;
+          tr.final_yaw_error_deg = tr.yaw_sum_ / ++tr.yaw_n_;
+        }
         break;
       }
       case SyntheticEvent::kBaro:

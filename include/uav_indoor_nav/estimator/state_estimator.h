@@ -68,6 +68,10 @@ struct EstimatorConfig {
   // Over the first this long of laser, the laser heading's start is taken as the mean of the
   // AHRS yaws (not the first one, which carries the AHRS's white noise) [s].
   double heading_init_s = 3.0;
+  // The corrected heading, smoothed: propagated by the gyro and pulled to AHRS yaw + offset with
+  // this time constant, so the AHRS yaw's white noise (0.2 deg a sample) stays out of the
+  // attitude [s] (0: AHRS yaw + offset as it comes).
+  double heading_smoothing_s = 0.3;
   // Laser position: the laser odometry's displacement since an anchor (the first scan, or the
   // first after a gap), rotated to NED by the corrected heading at the anchor and added to the
   // estimate there: the flow's velocity errors do not integrate into the position while the
@@ -285,6 +289,8 @@ class StateEstimator {
   std::deque<std::pair<double, double>> raw_yaw_;  // (t, AHRS NED yaw)
   double heading_offset_ = 0.0, heading_var_ = 0.0, heading_t_ = 0.0;
   int heading_gated_ = 0;  // consecutive gated heading innovations
+  bool have_smooth_yaw_ = false;
+  double smooth_yaw_ = 0.0, smooth_yaw_t_ = 0.0;  // corrected heading (NED), smoothed
   double heading_init_sum_ = 0.0, heading_init_t0_ = 0.0;
   int heading_init_n_ = 0;  // samples in the initial heading mean; -1: done
   bool have_laser_ = false;

@@ -174,6 +174,8 @@ class LaserOdometry {
   // The previous scan (matched, not the keyframe): the keyframe a failed match falls back to.
   bool has_previous_ = false;
   PreparedScan previous_;
+  /// scan (its line index built here) becomes the keyframe at pose, cov.
+  void makeKeyframe(PreparedScan&& scan, const Pose2& pose, const Eigen::Matrix3d& cov);
 };
 
 /// Covariance of a * b given independent covariances of a and b (first-order).
