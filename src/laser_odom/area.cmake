@@ -37,7 +37,7 @@ install(TARGETS uav_laser_odom uav_laser_odom_nodelet uav_laser_odom_synthetic
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS bench_laser_odom carmen_laser_odom make_carmen_log bag_laser_odom RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS bag_laser_odom bench_laser_odom carmen_laser_odom make_carmen_log RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING AND TARGET test_laser_odom_carmen)
   target_compile_definitions(test_laser_odom_carmen PRIVATE

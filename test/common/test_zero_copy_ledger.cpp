@@ -116,9 +116,11 @@ TEST(ZeroCopyLedger, ThreadSafeAndBounded) {
   threads.emplace_back([&] {
     barrier.arriveAndWait();
     barrier.arriveAndWait();
-    while (!done) {
+    // At least one pass (the workers may all be done before this thread is scheduled again):
+    // by the second barrier every worker has published and received on "shared".
+    do {
       for (const auto& kv : ledger.received()) reports += static_cast<long>(ledger.published(kv.first.first) > 0);
-    }
+    } while (!done);
   });
   for (int k = 0; k < kThreads; ++k) threads[k].join();
   done = true;
