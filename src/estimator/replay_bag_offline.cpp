@@ -80,9 +80,11 @@ int main(int argc, char** argv) {
   // Estimates by tick (ms), in the map frame (ENU): p_map = T + Rz p_odom.
   const Eigen::Matrix3d Rz = Eigen::AngleAxisd(syaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d T(sx, sy, 0.0);
-  std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> outs;
-  std::map<long, std::pair<Eigen::Vector3d, Eigen::Vector3d>> truths;
-  std::map<long, double> yaws, truth_yaws;  // ENU yaw in map [rad]
+  struct State {
+    Eigen::Vector3d p, v;  // ENU in map [m], [m/s]
+    double yaw;            // ENU in map [rad]
+  };
+  std::map<long, State> outs, truths;
   struct Item {
     double key;
     int order;
@@ -138,10 +140,10 @@ int main(int argc, char** argv) {
         const auto& q = o->pose.pose.orientation;
         const auto& p = o->pose.pose.position;
         const auto& l = o->twist.twist.linear;
-        outs[std::lround(o->header.stamp.toSec() * 1000)] = {
-            T + Rz * Eigen::Vector3d(p.x, p.y, p.z),
-            Rz * (Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized() * Eigen::Vector3d(l.x, l.y, l.z))};
-        yaws[std::lround(o->header.stamp.toSec() * 1000)] = frames::quaternionToYaw(Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized()) + syaw;
+        const Eigen::Quaterniond qe = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized();
+        outs[std::lround(o->header.stamp.toSec() * 1000)] = {T + Rz * Eigen::Vector3d(p.x, p.y, p.z),
+                                                             Rz * (qe * Eigen::Vector3d(l.x, l.y, l.z)),
+                                                             frames::quaternionToYaw(qe) + syaw};
         continue;
       }
       if (!o) continue;
@@ -159,8 +161,8 @@ int main(int argc, char** argv) {
       if (r.reset && verbose) std::printf("reset at %.3f\n", s.t);
       if (r.tick) {
         const auto& o = est.output();
-        outs[std::lround(o.t * 1000)] = {T + Rz * frames::nedToEnu(o.position_ned), Rz * frames::nedToEnu(o.velocity_ned)};
-        yaws[std::lround(o.t * 1000)] = frames::quaternionToYaw(frames::nedFrdToEnuFlu(o.q_ned_frd)) + syaw;
+        outs[std::lround(o.t * 1000)] = {T + Rz * frames::nedToEnu(o.position_ned), Rz * frames::nedToEnu(o.velocity_ned),
+                                         frames::quaternionToYaw(frames::nedFrdToEnuFlu(o.q_ned_frd)) + syaw};
       }
     } else if (auto b = m.instantiate<sensor_msgs::FluidPressure>()) {
       est.addBaro(b->header.stamp.toSec(), b->fluid_pressure);
@@ -182,32 +184,26 @@ int main(int argc, char** argv) {
       const auto& q = o->pose.pose.orientation;
       const auto& p = o->pose.pose.position;
       const auto& l = o->twist.twist.linear;
-      truths[std::lround(o->header.stamp.toSec() * 1000)] = {
-          Eigen::Vector3d(p.x, p.y, p.z), Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized() * Eigen::Vector3d(l.x, l.y, l.z)};
-      truth_yaws[std::lround(o->header.stamp.toSec() * 1000)] =
-          frames::quaternionToYaw(Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized());
+      const Eigen::Quaterniond qe = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized();
+      truths[std::lround(o->header.stamp.toSec() * 1000)] = {Eigen::Vector3d(p.x, p.y, p.z),
+                                                             qe * Eigen::Vector3d(l.x, l.y, l.z), frames::quaternionToYaw(qe)};
     }
   }
   estimator::EstimatorScore score;
-  for (const auto& t : truths) {
-    const auto e = outs.find(t.first);
-    if (e == outs.end()) continue;
-    score.add(t.first * 1e-3, frames::enuToNed(e->second.first), frames::enuToNed(e->second.second),
-              frames::enuToNed(t.second.first), frames::enuToNed(t.second.second));
-    if (verbose && t.first % (t.first < 12000 ? 250 : 1000) == 0)
-      std::printf("t %7.2f  velocity error %.3f m/s  height error %+.3f m  horizontal error %.3f m\n", t.first * 1e-3,
-                  (e->second.second - t.second.second).head<2>().norm(), e->second.first.z() - t.second.first.z(),
-                  (e->second.first - t.second.first).head<2>().norm());
-  }
-  // Heading: estimate (ENU yaw in map) - truth, RMS and at the last pair.
+  // Heading: estimate - truth, RMS and at the last pair [deg].
   double yaw_sq = 0.0, yaw_last = NAN;
   std::size_t yaw_n = 0;
-  for (const auto& t : truth_yaws) {
-    const auto e = yaws.find(t.first);
-    if (e == yaws.end()) continue;
-    yaw_last = std::remainder(e->second - t.second, 2.0 * M_PI) * 180.0 / M_PI;
+  for (const auto& t : truths) {
+    const auto it = outs.find(t.first);
+    if (it == outs.end()) continue;
+    const State &e = it->second, &g = t.second;
+    score.add(t.first * 1e-3, frames::enuToNed(e.p), frames::enuToNed(e.v), frames::enuToNed(g.p), frames::enuToNed(g.v));
+    yaw_last = std::remainder(e.yaw - g.yaw, 2.0 * M_PI) * 180.0 / M_PI;
     yaw_sq += yaw_last * yaw_last;
     ++yaw_n;
+    if (verbose && t.first % (t.first < 12000 ? 250 : 1000) == 0)
+      std::printf("t %7.2f  velocity error %.3f m/s  height error %+.3f m  horizontal error %.3f m\n", t.first * 1e-3,
+                  (e.v - g.v).head<2>().norm(), e.p.z() - g.p.z(), (e.p - g.p).head<2>().norm());
   }
   const auto& k = est.counters();
   std::printf("%s filter: %zu pairs, %.1f m flown: est_height_rmse_m %.4f est_velocity_rmse_mps %.4f drift_percent %.3f "

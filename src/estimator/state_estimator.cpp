@@ -167,10 +167,10 @@ StateEstimator::ImuResult StateEstimator::addImu(const ImuSample& s) {
       smooth_yaw_ = corrected;
     } else {
       // Euler yaw rate from the body rates (FRD): (q sin(roll) + r cos(roll)) / cos(pitch).
-      const Eigen::Matrix3d R = imu.q_ned_frd.toRotationMatrix();
-      const double roll = std::atan2(R(2, 1), R(2, 2)), cp = std::sqrt(R(2, 1) * R(2, 1) + R(2, 2) * R(2, 2));
+      const frames::Euler e = frames::matrixToEuler(imu.q_ned_frd.toRotationMatrix());
       const Eigen::Vector3d& w = imu.angular_velocity_frd;
-      const double rate = cp > 0.1 ? (w.y() * std::sin(roll) + w.z() * std::cos(roll)) / cp : w.z();
+      const double cp = std::cos(e.pitch);
+      const double rate = cp > 0.1 ? (w.y() * std::sin(e.roll) + w.z() * std::cos(e.roll)) / cp : w.z();
       const double pred = smooth_yaw_ + (std::isfinite(rate) ? rate : 0.0) * h;
       smooth_yaw_ = frames::wrapAngle(pred + h / (cfg_.heading_smoothing_s + h) * frames::wrapAngle(corrected - pred));
     }

@@ -1,17 +1,15 @@
 // bag_laser_odom: runs the scan matcher alone on a recorded flight (sensor_msgs/LaserScan, the
-// AHRS for levelling and de-skew, as LaserOdomNodelet does) and scores its heading and path
-// against the bag's ground truth: the chain's yaw error against time and at the end, and the
-// yaw error of each match against its keyframe.
+// AHRS for levelling and de-skew, converted as LaserOdomNodelet converts them: scan_msg.h) and
+// scores its heading against the bag's ground truth: the chain's yaw error at the end and its
+// largest, and the yaw error of each match against its keyframe.
 //   bag_laser_odom BAG [--scan /scan] [--imu /imu/data] [--truth /ground_truth/odom]
 //                  [--skip-beams N] [--keyframe-distance-m 2] [--keyframe-angle-deg 30]
-//                  [--keyframe-age-s 20] [--keyframe-min-overlap 0.6] [--no-level] [--no-deskew] [--csv out.csv]
+//                  [--keyframe-age-s 20] [--keyframe-min-overlap 0.4] [--no-symmetric]
+//                  [--no-level] [--no-deskew] [--truth-shift-s 0] [--csv out.csv]
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <nav_msgs/Odometry.h>
-#include <sensor_msgs/Imu.h>
-#include <sensor_msgs/LaserScan.h>
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +18,7 @@
 #include <vector>
 
 #include "uav_indoor_nav/laser_odom/scan_matcher.h"
+#include "uav_indoor_nav/laser_odom/scan_msg.h"
 
 using namespace uav_indoor_nav::laser_odom;
 
@@ -28,14 +27,6 @@ struct Stamped {
   double t;
   double v;
 };
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-}
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,7 +67,7 @@ int main(int argc, char** argv) {
   if (bag_path.empty()) {
     std::fprintf(stderr, "usage: bag_laser_odom BAG [--scan T] [--imu T] [--truth T] [--skip-beams N] "
                          "[--keyframe-distance-m D] [--keyframe-angle-deg A] [--keyframe-age-s S] [--keyframe-min-overlap F] "
-                         "[--no-level] [--no-deskew] [--csv out.csv]\n");
+                         "[--no-symmetric] [--no-level] [--no-deskew] [--truth-shift-s S] [--csv out.csv]\n");
     return 2;
   }
   rosbag::Bag bag;
@@ -94,7 +85,8 @@ int main(int argc, char** argv) {
     for (const rosbag::MessageInstance& m : v) {
       auto o = m.instantiate<nav_msgs::Odometry>();
       if (!o) continue;
-      double y = yawOf(o->pose.pose.orientation);
+      const auto& q = o->pose.pose.orientation;
+      double y = uav_indoor_nav::frames::quaternionToYaw(Eigen::Quaterniond(q.w, q.x, q.y, q.z));
       if (!truth.empty()) y = last + wrapAngle(y - last);
       last = y;
       truth.push_back({o->header.stamp.toSec(), y});
@@ -114,7 +106,7 @@ int main(int argc, char** argv) {
     return a.v + (b.v - a.v) * (t - a.t) / (b.t - a.t);
   };
   LaserOdometry odo(mc, kc);
-  double roll = 0.0, pitch = 0.0, yaw_rate = 0.0;
+  ImuLevelling imu;
   bool have_imu = false;
   std::ofstream out;
   if (!csv.empty()) {
@@ -122,35 +114,25 @@ int main(int argc, char** argv) {
     out << "t,chain_yaw_error_deg,match_yaw_error_deg,new_keyframe,status,overlap\n";
   }
   double yaw0 = NAN, truth0 = NAN, last_yaw = 0.0, kf_truth = NAN;
-  std::vector<double> match_err, chain_err;
+  std::vector<double> match_err;
+  double chain = 0.0, max_chain = 0.0;
   int scans = 0, unusable = 0, keyframes = 0;
   rosbag::View v(bag, rosbag::TopicQuery(std::vector<std::string>{scan_topic, imu_topic}));
   for (const rosbag::MessageInstance& m : v) {
-    if (auto imu = m.instantiate<sensor_msgs::Imu>()) {
-      const auto& q = imu->orientation;
-      const Eigen::Matrix3d r = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
-      pitch = std::asin(std::max(-1.0, std::min(1.0, -r(2, 0))));
-      roll = std::atan2(r(2, 1), r(2, 2));
-      yaw_rate = imu->angular_velocity.z;
-      have_imu = true;
+    if (auto msg = m.instantiate<sensor_msgs::Imu>()) {
+      if (imuLevelling(*msg, &imu)) have_imu = true;
       continue;
     }
     auto msg = m.instantiate<sensor_msgs::LaserScan>();
     if (!msg) continue;
-    Scan s;
-    s.stamp = msg->header.stamp.toSec();
-    s.angle_min = msg->angle_min;
-    s.angle_increment = msg->angle_increment;
-    s.time_increment = deskew ? msg->time_increment : 0.0;
-    s.range_min = msg->range_min;
-    s.range_max = msg->range_max;
-    s.ranges = msg->ranges;
+    Scan s = scanFromMsg(*msg);
+    if (!deskew) s.time_increment = 0.0;
     for (int k = 0; k < skip_beams && k < static_cast<int>(s.ranges.size()); ++k) s.ranges[k] = NAN;
     if (have_imu) {
-      s.yaw_rate = deskew ? yaw_rate : 0.0;
+      s.yaw_rate = deskew ? imu.yaw_rate : 0.0;
       if (level) {
-        s.roll = roll;
-        s.pitch = pitch;
+        s.roll = imu.roll;
+        s.pitch = imu.pitch;
       }
     }
     const OdometryStep st = odo.addScan(s);
@@ -162,7 +144,8 @@ int main(int argc, char** argv) {
     }
     const double y = last_yaw + wrapAngle(st.pose.yaw - last_yaw);
     last_yaw = y;
-    const double chain = (y - yaw0) - (ty - truth0);
+    chain = (y - yaw0) - (ty - truth0);
+    max_chain = std::max(max_chain, std::abs(chain));
     double match = NAN;
     if (st.match.usable() && !std::isnan(kf_truth)) {
       // The match's relative yaw against the truth's since the keyframe's stamp.
@@ -175,7 +158,6 @@ int main(int argc, char** argv) {
       kf_truth = ty;
       ++keyframes;
     }
-    chain_err.push_back(chain);
     if (out) out << s.stamp << ',' << chain * 180.0 / M_PI << ',' << match * 180.0 / M_PI << ',' << st.new_keyframe << ','
                  << toString(st.status) << ',' << st.match.overlap << '\n';
   }
@@ -183,17 +165,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bag_laser_odom: %s has no %s (sensor_msgs/LaserScan)\n", bag_path.c_str(), scan_topic.c_str());
     return 1;
   }
-  std::vector<double> abs_chain;
-  for (double c : chain_err) abs_chain.push_back(std::abs(c));
+  std::sort(match_err.begin(), match_err.end());
+  const std::size_t n = match_err.size();
+  const double median = n ? match_err[n / 2] : NAN, p95 = n ? match_err[static_cast<std::size_t>(0.95 * (n - 1))] : NAN;
   std::printf("bag_laser_odom: %d scans, %d keyframes, %d without a match; chain yaw error final %.3f deg, "
               "max %.3f deg; match yaw error median %.4f deg, 95%% %.4f deg\n",
-              scans, keyframes, unusable, chain_err.back() * 180.0 / M_PI,
-              *std::max_element(abs_chain.begin(), abs_chain.end()) * 180.0 / M_PI, median(match_err) * 180.0 / M_PI,
-              [&] {
-                std::vector<double> e = match_err;
-                if (e.empty()) return std::nan("");
-                std::sort(e.begin(), e.end());
-                return e[static_cast<std::size_t>(0.95 * (e.size() - 1))];
-              }() * 180.0 / M_PI);
+              scans, keyframes, unusable, chain * 180.0 / M_PI, max_chain * 180.0 / M_PI,
+              median * 180.0 / M_PI, p95 * 180.0 / M_PI);
   return 0;
 }

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "uav_indoor_nav/LaserOdomStatus.h"
-#include "uav_indoor_nav/common/frames.h"
 
 namespace uav_indoor_nav {
 namespace laser_odom {
@@ -46,38 +45,26 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
 }
 
 void LaserOdomRos::imuCb(const sensor_msgs::ImuConstPtr& msg) {
-  const auto& q = msg->orientation;
-  const Eigen::Quaterniond qe(q.w, q.x, q.y, q.z);
-  if (!std::isfinite(msg->angular_velocity.z) || !frames::usableQuaternion(qe)) {
+  ImuLevelling l;
+  if (!imuLevelling(*msg, &l)) {
     if (warn_.allow("imu non-finite")) ROS_WARN("laser_odom: imu/data sample with non-finite rate or orientation ignored");
     return;
   }
-  // Roll/pitch of the FLU body in ENU (the laser is mounted level, yaw-aligned with base_link).
-  const Eigen::Matrix3d r = qe.normalized().toRotationMatrix();
   std::lock_guard<std::mutex> lock(mutex_);
-  pitch_ = std::asin(std::max(-1.0, std::min(1.0, -r(2, 0))));
-  roll_ = std::atan2(r(2, 1), r(2, 2));
-  yaw_rate_ = msg->angular_velocity.z;
+  imu_ = l;
   imu_stamp_ = msg->header.stamp.toSec();
   have_imu_ = true;
 }
 
 void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
   const auto t0 = std::chrono::steady_clock::now();
-  Scan s;
-  s.stamp = msg->header.stamp.toSec();
-  s.angle_min = msg->angle_min;
-  s.angle_increment = msg->angle_increment;
-  s.time_increment = msg->time_increment;
-  s.range_min = msg->range_min;
-  s.range_max = msg->range_max;
-  s.ranges = msg->ranges;
+  Scan s = scanFromMsg(*msg);
   std::lock_guard<std::mutex> lock(mutex_);
   if (have_imu_ && std::abs(s.stamp - imu_stamp_) <= imu_max_age_s_) {
-    s.yaw_rate = yaw_rate_;
+    s.yaw_rate = imu_.yaw_rate;
     if (level_scan_) {
-      s.roll = roll_;
-      s.pitch = pitch_;
+      s.roll = imu_.roll;
+      s.pitch = imu_.pitch;
     }
   } else {
     if (warn_.allow("no imu"))

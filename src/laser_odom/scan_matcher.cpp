@@ -392,10 +392,10 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
   const bool switch_kf = rel.t().norm() > kcfg_.max_distance_m || std::abs(rel.yaw) > kcfg_.max_angle_rad ||
                          m.overlap < kcfg_.min_overlap || in.stamp - keyframe_.stamp() > kcfg_.max_age_s;
   if (switch_kf) {
-    prepared.buildLineIndex(mcfg_);
     if (kcfg_.symmetric) {
       // The keyframe matched against the new scan estimates rel the other way; used when it
       // agrees (5 cm, 0.6 deg), else rel alone.
+      prepared.buildLineIndex(mcfg_);  // the new scan as the reference (makeKeyframe keeps it)
       const MatchResult back = matchScans(prepared, keyframe_, rel.inverse(), mcfg_);
       if (back.status == MatchStatus::kOk && back.overlap >= kcfg_.min_overlap) {
         const Pose2 rel2 = back.pose.inverse();

@@ -45,9 +45,9 @@ struct Trace {
   std::vector<Eigen::Vector2d> pos;
   // Heading error averaged over the flight's last 5 s [deg]: one sample would carry the AHRS
   // yaw's white noise (0.2 deg) when the heading is not smoothed.
-  double final_yaw_error_deg = 0.0;
-  double yaw_sum_ = 0.0;
-  int yaw_n_ = 0;
+  double end_yaw_error_deg = 0.0;
+  double end_yaw_sum_deg = 0.0;
+  int end_yaw_samples = 0;
   std::uint64_t heading_rejections = 0;
   double max_step_m = 0.0;  // largest tick-to-tick position change minus truth's, +-1 s around the laser's return
   double table_height_error_m = 0.0;  // largest height error while the table is under the range
@@ -177,8 +177,8 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         if (o.t >= lp.table_start && o.t < lp.table_start + lp.table_length)
           tr.table_height_error_m = std::max(tr.table_height_error_m, std::abs(o.position_ned.z() - t.position_ned.z()));
         if (o.t > plan.duration - 5.0) {
-          tr.yaw_sum_ += frames::wrapAngle(std::atan2(re(1, 0), re(0, 0)) - std::atan2(rt(1, 0), rt(0, 0))) / kDeg;
-          tr.final_yaw_error_deg = tr.yaw_sum_ / ++tr.yaw_n_;
+          tr.end_yaw_sum_deg += frames::wrapAngle(frames::matrixYaw(re) - frames::matrixYaw(rt)) / kDeg;
+          tr.end_yaw_error_deg = tr.end_yaw_sum_deg / ++tr.end_yaw_samples;
         }
         break;
       }
@@ -223,8 +223,8 @@ TEST(LaserFusion, HeadingHeldAgainstAhrsDriftAndDriftLower) {
   none.laser = false;
   const Trace without = fly(p, none, 1);
   const Trace with = fly(p, LaserPlan{}, 1);
-  EXPECT_GT(std::abs(without.final_yaw_error_deg), 0.7);
-  EXPECT_LT(std::abs(with.final_yaw_error_deg), 0.25);
+  EXPECT_GT(std::abs(without.end_yaw_error_deg), 0.7);
+  EXPECT_LT(std::abs(with.end_yaw_error_deg), 0.25);
   EXPECT_LT(with.score.driftPercent(), 0.5 * without.score.driftPercent());
   EXPECT_LT(with.score.velocityRmse(), without.score.velocityRmse());
 }
@@ -235,7 +235,7 @@ TEST(LaserFusion, WrongMatchTurningTheLaserHeadingIsRejected) {
   lp.yaw_jump_at = 30.0;
   const Trace tr = fly(p, lp, 5);
   EXPECT_GE(tr.heading_rejections, 1u);
-  EXPECT_LT(std::abs(tr.final_yaw_error_deg), 0.25);
+  EXPECT_LT(std::abs(tr.end_yaw_error_deg), 0.25);
 }
 
 TEST(LaserFusion, LaserCutFiveSeconds) {

@@ -17,6 +17,7 @@
 
 #include "uav_indoor_nav/common/log_throttle.h"
 #include "uav_indoor_nav/laser_odom/scan_matcher.h"
+#include "uav_indoor_nav/laser_odom/scan_msg.h"
 
 namespace uav_indoor_nav {
 namespace laser_odom {
@@ -37,7 +38,8 @@ class LaserOdomRos {
   LaserOdometry odometry_;
   std::string frame_id_;
   bool have_imu_ = false;
-  double imu_stamp_ = 0.0, yaw_rate_ = 0.0, roll_ = 0.0, pitch_ = 0.0;
+  double imu_stamp_ = 0.0;
+  ImuLevelling imu_;
   double imu_max_age_s_ = 0.1;
   bool level_scan_ = true;  // level the points with the IMU roll/pitch (false: the scan is already planar)
 };
