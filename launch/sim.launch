@@ -33,7 +33,7 @@
   <!-- Realism of the twin (docs/realism.md): real (default) | ideal; the airframe flown. -->
   <arg name="realism" default="real" doc="config/realism/NAME.yaml: real | ideal (the ideal twin of the first rounds)"/>
   <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/NAME.yaml (default airframe_a; paper with realism:=ideal)"/>
-  <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md). Off by default: under CPU load the laser odometry and the estimator fell behind sim time in two rostests (estimate_stale, flow_innovation failsafes); see docs/laser_odometry.md"/>
+  <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md). Off by default; see docs/laser_odometry.md"/>
   <arg name="laser_height" default="none" doc="none | mirror: a mirror deflects the first 12 beams of the scan to the floor; MirrorHeightNodelet gives range/down (a height, fused by the bias filter) and scan_planar for the planner and the laser odometry (config/laser_mirror.yaml, docs/laser_odometry.md)"/>
   <arg name="range" default="none" doc="downward rangefinder simulated on range/down and fused as a height (bias filter): none | tof (4 m, 1 cm, 10 Hz)"/>
   <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
@@ -82,6 +82,7 @@
       <!-- Start stepping once every lock-stepped nodelet, the metrics node and the recorder are up. -->
       <arg name="start_after_publishers" value="$(eval '[control/input, controller/input, flow/status, odom, reference, planner/reference, flight/state, metrics/progress'
            + (', controller/input_raw, ident/status' if mode == 'identify' else '')
+           + (', laser_odom/status' if arg('laser_odom') else '')
            + (', /record/bag]' if arg('record') else ']'))"/>
       <!-- Stop stepping a little after the metrics node ends the flight (exit_when_done:=false). -->
       <arg name="duration" value="$(eval float(arg('duration')) + 2.0)"/>

@@ -15,7 +15,7 @@
   <arg name="realism_file" default="$(find uav_indoor_nav)/config/realism/$(arg realism).yaml" doc="realism profile YAML (overrides realism)"/>
   <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="airframe flown: config/vehicles/NAME.yaml (default: airframe_a, paper with realism:=ideal)"/>
   <arg name="vehicle_file" default="$(find uav_indoor_nav)/config/vehicles/$(arg vehicle).yaml" doc="vehicle YAML (overrides vehicle)"/>
-  <arg name="lockstep" default="true" doc="wait for flow/status, reference, control/input while they have publishers"/>
+  <arg name="lockstep" default="true" doc="wait for flow/status, reference, laser_odom/status, odom, control/input while they have publishers"/>
   <arg name="lockstep_timeout" default="2.0" doc="wall-clock seconds before a lockstep wait gives up with a warning"/>
   <arg name="flight_height" default="1.5" doc="start height [m], hovering"/>
   <arg name="noise" default="true" doc="false: every sensor noise off (geometry tests only)"/>

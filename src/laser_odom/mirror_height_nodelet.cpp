@@ -69,15 +69,20 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
     have_imu_ = true;
   }
 
+  // The height goes out before scan_planar: a lock-stepped simulator that waits for the answers
+  // to scan_planar then knows range/down of the same scan is already queued for the estimator.
   void onScan(const sensor_msgs::LaserScanConstPtr& m) {
     sensor_msgs::LaserScanPtr planar(new sensor_msgs::LaserScan(*m));
     laser_odom::maskMirrorBeams(mirror_, planar->ranges);
+    if (sensor_msgs::RangePtr r = height(m)) range_pub_.publish(r);
     scan_pub_.publish(planar);
+  }
 
+  sensor_msgs::RangePtr height(const sensor_msgs::LaserScanConstPtr& m) {
     const std::string e = mirror_.check(static_cast<int>(m->ranges.size()));
     if (!e.empty()) {
       if (throttle_->allow("geometry")) NODELET_ERROR("mirror_height: scan of %zu beams: %s; no height", m->ranges.size(), e.c_str());
-      return;
+      return nullptr;
     }
     if (!have_mount_) {
       try {
@@ -87,7 +92,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
         if (throttle_->allow("tf"))
           NODELET_WARN("mirror_height: no transform %s <- %s yet (%s); no height", base_frame_.c_str(),
                        m->header.frame_id.c_str(), ex.what());
-        return;
+        return nullptr;
       }
     }
     Eigen::Matrix3d R;
@@ -97,7 +102,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
         if (throttle_->allow("imu_age"))
           NODELET_WARN("mirror_height: no imu/data within %.2f s of the scan at %.3f; no height", imu_max_age_s_,
                        m->header.stamp.toSec());
-        return;
+        return nullptr;
       }
       R = R_;
     }
@@ -108,7 +113,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
       if (throttle_->allow(toString(h.status), &held))
         NODELET_WARN("mirror_height: %s (%d of %d returned, spread %.3f m); no height (%zu more since the last warning)",
                      toString(h.status), h.used, mirror_.beams, h.spread_m, held);
-      return;
+      return nullptr;
     }
     sensor_msgs::RangePtr r(new sensor_msgs::Range);
     r->header.stamp = m->header.stamp;
@@ -118,7 +123,7 @@ class MirrorHeightNodelet : public nodelet::Nodelet {
     r->min_range = 0.0f;
     r->max_range = m->range_max;
     r->range = static_cast<float>(h.height_m / R(2, 2));  // along the body's down axis
-    range_pub_.publish(r);
+    return r;
   }
 
   LaserMirror mirror_;

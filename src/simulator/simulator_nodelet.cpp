@@ -4,11 +4,16 @@
 // Order within one 1 ms step at time t (fixed, so that a flight is deterministic for a seed):
 //   model step with the last valid control/input -> /clock t
 //   -> scan (t % 25 ms) and camera/image_raw + camera_info (frame n at round(n*1000/30) ms)
-//   -> wait for reference(t) after a scan and flow/status(t) after an image
+//   -> wait for reference(t) and laser_odom/status(t) after a scan, flow/status(t) after an image
 //   -> imu/data (10 ms), baro/pressure (20 ms), ground_truth/odom + clearance + TF (20 ms)
-//   -> after a 20 ms tick, wait for control/input(t).
-// Each wait only while that topic has a publisher connected; ~lockstep_timeout (wall) bounds it,
-// and every wait that times out is counted on simulator/lockstep_timeouts (latched UInt32).
+//   -> after a 20 ms tick, wait for the estimate odom(t) (if its IMU sample went out), then
+//      control/input(t).
+// Each wait only while that topic has a publisher connected (odom and laser_odom/status: and
+// has answered once, so that a part that is loaded but silent does not stall every step);
+// ~lockstep_timeout (wall) bounds it, and every wait that times out is counted on
+// simulator/lockstep_timeouts (latched UInt32). Every data-driven part of the loop is waited for,
+// the estimator and the laser odometry too when they do not feed the controller (a flight on
+// ground truth), so that no failsafe or fusion depends on how fast this machine is.
 // Realism (~realism_file, config/realism/<profile>.yaml): images are released camera_latency
 // after mid-exposure (stamped at mid-exposure + the hidden camera clock offset), imu/data
 // ahrs_latency after its stamp, and a control/input stamped t acts from t + control delay +
@@ -50,6 +55,7 @@
 #include "uav_indoor_nav/common/checked_param.h"
 #include "uav_indoor_nav/ControlInput.h"
 #include "uav_indoor_nav/FlowStatus.h"
+#include "uav_indoor_nav/LaserOdomStatus.h"
 #include "uav_indoor_nav/Reference.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
 #include "uav_indoor_nav/simulator/fault_injector.h"
@@ -101,7 +107,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
  public:
   ~SimulatorNodelet() override {
     stop_ = true;
-    for (StampLatch* l : {&flow_latch_, &reference_latch_, &control_latch_}) l->cv.notify_all();
+    for (StampLatch* l : {&flow_latch_, &reference_latch_, &control_latch_, &estimate_latch_, &laser_odom_latch_})
+      l->cv.notify_all();
     if (thread_.joinable()) thread_.join();
   }
 
@@ -230,6 +237,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
     control_sub_ = nh.subscribe("control/input", 10, &SimulatorNodelet::onControl, this);
     flow_sub_ = nh.subscribe("flow/status", 10, &SimulatorNodelet::onFlowStatus, this);
     reference_sub_ = nh.subscribe("reference", 10, &SimulatorNodelet::onReference, this);
+    estimate_sub_ = nh.subscribe("odom", 10, &SimulatorNodelet::onEstimate, this);
+    laser_odom_sub_ = nh.subscribe("laser_odom/status", 10, &SimulatorNodelet::onLaserOdomStatus, this);
     tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
     static_tf_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
 
@@ -264,6 +273,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
 
   void onFlowStatus(const FlowStatus::ConstPtr& m) { flow_latch_.set(m->header.stamp); }
   void onReference(const Reference::ConstPtr& m) { reference_latch_.set(m->header.stamp); }
+  void onEstimate(const nav_msgs::Odometry::ConstPtr& m) { estimate_latch_.set(m->header.stamp); }
+  void onLaserOdomStatus(const LaserOdomStatus::ConstPtr& m) { laser_odom_latch_.set(m->header.stamp); }
 
   void onControl(const ControlInput::ConstPtr& m) {
     model::StickInput u{m->lat, m->lon, m->col, m->ped};
@@ -286,10 +297,12 @@ class SimulatorNodelet : public nodelet::Nodelet {
   }
 
   // Waits (wall clock, bounded) for a lock-stepped topic to answer stamp t, only while it has
-  // a publisher connected.
-  void await(StampLatch& latch, const ros::Subscriber& sub, const ros::Time& t, const char* topic) {
+  // a publisher connected (and, if once_answered, once it has answered anything).
+  void await(StampLatch& latch, const ros::Subscriber& sub, const ros::Time& t, const char* topic,
+             bool once_answered = false) {
     if (!lockstep_ || sub.getNumPublishers() == 0) return;
     std::unique_lock<std::mutex> l(latch.m);
+    if (once_answered && latch.latest.isZero()) return;
     const bool ok = latch.cv.wait_for(l, std::chrono::duration<double>(lockstep_timeout_),
                                       [&] { return stop_ || latch.latest >= t; });
     if (!ok) {
@@ -332,6 +345,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
           if (want == "control/input") connected = connected && control_sub_.getNumPublishers() > 0;
           if (want == "flow/status") connected = connected && flow_sub_.getNumPublishers() > 0;
           if (want == "reference") connected = connected && reference_sub_.getNumPublishers() > 0;
+          if (want == "odom") connected = connected && estimate_sub_.getNumPublishers() > 0;
+          if (want == "laser_odom/status") connected = connected && laser_odom_sub_.getNumPublishers() > 0;
         }
         if (connected) {
           std::this_thread::sleep_for(std::chrono::duration<double>(start_delay_));
@@ -389,7 +404,13 @@ class SimulatorNodelet : public nodelet::Nodelet {
       bool wait = false;
     };
     std::deque<Pending> images, imus;
-    std::deque<std::pair<int64_t, ros::Time>> control_waits;  // (release of the tick's IMU, stamp)
+    struct TickWait {
+      int64_t release_ns;  // release of the tick's IMU sample
+      ros::Time stamp;
+      bool estimate;  // that sample went out: the estimator answers it with odom
+    };
+    std::deque<TickWait> control_waits;
+    bool imu_out = false;  // this step's IMU sample was queued
     while (!stop_ && ros::ok()) {
       {
         std::lock_guard<std::mutex> l(input_mutex_);
@@ -463,7 +484,10 @@ class SimulatorNodelet : public nodelet::Nodelet {
         flow_waits.push_back(images.front().wait_stamp);
         images.pop_front();
       }
-      if (due.scan) await(reference_latch_, reference_sub_, t, "reference");
+      if (due.scan) {
+        await(reference_latch_, reference_sub_, t, "reference");
+        await(laser_odom_latch_, laser_odom_sub_, t, "laser_odom/status", true);
+      }
       for (const ros::Time& s : flow_waits) await(flow_latch_, flow_sub_, s, "flow/status");
 
       // 2) proprioceptive data and ground truth; the estimator's tick, then the controller's.
@@ -496,7 +520,8 @@ class SimulatorNodelet : public nodelet::Nodelet {
         m->orientation_covariance = {rp, 0, 0, 0, rp, 0, 0, 0, yw};
         m->angular_velocity_covariance = {g, 0, 0, 0, g, 0, 0, 0, g};
         m->linear_acceleration_covariance = {a, 0, 0, 0, a, 0, 0, 0, a};
-        if (!faults_.suppressed("imu/data", fault_t)) {
+        imu_out = !faults_.suppressed("imu/data", fault_t);
+        if (imu_out) {
           Pending p;
           p.release_ns = now_ns + sim_->imuLatencyNs();
           p.publish = [this, m]() { imu_pub_.publish(m); };
@@ -552,11 +577,13 @@ class SimulatorNodelet : public nodelet::Nodelet {
         c->data = tr.clearance;
         clearance_pub_.publish(c);
         tf_->sendTransform(toTf(sim_->bodyPose(), "map", "base_link_truth", t));
-        control_waits.emplace_back(now_ns + sim_->imuLatencyNs(), t);
+        control_waits.push_back({now_ns + sim_->imuLatencyNs(), t, due.imu && imu_out});
       }
       // The controller answers the tick once the estimator has had the tick's IMU sample.
-      while (!control_waits.empty() && control_waits.front().first <= now_ns) {
-        await(control_latch_, control_sub_, control_waits.front().second, "control/input");
+      while (!control_waits.empty() && control_waits.front().release_ns <= now_ns) {
+        const TickWait& w = control_waits.front();
+        if (w.estimate) await(estimate_latch_, estimate_sub_, w.stamp, "odom", true);
+        await(control_latch_, control_sub_, w.stamp, "control/input");
         control_waits.pop_front();
       }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -609,7 +636,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::mt19937 range_rng_;
   ros::Publisher range_pub_;
   ros::Publisher clock_pub_, imu_pub_, baro_pub_, image_pub_, info_pub_, scan_pub_, truth_pub_, clearance_pub_;
-  ros::Subscriber control_sub_, flow_sub_, reference_sub_;
+  ros::Subscriber control_sub_, flow_sub_, reference_sub_, estimate_sub_, laser_odom_sub_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_;
   std::unique_ptr<tf2_ros::StaticTransformBroadcaster> static_tf_;
   std::mutex input_mutex_;
@@ -619,7 +646,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
   std::atomic<uint64_t> rejected_inputs_{0};
   std::mutex warn_mutex_;
   std::chrono::steady_clock::time_point last_reject_warning_;
-  StampLatch flow_latch_, reference_latch_, control_latch_;
+  StampLatch flow_latch_, reference_latch_, control_latch_, estimate_latch_, laser_odom_latch_;
 };
 
 }  // namespace uav_indoor_nav

@@ -1,6 +1,8 @@
-// Talks to a running SimulatorNodelet (simulator_lockstep.test) as the controller and the flow
-// nodelet would: while a control/input or flow/status publisher is connected, the sim clock must
-// not run past an unanswered tick / image; NaN or out-of-range inputs are rejected (the vehicle
+// Talks to a running SimulatorNodelet (simulator_lockstep.test) as the controller, the flow
+// nodelet, the estimator and the laser odometry would: while a control/input, flow/status, odom
+// or laser_odom/status publisher is connected, the sim clock must not run past an unanswered
+// tick / image / IMU tick / scan (the estimator is slower than the controller here, so only the
+// estimate's own wait can hold the clock for it); NaN or out-of-range inputs are rejected (the vehicle
 // keeps hovering); valid inputs fly it; frames and stamps are those of docs/CONTRACT.md.
 #include <gtest/gtest.h>
 
@@ -26,6 +28,7 @@
 
 #include "uav_indoor_nav/ControlInput.h"
 #include "uav_indoor_nav/FlowStatus.h"
+#include "uav_indoor_nav/LaserOdomStatus.h"
 
 namespace {
 
@@ -33,6 +36,7 @@ struct Probe {
   std::mutex m;
   ros::Time clock;               // latest /clock seen
   int ticks = 0, late_ticks = 0, frames = 0, late_frames = 0;
+  int estimates = 0, late_estimates = 0, scans = 0, late_scans = 0;
   double start_x = NAN, last_x = NAN, last_y = NAN, last_z = NAN, clearance = NAN;
   std::string frame, child;
   double stick_lon = NAN;        // what we answer with (NaN: an invalid input)
@@ -47,6 +51,8 @@ TEST(SimulatorLockstep, WaitsForAnswersRejectsBadInputsAndFlies) {
   Probe p;
   ros::Publisher control = nh.advertise<uav_indoor_nav::ControlInput>("control/input", 10);
   ros::Publisher flow = nh.advertise<uav_indoor_nav::FlowStatus>("flow/status", 10);
+  ros::Publisher estimate = nh.advertise<nav_msgs::Odometry>("odom", 10);
+  ros::Publisher laser_status = nh.advertise<uav_indoor_nav::LaserOdomStatus>("laser_odom/status", 10);
   auto clock_sub = nh.subscribe<rosgraph_msgs::Clock>("/clock", 100, [&](const rosgraph_msgs::Clock::ConstPtr& c) {
     std::lock_guard<std::mutex> l(p.m);
     if (c->clock > p.clock) p.clock = c->clock;
@@ -85,6 +91,31 @@ TEST(SimulatorLockstep, WaitsForAnswersRejectsBadInputsAndFlies) {
     uav_indoor_nav::FlowStatusPtr s(new uav_indoor_nav::FlowStatus);
     s->header.stamp = im->header.stamp;
     flow.publish(s);
+  });
+  // The estimator: one odom per 20 ms IMU sample, 40 ms wall after it (twice the controller's).
+  auto imu_sub = nh.subscribe<sensor_msgs::Imu>("imu/data", 10, [&](const sensor_msgs::Imu::ConstPtr& m) {
+    if (m->header.stamp.toNSec() % 20000000 != 0) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    {
+      std::lock_guard<std::mutex> l(p.m);
+      ++p.estimates;
+      if (estimate.getNumSubscribers() > 0 && p.estimates > 5 && p.clock > m->header.stamp) ++p.late_estimates;
+    }
+    nav_msgs::OdometryPtr o(new nav_msgs::Odometry);
+    o->header.stamp = m->header.stamp;
+    estimate.publish(o);
+  });
+  // The laser odometry: one status per scan, 20 ms wall after it (nothing else waits for scans here).
+  auto scan_sub = nh.subscribe<sensor_msgs::LaserScan>("scan", 10, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    {
+      std::lock_guard<std::mutex> l(p.m);
+      ++p.scans;
+      if (laser_status.getNumSubscribers() > 0 && p.scans > 3 && p.clock > m->header.stamp) ++p.late_scans;
+    }
+    uav_indoor_nav::LaserOdomStatusPtr s(new uav_indoor_nav::LaserOdomStatus);
+    s->header.stamp = m->header.stamp;
+    laser_status.publish(s);
   });
   auto clear_sub = nh.subscribe<std_msgs::Float64>("ground_truth/clearance", 10, [&](const std_msgs::Float64::ConstPtr& c) {
     std::lock_guard<std::mutex> l(p.m);
@@ -135,7 +166,11 @@ TEST(SimulatorLockstep, WaitsForAnswersRejectsBadInputsAndFlies) {
     // Lockstep: the clock never ran past a tick or an image before it was answered.
     EXPECT_EQ(p.late_ticks, 0) << "of " << p.ticks;
     EXPECT_EQ(p.late_frames, 0) << "of " << p.frames;
+    EXPECT_EQ(p.late_estimates, 0) << "of " << p.estimates;
+    EXPECT_EQ(p.late_scans, 0) << "of " << p.scans;
     EXPECT_GT(p.frames, 20);
+    EXPECT_GT(p.estimates, 100);
+    EXPECT_GT(p.scans, 80);
     // The simulator started only once we were connected (~start_after_publishers): we saw the
     // very first tick and every one after it.
     EXPECT_EQ(p.first_tick, ros::Time(0.02));
