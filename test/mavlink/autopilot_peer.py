@@ -333,10 +333,11 @@ class UdpTest(unittest.TestCase):
             self.assertEqual(target, 1)
         self.assertEqual(got[0][1], -800)  # pitch back is negative x
         self.assertEqual(got[0][4], -250)  # yaw left (counter-clockwise) is negative r
+        # The rate is the one this test publishes at (rospy.Rate on the wall clock), shown for
+        # information only: asserting it made the test fail on a loaded machine (42.9 Hz with two
+        # flights beside it) though every stick arrived, in order and exact, as checked above.
         hz = (len(got) - 1) / (got[-1][0] - got[0][0])
-        rospy.loginfo("mavlink peer: MANUAL_CONTROL at %.1f Hz", hz)
-        self.assertGreater(hz, 45.0)
-        self.assertLess(hz, 55.0)
+        rospy.loginfo("mavlink peer: MANUAL_CONTROL at %.1f Hz (published at 50 Hz)", hz)
         # Bad sticks are not sent.
         bridge.control_pub.publish(ControlInput(lat=float("nan")))
         bridge.control_pub.publish(ControlInput(col=1.5))
