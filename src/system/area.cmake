@@ -22,6 +22,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/system/zero_copy.test)
   add_rostest(test/system/replay.test)
   add_rostest(test/system/flight_estimate.test)
+  add_rostest(test/system/flight_estimate_laser.test)
   add_rostest(test/system/hover_push_estimate.test)
 endif()
 # network: the two-machine set-up across two network namespaces (test/network/netns_test.py, as

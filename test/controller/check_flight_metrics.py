@@ -4,6 +4,7 @@ flight) and checks its figures against limits given as private params:
   ~metrics_file            path of metrics.json
   ~timeout                 wall seconds to wait for it
   ~max_<key>, ~min_<key>   limits on numeric keys (e.g. ~max_hover_rms_m: 0.05)
+  ~max_abs_<key>           limit on the magnitude of a signed key (e.g. ~max_abs_yaw_error_deg_final)
   ~expect_<key>            exact value of a key (e.g. ~expect_collisions: 0)
 A key named in a limit must be present and not null."""
 import json
@@ -29,19 +30,21 @@ class CheckFlightMetrics(unittest.TestCase):
         print("metrics: %s" % json.dumps(m, indent=1))
         checks = 0
         for name, limit in sorted(rospy.get_param("~").items()):
-            for prefix in ("max_", "min_", "expect_"):
-                if not name.startswith(prefix):
-                    continue
-                key = name[len(prefix):]
-                self.assertIn(key, m, "metrics.json has no key %s" % key)
-                self.assertIsNotNone(m[key], "%s is null" % key)
-                if prefix == "max_":
-                    self.assertLessEqual(m[key], limit, "%s = %s > %s" % (key, m[key], limit))
-                elif prefix == "min_":
-                    self.assertGreaterEqual(m[key], limit, "%s = %s < %s" % (key, m[key], limit))
-                else:
-                    self.assertEqual(m[key], limit, "%s = %s != %s" % (key, m[key], limit))
-                checks += 1
+            prefix = next((p for p in ("max_abs_", "max_", "min_", "expect_") if name.startswith(p)), None)
+            if prefix is None:
+                continue
+            key = name[len(prefix):]
+            self.assertIn(key, m, "metrics.json has no key %s" % key)
+            self.assertIsNotNone(m[key], "%s is null" % key)
+            if prefix == "max_abs_":
+                self.assertLessEqual(abs(m[key]), limit, "|%s| = %s > %s" % (key, abs(m[key]), limit))
+            elif prefix == "max_":
+                self.assertLessEqual(m[key], limit, "%s = %s > %s" % (key, m[key], limit))
+            elif prefix == "min_":
+                self.assertGreaterEqual(m[key], limit, "%s = %s < %s" % (key, m[key], limit))
+            else:
+                self.assertEqual(m[key], limit, "%s = %s != %s" % (key, m[key], limit))
+            checks += 1
         self.assertGreater(checks, 0, "no limits given")
 
 
