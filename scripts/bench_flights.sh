@@ -12,6 +12,7 @@
 #   BENCH_SIDES="left right"
 #   BENCH_HOVER=1         also the hover-with-push flight (hall, 30 s, push at 10 s); 0: not
 #   BENCH_DURATION=<s>    override every wall-following flight's length
+#   BENCH_ARGS="laser_odom:=true laser_height:=mirror"   more sim.launch args for every flight
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="${1:-$ROOT/results}"
@@ -54,10 +55,10 @@ for realism in $realisms; do
       n=$((n + 1))
       dir="$OUT/flights/$realism/${name}_s$seed"
       rm -rf "$dir" && mkdir -p "$dir"
-      echo "---- flight $n/$n_total $name seed $seed realism $realism: sim.launch $args"
+      echo "---- flight $n/$n_total $name seed $seed realism $realism: sim.launch $args ${BENCH_ARGS:-}"
       # shellcheck disable=SC2086
       ROS_MASTER_URI="http://localhost:$port" roslaunch -p "$port" uav_indoor_nav sim.launch start:=air \
-          headless:=true rviz:=false record:=false results_dir:="$dir" seed:="$seed" realism:="$realism" $args \
+          headless:=true rviz:=false record:=false results_dir:="$dir" seed:="$seed" realism:="$realism" $args ${BENCH_ARGS:-} \
           > "$dir/launch.log" 2>&1 || true
       if [ ! -f "$dir/metrics.json" ]; then
         echo "flight $name seed $seed ($realism): no metrics.json (see $dir/launch.log)" >&2
