@@ -111,14 +111,15 @@
     <arg name="filter" value="$(arg filter)"/>
     <arg name="use_laser" value="$(arg laser_odom)"/>
   </include>
-  <!-- The simulator casts the scan in the horizontal plane whatever the tilt (simulation.cpp). -->
   <include if="$(eval laser_height == 'mirror')" file="$(find uav_indoor_nav)/launch/mirror_height.launch">
     <arg name="manager" value="$(arg manager)"/>
   </include>
   <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="scan_topic" value="$(eval 'scan_planar' if laser_height == 'mirror' else 'scan')"/>
-    <arg name="level_scan" value="false"/>
+    <!-- The realistic twin casts each scan from the tilted scan plane (sensors.cpp scan3d): level
+         it with the IMU and drop the floor it sees; the ideal twin's scans are planar. -->
+    <arg name="level_scan" value="$(eval realism != 'ideal')"/>
   </include>
   <!-- Planner and controller talk through the flight manager (planner/reference -> reference,
        controller/input -> control/input). -->

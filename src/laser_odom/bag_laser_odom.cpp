@@ -6,6 +6,8 @@
 //                  [--skip-beams N] [--keyframe-distance-m 2] [--keyframe-angle-deg 30]
 //                  [--keyframe-age-s 20] [--keyframe-min-overlap 0.4] [--no-symmetric]
 //                  [--no-level] [--no-deskew] [--truth-shift-s 0] [--csv out.csv]
+//                  [--odom /odom] [--no-floor] [--laser-above-base-m 0.1]
+// The floor a tilted scan sees is dropped as the nodelet drops it, with the height of --odom.
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <nav_msgs/Odometry.h>
@@ -33,7 +35,9 @@ int main(int argc, char** argv) {
   std::string bag_path, scan_topic = "/scan", imu_topic = "/imu/data", truth_topic = "/ground_truth/odom", csv;
   int skip_beams = 0;
   double truth_shift = 0.0;
-  bool level = true, deskew = true;
+  bool level = true, deskew = true, floor = true;
+  std::string odom_topic = "/odom";
+  double laser_above_base = 0.1;
   MatcherConfig mc;
   KeyframeConfig kc;
   for (int i = 1; i < argc; ++i) {
@@ -58,6 +62,9 @@ int main(int argc, char** argv) {
     else if (a == "--no-level") level = false;
     else if (a == "--no-deskew") deskew = false;
     else if (a == "--csv") csv = next();
+    else if (a == "--odom") odom_topic = next();
+    else if (a == "--no-floor") floor = false;
+    else if (a == "--laser-above-base-m") laser_above_base = std::atof(next().c_str());
     else if (a[0] != '-' && bag_path.empty()) bag_path = a;
     else {
       std::fprintf(stderr, "bag_laser_odom: unknown argument %s\n", a.c_str());
@@ -67,7 +74,8 @@ int main(int argc, char** argv) {
   if (bag_path.empty()) {
     std::fprintf(stderr, "usage: bag_laser_odom BAG [--scan T] [--imu T] [--truth T] [--skip-beams N] "
                          "[--keyframe-distance-m D] [--keyframe-angle-deg A] [--keyframe-age-s S] [--keyframe-min-overlap F] "
-                         "[--no-symmetric] [--no-level] [--no-deskew] [--truth-shift-s S] [--csv out.csv]\n");
+                         "[--no-symmetric] [--no-level] [--no-deskew] [--truth-shift-s S] [--csv out.csv] "
+                         "[--odom T] [--no-floor] [--laser-above-base-m H]\n");
     return 2;
   }
   rosbag::Bag bag;
@@ -111,16 +119,25 @@ int main(int argc, char** argv) {
   std::ofstream out;
   if (!csv.empty()) {
     out.open(csv);
-    out << "t,chain_yaw_error_deg,match_yaw_error_deg,new_keyframe,status,overlap\n";
+    out << "t,chain_yaw_error_deg,match_yaw_error_deg,new_keyframe,status,overlap,x,y,floor_points\n";
   }
   double yaw0 = NAN, truth0 = NAN, last_yaw = 0.0, kf_truth = NAN;
   std::vector<double> match_err;
   double chain = 0.0, max_chain = 0.0;
   int scans = 0, unusable = 0, keyframes = 0;
-  rosbag::View v(bag, rosbag::TopicQuery(std::vector<std::string>{scan_topic, imu_topic}));
+  double height = NAN, height_t = -1e9;
+  int floor_points = 0;
+  rosbag::View v(bag, rosbag::TopicQuery(std::vector<std::string>{scan_topic, imu_topic, odom_topic}));
   for (const rosbag::MessageInstance& m : v) {
     if (auto msg = m.instantiate<sensor_msgs::Imu>()) {
       if (imuLevelling(*msg, &imu)) have_imu = true;
+      continue;
+    }
+    if (auto msg = m.instantiate<nav_msgs::Odometry>()) {
+      if (std::isfinite(msg->pose.pose.position.z)) {
+        height = msg->pose.pose.position.z;
+        height_t = msg->header.stamp.toSec();
+      }
       continue;
     }
     auto msg = m.instantiate<sensor_msgs::LaserScan>();
@@ -135,7 +152,9 @@ int main(int argc, char** argv) {
         s.pitch = imu.pitch;
       }
     }
+    if (floor && std::abs(s.stamp - height_t) <= 0.5) s.floor_below_m = height + laser_above_base;
     const OdometryStep st = odo.addScan(s);
+    floor_points += static_cast<int>(st.floor_points);
     ++scans;
     const double ty = truthYaw(s.stamp + truth_shift);
     if (std::isnan(yaw0)) {
@@ -159,7 +178,8 @@ int main(int argc, char** argv) {
       ++keyframes;
     }
     if (out) out << s.stamp << ',' << chain * 180.0 / M_PI << ',' << match * 180.0 / M_PI << ',' << st.new_keyframe << ','
-                 << toString(st.status) << ',' << st.match.overlap << '\n';
+                 << toString(st.status) << ',' << st.match.overlap << ',' << st.pose.x << ',' << st.pose.y << ','
+                 << st.floor_points << '\n';
   }
   if (scans == 0) {
     std::fprintf(stderr, "bag_laser_odom: %s has no %s (sensor_msgs/LaserScan)\n", bag_path.c_str(), scan_topic.c_str());
@@ -172,5 +192,8 @@ int main(int argc, char** argv) {
               "max %.3f deg; match yaw error median %.4f deg, 95%% %.4f deg\n",
               scans, keyframes, unusable, chain * 180.0 / M_PI, max_chain * 180.0 / M_PI,
               median * 180.0 / M_PI, p95 * 180.0 / M_PI);
+  std::printf("bag_laser_odom: %d floor returns dropped (%.1f per scan)%s\n", floor_points,
+              scans > 0 ? static_cast<double>(floor_points) / scans : 0.0,
+              !floor ? ", --no-floor" : std::isfinite(height) ? "" : (", no " + odom_topic + " height in the bag").c_str());
   return 0;
 }

@@ -34,6 +34,9 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
   k.max_age_s = checkedParam(pnh_, "keyframe_max_age_s", k.max_age_s, 0.1, 3600.0);
   pnh_.param("keyframe_symmetric", k.symmetric, k.symmetric);
   imu_max_age_s_ = checkedParam(pnh_, "imu_max_age_s", imu_max_age_s_, 0.0, 10.0);
+  m.floor_margin_m = checkedParam(pnh_, "floor_margin_m", m.floor_margin_m, 0.01, 2.0);
+  height_max_age_s_ = checkedParam(pnh_, "height_max_age_s", height_max_age_s_, 0.0, 10.0);
+  pnh_.param("floor_reject", floor_reject_, true);
   pnh_.param<std::string>("frame_id", frame_id_, "laser_odom");
   pnh_.param("level_scan", level_scan_, true);
   odometry_ = LaserOdometry(m, k);
@@ -42,6 +45,38 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
   const ros::TransportHints nodelay = ros::TransportHints().tcpNoDelay();
   imu_sub_ = nh_.subscribe("imu/data", 200, &LaserOdomRos::imuCb, this, nodelay);
   scan_sub_ = nh_.subscribe("scan", 10, &LaserOdomRos::scanCb, this, nodelay);
+  if (floor_reject_) {
+    odom_sub_ = nh_.subscribe("odom", 50, &LaserOdomRos::odomCb, this, nodelay);
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+  }
+}
+
+void LaserOdomRos::odomCb(const nav_msgs::OdometryConstPtr& msg) {
+  const double z = msg->pose.pose.position.z;
+  if (!std::isfinite(z)) {
+    if (warn_.allow("odom non-finite")) ROS_WARN("laser_odom: odom with a non-finite height ignored");
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  height_ = z;
+  height_stamp_ = msg->header.stamp.toSec();
+  have_height_ = true;
+}
+
+// The laser's height above base_link from TF (once); 0 until it is there.
+double LaserOdomRos::laserAboveBase(const std::string& laser_frame) {
+  if (have_mount_ || !tf_buffer_) return laser_above_base_m_;
+  try {
+    const auto T = tf_buffer_->lookupTransform("base_link", laser_frame, ros::Time(0));
+    laser_above_base_m_ = T.transform.translation.z;
+    have_mount_ = true;
+  } catch (const tf2::TransformException& e) {
+    if (warn_.allow("no mount"))
+      ROS_WARN("laser_odom: no transform base_link <- %s yet (%s); floor rejection takes the laser at base_link",
+               laser_frame.c_str(), e.what());
+  }
+  return laser_above_base_m_;
 }
 
 void LaserOdomRos::imuCb(const sensor_msgs::ImuConstPtr& msg) {
@@ -69,6 +104,14 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
   } else {
     if (warn_.allow("no imu"))
       ROS_WARN("laser_odom: no imu/data within %.2f s of the scan: not levelled, not de-skewed", imu_max_age_s_);
+  }
+  if (floor_reject_) {
+    if (have_height_ && std::abs(s.stamp - height_stamp_) <= height_max_age_s_) {
+      s.floor_below_m = height_ + laserAboveBase(msg->header.frame_id);
+    } else if (warn_.allow("no height")) {
+      ROS_WARN("laser_odom: no odom height within %.2f s of the scan: the floor a tilted scan sees is not dropped",
+               height_max_age_s_);
+    }
   }
   const OdometryStep st = odometry_.addScan(s);
   const double latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

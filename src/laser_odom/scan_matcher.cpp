@@ -72,6 +72,10 @@ PreparedScan::PreparedScan(const Scan& scan, const MatcherConfig& cfg, bool line
   const Eigen::Matrix3d tilt = (Eigen::AngleAxisd(scan.pitch, Eigen::Vector3d::UnitY()) *
                                 Eigen::AngleAxisd(scan.roll, Eigen::Vector3d::UnitX()))
                                    .toRotationMatrix();
+  // Floor hits lie floor_below_m under the laser; only above twice the margin (on the ground the
+  // whole scan is near the floor), and not when the height is unknown (NaN).
+  const double floor_z = scan.floor_below_m >= 2.0 * cfg.floor_margin_m ? cfg.floor_margin_m - scan.floor_below_m
+                                                                          : -std::numeric_limits<double>::infinity();
   const std::size_t n = scan.ranges.size();
   std::vector<int> beam;
   points_.reserve(n);
@@ -81,6 +85,10 @@ PreparedScan::PreparedScan(const Scan& scan, const MatcherConfig& cfg, bool line
     if (!std::isfinite(r) || r < scan.range_min || r > scan.range_max) continue;
     const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
     const Eigen::Vector3d p3 = tilt * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0);
+    if (p3.z() < floor_z) {
+      ++floor_points_;
+      continue;
+    }
     Eigen::Vector2d p = p3.head<2>();
     // De-skew: beam i is measured tau after the stamp; express it in the laser frame at the stamp.
     const double tau = static_cast<double>(i) * scan.time_increment;
@@ -304,6 +312,7 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
   Scan scan = in;
   scan.velocity = velocity_;
   PreparedScan prepared(scan, mcfg_, false);  // normals only if it becomes the keyframe
+  out.floor_points = prepared.floorPoints();
   // Pose carried on with the last velocity when a scan gives no match.
   auto carryOn = [&](const std::string& why) {
     Pose2 pred{velocity_.x() * dt, velocity_.y() * dt, yaw_rate_ * dt};

@@ -2,8 +2,12 @@
 // axis), de-skew, walls out of range, bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+
+#include <Eigen/Geometry>
 
 #include "uav_indoor_nav/laser_odom/scan_matcher.h"
 #include "uav_indoor_nav/laser_odom/synthetic_scans.h"
@@ -83,6 +87,68 @@ TEST(ScanMatcher, CorridorReportsWeakAxis) {
   // ... along it the match knows nothing: a large variance, not a small one.
   EXPECT_GT(std::sqrt(m.covariance(0, 0)), 1.0);
   EXPECT_GT(m.weakest_sigma_m, 1.0);
+}
+
+namespace {
+// A scan in an endless 2.4 m corridor along x from a scanner h above the floor, pitched nose
+// down by `pitch`: the forward beams reach the floor (at about h / sin(pitch) ahead) before any
+// wall. Exact 3-D geometry, no noise: walls y = +-1.2, floor z = -h.
+Scan pitchedCorridorScan(double pitch, double h) {
+  const SyntheticLaser laser;
+  Scan s;
+  s.angle_min = laser.angle_min;
+  s.angle_increment = laser.angle_increment;
+  s.pitch = pitch;
+  const Eigen::Matrix3d tilt = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (int i = 0; i < 1081; ++i) {
+    const double a = laser.angle_min + i * laser.angle_increment;
+    const Eigen::Vector3d d = tilt * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+    double r = std::numeric_limits<double>::infinity();
+    if (std::abs(d.y()) > 1e-9) r = 1.2 / std::abs(d.y());
+    if (d.z() < -1e-9) r = std::min(r, h / -d.z());
+    s.ranges.push_back(r > laser.range_max ? std::numeric_limits<float>::infinity() : static_cast<float>(r));
+  }
+  return s;
+}
+}  // namespace
+
+// Pitched forward (accelerating), the scanner sees the floor ahead as an arc that moves with it:
+// matched, it says "no motion along the corridor" with confidence. Dropped with the height,
+// the corridor's weak axis is reported as weak.
+TEST(ScanMatcher, FloorSeenByATiltedScanIsDropped) {
+  const double pitch = 8.0 * kDeg, h = 1.6;
+  Scan a = pitchedCorridorScan(pitch, h), b = a;
+  b.stamp = 0.025;
+  // Moved 0.1 m along the corridor (the walls look the same; the guess is the truth).
+  const Pose2 guess{0.1, 0.0, 0.0};
+  MatcherConfig cfg;
+  {
+    const PreparedScan ref(a, cfg), cur(b, cfg, false);
+    EXPECT_EQ(cur.floorPoints(), 0u);  // height unknown (NaN): nothing dropped
+    const MatchResult m = matchScans(ref, cur, guess, cfg);
+    ASSERT_TRUE(m.usable()) << toString(m.status);
+    EXPECT_EQ(m.status, MatchStatus::kOk);  // confidently ...
+    EXPECT_LT(std::abs(m.pose.x), 0.02);    // ... wrong: pulled back to the floor arc
+  }
+  a.floor_below_m = b.floor_below_m = h;
+  {
+    const PreparedScan ref(a, cfg), cur(b, cfg, false);
+    EXPECT_GT(cur.floorPoints(), 50u);
+    EXPECT_LT(cur.floorPoints(), 400u);
+    EXPECT_EQ(cur.size() + cur.floorPoints(), 1081u - 0u - static_cast<std::size_t>(std::count_if(
+        b.ranges.begin(), b.ranges.end(), [](float r) { return !std::isfinite(r); })));
+    const MatchResult m = matchScans(ref, cur, guess, cfg);
+    ASSERT_TRUE(m.usable()) << toString(m.status);
+    EXPECT_EQ(m.status, MatchStatus::kDegenerate);
+    EXPECT_GT(m.weakest_sigma_m, 1.0);
+  }
+  // Near the floor (on the ground, height 0.3 m < 2 x the margin) nothing is dropped.
+  b.floor_below_m = 0.3;
+  EXPECT_EQ(PreparedScan(b, cfg, false).floorPoints(), 0u);
+  // Level, the same height: no beam goes down, nothing dropped.
+  Scan level = pitchedCorridorScan(0.0, h);
+  level.floor_below_m = h;
+  EXPECT_EQ(PreparedScan(level, cfg, false).floorPoints(), 0u);
 }
 
 TEST(ScanMatcher, TooFewPoints) {

@@ -1,5 +1,6 @@
 // ROS shell of the laser scan-matching odometry: subscribes scan (the shared ConstPtr of the
-// manager) and imu/data (gyro yaw rate for the de-skew, roll/pitch to level the scan), publishes
+// manager), imu/data (gyro yaw rate for the de-skew, roll/pitch to level the scan) and odom (the
+// estimate's height, to drop the floor a tilted scanner sees; ~floor_reject), publishes
 // laser_odom/odom (nav_msgs/Odometry: pose of the laser in the laser_odom frame, twist = the
 // relative motion since the previous scan, both with covariance; only for scans that gave one)
 // and laser_odom/status for every scan. Only translates; the work is in LaserOdometry.
@@ -11,6 +12,10 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/LaserScan.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <memory>
 
 #include <mutex>
 #include <string>
@@ -29,9 +34,11 @@ class LaserOdomRos {
  private:
   void scanCb(const sensor_msgs::LaserScanConstPtr& msg);
   void imuCb(const sensor_msgs::ImuConstPtr& msg);
+  void odomCb(const nav_msgs::OdometryConstPtr& msg);
+  double laserAboveBase(const std::string& laser_frame);
 
   ros::NodeHandle nh_, pnh_;
-  ros::Subscriber scan_sub_, imu_sub_;
+  ros::Subscriber scan_sub_, imu_sub_, odom_sub_;
   ros::Publisher odom_pub_, status_pub_;
   std::mutex mutex_;
   LogThrottle warn_{5.0};  // per reason, on wall time (sim time may stand still)
@@ -42,6 +49,14 @@ class LaserOdomRos {
   ImuLevelling imu_;
   double imu_max_age_s_ = 0.1;
   bool level_scan_ = true;  // level the points with the IMU roll/pitch (false: the scan is already planar)
+  bool floor_reject_ = true;  // drop the floor hits of a tilted scan (needs odom's height)
+  bool have_height_ = false;
+  double height_ = 0.0, height_stamp_ = 0.0;  // base_link above the floor (odom z) [m], its stamp
+  double height_max_age_s_ = 0.5;
+  bool have_mount_ = false;
+  double laser_above_base_m_ = 0.0;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
 };
 
 }  // namespace laser_odom

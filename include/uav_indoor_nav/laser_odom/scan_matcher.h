@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,10 @@ struct Scan {
   double yaw_rate = 0.0;
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
   double roll = 0.0, pitch = 0.0;
+  // Height of the laser above the floor [m] (e.g. the estimate's), NaN if unknown: a scanner
+  // pitched or rolled in flight sees the floor ahead of it, a line that moves with the tilt, not
+  // with the vehicle; its points are dropped (MatcherConfig::floor_margin_m).
+  double floor_below_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct MatcherConfig {
@@ -52,6 +57,8 @@ struct MatcherConfig {
   double normal_max_gap_m = 0.15;      // neighbours further than this (plus 2% of range) break a line
   double normal_min_planarity = 0.9;   // 1 - (small eigenvalue / large): line-like neighbourhood
   double huber_k = 2.0;                // Huber threshold in residual sigmas
+  // Levelled points lower than this above the floor (Scan::floor_below_m) are floor hits [m].
+  double floor_margin_m = 0.25;
   // A translation axis whose standard deviation exceeds this is degenerate (e.g. along a corridor).
   double degenerate_sigma_m = 0.05;
   double max_sigma_m = 10.0;           // covariance cap of a degenerate axis [m]
@@ -88,6 +95,8 @@ class PreparedScan {
   /// half_width bins of p's, or -1; *d2 is the squared distance.
   int nearest(const Eigen::Vector2d& p, int half_width, double* d2) const;
   double stamp() const { return stamp_; }
+  /// Returns dropped as floor hits (Scan::floor_below_m).
+  std::size_t floorPoints() const { return floor_points_; }
   /// Why the scan could not be used (empty when fine).
   const std::string& problem() const { return problem_; }
 
@@ -99,6 +108,7 @@ class PreparedScan {
   bool indexed_ = false;
   double bin_width_ = 0.0;
   double stamp_ = 0.0;
+  std::size_t floor_points_ = 0;
   std::string problem_;
 };
 
@@ -136,6 +146,7 @@ struct OdometryStep {
   bool new_keyframe = false;  // this scan became the keyframe
   int keyframes = 0;          // keyframes so far
   MatchResult match;
+  std::size_t floor_points = 0;  // returns dropped as floor hits (Scan::floor_below_m)
   std::string message;        // empty when fine, else why no increment
 };
 
