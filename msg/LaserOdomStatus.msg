@@ -10,5 +10,6 @@ float32 weakest_sigma_m  # largest translation standard deviation of the match [
 bool degenerate          # an axis is not constrained (e.g. along a featureless corridor)
 bool new_keyframe        # this scan became the keyframe
 uint32 keyframes         # keyframes so far
+uint32 floor_points      # returns dropped as the floor a tilted scan sees (needs odom's height)
 float32 latency_ms       # processing time of this scan [ms]
 string message           # empty when fine, else why no relative motion was published

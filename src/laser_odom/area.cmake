@@ -51,4 +51,5 @@ endif()
 
 if(CATKIN_ENABLE_TESTING)
   add_rostest(test/laser_odom/mirror_height.test)  # the height mirror's nodelet, synthetic scans
+  add_rostest(test/laser_odom/laser_odom_floor.test)  # the laser odometry's nodelet: the floor of a tilted scan
 endif()

@@ -127,6 +127,7 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
   status->degenerate = st.status == MatchStatus::kDegenerate;
   status->new_keyframe = st.new_keyframe;
   status->keyframes = static_cast<uint32_t>(st.keyframes);
+  status->floor_points = static_cast<uint32_t>(st.floor_points);
   status->latency_ms = static_cast<float>(latency_ms);
   status->message = st.has_increment ? std::string() : st.message;
   if (!st.has_increment && st.status != MatchStatus::kOk)
