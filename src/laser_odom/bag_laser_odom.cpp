@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   bool level = true, deskew = true, floor = true;
   std::string odom_topic = "/odom";
   double laser_above_base = 0.1;
+  const double height_max_age_s = 0.5;  // as LaserOdomNodelet's ~height_max_age_s default
   MatcherConfig mc;
   KeyframeConfig kc;
   for (int i = 1; i < argc; ++i) {
@@ -152,7 +153,7 @@ int main(int argc, char** argv) {
         s.pitch = imu.pitch;
       }
     }
-    if (floor && std::abs(s.stamp - height_t) <= 0.5) s.floor_below_m = height + laser_above_base;
+    if (floor && std::abs(s.stamp - height_t) <= height_max_age_s) s.floor_below_m = height + laser_above_base;
     const OdometryStep st = odo.addScan(s);
     floor_points += static_cast<int>(st.floor_points);
     ++scans;

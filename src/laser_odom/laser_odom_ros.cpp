@@ -38,6 +38,7 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
   height_max_age_s_ = checkedParam(pnh_, "height_max_age_s", height_max_age_s_, 0.0, 10.0);
   pnh_.param("floor_reject", floor_reject_, true);
   pnh_.param<std::string>("frame_id", frame_id_, "laser_odom");
+  pnh_.param<std::string>("base_frame", base_frame_, "base_link");
   pnh_.param("level_scan", level_scan_, true);
   odometry_ = LaserOdometry(m, k);
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("laser_odom/odom", 20);
@@ -64,17 +65,17 @@ void LaserOdomRos::odomCb(const nav_msgs::OdometryConstPtr& msg) {
   have_height_ = true;
 }
 
-// The laser's height above base_link from TF (once); 0 until it is there.
+// The laser's height above base_frame_ from TF (once); 0 until it is there.
 double LaserOdomRos::laserAboveBase(const std::string& laser_frame) {
   if (have_mount_ || !tf_buffer_) return laser_above_base_m_;
   try {
-    const auto T = tf_buffer_->lookupTransform("base_link", laser_frame, ros::Time(0));
+    const auto T = tf_buffer_->lookupTransform(base_frame_, laser_frame, ros::Time(0));
     laser_above_base_m_ = T.transform.translation.z;
     have_mount_ = true;
   } catch (const tf2::TransformException& e) {
     if (warn_.allow("no mount"))
-      ROS_WARN("laser_odom: no transform base_link <- %s yet (%s); floor rejection takes the laser at base_link",
-               laser_frame.c_str(), e.what());
+      ROS_WARN("laser_odom: no transform %s <- %s yet (%s); floor rejection takes the laser at %s",
+               base_frame_.c_str(), laser_frame.c_str(), e.what(), base_frame_.c_str());
   }
   return laser_above_base_m_;
 }

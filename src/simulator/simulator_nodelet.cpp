@@ -410,7 +410,6 @@ class SimulatorNodelet : public nodelet::Nodelet {
       bool estimate;  // that sample went out: the estimator answers it with odom
     };
     std::deque<TickWait> control_waits;
-    bool imu_out = false;  // this step's IMU sample was queued
     while (!stop_ && ros::ok()) {
       {
         std::lock_guard<std::mutex> l(input_mutex_);
@@ -491,6 +490,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
       for (const ros::Time& s : flow_waits) await(flow_latch_, flow_sub_, s, "flow/status");
 
       // 2) proprioceptive data and ground truth; the estimator's tick, then the controller's.
+      bool imu_out = false;  // this step's IMU sample was queued
       if (due.imu) {
         const simulator::ImuSample s = sim_->imu();
         sensor_msgs::ImuPtr m(new sensor_msgs::Imu);
@@ -577,7 +577,7 @@ class SimulatorNodelet : public nodelet::Nodelet {
         c->data = tr.clearance;
         clearance_pub_.publish(c);
         tf_->sendTransform(toTf(sim_->bodyPose(), "map", "base_link_truth", t));
-        control_waits.push_back({now_ns + sim_->imuLatencyNs(), t, due.imu && imu_out});
+        control_waits.push_back({now_ns + sim_->imuLatencyNs(), t, imu_out});
       }
       // The controller answers the tick once the estimator has had the tick's IMU sample.
       while (!control_waits.empty() && control_waits.front().release_ns <= now_ns) {

@@ -16,7 +16,6 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <memory>
-
 #include <mutex>
 #include <string>
 
@@ -53,8 +52,9 @@ class LaserOdomRos {
   bool have_height_ = false;
   double height_ = 0.0, height_stamp_ = 0.0;  // base_link above the floor (odom z) [m], its stamp
   double height_max_age_s_ = 0.5;
+  std::string base_frame_;
   bool have_mount_ = false;
-  double laser_above_base_m_ = 0.0;
+  double laser_above_base_m_ = 0.0;  // from TF base_frame_ <- the scan's frame
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
 };
