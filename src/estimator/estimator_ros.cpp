@@ -105,6 +105,9 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.scale_window_s = c.scale_window;
   e.use_range = c.use_range;
   e.range_min_sigma_m = c.range_min_sigma;
+  e.range_step_m = c.range_step;
+  e.range_force_after = c.range_force_after;
+  e.scale_skip_with_range_s = c.scale_skip_with_range;
   e.baro_offset_noise = c.baro_offset_noise;
   e.baro_offset_sigma0_m = c.baro_offset_sigma0;
   estimator_.setConfig(e);
@@ -285,6 +288,9 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("range samples", c.range);
   stat.add("range out of limits", c.range_out_of_limits);
   stat.add("range gate rejections", c.range_gate_rejections);
+  stat.add("range forced", c.range_forced);
+  stat.add("laser/flow heights skipped (range)", c.scale_skipped_range);
+  stat.add("laser/flow heights skipped (laser gated)", c.scale_skipped_laser_gated);
   stat.add("baro offset [m]", estimator_.output().baro_offset);
   stat.add("baro offset sigma [m]", std::sqrt(std::max(0.0, estimator_.output().baro_offset_variance)));
   stat.add("heading offset [deg]", estimator_.output().heading_offset * 180.0 / M_PI);

@@ -11,6 +11,8 @@
 //   --no-rescale: feed the flow as recorded (by default it is rescaled by this replay's height
 //   over the live one's, as the flow would have scaled it)
 //   --recorded: score the bag's own odom (recorded from a live flight) instead of replaying
+//   --no-range: range/down (a ToF sensor or the laser mirror) not fused; --range-offset M: as the
+//   nodelet's range_offset_m
 // Messages are fed in the lockstepped simulator's order, not rosbag record's receipt order
 // (which interleaves topics at random): by stamp, and at one instant flow, IMU, baro, truth;
 // a flow message (stamped at the middle of its frame interval) at its frame end.
@@ -20,6 +22,7 @@
 #include <rosbag/view.h>
 #include <sensor_msgs/FluidPressure.h>
 #include <sensor_msgs/Imu.h>
+#include <sensor_msgs/Range.h>
 
 #include <algorithm>
 #include <cmath>
@@ -47,6 +50,7 @@ int main(int argc, char** argv) {
   c.initial_height = 1.5;
   double sx = 0.0, sy = 0.0, syaw = 0.0;
   bool verbose = false, recorded = false, rescale_flow = true;
+  double range_offset = 0.0;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     const bool more = i + 1 < argc;
@@ -63,6 +67,8 @@ int main(int argc, char** argv) {
     else if (a == "--no-laser-height") c.laser_flow_height = false;
     else if (a == "--heading-smoothing-s" && more) c.heading_smoothing_s = std::stod(argv[++i]);
     else if (a == "--recorded") recorded = true;
+    else if (a == "--no-range") c.use_range = false;
+    else if (a == "--range-offset" && more) range_offset = std::stod(argv[++i]);
     else if (a == "--max-gap" && more) c.max_gap_s = std::stod(argv[++i]);  // e.g. across a recorder's drop
     else {
       std::fprintf(stderr, "estimator_replay_offline: unknown argument '%s'\n", a.c_str());
@@ -110,6 +116,8 @@ int main(int argc, char** argv) {
     } else if (auto o = m.instantiate<nav_msgs::Odometry>()) {
       key = o->header.stamp.toSec();
       if (o->header.frame_id != "map" && o->header.frame_id != "odom") key += 0.005;  // laser odometry: after its match
+    } else if (auto r = m.instantiate<sensor_msgs::Range>()) {
+      key = r->header.stamp.toSec() + 0.004;  // with its scan (the mirror's beams), before the laser odometry
     } else {
       continue;
     }
@@ -166,6 +174,14 @@ int main(int argc, char** argv) {
       }
     } else if (auto b = m.instantiate<sensor_msgs::FluidPressure>()) {
       est.addBaro(b->header.stamp.toSec(), b->fluid_pressure);
+    } else if (auto rg = m.instantiate<sensor_msgs::Range>()) {
+      estimator::RangeSample r;
+      r.t = rg->header.stamp.toSec();
+      r.range_m = rg->range;
+      r.min_range_m = rg->min_range;
+      r.max_range_m = rg->max_range;
+      r.offset_m = range_offset;
+      est.addRange(r);
     } else if (auto f = m.instantiate<geometry_msgs::TwistWithCovarianceStamped>()) {
       estimator::FlowSample fs;
       fs.t = f->header.stamp.toSec();
@@ -219,11 +235,12 @@ int main(int argc, char** argv) {
               (unsigned long)k.flow_forced, (unsigned long)k.non_finite, (unsigned long)k.non_positive_dt,
               (unsigned long)k.backwards, (unsigned long)k.too_old, (unsigned long)k.resets);
   std::printf("laser: samples %lu gaps %lu gated %lu forced %lu anchors %lu | laser/flow heights %lu gated %lu | "
-              "heading gated %lu | range %lu out of limits %lu gated %lu | baro offset %+.3f m, flow scale %.3f\n",
+              "heading gated %lu | range %lu out of limits %lu gated %lu forced %lu | laser/flow heights skipped: range %lu, laser gated %lu | baro offset %+.3f m, flow scale %.3f\n",
               (unsigned long)k.laser, (unsigned long)k.laser_gaps, (unsigned long)k.laser_gate_rejections,
               (unsigned long)k.laser_forced, (unsigned long)k.laser_anchors, (unsigned long)k.scale_heights,
               (unsigned long)k.scale_gate_rejections, (unsigned long)k.heading_rejections, (unsigned long)k.range,
-              (unsigned long)k.range_out_of_limits, (unsigned long)k.range_gate_rejections, est.output().baro_offset,
+              (unsigned long)k.range_out_of_limits, (unsigned long)k.range_gate_rejections, (unsigned long)k.range_forced,
+              (unsigned long)k.scale_skipped_range, (unsigned long)k.scale_skipped_laser_gated, est.output().baro_offset,
               est.output().flow_scale);
   return 0;
 }

@@ -77,6 +77,8 @@ void StateEstimator::reset() {
   heights_.clear();
   flow_path_.clear();
   scale_windows_.clear();
+  laser_gated_t_.clear();
+  last_range_ok_t_ = -1e9;
   have_scale_start_ = false;
   reanchor_ = false;
   flow_scale_ = 1.0;
@@ -488,6 +490,16 @@ void StateEstimator::scaleFromWindows() {
     if (flow_path_.empty() || flow_path_.back().first < w.t1) return;  // wait for the flow to reach its end
     scale_windows_.pop_front();
     if (flow_path_.front().first > w.t0) continue;  // the flow restarted inside the window
+    laser_gated_t_.erase(std::remove_if(laser_gated_t_.begin(), laser_gated_t_.end(), [&](double t) { return t < w.t0 - 10.0; }),
+                         laser_gated_t_.end());
+    if (std::any_of(laser_gated_t_.begin(), laser_gated_t_.end(), [&](double t) { return t >= w.t0 && t <= w.t1 + 0.1; })) {
+      ++counters_.scale_skipped_laser_gated;  // the laser left the estimate in it (a wrong match?)
+      continue;
+    }
+    if (cfg_.scale_skip_with_range_s > 0.0 && w.t1 - last_range_ok_t_ <= cfg_.scale_skip_with_range_s) {
+      ++counters_.scale_skipped_range;  // the range measures the height itself
+      continue;
+    }
     const Eigen::Vector2d dF = flowDisplacementAt(w.t1) - flowDisplacementAt(w.t0);
     const double n2 = dF.squaredNorm();
     if (n2 < cfg_.scale_min_distance_m * cfg_.scale_min_distance_m) continue;
@@ -574,6 +586,7 @@ void StateEstimator::setDecision(Measurement& m, Decision d) {
     std::uint64_t* forced = m.kind == Kind::kBaro    ? &counters_.baro_forced
                             : m.kind == Kind::kFlow  ? &counters_.flow_forced
                             : m.kind == Kind::kLaser ? &counters_.laser_forced
+                            : m.kind == Kind::kRange ? &counters_.range_forced
                                                      : &unused;
     if (x == Decision::kGated) *gated += sign;
     if (x == Decision::kForced) *forced += sign;
@@ -589,7 +602,7 @@ void StateEstimator::fuse(Measurement& m) {
   const Eigen::Vector3d v_est = paper ? now_.paper.velocity() : now_.bias.velocity();
   UpdateStatus st;
   if (m.kind == Kind::kHeight || m.kind == Kind::kRange || m.kind == Kind::kLaserPosition) {
-    // Laser/flow heights and laser positions: gated, forced only when two in a row agree; ranges:
+    // Laser/flow heights and laser positions: gated, forced only when several in a row agree; ranges:
     // gated, never forced (a table under the beam).
     const double gate = m.kind == Kind::kHeight ? cfg_.scale_gate_chi2
                         : m.kind == Kind::kRange ? cfg_.range_gate_chi2
@@ -598,19 +611,51 @@ void StateEstimator::fuse(Measurement& m) {
       st = now_.bias.updatePosition(m.v, m.cov, gate, false);
     else
       st = paper ? now_.paper.updateHeight(m.z, m.var, gate, false) : now_.bias.updateHeight(m.z, m.var, gate, false);
+    if (m.kind == Kind::kRange) {
+      // A step in the range itself (beyond the climb since the previous one): something came
+      // under the beam; until a range is accepted again, gated ones are not forced.
+      // The first range is taken as seeing the floor.
+      const double climb = std::abs(v_est.z()) * std::max(0.0, m.t - now_.range_t);
+      if (!now_.have_range) now_.range_chain = true;
+      else if (std::abs(m.z - now_.range_z) > cfg_.range_step_m + climb) now_.range_chain = false;
+      now_.have_range = true;
+      now_.range_z = m.z;
+      now_.range_t = m.t;
+      if (st == UpdateStatus::kRejectedGate) {
+        const double nu = m.z - p_est.z();
+        const bool agrees = now_.range_rejections > 0 && (nu - now_.range_nu) * (nu - now_.range_nu) / (2.0 * m.var) <= gate;
+        now_.range_nu = nu;
+        ++now_.range_rejections;
+        // A range longer than the state's height can not be furniture under the beam: the state
+        // is too low whether the range stepped or not; a shorter one only if it never stepped.
+        const bool state_wrong = now_.range_chain || nu < 0.0;
+        now_.range_agreeing = agrees && state_wrong ? now_.range_agreeing + 1 : 0;
+        if (cfg_.range_force_after > 0 && state_wrong && now_.range_agreeing + 1 >= cfg_.range_force_after) {
+          // The range ran on without a step (or reads longer) while the state's height left it.
+          st = now_.bias.updateHeight(m.z, m.var, gate, true);
+          now_.range_rejections = now_.range_agreeing = 0;
+        }
+      } else if (st == UpdateStatus::kAccepted) {
+        now_.range_rejections = now_.range_agreeing = 0;
+        now_.range_chain = true;
+      }
+      if (st == UpdateStatus::kAccepted || st == UpdateStatus::kForced) last_range_ok_t_ = std::max(last_range_ok_t_, m.t);
+    }
     if (m.kind == Kind::kHeight && st == UpdateStatus::kRejectedGate) {
-      // Two laser/flow heights in a row that agree with each other: the state's height is what
-      // is wrong (the baro alone held it); fuse, widened.
+      // scale_force_after laser/flow heights in a row that agree with each other: the state's
+      // height is what is wrong (the baro alone held it); fuse, widened. Fewer: a stretch of
+      // wrong matches (a corridor the scans slide along) gives a few such windows.
       const double nu = m.z - p_est.z();
       const bool agrees = now_.height_rejections > 0 && (nu - now_.height_nu) * (nu - now_.height_nu) / (2.0 * m.var) <= gate;
       now_.height_nu = nu;
       ++now_.height_rejections;
-      if (agrees) {
+      now_.height_agreeing = agrees ? now_.height_agreeing + 1 : 0;
+      if (cfg_.scale_force_after > 0 && now_.height_agreeing + 1 >= cfg_.scale_force_after) {
         st = now_.bias.updateHeight(m.z, m.var, gate, true);
-        now_.height_rejections = 0;
+        now_.height_rejections = now_.height_agreeing = 0;
       }
     } else if (m.kind == Kind::kHeight) {
-      now_.height_rejections = 0;
+      now_.height_rejections = now_.height_agreeing = 0;
     }
     if (m.kind == Kind::kLaserPosition && st == UpdateStatus::kRejectedGate) {
       // Gated innovations that agree with the one before (within the gate on 2 R): the state has
@@ -621,6 +666,7 @@ void StateEstimator::fuse(Measurement& m) {
       const Eigen::Vector2d d = nu - now_.laser_nu;
       const bool agrees = now_.laser_position_rejections > 0 && d.dot((2.0 * m.cov).ldlt().solve(d)) <= gate;
       now_.laser_nu = nu;
+      laser_gated_t_.push_back(m.t);  // the laser's displacement about here is suspect: no scale from it
       if (agrees && nu.norm() <= cfg_.laser_force_max_m) {
         st = now_.bias.updatePosition(m.v, m.cov, gate, true);
         now_.laser_position_rejections = 0;

@@ -38,10 +38,17 @@ struct LaserPlan {
   // A downward range at 10 Hz (1 cm); a table 0.7 m high under it over [table_start, +table_length).
   bool range = false;
   double table_start = -1.0, table_length = 0.0;
+  double range_from = 0.0;  // no range before this (a sensor that comes up late) [s]
+  double initial_height_error_m = 0.0;  // the estimator told a wrong initial height [m]
+  // The chain's displacements stretched by this factor over [stretch_start, +stretch_length)
+  // (scans sliding along a corridor: every match a little too far, each reported as good).
+  double stretch_start = -1.0, stretch_length = 0.0, stretch_factor = 1.0;
+  double scale_skip_with_range_s = 0.5;
 };
 
 struct Trace {
   std::vector<double> t, err, pos_var, vel_var;       // horizontal error [m], trace of the xy covariance
+  std::vector<double> height_err;                     // estimate - truth, up [m]
   std::vector<Eigen::Vector2d> pos;
   // Heading error averaged over the flight's last 5 s [deg]: one sample would carry the AHRS
   // yaw's white noise (0.2 deg) when the heading is not smoothed.
@@ -59,8 +66,9 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   const std::vector<SyntheticEvent> ev = simulateFlight(plan);
   EstimatorConfig c;
   c.filter = FilterType::kBias;
-  c.initial_height = plan.height;
+  c.initial_height = plan.height + lp.initial_height_error_m;
   c.laser_flow_height = lp.flow_height;
+  c.scale_skip_with_range_s = lp.scale_skip_with_range_s;
   StateEstimator est(c);
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -107,7 +115,8 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         // The displacement (FLU of the previous scan) into the chain's frame (turned by the
         // chain's heading error); each scan's match 3 mm off the chain (matched to a keyframe).
         const Eigen::Vector2d d_flu(b.x(), -b.y());
-        chain += Eigen::Rotation2Dd(yaw_enu_prev) * d_flu;
+        const bool stretched = e.stamp >= lp.stretch_start && e.stamp < lp.stretch_start + lp.stretch_length;
+        chain += Eigen::Rotation2Dd(yaw_enu_prev) * d_flu * (stretched ? lp.stretch_factor : 1.0);
         chain_cov += Eigen::Matrix2d::Identity() * 1e-7;  // a keyframe chain: ~1 cm after a minute
         if (lp.chain_jump_at >= 0.0 && prev->stamp < lp.chain_jump_at && e.stamp >= lp.chain_jump_at)
           chain += Eigen::Vector2d(0.3, 0.0);
@@ -121,7 +130,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
       }
       laser.push_back({e.stamp + 0.01, s});
     }
-    if (lp.range && std::lround(e.stamp * 1000.0) % 50 == 0) {
+    if (lp.range && e.stamp >= lp.range_from && std::lround(e.stamp * 1000.0) % 50 == 0) {
       RangeSample r;
       r.t = e.stamp;
       const double c22 = e.truth_q_ned_frd.toRotationMatrix()(2, 2);
@@ -161,6 +170,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         const Eigen::Vector2d pe = o.position_ned.head<2>(), pt = t.position_ned.head<2>();
         tr.t.push_back(o.t);
         tr.err.push_back((pe - pt).norm());
+        tr.height_err.push_back(t.position_ned.z() - o.position_ned.z());
         tr.pos.push_back(pe);
         tr.pos_var.push_back(o.position_covariance(0, 0) + o.position_covariance(1, 1));
         tr.vel_var.push_back(o.velocity_covariance(0, 0) + o.velocity_covariance(1, 1));
@@ -373,6 +383,83 @@ TEST(LaserFusion, RangeHeightWithATableUnderTheBeam) {
   EXPECT_GT(tr.counters.range_gate_rejections, 25u);  // 30 ranges on the table (10 Hz)
   EXPECT_LT(tr.table_height_error_m, 0.05);
   EXPECT_GT(tr.counters.range, 350u);
+}
+
+TEST(LaserFusion, RangeTakesBackAHeightTheStateLost) {
+  // The estimator starts 0.5 m too high and the baro holds it there (it only sees changes); the
+  // range comes up at 10 s. Its first heights are gated, but the range runs on without a step
+  // from its first, so the state is what is wrong: forced, the height comes back.
+  const SyntheticPlan p = loopPlan(30.0, 49);
+  LaserPlan lp;
+  lp.laser = false;
+  lp.range = true;
+  lp.range_from = 10.0;
+  lp.initial_height_error_m = 0.5;
+  const Trace tr = fly(p, lp, 9);
+  EXPECT_GT(std::abs(at(tr, tr.height_err, 9.9)), 0.3);  // wrong until the range comes
+  EXPECT_LT(std::abs(at(tr, tr.height_err, 12.0)), 0.05);
+  EXPECT_LT(std::abs(at(tr, tr.height_err, 29.0)), 0.05);
+  EXPECT_GE(tr.counters.range_forced, 1u);
+  EXPECT_GE(tr.counters.range_gate_rejections, 5u);
+}
+
+TEST(LaserFusion, RangeTableStaysGatedWhileTheStateHolds) {
+  // A table under the beam for 8 s, the baro drifting: the range stepped when the table came, so
+  // its gated heights are never forced, however well they agree with each other.
+  const SyntheticPlan p = loopPlan(40.0, 48);
+  LaserPlan lp;
+  lp.laser = false;
+  lp.flow_scaled = true;
+  lp.baro_drift_mps = 0.004;
+  lp.range = true;
+  lp.table_start = 20.0;
+  lp.table_length = 8.0;
+  const Trace tr = fly(p, lp, 8);
+  EXPECT_EQ(tr.counters.range_forced, 0u);
+  EXPECT_GT(tr.counters.range_gate_rejections, 70u);  // 80 ranges on the table (10 Hz)
+  EXPECT_LT(tr.table_height_error_m, 0.06);
+}
+
+TEST(LaserFusion, StretchedChainIsNotForcedIntoTheHeight) {
+  // For 3 s every match lands 30 % too far (the scans slide along a corridor, each match
+  // reported as good): the laser/flow ratio says the height is 30 % more than the baro holds.
+  // Those heights are gated and agree with each other, but not for scale_force_after windows:
+  // the height stays within 0.15 m (a window partly stretched passes the gate; forced after two,
+  // as before: 0.44 m off).
+  const SyntheticPlan p = loopPlan(40.0, 46);
+  LaserPlan lp;
+  lp.positions = true;
+  lp.yaw_noise = 2e-5;
+  lp.flow_scaled = true;
+  lp.flow_height = true;
+  lp.stretch_start = 20.0;
+  lp.stretch_length = 3.0;
+  lp.stretch_factor = 1.3;
+  const Trace tr = fly(p, lp, 6);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < tr.t.size(); ++i)
+    if (tr.t[i] > 15.0) worst = std::max(worst, std::abs(tr.height_err[i]));
+  EXPECT_LT(worst, 0.15);
+  EXPECT_GE(tr.counters.scale_gate_rejections, 2u);
+  EXPECT_GT(tr.counters.scale_heights, 10u);  // the other windows still give heights
+}
+
+TEST(LaserFusion, RangeSkipsTheLaserFlowHeight) {
+  // With a range accepted, the laser/flow ratio makes no height (the range measures it).
+  const SyntheticPlan p = loopPlan(30.0, 46);
+  LaserPlan lp;
+  lp.positions = true;
+  lp.yaw_noise = 2e-5;
+  lp.flow_scaled = true;
+  lp.flow_height = true;
+  lp.range = true;
+  const Trace with = fly(p, lp, 6);
+  EXPECT_EQ(with.counters.scale_heights, 0u);
+  EXPECT_GT(with.counters.scale_skipped_range, 10u);
+  lp.scale_skip_with_range_s = 0.0;
+  const Trace both = fly(p, lp, 6);
+  EXPECT_GT(both.counters.scale_heights, 10u);
+  EXPECT_EQ(both.counters.scale_skipped_range, 0u);
 }
 
 TEST(LaserFusion, RangeBadInputNamedAndOutOfLimitsCounted) {

@@ -89,12 +89,21 @@ struct EstimatorConfig {
   double scale_min_distance_m = 0.3;     // flow displacement over the window at least this [m]
   double scale_height_min_sigma_m = 0.02;  // floor on the height measurement sigma [m]
   double scale_gate_chi2 = 10.83;
+  int scale_force_after = 4;  // gated heights forced after this many in a row agree (0: never) [count]
   // Downward range (range/down: a ToF sensor, or laser beams deflected by a mirror): height above
-  // the floor along the body's down axis, tilt-compensated; gated, never forced (a table or a
-  // sill under the beam is skipped).
+  // the floor along the body's down axis, tilt-compensated; gated (a table or a sill under the
+  // beam is skipped). Gated ranges are forced when range_force_after of them in a row agree
+  // with each other and either the range has run without a step since the last accepted one (or
+  // the first: no table came under it, the state's height is what moved) or it reads longer
+  // than the state's height (furniture only shortens it).
   bool use_range = true;
   double range_min_sigma_m = 0.01;       // [m]
   double range_gate_chi2 = 10.83;
+  double range_step_m = 0.08;            // a change between two ranges beyond this (and the climb) is a step [m]
+  int range_force_after = 10;            // [count] (0: never forced)
+  // While a range was accepted within this long, no laser/flow height is made: the range
+  // measures the height itself, the laser/flow ratio only through the laser's matches [s] (0: both).
+  double scale_skip_with_range_s = 0.5;
   // Barometer offset (bias filter, from the first height of a second source: the laser/flow
   // height, or range/down): a random walk for HVAC wander, temperature drift and doors.
   double baro_offset_noise = 0.004;      // [m^2/s] (1.5 Pa RMS wander, tau 8 s: 2 sigma^2 / tau)
@@ -153,6 +162,8 @@ struct EstimatorCounters {
   std::uint64_t laser = 0, laser_gaps = 0, laser_gate_rejections = 0, laser_forced = 0;
   std::uint64_t scale_heights = 0, scale_gate_rejections = 0, heading_rejections = 0;
   std::uint64_t laser_anchors = 0, range = 0, range_out_of_limits = 0, range_gate_rejections = 0;
+  std::uint64_t range_forced = 0;
+  std::uint64_t scale_skipped_range = 0, scale_skipped_laser_gated = 0;  // laser/flow windows not used
 };
 
 /// The state at a tick, NED/FRD.
@@ -234,8 +245,12 @@ class StateEstimator {
     int laser_rejections = 0, laser_agreeing = 0;
     Eigen::Vector2d laser_nu = Eigen::Vector2d::Zero();
     int laser_position_rejections = 0;  // consecutive
-    int height_rejections = 0;  // laser/flow heights, consecutive
+    int height_rejections = 0, height_agreeing = 0;  // laser/flow heights, consecutive gated, of which agree
     double height_nu = 0.0;
+    int range_rejections = 0, range_agreeing = 0;  // consecutive gated ranges, of which agree
+    double range_nu = 0.0;
+    bool have_range = false, range_chain = false;  // range_chain: no step since the last accepted range
+    double range_z = 0.0, range_t = 0.0;           // the previous range (NED z) and its stamp
   };
   struct Interval {
     double t0, t1;
@@ -298,6 +313,8 @@ class StateEstimator {
   double laser_heading_ = 0.0;  // NED
   std::vector<LaserSample> laser_window_;  // samples since the window start (first = start)
   std::deque<std::pair<double, double>> heights_;  // (tick, height up) as published
+  double last_range_ok_t_ = -1e9;       // stamp of the last accepted or forced range [s]
+  std::deque<double> laser_gated_t_;    // stamps of gated laser positions (recent)
   // Laser anchor: stamp, laser pose there, estimate there, corrected NED heading there.
   double anchor_heading_ = 0.0;
   LaserSample anchor_laser_;
