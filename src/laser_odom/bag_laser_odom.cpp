@@ -6,7 +6,7 @@
 //                  [--skip-beams N] [--keyframe-distance-m 2] [--keyframe-angle-deg 30]
 //                  [--keyframe-age-s 20] [--keyframe-min-overlap 0.4] [--no-symmetric]
 //                  [--no-level] [--no-deskew] [--truth-shift-s 0] [--csv out.csv]
-//                  [--odom /odom] [--no-floor] [--laser-above-base-m 0.1]
+//                  [--odom /odom] [--no-floor] [--laser-above-base-m 0.1] [--profile-step-m 0.05]
 // The floor a tilted scan sees is dropped as the nodelet drops it, with the height of --odom.
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
     else if (a == "--odom") odom_topic = next();
     else if (a == "--no-floor") floor = false;
     else if (a == "--laser-above-base-m") laser_above_base = std::atof(next().c_str());
+    else if (a == "--profile-step-m") mc.profile_step_m = std::atof(next().c_str());
     else if (a[0] != '-' && bag_path.empty()) bag_path = a;
     else {
       std::fprintf(stderr, "bag_laser_odom: unknown argument %s\n", a.c_str());
@@ -120,7 +121,8 @@ int main(int argc, char** argv) {
   std::ofstream out;
   if (!csv.empty()) {
     out.open(csv);
-    out << "t,chain_yaw_error_deg,match_yaw_error_deg,new_keyframe,status,overlap,x,y,floor_points\n";
+    out << "t,chain_yaw_error_deg,match_yaw_error_deg,new_keyframe,status,overlap,x,y,floor_points,"
+           "match_sigma_x,match_sigma_y,profile_ratio\n";
   }
   double yaw0 = NAN, truth0 = NAN, last_yaw = 0.0, kf_truth = NAN;
   std::vector<double> match_err;
@@ -180,7 +182,8 @@ int main(int argc, char** argv) {
     }
     if (out) out << s.stamp << ',' << chain * 180.0 / M_PI << ',' << match * 180.0 / M_PI << ',' << st.new_keyframe << ','
                  << toString(st.status) << ',' << st.match.overlap << ',' << st.pose.x << ',' << st.pose.y << ','
-                 << st.floor_points << '\n';
+                 << st.floor_points << ',' << std::sqrt(st.match.covariance(0, 0)) << ','
+                 << std::sqrt(st.match.covariance(1, 1)) << ',' << st.match.profile_ratio << '\n';
   }
   if (scans == 0) {
     std::fprintf(stderr, "bag_laser_odom: %s has no %s (sensor_msgs/LaserScan)\n", bag_path.c_str(), scan_topic.c_str());

@@ -195,6 +195,10 @@ MatchResult matchScans(const PreparedScan& reference, const PreparedScan& scan, 
   int matched = 0;
   bool converged = false;
   double last_step = 0.0;
+  double last_gate = cfg.max_match_distance_m;
+  std::vector<int> assoc(scan.size(), -1);  // reference point of each scan point at the last iteration
+  std::vector<double> weight(scan.size(), 0.0);
+  Eigen::Matrix3d H_last = Eigen::Matrix3d::Zero();  // at the last associations, weighted
   for (int it = 0; it < cfg.max_iterations; ++it) {
     const double gate = std::max(cfg.min_match_distance_m, cfg.max_match_distance_m * std::pow(0.6, it));
     const Eigen::Matrix2d R = x.R();
@@ -203,14 +207,19 @@ MatchResult matchScans(const PreparedScan& reference, const PreparedScan& scan, 
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
     sum_r2 = 0.0;
     matched = 0;
-    for (const Eigen::Vector2d& p : scan.points()) {
+    last_gate = gate;
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      const Eigen::Vector2d& p = scan.points()[i];
       const Eigen::Vector2d q = R * p + x.t();
       double d2 = 0.0;
       const int j = reference.nearest(q, cfg.search_half_width, &d2);
+      assoc[i] = -1;
       if (j < 0 || d2 > gate * gate) continue;
       const Eigen::Vector2d& n = reference.normals()[j];
       const double r = n.dot(q - reference.points()[j]);
       const double w = std::abs(r) <= huber ? 1.0 : huber / std::abs(r);
+      assoc[i] = j;
+      weight[i] = w;
       Eigen::Vector3d J;
       J << n.x(), n.y(), n.dot(perp(R * p));
       H += w * J * J.transpose();
@@ -230,6 +239,7 @@ MatchResult matchScans(const PreparedScan& reference, const PreparedScan& scan, 
     }
     // Information with the along-wall part of the normal noise removed (translation block).
     H_info = H;
+    H_last = H;
     H_info.topLeftCorner<2, 2>() -= tangent_info;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(H_info);
     const double lambda_degenerate = sigma * sigma / (cfg.degenerate_sigma_m * cfg.degenerate_sigma_m);
@@ -268,6 +278,44 @@ MatchResult matchScans(const PreparedScan& reference, const PreparedScan& scan, 
   // large, capped variance. The Jacobian is at the left perturbation; the covariance of
   // (x, y, yaw) differs by the rotation of t, which is taken into account here.
   const double s2 = std::max(sigma * sigma, res.residual_m * res.residual_m);
+  if (cfg.profile_step_m > 0.0) {
+    // Cost profile along the principal translation axes, re-associated, weights of the optimum
+    // held (a quadratic cost: its rise over d^2 is the information u' H u when nothing slides).
+    const Eigen::Matrix2d R = x.R();
+    auto cost = [&](const Eigen::Vector2d& shift) {
+      double c = 0.0;
+      for (std::size_t i = 0; i < scan.size(); ++i) {
+        if (assoc[i] < 0) continue;
+        const Eigen::Vector2d q = R * scan.points()[i] + x.t() + shift;
+        double d2 = 0.0;
+        int j = reference.nearest(q, cfg.search_half_width, &d2);
+        if (j < 0 || d2 > last_gate * last_gate) j = assoc[i];  // lost: the optimum's line, extended
+        const double r = reference.normals()[j].dot(q - reference.points()[j]);
+        c += weight[i] * r * r;
+      }
+      return c;
+    };
+    const double c0 = cost(Eigen::Vector2d::Zero());
+    const double d = cfg.profile_step_m;
+    const Eigen::Matrix2d Ht = H_last.topLeftCorner<2, 2>();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> et(Ht);
+    // Along an axis u whose profile rises by the fraction rho of the Hessian's, the Jacobians'
+    // u-components are scaled by sqrt(rho): H <- T H T, T = I - (1 - sqrt(rho)) u u' (the
+    // cross terms with yaw shrink with it, so no other axis is widened).
+    Eigen::Matrix3d T = Eigen::Matrix3d::Identity();
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector2d v = et.eigenvectors().col(k);
+      const double rise = std::min(cost(d * v), cost(-d * v)) - c0;
+      const double lambda_h = v.dot(Ht * v);
+      if (!(lambda_h > 0.0)) continue;
+      const double rho = std::min(1.0, std::max(0.0, rise) / (d * d) / lambda_h);
+      if (k == 0) res.profile_ratio = rho;
+      Eigen::Vector3d u = Eigen::Vector3d::Zero();
+      u.head<2>() = v;
+      T -= (1.0 - std::sqrt(rho)) * u * u.transpose();
+    }
+    H_info = T * H_info * T;
+  }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(H_info);
   const double floor_l = sigma * sigma / (cfg.max_sigma_m * cfg.max_sigma_m);
   Eigen::Vector3d inv = Eigen::Vector3d::Zero();
@@ -286,7 +334,8 @@ MatchResult matchScans(const PreparedScan& reference, const PreparedScan& scan, 
   if (!converged && last_step > 100.0 * cfg.convergence_m) {
     res.status = MatchStatus::kNotConverged;
   } else {
-    res.status = degenerate_projector.isZero() ? MatchStatus::kOk : MatchStatus::kDegenerate;
+    const bool weak = res.weakest_sigma_m > cfg.degenerate_sigma_m;  // the profile may have found it
+    res.status = degenerate_projector.isZero() && !weak ? MatchStatus::kOk : MatchStatus::kDegenerate;
   }
   return res;
 }

@@ -1,5 +1,7 @@
 #include "uav_indoor_nav/laser_odom/synthetic_scans.h"
 
+#include <algorithm>
+
 #include <cmath>
 #include <limits>
 
@@ -25,6 +27,27 @@ std::vector<Segment> furnishedRoom() {
 
 std::vector<Segment> corridor(double x0, double x1, double width) {
   return {{{x0, -0.5 * width}, {x1, -0.5 * width}}, {{x0, 0.5 * width}, {x1, 0.5 * width}}};
+}
+
+std::vector<Segment> bumpyCorridor(double x0, double x1, double width, double depth, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> gap(0.6, 2.0), length(0.05, 0.15);
+  std::vector<Segment> w;
+  for (const double side : {-1.0, 1.0}) {
+    const double y = side * 0.5 * width, yb = y - side * depth;  // bumps stand into the corridor
+    double x = x0;
+    while (x < x1) {
+      const double b0 = std::min(x1, x + gap(rng)), b1 = std::min(x1, b0 + length(rng));
+      w.push_back({{x, y}, {b0, y}});
+      if (b1 > b0) {
+        w.push_back({{b0, y}, {b0, yb}});
+        w.push_back({{b0, yb}, {b1, yb}});
+        w.push_back({{b1, yb}, {b1, y}});
+      }
+      x = b1;
+    }
+  }
+  return w;
 }
 
 Scan simulateScan(const std::vector<Segment>& world, const Pose2& pose, const SyntheticLaser& laser,

@@ -18,11 +18,11 @@ namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 MatchResult matchPair(const std::vector<Segment>& world, const Pose2& a, const Pose2& b, std::mt19937& rng,
-                      const MatcherConfig& cfg = {}) {
+                      const MatcherConfig& cfg = {}, const Pose2& guess = {}) {
   const SyntheticLaser laser;
   const PreparedScan ref(simulateScan(world, a, laser, &rng), cfg);
   const PreparedScan cur(simulateScan(world, b, laser, &rng), cfg);
-  return matchScans(ref, cur, Pose2{}, cfg);
+  return matchScans(ref, cur, guess, cfg);
 }
 }  // namespace
 
@@ -87,6 +87,50 @@ TEST(ScanMatcher, CorridorReportsWeakAxis) {
   // ... along it the match knows nothing: a large variance, not a small one.
   EXPECT_GT(std::sqrt(m.covariance(0, 0)), 1.0);
   EXPECT_GT(m.weakest_sigma_m, 1.0);
+}
+
+TEST(ScanMatcher, BumpyCorridorSigmaAlongItWidened) {
+  // A 1.6 m corridor whose walls have bumps (10 cm) every metre or so: along it only the bumps'
+  // flanks give information, and from a guess 4 cm off (a velocity prediction) the points slide
+  // off them and the match stops short. Over 30 pairs, the normalised error along the corridor
+  // (NEES, 1 when honest) with the cost profile is well below the Hessian's alone (measured:
+  // 15 vs 56; the rest is the match stopping short, not seen by any local covariance).
+  const auto world = bumpyCorridor(-40.0, 40.0, 1.6, 0.1, 5);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> start(-5.0, 5.0);
+  MatcherConfig hessian_only;
+  hessian_only.profile_step_m = 0.0;
+  double nees = 0.0, nees_hessian = 0.0, se_y = 0.0;
+  int n = 0;
+  for (int i = 0; i < 30; ++i) {
+    const Pose2 a{start(rng), 0.05, 0.0};
+    const Pose2 delta{0.25, 0.02, 1.0 * kDeg};
+    const Pose2 guess{delta.x + (i % 2 ? 0.04 : -0.04), delta.y, delta.yaw};
+    std::mt19937 pair_rng(100 + i);
+    std::mt19937 pair_rng2 = pair_rng;  // the same scans for both
+    const MatchResult m = matchPair(world, a, a * delta, pair_rng, MatcherConfig{}, guess);
+    const MatchResult h = matchPair(world, a, a * delta, pair_rng2, hessian_only, guess);
+    if (m.status != MatchStatus::kOk || h.status != MatchStatus::kOk) continue;  // degenerate: said so
+    const double e = m.pose.x - delta.x;
+    EXPECT_NEAR(h.pose.x, m.pose.x, 1e-12);  // the profile changes the covariance only
+    nees += e * e / m.covariance(0, 0);
+    nees_hessian += e * e / h.covariance(0, 0);
+    se_y += std::pow(m.pose.y - delta.y, 2);
+    ++n;
+  }
+  ASSERT_GE(n, 20);
+  EXPECT_LT(nees, 0.5 * nees_hessian) << "NEES " << nees / n << " Hessian alone " << nees_hessian / n;
+  EXPECT_LT(std::sqrt(se_y / n), 0.005);  // across the corridor the match stays good
+}
+
+TEST(ScanMatcher, CostProfileKeepsAWellConstrainedRoom) {
+  // In a furnished room nothing slides: the profile agrees with the Hessian.
+  std::mt19937 rng(1);
+  const Pose2 a{0.5, 0.3, 0.2};
+  const MatchResult m = matchPair(furnishedRoom(), a, a * Pose2{0.2, -0.1, 3.0 * kDeg}, rng);
+  ASSERT_EQ(m.status, MatchStatus::kOk);
+  EXPECT_GT(m.profile_ratio, 0.5);
+  EXPECT_LT(m.weakest_sigma_m, 0.005);
 }
 
 namespace {

@@ -62,6 +62,11 @@ struct MatcherConfig {
   // A translation axis whose standard deviation exceeds this is degenerate (e.g. along a corridor).
   double degenerate_sigma_m = 0.05;
   double max_sigma_m = 10.0;           // covariance cap of a degenerate axis [m]
+  // The Hessian sees the associations of the optimum only. Along each principal translation
+  // axis the scan is also shifted by +-this and re-associated: where the cost rises less than
+  // the Hessian says (bumps of a wall, chair legs, a door jamb that the points slide off), the
+  // information along that axis is the measured rise [m] (0: Hessian only).
+  double profile_step_m = 0.05;
   double max_sigma_rad = 1.0;          // [rad]
 };
 
@@ -124,6 +129,9 @@ struct MatchResult {
   double residual_m = 0.0;   // RMS point-to-line residual of the inliers [m]
   double overlap = 0.0;      // matched / usable points of the scan
   double weakest_sigma_m = 0.0;  // largest translation standard deviation [m]
+  // Cost profile / Hessian along the weaker translation axis (1: as the Hessian says; small:
+  // the associations slide, the covariance was widened by its inverse).
+  double profile_ratio = 1.0;
   bool usable() const { return status == MatchStatus::kOk || status == MatchStatus::kDegenerate; }
 };
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -29,6 +30,9 @@ std::vector<Segment> rectangleRoom(double x0, double y0, double x1, double y1);
 std::vector<Segment> furnishedRoom();
 /// A corridor along x: walls y = -w/2 and y = +w/2 from x0 to x1 (no end walls).
 std::vector<Segment> corridor(double x0, double x1, double width);
+/// The same corridor with its walls as a SLAM map draws them: every 0.6-2 m (seeded) a bump
+/// `depth` deep and 5-15 cm long (a pipe, a door frame, a broken wall line), nothing else along x.
+std::vector<Segment> bumpyCorridor(double x0, double x1, double width, double depth, std::uint32_t seed);
 
 /// Scan seen from `pose` (laser in the world). rng == nullptr: no noise.
 Scan simulateScan(const std::vector<Segment>& world, const Pose2& pose, const SyntheticLaser& laser,
