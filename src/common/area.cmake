@@ -11,4 +11,8 @@ if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_frames test/common/test_frames.cpp)
   uav_add_gtest(test_log_throttle test/common/test_log_throttle.cpp)
   uav_add_gtest(test_zero_copy_ledger test/common/test_zero_copy_ledger.cpp LIBS uav_common pthread)
+  # The C++ contact and loop rules (common/flight_events.h) on a series, for the comparison with
+  # metrics_node.py's in test/controller/test_metrics_definitions.py.
+  add_executable(flight_events_score test/common/flight_events_score.cpp)
+  target_link_libraries(flight_events_score yaml-cpp)
 endif()

@@ -34,5 +34,5 @@ if(CATKIN_ENABLE_TESTING)
   # Need the simulator (launch/simulator.launch, worlds/hall.yaml).
   add_rostest(test/controller/controller_rate.test)
   add_rostest(test/controller/hover_truth.test)
-  add_rostest(test/controller/metrics_definitions.test)
+  add_rostest(test/controller/metrics_definitions.test DEPENDENCIES flight_events_score)
 endif()

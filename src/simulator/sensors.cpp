@@ -192,38 +192,9 @@ double LaserSimulator::refineHit(const Pose2D& pose, double beam_angle, double c
   // to a step (~4 cm at 5 cm cells, more than the 1 cm noise). Walk the cells exactly
   // (Amanatides-Woo) from a few cells before its hit to the first non-free cell boundary.
   const double res = world_.resolution();
-  const double a = pose.yaw + beam_angle, dx = std::cos(a), dy = std::sin(a);
-  double t = std::max(0.0, coarse - 4.0 * res);
-  const double t_end = coarse + 2.0 * res;
-  // Grid coordinates in cells, x right, y up (row = rows - 1 - cy).
-  const double gx = (pose.x - world_.originX()) / res, gy = (pose.y - world_.originY()) / res;
-  const cv::Mat& cells = world_.cells();
-  auto blocked = [&](int cx, int cy) {
-    if (cx < 0 || cy < 0 || cx >= cells.cols || cy >= cells.rows) return true;
-    return cells.at<unsigned char>(cells.rows - 1 - cy, cx) != static_cast<unsigned char>(Cell::Free);
-  };
-  const double px = gx + dx * t / res, py = gy + dy * t / res;
-  int cx = static_cast<int>(std::floor(px)), cy = static_cast<int>(std::floor(py));
-  if (blocked(cx, cy)) return t;
-  const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
-  const double inf = std::numeric_limits<double>::infinity();
-  const double tdx = std::abs(dx) > 1e-12 ? res / std::abs(dx) : inf;  // t per cell along x
-  const double tdy = std::abs(dy) > 1e-12 ? res / std::abs(dy) : inf;
-  double tx = std::abs(dx) > 1e-12 ? t + ((sx > 0 ? (cx + 1 - px) : (px - cx)) * res) / std::abs(dx) : inf;
-  double ty = std::abs(dy) > 1e-12 ? t + ((sy > 0 ? (cy + 1 - py) : (py - cy)) * res) / std::abs(dy) : inf;
-  while (true) {
-    if (tx < ty) {
-      t = tx;
-      tx += tdx;
-      cx += sx;
-    } else {
-      t = ty;
-      ty += tdy;
-      cy += sy;
-    }
-    if (t > t_end) return coarse;
-    if (blocked(cx, cy)) return t;
-  }
+  const double t = walk(pose.x, pose.y, pose.yaw + beam_angle, std::max(0.0, coarse - 4.0 * res), coarse + 2.0 * res,
+                        nullptr);
+  return std::isinf(t) ? coarse : t;  // no cell boundary within the window: MRPT's range stands
 }
 
 // ================================================================ camera

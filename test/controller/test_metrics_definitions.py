@@ -2,6 +2,7 @@
 """The flight-metric definitions of scripts/metrics_node.py on records with known answers.
 Pure numpy (no topics); run by rostest (metrics_definitions.test)."""
 import os
+import subprocess
 import sys
 import unittest
 
@@ -29,6 +30,37 @@ class Definitions(unittest.TestCase):
         self.assertFalse(mn.loop_closed(np.array([0.0, 1.0, 0.5, 0.1]), 5.0, 1.5))   # never left
         self.assertFalse(mn.loop_closed(np.array([0.0, 6.0, 4.0, 2.0]), 5.0, 1.5))   # not back
         self.assertTrue(mn.loop_closed(np.array([0.0, 3.0, 5.1, 3.0, 1.4]), 5.0, 1.5))
+
+    def test_cpp_rules_agree(self):
+        # The planner's loop harness scores contacts and loop closure with common/flight_events.h;
+        # on random walks past obstacles both forms give the same answers (a rule changed in one
+        # and not the other fails here).
+        defs = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..", "config", "metrics.yaml")
+        exe = subprocess.check_output(["catkin_find", "--first-only", "--libexec", "uav_indoor_nav",
+                                       "flight_events_score"], universal_newlines=True).strip()
+        self.assertTrue(os.access(exe, os.X_OK), "flight_events_score not built: %r" % exe)
+        rng = np.random.default_rng(5)
+        seen = set()
+        for k in range(40):
+            n = int(rng.integers(50, 400))
+            start = rng.uniform(-3.0, 3.0, 2)
+            xy = start + np.cumsum(rng.normal(0.0, 0.25, (n, 2)), axis=0)
+            if k % 4 == 0:
+                xy[-5:] = start + rng.normal(0.0, 0.3, (5, 2))  # some come back
+            clr = np.abs(rng.normal(0.6, 0.25, n))
+            r = np.hypot(xy[:, 0] - start[0], xy[:, 1] - start[1])
+            want = (mn.contact_events(clr, mn.DEFS["body_radius"]),
+                    mn.loop_closed(r, mn.DEFS["loop_leave_m"], mn.DEFS["loop_return_m"]))
+            lines = "".join("%.17g %.17g %.17g\n" % (a, b, c) for (a, b), c in zip(xy, clr))
+            p = subprocess.run([exe, "--defs", defs, "--start",
+                                repr(start[0]), repr(start[1])], input=lines, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, universal_newlines=True, timeout=60)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            f = p.stdout.split()
+            self.assertEqual(int(f[1]), n)
+            self.assertEqual((int(f[3]), bool(int(f[5]))), want, "series %d" % k)
+            seen.add(want[1])
+        self.assertEqual(seen, {True, False})  # both outcomes exercised
 
     def test_drift_is_the_worst_ratio_after_10m(self):
         err = np.array([0.5, 0.5, 0.3, 0.6])

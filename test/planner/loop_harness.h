@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "uav_indoor_nav/common/flight_events.h"
 #include "uav_indoor_nav/common/frames.h"
 #include "uav_indoor_nav/controller/outer_loop_controller.h"
 #include "uav_indoor_nav/simulator/sensors.h"
@@ -127,14 +128,6 @@ inline Grid lRoom() {  // 12 x 12 m minus the 6 x 6 m north-east quarter
   return g;
 }
 
-/// The metric definitions' numbers, from the file metrics_node.py reads (config/metrics.yaml).
-struct MetricDefs {
-  double body_radius = 0.0, loop_leave_m = 0.0, loop_return_m = 0.0;
-};
-inline MetricDefs metricDefs() {
-  const YAML::Node y = YAML::LoadFile(UAV_CONFIG_DIR "/metrics.yaml");
-  return {y["body_radius"].as<double>(), y["loop_leave_m"].as<double>(), y["loop_return_m"].as<double>()};
-}
 
 struct Result {
   bool loop_closed = false;
@@ -168,12 +161,11 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
   std::vector<float> ranges;
   controller::OuterLoopController ctl;  // Table I + feed-forward, as in the product
   Result res;
-  const MetricDefs defs = metricDefs();
+  FlightEvents events(loadFlightEventDefs(UAV_CONFIG_DIR "/metrics.yaml"), g.sx, g.sy);
   PlannerReference ref;
   ref.position = Eigen::Vector3d(g.sx, g.sy, wp.height);
   ref.yaw = syaw;
   model::StickInput u;
-  bool far = false, in_contact = false;
   Eigen::Vector2d last(g.sx, g.sy), prev_ref = ref.position.head<2>();
   Eigen::Vector2d prev_vref = Eigen::Vector2d::Zero();
   double loop_time = -1.0;
@@ -253,19 +245,13 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
     if (k % 10 == 0) {  // metrics at 100 Hz
       const double c = world.clearance(p_true.x(), p_true.y());
       res.min_clearance = std::min(res.min_clearance, c);
-      const bool contact = c < defs.body_radius;
-      if (contact && !in_contact) ++res.collisions;
-      in_contact = contact;
+      if (events.add(p_true.x(), p_true.y(), c)) loop_time = t;
+      res.collisions = events.contacts();
+      res.loop_closed = events.loopClosed();
       res.distance += (p_true.head<2>() - last).norm();
       last = p_true.head<2>();
       res.max_speed = std::max(res.max_speed, v_true.head<2>().norm());
       if (path && k % 100 == 0) path->push_back(p_true.head<2>());
-      const double from_start = std::hypot(p_true.x() - g.sx, p_true.y() - g.sy);
-      if (from_start > defs.loop_leave_m) far = true;
-      if (far && from_start < defs.loop_return_m && !res.loop_closed) {
-        res.loop_closed = true;
-        loop_time = t;
-      }
       res.time = t;
       if (stop_at_loop && res.loop_closed && t > loop_time + 5.0) break;
     }
