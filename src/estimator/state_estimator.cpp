@@ -602,8 +602,8 @@ void StateEstimator::fuse(Measurement& m) {
   const Eigen::Vector3d v_est = paper ? now_.paper.velocity() : now_.bias.velocity();
   UpdateStatus st;
   if (m.kind == Kind::kHeight || m.kind == Kind::kRange || m.kind == Kind::kLaserPosition) {
-    // Laser/flow heights and laser positions: gated, forced only when several in a row agree; ranges:
-    // gated, never forced (a table under the beam).
+    // Laser/flow heights, ranges and laser positions: gated, forced only when several in a row
+    // agree (ranges: and no table came under the beam).
     const double gate = m.kind == Kind::kHeight ? cfg_.scale_gate_chi2
                         : m.kind == Kind::kRange ? cfg_.range_gate_chi2
                                                  : cfg_.laser_gate_chi2;
