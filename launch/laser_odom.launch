@@ -9,7 +9,7 @@
   <arg name="keyframe_max_age_s" default="20" doc="... or this long [s]"/>
   <arg name="keyframe_symmetric" default="true" doc="a switch's relative pose as the mean of the match both ways"/>
   <arg name="scan_topic" default="scan" doc="scan_planar with laser_height:=mirror"/>
-  <arg name="profile_step_m" default="0.05" doc="the match is shifted by this along each axis and re-associated; where the cost rises less than the Hessian says, the covariance is widened [m] (0: Hessian only)"/>
+  <arg name="profile_step_m" default="0" doc="the match is shifted by this along each axis and re-associated; where the cost rises less than the Hessian says, the covariance is widened [m] (0: Hessian only)"/>
   <arg name="level_scan" default="true" doc="level the scan with the IMU roll/pitch (false: the scanner is kept level, or the scans are planar as today's simulator makes them)"/>
   <node pkg="nodelet" type="nodelet" name="laser_odom" args="load uav_indoor_nav/LaserOdomNodelet $(arg manager) --no-bond" output="screen">
     <param name="keyframe_distance_m" value="$(arg keyframe_distance_m)"/>

@@ -1,5 +1,6 @@
 // bench_laser_odom: scan matching per 1081-beam scan (median and 90th percentile over a 30 s
-// synthetic flight through the furnished room at 40 Hz), one core. Rows as common/bench_report.h.
+// synthetic flight through the furnished room at 40 Hz), one core, as configured by default and
+// with the optional cost profile (profile_step_m 0.05). Rows as common/bench_report.h.
 //   bench_laser_odom [--out rows.json]
 #include <algorithm>
 #include <chrono>
@@ -26,19 +27,27 @@ int main(int argc, char** argv) {
     scans.push_back(simulateScan(world, truth.back(), laser, &rng, t));
     scans.back().yaw_rate = 0.2;
   }
-  LaserOdometry odo;
-  std::vector<double> ms;
-  OdometryStep last;
-  double flown = 0.0;
-  for (std::size_t k = 0; k < scans.size(); ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
-    last = odo.addScan(scans[k]);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    if (k > 0) flown += (truth[k].t() - truth[k - 1].t()).norm();
-  }
-  std::vector<double> s = ms;
-  std::sort(s.begin(), s.end());
+  // The odometry over the scans: per-scan times [ms], the last step, the distance flown.
+  auto run = [&](const MatcherConfig& mc, std::vector<double>* ms, OdometryStep* last) {
+    LaserOdometry odo(mc);
+    double flown = 0.0;
+    for (std::size_t k = 0; k < scans.size(); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      *last = odo.addScan(scans[k]);
+      ms->push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (k > 0) flown += (truth[k].t() - truth[k - 1].t()).norm();
+    }
+    std::sort(ms->begin(), ms->end());
+    return flown;
+  };
+  std::vector<double> s, s_profile;
+  OdometryStep last, last_profile;
+  const double flown = run(MatcherConfig{}, &s, &last);
+  MatcherConfig with_profile;
+  with_profile.profile_step_m = 0.05;  // the optional cost profile (docs/laser_odometry.md)
+  run(with_profile, &s_profile, &last_profile);
   const double median = s[s.size() / 2], p90 = s[s.size() * 9 / 10];
+  const double median_profile = s_profile[s_profile.size() / 2];
   const Pose2 rel = truth.front().inverse() * truth.back();
   const double drift = 100.0 * (last.pose.t() - rel.t()).norm() / flown;
   std::vector<BenchRow> rows = {
@@ -46,6 +55,7 @@ int main(int argc, char** argv) {
       {"laser_odom", "match_ms_p90", p90, "ms", "info", true},
       {"laser_odom", "synthetic_drift_percent", drift, "%", "info", true},
       {"laser_odom", "keyframes", static_cast<double>(last.keyframes), "", "info", true},
+      {"laser_odom", "match_ms_median_profile", median_profile, "ms", "info", true},
   };
   printBenchRows(rows);
   const std::string out = benchOutPath(argc, argv);

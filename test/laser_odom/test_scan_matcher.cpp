@@ -98,7 +98,8 @@ TEST(ScanMatcher, BumpyCorridorSigmaAlongItWidened) {
   const auto world = bumpyCorridor(-40.0, 40.0, 1.6, 0.1, 5);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> start(-5.0, 5.0);
-  MatcherConfig hessian_only;
+  MatcherConfig profile, hessian_only;
+  profile.profile_step_m = 0.05;
   hessian_only.profile_step_m = 0.0;
   double nees = 0.0, nees_hessian = 0.0, se_y = 0.0;
   int n = 0;
@@ -108,7 +109,7 @@ TEST(ScanMatcher, BumpyCorridorSigmaAlongItWidened) {
     const Pose2 guess{delta.x + (i % 2 ? 0.04 : -0.04), delta.y, delta.yaw};
     std::mt19937 pair_rng(100 + i);
     std::mt19937 pair_rng2 = pair_rng;  // the same scans for both
-    const MatchResult m = matchPair(world, a, a * delta, pair_rng, MatcherConfig{}, guess);
+    const MatchResult m = matchPair(world, a, a * delta, pair_rng, profile, guess);
     const MatchResult h = matchPair(world, a, a * delta, pair_rng2, hessian_only, guess);
     if (m.status != MatchStatus::kOk || h.status != MatchStatus::kOk) continue;  // degenerate: said so
     const double e = m.pose.x - delta.x;
@@ -127,7 +128,9 @@ TEST(ScanMatcher, CostProfileKeepsAWellConstrainedRoom) {
   // In a furnished room nothing slides: the profile agrees with the Hessian.
   std::mt19937 rng(1);
   const Pose2 a{0.5, 0.3, 0.2};
-  const MatchResult m = matchPair(furnishedRoom(), a, a * Pose2{0.2, -0.1, 3.0 * kDeg}, rng);
+  MatcherConfig profile;
+  profile.profile_step_m = 0.05;
+  const MatchResult m = matchPair(furnishedRoom(), a, a * Pose2{0.2, -0.1, 3.0 * kDeg}, rng, profile);
   ASSERT_EQ(m.status, MatchStatus::kOk);
   EXPECT_GT(m.profile_ratio, 0.5);
   EXPECT_LT(m.weakest_sigma_m, 0.005);

@@ -65,8 +65,9 @@ struct MatcherConfig {
   // The Hessian sees the associations of the optimum only. Along each principal translation
   // axis the scan is also shifted by +-this and re-associated: where the cost rises less than
   // the Hessian says (bumps of a wall, chair legs, a door jamb that the points slide off), the
-  // information along that axis is the measured rise [m] (0: Hessian only).
-  double profile_step_m = 0.05;
+  // information along that axis is the measured rise [m] (0: Hessian only, the default: the
+  // flights were not better with it, docs/laser_odometry.md).
+  double profile_step_m = 0.0;
   double max_sigma_rad = 1.0;          // [rad]
 };
 
