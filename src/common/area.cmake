@@ -15,4 +15,5 @@ if(CATKIN_ENABLE_TESTING)
   # metrics_node.py's in test/controller/test_metrics_definitions.py.
   add_executable(flight_events_score test/common/flight_events_score.cpp)
   target_link_libraries(flight_events_score yaml-cpp)
+  install(TARGETS flight_events_score RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
