@@ -225,6 +225,19 @@ SyntheticPlan loopPlan(double duration, std::uint32_t seed) {
   p.seed = seed;
   return p;
 }
+
+// ToF range, no laser, the flow scaled by the estimated height, the baro drifting up 4 mm/s; a
+// table 0.7 m high under the beam from 20 s for `length` s.
+LaserPlan rangeOverTable(double length) {
+  LaserPlan lp;
+  lp.laser = false;
+  lp.flow_scaled = true;
+  lp.baro_drift_mps = 0.004;
+  lp.range = true;
+  lp.table_start = 20.0;
+  lp.table_length = length;
+  return lp;
+}
 }  // namespace
 
 TEST(LaserFusion, HeadingHeldAgainstAhrsDriftAndDriftLower) {
@@ -370,15 +383,7 @@ TEST(LaserFusion, LaserPositionsCutFiveSecondsReanchorWithoutJump) {
 TEST(LaserFusion, RangeHeightWithATableUnderTheBeam) {
   // ToF range, no laser: the baro's drift goes into its offset; a table under the beam for 3 s
   // is gated (never forced), the height stays.
-  const SyntheticPlan p = loopPlan(40.0, 48);
-  LaserPlan lp;
-  lp.laser = false;
-  lp.flow_scaled = true;
-  lp.baro_drift_mps = 0.004;
-  lp.range = true;
-  lp.table_start = 20.0;
-  lp.table_length = 3.0;
-  const Trace tr = fly(p, lp, 8);
+  const Trace tr = fly(loopPlan(40.0, 48), rangeOverTable(3.0), 8);
   EXPECT_LT(tr.score.heightRmse(), 0.02);
   EXPECT_GT(tr.counters.range_gate_rejections, 25u);  // 30 ranges on the table (10 Hz)
   EXPECT_LT(tr.table_height_error_m, 0.05);
@@ -406,15 +411,7 @@ TEST(LaserFusion, RangeTakesBackAHeightTheStateLost) {
 TEST(LaserFusion, RangeTableStaysGatedWhileTheStateHolds) {
   // A table under the beam for 8 s, the baro drifting: the range stepped when the table came, so
   // its gated heights are never forced, however well they agree with each other.
-  const SyntheticPlan p = loopPlan(40.0, 48);
-  LaserPlan lp;
-  lp.laser = false;
-  lp.flow_scaled = true;
-  lp.baro_drift_mps = 0.004;
-  lp.range = true;
-  lp.table_start = 20.0;
-  lp.table_length = 8.0;
-  const Trace tr = fly(p, lp, 8);
+  const Trace tr = fly(loopPlan(40.0, 48), rangeOverTable(8.0), 8);
   EXPECT_EQ(tr.counters.range_forced, 0u);
   EXPECT_GT(tr.counters.range_gate_rejections, 70u);  // 80 ranges on the table (10 Hz)
   EXPECT_LT(tr.table_height_error_m, 0.06);
