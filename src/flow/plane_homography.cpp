@@ -134,34 +134,33 @@ void composeH(const Eigen::Matrix3d& R0, const Eigen::Vector3d& N, double d, con
     }
 }
 
-struct TranslationCost {
+// One correspondence (a in the first image, b in the second) and the plane-induced H's prior
+// parts; residual: the symmetric transfer error of H(t) (rotation fixed) or H(t, rot).
+struct PlaneCorrespondence {
   Eigen::Vector2d a, b;
   double w;
   Eigen::Matrix3d R0;
   Eigen::Vector3d N;
   double d;
   template <typename T>
-  bool operator()(const T* t, T* r) const {
-    T h[9];
-    composeH<T>(R0, N, d, t, nullptr, h);
-    symmetricTransfer(h, a, b, w, r);
-    return true;
-  }
-};
-
-struct TranslationRotationCost {
-  Eigen::Vector2d a, b;
-  double w;
-  Eigen::Matrix3d R0;
-  Eigen::Vector3d N;
-  double d;
-  template <typename T>
-  bool operator()(const T* t, const T* rot, T* r) const {
+  bool residual(const T* t, const T* rot, T* r) const {
     T h[9];
     composeH<T>(R0, N, d, t, rot, h);
     symmetricTransfer(h, a, b, w, r);
     return true;
   }
+};
+
+struct TranslationCost {
+  PlaneCorrespondence c;
+  template <typename T>
+  bool operator()(const T* t, T* r) const { return c.residual<T>(t, nullptr, r); }
+};
+
+struct TranslationRotationCost {
+  PlaneCorrespondence c;
+  template <typename T>
+  bool operator()(const T* t, const T* rot, T* r) const { return c.residual(t, rot, r); }
 };
 
 struct RotationPrior {
@@ -219,7 +218,7 @@ Eigen::Vector3d refineTranslation(const Eigen::Vector3d& T0, const Eigen::Matrix
   ceres::HuberLoss loss(opt.huber);
   for (std::size_t i = 0; i < x1.size(); ++i)
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TranslationCost, 4, 3>(
-                                 new TranslationCost{x1[i], x2[i], opt.weight, R, N, d}),
+                                 new TranslationCost{{x1[i], x2[i], opt.weight, R, N, d}}),
                              &loss, t);
   ceres::Solver::Summary summary;
   ceres::Solve(solverOptions(opt.max_iterations), &problem, &summary);
@@ -240,7 +239,7 @@ Eigen::Vector3d refineTranslationRotation(const Eigen::Vector3d& T0, const Eigen
   for (std::size_t i = 0; i < x1.size(); ++i)
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<TranslationRotationCost, 4, 3, 3>(
-            new TranslationRotationCost{x1[i], x2[i], opt.weight, R, N, d}),
+            new TranslationRotationCost{{x1[i], x2[i], opt.weight, R, N, d}}),
         &loss, t, w);
   // Prior in the same units as the residuals (pixels): sigma_px / sigma_rot per radian.
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RotationPrior, 3, 3>(
