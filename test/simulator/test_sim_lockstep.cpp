@@ -49,10 +49,19 @@ struct Probe {
 TEST(SimulatorLockstep, WaitsForAnswersRejectsBadInputsAndFlies) {
   ros::NodeHandle nh;
   Probe p;
-  ros::Publisher control = nh.advertise<uav_indoor_nav::ControlInput>("control/input", 10);
-  ros::Publisher flow = nh.advertise<uav_indoor_nav::FlowStatus>("flow/status", 10);
-  ros::Publisher estimate = nh.advertise<nav_msgs::Odometry>("odom", 10);
-  ros::Publisher laser_status = nh.advertise<uav_indoor_nav::LaserOdomStatus>("laser_odom/status", 10);
+  // The answering publishers are made once our subscriptions are connected (the simulator
+  // starts when control/input and flow/status have publishers): no first tick goes unseen, on
+  // however loaded a machine. pub_m guards them against the callbacks.
+  std::mutex pub_m;
+  ros::Publisher control, flow, estimate, laser_status;
+  auto subscribers = [&](const ros::Publisher& pub) {
+    std::lock_guard<std::mutex> l(pub_m);
+    return pub.getNumSubscribers();
+  };
+  auto publish = [&](const ros::Publisher& pub, const auto& msg) {
+    std::lock_guard<std::mutex> l(pub_m);
+    pub.publish(msg);
+  };
   auto clock_sub = nh.subscribe<rosgraph_msgs::Clock>("/clock", 100, [&](const rosgraph_msgs::Clock::ConstPtr& c) {
     std::lock_guard<std::mutex> l(p.m);
     if (c->clock > p.clock) p.clock = c->clock;
@@ -61,10 +70,11 @@ TEST(SimulatorLockstep, WaitsForAnswersRejectsBadInputsAndFlies) {
     // A slow controller: 20 ms wall before answering; meanwhile the clock must not pass the tick.
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     double lon;
+    const bool answered = subscribers(control) > 0;
     {
       std::lock_guard<std::mutex> l(p.m);
       ++p.ticks;
-      if (control.getNumSubscribers() > 0 && p.ticks > 5 && p.clock > o->header.stamp) ++p.late_ticks;
+      if (answered && p.ticks > 5 && p.clock > o->header.stamp) ++p.late_ticks;
       if (std::isnan(p.start_x)) p.start_x = o->pose.pose.position.x;
       p.last_x = o->pose.pose.position.x;
       p.last_y = o->pose.pose.position.y;
@@ -79,43 +89,46 @@ TEST(SimulatorLockstep, WaitsForAnswersRejectsBadInputsAndFlies) {
     uav_indoor_nav::ControlInputPtr u(new uav_indoor_nav::ControlInput);
     u->header.stamp = o->header.stamp;
     u->lon = lon;
-    control.publish(u);
+    publish(control, u);
   });
   auto image_sub = nh.subscribe<sensor_msgs::Image>("camera/image_raw", 2, [&](const sensor_msgs::Image::ConstPtr& im) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const bool answered = subscribers(flow) > 0;
     {
       std::lock_guard<std::mutex> l(p.m);
       ++p.frames;
-      if (flow.getNumSubscribers() > 0 && p.frames > 3 && p.clock > im->header.stamp) ++p.late_frames;
+      if (answered && p.frames > 3 && p.clock > im->header.stamp) ++p.late_frames;
     }
     uav_indoor_nav::FlowStatusPtr s(new uav_indoor_nav::FlowStatus);
     s->header.stamp = im->header.stamp;
-    flow.publish(s);
+    publish(flow, s);
   });
   // The estimator: one odom per 20 ms IMU sample, 40 ms wall after it (twice the controller's).
   auto imu_sub = nh.subscribe<sensor_msgs::Imu>("imu/data", 10, [&](const sensor_msgs::Imu::ConstPtr& m) {
     if (m->header.stamp.toNSec() % 20000000 != 0) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    const bool answered = subscribers(estimate) > 0;
     {
       std::lock_guard<std::mutex> l(p.m);
       ++p.estimates;
-      if (estimate.getNumSubscribers() > 0 && p.estimates > 5 && p.clock > m->header.stamp) ++p.late_estimates;
+      if (answered && p.estimates > 5 && p.clock > m->header.stamp) ++p.late_estimates;
     }
     nav_msgs::OdometryPtr o(new nav_msgs::Odometry);
     o->header.stamp = m->header.stamp;
-    estimate.publish(o);
+    publish(estimate, o);
   });
   // The laser odometry: one status per scan, 20 ms wall after it (nothing else waits for scans here).
   auto scan_sub = nh.subscribe<sensor_msgs::LaserScan>("scan", 10, [&](const sensor_msgs::LaserScan::ConstPtr& m) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const bool answered = subscribers(laser_status) > 0;
     {
       std::lock_guard<std::mutex> l(p.m);
       ++p.scans;
-      if (laser_status.getNumSubscribers() > 0 && p.scans > 3 && p.clock > m->header.stamp) ++p.late_scans;
+      if (answered && p.scans > 3 && p.clock > m->header.stamp) ++p.late_scans;
     }
     uav_indoor_nav::LaserOdomStatusPtr s(new uav_indoor_nav::LaserOdomStatus);
     s->header.stamp = m->header.stamp;
-    laser_status.publish(s);
+    publish(laser_status, s);
   });
   auto clear_sub = nh.subscribe<std_msgs::Float64>("ground_truth/clearance", 10, [&](const std_msgs::Float64::ConstPtr& c) {
     std::lock_guard<std::mutex> l(p.m);
@@ -123,6 +136,22 @@ TEST(SimulatorLockstep, WaitsForAnswersRejectsBadInputsAndFlies) {
   });
   ros::AsyncSpinner spinner(4);
   spinner.start();
+  // Our subscriptions to the simulator's outputs connected first (condition, not a guess) ...
+  {
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(60.0);
+    for (const ros::Subscriber* s : {&clock_sub, &odom_sub, &image_sub, &imu_sub, &scan_sub, &clear_sub}) {
+      while (s->getNumPublishers() == 0 && ros::ok() && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
+      ASSERT_GT(s->getNumPublishers(), 0u) << s->getTopic() << " not connected after 60 s";
+    }
+  }
+  // ... then the answers, which let the simulator start.
+  {
+    std::lock_guard<std::mutex> l(pub_m);
+    estimate = nh.advertise<nav_msgs::Odometry>("odom", 10);
+    laser_status = nh.advertise<uav_indoor_nav::LaserOdomStatus>("laser_odom/status", 10);
+    flow = nh.advertise<uav_indoor_nav::FlowStatus>("flow/status", 10);
+    control = nh.advertise<uav_indoor_nav::ControlInput>("control/input", 10);
+  }
 
   auto waitTicks = [&](int n) {
     int start;
