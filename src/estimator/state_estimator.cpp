@@ -623,20 +623,17 @@ void StateEstimator::fuse(Measurement& m) {
       now_.range_t = m.t;
       if (st == UpdateStatus::kRejectedGate) {
         const double nu = m.z - p_est.z();
-        const bool agrees = now_.range_rejections > 0 && (nu - now_.range_nu) * (nu - now_.range_nu) / (2.0 * m.var) <= gate;
-        now_.range_nu = nu;
-        ++now_.range_rejections;
         // A range longer than the state's height can not be furniture under the beam: the state
         // is too low whether the range stepped or not; a shorter one only if it never stepped.
         const bool state_wrong = now_.range_chain || nu < 0.0;
-        now_.range_agreeing = agrees && state_wrong ? now_.range_agreeing + 1 : 0;
-        if (cfg_.range_force_after > 0 && state_wrong && now_.range_agreeing + 1 >= cfg_.range_force_after) {
+        const int streak = now_.range.add(nu, m.var, gate, state_wrong);
+        if (cfg_.range_force_after > 0 && state_wrong && streak >= cfg_.range_force_after) {
           // The range ran on without a step (or reads longer) while the state's height left it.
           st = now_.bias.updateHeight(m.z, m.var, gate, true);
-          now_.range_rejections = now_.range_agreeing = 0;
+          now_.range.reset();
         }
       } else if (st == UpdateStatus::kAccepted) {
-        now_.range_rejections = now_.range_agreeing = 0;
+        now_.range.reset();
         now_.range_chain = true;
       }
       if (st == UpdateStatus::kAccepted || st == UpdateStatus::kForced) last_range_ok_t_ = std::max(last_range_ok_t_, m.t);
@@ -645,17 +642,13 @@ void StateEstimator::fuse(Measurement& m) {
       // scale_force_after laser/flow heights in a row that agree with each other: the state's
       // height is what is wrong (the baro alone held it); fuse, widened. Fewer: a stretch of
       // wrong matches (a corridor the scans slide along) gives a few such windows.
-      const double nu = m.z - p_est.z();
-      const bool agrees = now_.height_rejections > 0 && (nu - now_.height_nu) * (nu - now_.height_nu) / (2.0 * m.var) <= gate;
-      now_.height_nu = nu;
-      ++now_.height_rejections;
-      now_.height_agreeing = agrees ? now_.height_agreeing + 1 : 0;
-      if (cfg_.scale_force_after > 0 && now_.height_agreeing + 1 >= cfg_.scale_force_after) {
+      const int streak = now_.height.add(m.z - p_est.z(), m.var, gate);
+      if (cfg_.scale_force_after > 0 && streak >= cfg_.scale_force_after) {
         st = now_.bias.updateHeight(m.z, m.var, gate, true);
-        now_.height_rejections = now_.height_agreeing = 0;
+        now_.height.reset();
       }
     } else if (m.kind == Kind::kHeight) {
-      now_.height_rejections = now_.height_agreeing = 0;
+      now_.height.reset();
     }
     if (m.kind == Kind::kLaserPosition && st == UpdateStatus::kRejectedGate) {
       // Gated innovations that agree with the one before (within the gate on 2 R): the state has

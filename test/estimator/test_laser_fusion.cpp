@@ -226,6 +226,17 @@ SyntheticPlan loopPlan(double duration, std::uint32_t seed) {
   return p;
 }
 
+// Laser positions (a chain of 0.1 deg a minute), the flow scaled by the estimated height, the
+// laser/flow height on.
+LaserPlan laserFlowHeight() {
+  LaserPlan lp;
+  lp.positions = true;
+  lp.yaw_noise = 2e-5;
+  lp.flow_scaled = true;
+  lp.flow_height = true;
+  return lp;
+}
+
 // ToF range, no laser, the flow scaled by the estimated height, the baro drifting up 4 mm/s; a
 // table 0.7 m high under the beam from 20 s for `length` s.
 LaserPlan rangeOverTable(double length) {
@@ -334,11 +345,8 @@ TEST(LaserFusion, PositionAndHeightHeldAgainstFlowScaleAndBaroDrift) {
   bad.laser = false;
   bad.flow_scaled = true;
   bad.baro_drift_mps = 0.005;
-  LaserPlan good = bad;
-  good.laser = true;
-  good.positions = true;
-  good.yaw_noise = 2e-5;
-  good.flow_height = true;
+  LaserPlan good = laserFlowHeight();
+  good.baro_drift_mps = bad.baro_drift_mps;
   const Trace without = fly(p, bad, 6);
   const Trace with = fly(p, good, 6);
   EXPECT_GT(without.score.heightRmse(), 0.1);
@@ -424,11 +432,7 @@ TEST(LaserFusion, StretchedChainIsNotForcedIntoTheHeight) {
   // the height stays within 0.15 m (a window partly stretched passes the gate; forced after two,
   // as before: 0.44 m off).
   const SyntheticPlan p = loopPlan(40.0, 46);
-  LaserPlan lp;
-  lp.positions = true;
-  lp.yaw_noise = 2e-5;
-  lp.flow_scaled = true;
-  lp.flow_height = true;
+  LaserPlan lp = laserFlowHeight();
   lp.stretch_start = 20.0;
   lp.stretch_length = 3.0;
   lp.stretch_factor = 1.3;
@@ -444,11 +448,7 @@ TEST(LaserFusion, StretchedChainIsNotForcedIntoTheHeight) {
 TEST(LaserFusion, RangeSkipsTheLaserFlowHeight) {
   // With a range accepted, the laser/flow ratio makes no height (the range measures it).
   const SyntheticPlan p = loopPlan(30.0, 46);
-  LaserPlan lp;
-  lp.positions = true;
-  lp.yaw_noise = 2e-5;
-  lp.flow_scaled = true;
-  lp.flow_height = true;
+  LaserPlan lp = laserFlowHeight();
   lp.range = true;
   const Trace with = fly(p, lp, 6);
   EXPECT_EQ(with.counters.scale_heights, 0u);

@@ -235,6 +235,22 @@ class StateEstimator {
     double nll = 0.0;  // this measurement's share of nll_
     bool in_nll = false;
   };
+  // Consecutive gated innovations of a scalar measurement, and how many of them agree with the
+  // one before (their difference within the gate on 2 R): a streak long enough says the state
+  // is what is wrong.
+  struct GatedStreak {
+    int rejections = 0, agreeing = 0;
+    double nu = 0.0;  // the last gated innovation
+    /// One more gated innovation; it extends the streak only if `counts`. Returns its length.
+    int add(double nu_new, double var, double gate, bool counts = true) {
+      const bool agrees = rejections > 0 && (nu_new - nu) * (nu_new - nu) / (2.0 * var) <= gate;
+      nu = nu_new;
+      ++rejections;
+      agreeing = agrees && counts ? agreeing + 1 : 0;
+      return agreeing + 1;
+    }
+    void reset() { rejections = agreeing = 0; }
+  };
   struct Snapshot {
     PaperKalmanFilter paper;
     BiasKalmanFilter bias;
@@ -245,10 +261,7 @@ class StateEstimator {
     int laser_rejections = 0, laser_agreeing = 0;
     Eigen::Vector2d laser_nu = Eigen::Vector2d::Zero();
     int laser_position_rejections = 0;  // consecutive
-    int height_rejections = 0, height_agreeing = 0;  // laser/flow heights, consecutive gated, of which agree
-    double height_nu = 0.0;
-    int range_rejections = 0, range_agreeing = 0;  // consecutive gated ranges, of which agree
-    double range_nu = 0.0;
+    GatedStreak height, range;  // laser/flow heights, ranges
     bool have_range = false, range_chain = false;  // range_chain: no step since the last accepted range
     double range_z = 0.0, range_t = 0.0;           // the previous range (NED z) and its stamp
   };
