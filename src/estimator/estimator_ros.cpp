@@ -62,6 +62,9 @@ EstimatorRos::EstimatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, const std::s
   flow_sub_ = nh_.subscribe("flow/twist", 100, &EstimatorRos::flowCallback, this, hints);
   laser_sub_ = nh_.subscribe("laser_odom/odom", 100, &EstimatorRos::laserCallback, this, hints);
   range_sub_ = nh_.subscribe("range/down", 100, &EstimatorRos::rangeCallback, this, hints);
+  // The flight manager's state: disarmed, armed and landed mean standing on the floor with idle
+  // sticks (zero-velocity updates). Without a flight manager nothing changes.
+  flight_state_sub_ = nh_.subscribe("flight/state", 10, &EstimatorRos::flightStateCallback, this, hints);
   recalibrate_srv_ = pnh_.advertiseService("recalibrate_baro", &EstimatorRos::recalibrate, this);
 
   updater_.setHardwareID("state_estimator");
@@ -110,6 +113,7 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.scale_skip_with_range_s = c.scale_skip_with_range;
   e.baro_offset_noise = c.baro_offset_noise;
   e.baro_offset_sigma0_m = c.baro_offset_sigma0;
+  e.at_rest_sigma_mps = c.at_rest_sigma;
   estimator_.setConfig(e);
   NODELET_INFO("filter %s, initial_height %.2f m, P0 %s", c.filter.c_str(),
                  c.initial_height, c.p0 > 0.0 ? std::to_string(c.p0).c_str() : "from the first samples");
@@ -202,6 +206,16 @@ void EstimatorRos::rangeCallback(const sensor_msgs::RangeConstPtr& msg) {
   if (st != InputStatus::kAccepted) warnRejected("range/down", st, r.t);
 }
 
+void EstimatorRos::flightStateCallback(const uav_indoor_nav::FlightStateConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  using S = uav_indoor_nav::FlightState;
+  const bool at_rest = msg->state == S::DISARMED || msg->state == S::ARMED || msg->state == S::LANDED;
+  if (at_rest != estimator_.atRest())
+    NODELET_INFO("flight state %s: %s", msg->state_name.c_str(),
+                 at_rest ? "at rest on the floor (zero-velocity updates)" : "may move (no zero-velocity updates)");
+  estimator_.setAtRest(at_rest);
+}
+
 void EstimatorRos::publish(const sensor_msgs::Imu& imu) {
   const EstimatorOutput& o = estimator_.output();
   nav_msgs::OdometryPtr odom(new nav_msgs::Odometry);
@@ -291,6 +305,8 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("range forced", c.range_forced);
   stat.add("laser/flow heights skipped (range)", c.scale_skipped_range);
   stat.add("laser/flow heights skipped (laser gated)", c.scale_skipped_laser_gated);
+  stat.add("at rest (flight state)", estimator_.atRest());
+  stat.add("zero-velocity updates", c.at_rest_updates);
   stat.add("baro offset [m]", estimator_.output().baro_offset);
   stat.add("baro offset sigma [m]", std::sqrt(std::max(0.0, estimator_.output().baro_offset_variance)));
   stat.add("heading offset [deg]", estimator_.output().heading_offset * 180.0 / M_PI);

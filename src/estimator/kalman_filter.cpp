@@ -130,6 +130,14 @@ UpdateStatus NavKalmanFilter<N>::updateVelocity(const Eigen::Vector2d& uv_ned, c
   return updatePair(3, uv_ned, cov, gate_chi2, force);
 }
 
+template <int N>
+UpdateStatus NavKalmanFilter<N>::updateAtRest(double var) {
+  if (!(var > 0.0)) return UpdateStatus::kRejectedInvalid;
+  Eigen::Matrix<double, 3, N> H = Eigen::Matrix<double, 3, N>::Zero();
+  H.template block<3, 3>(0, 3).setIdentity();
+  return update<3>(H, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * var, 0.0, false);
+}
+
 template class NavKalmanFilter<6>;
 template class NavKalmanFilter<9>;
 template class NavKalmanFilter<10>;

@@ -136,8 +136,12 @@ StateEstimator::ImuResult StateEstimator::addImu(const ImuSample& s) {
   if (initialized_) {
     const double dt = s.t - last_imu_t_;
     if (dt < -cfg_.time_jump_reset_s || dt > cfg_.max_gap_s) {
-      // A bag played in a loop (or a long dropout): start again cleanly from this sample.
+      // A bag played in a loop (or a long dropout): start again cleanly from this sample. After a
+      // dropout (forward) the barometer's reference stays: the vehicle may be in the air, where
+      // new P0 samples would put the floor at its height.
+      const BaroReference kept = baro_ref_;
       reset();
+      if (dt > 0.0 && kept.calibrated()) baro_ref_ = kept;
       ++counters_.resets;
       r.reset = true;
     } else if (dt == 0.0) {
@@ -598,6 +602,12 @@ void StateEstimator::setDecision(Measurement& m, Decision d) {
 
 void StateEstimator::fuse(Measurement& m) {
   const bool paper = cfg_.filter == FilterType::kPaper;
+  if (m.kind == Kind::kAtRest) {  // not gated, not in the innovation likelihood
+    const double var = cfg_.at_rest_sigma_mps * cfg_.at_rest_sigma_mps;
+    const UpdateStatus st = paper ? now_.paper.updateAtRest(var) : now_.bias.updateAtRest(var);
+    setDecision(m, st == UpdateStatus::kAccepted ? Decision::kAccepted : Decision::kInvalid);
+    return;
+  }
   const Eigen::Vector3d p_est = paper ? now_.paper.position() : now_.bias.position();
   const Eigen::Vector3d v_est = paper ? now_.paper.velocity() : now_.bias.velocity();
   UpdateStatus st;
@@ -791,6 +801,10 @@ void StateEstimator::tick(double t_tick) {
   iv.start = now_;
   history_.push_back(iv);
 
+  if (at_rest_ && cfg_.at_rest_sigma_mps > 0.0) {  // at the end of this interval
+    pending_.push_back(Measurement{Kind::kAtRest, t_tick});
+    ++counters_.at_rest_updates;
+  }
   // File the buffered measurements that are due into their intervals (stamp order).
   std::size_t first = history_.size() - 1;
   std::vector<Measurement> keep;

@@ -257,6 +257,32 @@ TEST(StateEstimator, LongForwardGapResets) {
   EXPECT_NEAR(e.output().t, 5.0, 1e-9);
 }
 
+// A dropout in the air: the filter restarts, the barometer's reference (taken on the floor)
+// stays, so the height comes back at once; a bag loop (backwards) takes P0 again.
+TEST(StateEstimator, ForwardGapKeepsTheBaroReference) {
+  StateEstimator e;
+  const double p0 = 101325.0, p_air = p0 - 18.0;  // about 1.5 m up
+  for (int k = 0; k <= 100; ++k) {
+    e.addImu(restImu(0.01 * k));
+    if (k % 2 == 0) e.addBaro(0.01 * k, p0);
+  }
+  ASSERT_TRUE(e.baroCalibrated());
+  for (int k = 0; k <= 100; ++k) {  // IMU lost for 3 s, in the air
+    e.addImu(restImu(4.0 + 0.01 * k));
+    if (k % 2 == 0) e.addBaro(4.0 + 0.01 * k, p_air);
+  }
+  EXPECT_EQ(e.counters().resets, 1u);
+  EXPECT_DOUBLE_EQ(e.p0(), p0);
+  EXPECT_NEAR(-e.output().position_ned.z(), 1.5, 0.15);
+  for (int k = 0; k <= 100; ++k) {  // back in time: a new flight, P0 from its first samples
+    e.addImu(restImu(0.01 * k));
+    if (k % 2 == 0) e.addBaro(0.01 * k, p_air);
+  }
+  EXPECT_EQ(e.counters().resets, 2u);
+  EXPECT_DOUBLE_EQ(e.p0(), p_air);
+  EXPECT_NEAR(e.output().position_ned.z(), 0.0, 0.05);
+}
+
 TEST(StateEstimator, LostImuSamplesCountedAsGapWithoutReset) {
   // 100 Hz with jitter, then 5 samples lost: one gap of 60 ms, reported, the filter runs on.
   StateEstimator e;
@@ -287,4 +313,44 @@ TEST(StateEstimator, PaperFilterSelectable) {
   c.filter = FilterType::kBias;
   e.setConfig(c);
   EXPECT_FALSE(e.initialized());
+}
+
+// Standing on the floor (the flight manager's disarmed/armed/landed) with a biased, noisy
+// accelerometer and no flow: without zero-velocity updates the velocity runs away; with them it
+// stays at zero, the position does not move and the bias is learnt, so the first seconds after
+// the take-off drift less too.
+TEST(StateEstimator, AtRestZeroVelocityUpdatesStopTheDriftAndLearnTheBias) {
+  const Eigen::Vector3d bias(0.06, -0.04, 0.0);  // [m/s^2] FRD
+  auto run = [&](bool at_rest, double rest_s, double after_s) {
+    StateEstimator e;
+    Feed f;
+    e.setAtRest(at_rest);
+    const int n_rest = static_cast<int>(rest_s * 100.0), n_all = static_cast<int>((rest_s + after_s) * 100.0);
+    for (int k = 0; k <= n_all; ++k) {
+      const double t = 0.01 * k;
+      if (k == n_rest) e.setAtRest(false);
+      ImuSample s = restImu(t);
+      s.specific_force_frd += bias + 0.03 * Eigen::Vector3d(f.g(f.rng), f.g(f.rng), f.g(f.rng));
+      e.addImu(s);
+      if (k % 2 == 0) f.baro(e, t);
+      if (k == n_rest - 1) {
+        EXPECT_LT(e.output().velocity_ned.norm(), at_rest ? 0.01 : 1e9);
+        EXPECT_LT(e.output().position_ned.head<2>().norm(), at_rest ? 0.01 : 1e9);
+      }
+    }
+    return e;
+  };
+  const StateEstimator off = run(false, 30.0, 0.0);
+  EXPECT_GT(off.output().velocity_ned.head<2>().norm(), 0.5);  // 30 s of an uncorrected bias
+  EXPECT_EQ(off.counters().at_rest_updates, 0u);
+  const StateEstimator on = run(true, 30.0, 0.0);
+  EXPECT_LT(on.output().velocity_ned.norm(), 0.01);
+  EXPECT_NEAR(on.output().bias_frd.x(), bias.x(), 0.01);
+  EXPECT_NEAR(on.output().bias_frd.y(), bias.y(), 0.01);
+  EXPECT_NEAR(on.counters().at_rest_updates, 1500u, 1u);
+  // 3 s after leaving the floor on the IMU alone: the learnt bias keeps the velocity small.
+  const StateEstimator later = run(true, 30.0, 3.0);
+  const StateEstimator fresh = run(false, 0.0, 3.0);
+  EXPECT_LT(later.output().velocity_ned.head<2>().norm(), 0.03);
+  EXPECT_GT(fresh.output().velocity_ned.head<2>().norm(), 0.1);
 }

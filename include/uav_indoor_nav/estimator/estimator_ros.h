@@ -21,6 +21,7 @@
 #include <string>
 
 #include "uav_indoor_nav/EstimatorConfig.h"
+#include "uav_indoor_nav/FlightState.h"
 #include "uav_indoor_nav/common/log_throttle.h"
 #include "uav_indoor_nav/estimator/state_estimator.h"
 
@@ -39,6 +40,7 @@ class EstimatorRos {
   void flowCallback(const geometry_msgs::TwistWithCovarianceStampedConstPtr& msg);
   void laserCallback(const nav_msgs::OdometryConstPtr& msg);
   void rangeCallback(const sensor_msgs::RangeConstPtr& msg);
+  void flightStateCallback(const uav_indoor_nav::FlightStateConstPtr& msg);
   void reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t level);
   bool recalibrate(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -54,7 +56,7 @@ class EstimatorRos {
   std::string odom_frame_, base_frame_;
   bool publish_tf_ = true;
   double attitude_sigma_rp_, attitude_sigma_yaw_, rate_sigma_;  // when the IMU gives no covariance
-  ros::Subscriber imu_sub_, baro_sub_, flow_sub_, laser_sub_, range_sub_;
+  ros::Subscriber imu_sub_, baro_sub_, flow_sub_, laser_sub_, range_sub_, flight_state_sub_;
   double range_offset_m_ = 0.0;  // range/down origin below base_link along the body's down axis [m]
   ros::Publisher odom_pub_;
   ros::ServiceServer recalibrate_srv_;

@@ -79,6 +79,9 @@ class NavKalmanFilter {
   /// Horizontal NED velocity update y = (u, v) (C rows 2, 3) with covariance cov [(m/s)^2].
   UpdateStatus updateVelocity(const Eigen::Vector2d& uv_ned, const Eigen::Matrix2d& cov, double gate_chi2,
                               bool force = false);
+  /// Zero-velocity update (the vehicle at rest on the floor): y = (u, v, w) = 0 with variance
+  /// var [(m/s)^2] per axis, not gated.
+  UpdateStatus updateAtRest(double var);
 
   const State& state() const { return x_; }
   const Covariance& covariance() const { return P_; }

@@ -108,6 +108,11 @@ struct EstimatorConfig {
   // height, or range/down): a random walk for HVAC wander, temperature drift and doors.
   double baro_offset_noise = 0.004;      // [m^2/s] (1.5 Pa RMS wander, tau 8 s: 2 sigma^2 / tau)
   double baro_offset_sigma0_m = 0.1;     // initial [m]
+  // At rest on the floor (setAtRest: the flight manager's disarmed, armed and landed states,
+  // sticks idle): a zero-velocity update at every tick with this sigma per axis, so the
+  // velocity and position do not drift while the vehicle waits and the accelerometer bias is
+  // observed there [m/s] (0: off).
+  double at_rest_sigma_mps = 0.01;
 };
 
 /// One laser odometry message: the laser's mean velocity since the previous scan in its own
@@ -164,6 +169,7 @@ struct EstimatorCounters {
   std::uint64_t laser_anchors = 0, range = 0, range_out_of_limits = 0, range_gate_rejections = 0;
   std::uint64_t range_forced = 0;
   std::uint64_t scale_skipped_range = 0, scale_skipped_laser_gated = 0;  // laser/flow windows not used
+  std::uint64_t at_rest_updates = 0;  // zero-velocity updates (ticks at rest)
 };
 
 /// The state at a tick, NED/FRD.
@@ -206,6 +212,9 @@ class StateEstimator {
   InputStatus addFlow(const FlowSample& s);
   InputStatus addLaser(const LaserSample& s);
   InputStatus addRange(const RangeSample& s);
+  /// The vehicle stands still on the floor from the next tick on (true) or may move (false).
+  void setAtRest(bool at_rest) { at_rest_ = at_rest; }
+  bool atRest() const { return at_rest_; }
 
   bool initialized() const { return initialized_; }
   const EstimatorOutput& output() const { return out_; }
@@ -221,7 +230,7 @@ class StateEstimator {
   std::uint64_t innovationCount() const { return nll_count_; }
 
  private:
-  enum class Kind { kBaro, kFlow, kLaser, kHeight, kLaserPosition, kRange };
+  enum class Kind { kBaro, kFlow, kLaser, kHeight, kLaserPosition, kRange, kAtRest };
   enum class Decision { kNone, kAccepted, kForced, kGated, kInvalid };
   struct Measurement {
     Kind kind;
@@ -345,6 +354,7 @@ class StateEstimator {
   LaserSample scale_start_;
   bool have_scale_start_ = false;
   double flow_scale_ = 1.0;
+  bool at_rest_ = false;
 };
 
 }  // namespace estimator
