@@ -60,6 +60,7 @@ HealthConfig readHealthConfig(ros::NodeHandle& pnh) {
   pnh.param("saturation_time_s", c.saturation_time_s, c.saturation_time_s);
   pnh.param("flow_innovation_sigma_mps", c.flow_innovation_sigma_mps, c.flow_innovation_sigma_mps);
   pnh.param("flow_innovation_gate_chi2", c.flow_innovation_gate_chi2, c.flow_innovation_gate_chi2);
+  pnh.param("flow_innovation_scale", c.flow_innovation_scale, c.flow_innovation_scale);
   pnh.param("flow_innovation_window", c.flow_innovation_window, c.flow_innovation_window);
   pnh.param("flow_innovation_failures", c.flow_innovation_failures, c.flow_innovation_failures);
   pnh.param("height_jump_m", c.height_jump_m, c.height_jump_m);
@@ -89,6 +90,11 @@ FlightManagerRos::FlightManagerRos(ros::NodeHandle nh, ros::NodeHandle pnh, cons
   pnh_.param("auto_land_at_s", auto_land_at_s_, -1.0);
   pnh_.param("start_airborne", start_airborne_, false);
   pnh_.param("manual_timeout_s", manual_timeout_s_, 0.5);
+  pnh_.param("open_loop_recover_s", open_loop_recover_s_, 1.0);
+  if (!(open_loop_recover_s_ >= 0.0 && open_loop_recover_s_ <= 100.0)) {
+    NODELET_FATAL("flight: parameter open_loop_recover_s = %g is out of range [0, 100]", open_loop_recover_s_);
+    throw std::invalid_argument("flight: open_loop_recover_s out of range");
+  }
   pnh_.param("flow_level_attitude_after_s", flow_level_after_s_, 3.0);
   if (!(flow_level_after_s_ >= 0.0 && flow_level_after_s_ <= 100.0)) {
     NODELET_FATAL("flight: parameter flow_level_attitude_after_s = %g is out of range [0, 100]", flow_level_after_s_);
@@ -198,11 +204,8 @@ void FlightManagerRos::onFlowTwist(const geometry_msgs::TwistWithCovarianceStamp
   for (const Recent& r : recent_)
     if (!best || std::fabs(r.t - t) < std::fabs(best->t - t)) best = &r;
   if (!best || std::fabs(best->t - t) > 0.1) return;  // no estimate near it: nothing to test
-  const double s2 = std::pow(health_.config().flow_innovation_sigma_mps, 2);
-  const double nx = lin.x - best->vx_body, ny = lin.y - best->vy_body;
-  const double d2 = nx * nx / (std::max(0.0, c[0]) + std::max(0.0, best->var_x) + s2) +
-                    ny * ny / (std::max(0.0, c[7]) + std::max(0.0, best->var_y) + s2);
-  health_.flowInnovation(t, d2 > health_.config().flow_innovation_gate_chi2);
+  health_.flowInnovation(t, Eigen::Vector2d(lin.x, lin.y), Eigen::Vector2d(c[0], c[7]),
+                         Eigen::Vector2d(best->vx_body, best->vy_body), Eigen::Vector2d(best->var_x, best->var_y));
 }
 
 void FlightManagerRos::onImu(const sensor_msgs::Imu::ConstPtr& m) {
@@ -365,6 +368,20 @@ void FlightManagerRos::tick(double now) {
       NODELET_WARN("flight: %s -> %s (%s)", toString(v.action), toString(machine_.mode()), machine_.reason().c_str());
   } else if (v.hover_clear && machine_.failsafeInForce() == FailsafeAction::kHover) {
     if (machine_.clearHover("checks ok", now)) NODELET_INFO("flight: %s", machine_.reason().c_str());
+  }
+  // An open-loop landing (the IMU or the estimate was lost) once everything it needs is back:
+  // IMU, estimate, baro, a valid flow and no failed flow innovation test, for open_loop_recover_s.
+  if (machine_.mode() == FlightMode::kLanding && machine_.failsafeInForce() == FailsafeAction::kLandOpenLoop) {
+    bool back = health_.flowInvalidFor(now) < 0.2 && std::isnan(health_.flowInnovationSince());
+    for (Check c : {Check::kImu, Check::kEstimateStale, Check::kEstimateDiverged, Check::kBaro})
+      back = back && v.checks[static_cast<size_t>(c)].ok;
+    if (!back) recover_since_ = -1.0;
+    else if (recover_since_ < 0.0) recover_since_ = now;
+    if (back && now - recover_since_ >= open_loop_recover_s_ &&
+        machine_.closeLoopAgain("IMU, estimate and flow back", now))
+      NODELET_WARN("flight: land_open_loop -> land (%s)", machine_.reason().c_str());
+  } else {
+    recover_since_ = -1.0;
   }
   // Flow lost: hover closed loop on the IMU-propagated estimate at first (it still brakes), then
   // hold a level attitude (the estimate's velocity drifts without flow) until it lands.

@@ -357,6 +357,14 @@ bool FlightStateMachine::failsafe(FailsafeAction a, const std::string& reason, d
   return false;
 }
 
+bool FlightStateMachine::closeLoopAgain(const std::string& reason, double now) {
+  if (mode_ != FlightMode::kLanding || failsafe_ != FailsafeAction::kLandOpenLoop || !open_loop_ || !have_estimate_)
+    return false;
+  failsafe_ = FailsafeAction::kLand;
+  startLanding("failsafe: land: " + reason, now, false, false);
+  return true;
+}
+
 bool FlightStateMachine::clearHover(const std::string& reason, double now) {
   if (failsafe_ != FailsafeAction::kHover) return false;
   failsafe_ = FailsafeAction::kNone;

@@ -45,6 +45,11 @@ std::string HealthConfig::validate() const {
   if (!(flow_innovation_failures >= 1 && flow_innovation_failures <= flow_innovation_window))
     return "flight: parameter flow_innovation_failures = " + std::to_string(flow_innovation_failures) +
            " is out of range [1, flow_innovation_window]";
+  if (!(std::isfinite(flow_innovation_scale) && flow_innovation_scale >= 0.0 && flow_innovation_scale <= 1.0)) {
+    std::ostringstream s;
+    s << "flight: parameter flow_innovation_scale = " << flow_innovation_scale << " is out of range [0, 1]";
+    return s.str();
+  }
   return "";
 }
 
@@ -84,6 +89,25 @@ void HealthMonitor::scan(double t, bool any_beam_in_range) {
 void HealthMonitor::control(double t, bool saturated) {
   if (!saturated) saturated_since_ = -1.0;
   else if (saturated_since_ < 0.0) saturated_since_ = t;
+}
+
+double HealthMonitor::flowInnovationD2(const Eigen::Vector2d& flow, const Eigen::Vector2d& flow_var,
+                                       const Eigen::Vector2d& est, const Eigen::Vector2d& est_var) const {
+  // The height scale that fits the flow best, within its bound (eq. in docs/flight.md).
+  const double e2 = est.squaredNorm();
+  const double k = e2 > 1e-6 ? std::min(std::max(flow.dot(est) / e2, 1.0 / (1.0 + cfg_.flow_innovation_scale)),
+                                        1.0 + cfg_.flow_innovation_scale)
+                             : 1.0;
+  const double s2 = std::pow(cfg_.flow_innovation_sigma_mps, 2);
+  double d2 = 0.0;
+  for (int i = 0; i < 2; ++i)
+    d2 += std::pow(flow(i) - k * est(i), 2) / (std::max(0.0, flow_var(i)) + k * k * std::max(0.0, est_var(i)) + s2);
+  return d2;
+}
+
+void HealthMonitor::flowInnovation(double t, const Eigen::Vector2d& flow, const Eigen::Vector2d& flow_var,
+                                   const Eigen::Vector2d& est, const Eigen::Vector2d& est_var) {
+  flowInnovation(t, flowInnovationD2(flow, flow_var, est, est_var) > cfg_.flow_innovation_gate_chi2);
 }
 
 void HealthMonitor::flowInnovation(double t, bool failed) {

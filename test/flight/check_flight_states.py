@@ -8,6 +8,7 @@
   ~expect_resume                   after it, the mission resumed ("mission resumed")
   ~max_excursion_m                 the first fault's horizontal excursion (metrics), if given
   ~max_touchdown_speed_mps         and always: landed, no collision, take-off figures present
+  ~takeoff_after_s, ~max_takeoff_start_s   the take-off (taking_off) began within these, if given
 Prints the reaction time and the excursion (metrics' fault_reactions)."""
 import json
 import os
@@ -39,6 +40,12 @@ class CheckFlightStates(unittest.TestCase):
         self.assertIsNotNone(m["takeoff_time_s"], "no take-off")
         self.assertIsNotNone(m["touchdown_speed_mps"], "no touchdown")
         self.assertLessEqual(m["touchdown_speed_mps"], float(rospy.get_param("~max_touchdown_speed_mps", 0.3)))
+        if rospy.has_param("~takeoff_after_s"):
+            starts = [x["time"] for x in m["flight_states"] if x["state"] == "taking_off"]
+            self.assertTrue(starts, "never took off: %s" % m["flight_states"])
+            print("take-off started at %.2f s" % starts[0])
+            self.assertGreaterEqual(starts[0], float(rospy.get_param("~takeoff_after_s")) - 1e-6)
+            self.assertLessEqual(starts[0], float(rospy.get_param("~max_takeoff_start_s")))
         want = rospy.get_param("~expect_failsafe", "")
         at = float(rospy.get_param("~fault_at", 0.0))
         fs = [x for x in m["failsafes"] if x["time"] >= at - 1e-6]

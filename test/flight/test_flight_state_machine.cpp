@@ -384,6 +384,33 @@ TEST(FlightStateMachine, OpenLoopBrakesTheLastVelocity) {
   EXPECT_LT(later.col, 0.0);
 }
 
+// The IMU came back: the open-loop landing becomes a closed-loop one from the estimate, and a
+// second loss opens it again. Nothing else closes a loop it did not open.
+TEST(FlightStateMachine, OpenLoopLandingClosesTheLoopAgain) {
+  FlightStateMachine m;
+  const model::StickInput ctrl{0.1, 0.2, 0.3, 0.4};
+  EXPECT_FALSE(m.closeLoopAgain("back", 0.0));  // disarmed
+  ASSERT_TRUE(m.startAirborne(0.0, at(1.5)).accepted);
+  m.update(0.0, at(1.5), true);
+  EXPECT_FALSE(m.closeLoopAgain("back", 0.5));  // no failsafe
+  ASSERT_TRUE(m.failsafe(FailsafeAction::kLand, "laser: gone", 0.5));
+  EXPECT_FALSE(m.closeLoopAgain("back", 0.6));  // a closed-loop landing already
+  ASSERT_TRUE(m.failsafe(FailsafeAction::kLandOpenLoop, "imu: gone", 1.0));
+  EXPECT_EQ(m.stickSource(false), StickSource::kOpenLoop);
+  m.update(3.0, at(1.2), true);
+  ASSERT_TRUE(m.closeLoopAgain("IMU back", 3.0));
+  EXPECT_EQ(m.mode(), FlightMode::kLanding);
+  EXPECT_EQ(m.failsafeInForce(), FailsafeAction::kLand);
+  EXPECT_EQ(m.stickSource(false), StickSource::kController);
+  EXPECT_EQ(m.sticks(ctrl, nullptr, 3.1).lat, ctrl.lat);
+  EXPECT_NEAR(m.reference(3.0, nullptr).position.z(), 1.2, 0.05);  // from where the estimate is
+  EXPECT_LT(m.reference(4.0, nullptr).position.z(), 1.2);          // and down
+  EXPECT_NE(m.reason().find("IMU back"), std::string::npos);
+  EXPECT_FALSE(m.closeLoopAgain("IMU back", 3.5));
+  ASSERT_TRUE(m.failsafe(FailsafeAction::kLandOpenLoop, "imu: gone again", 4.0));
+  EXPECT_EQ(m.stickSource(false), StickSource::kOpenLoop);
+}
+
 TEST(HealthMonitor, FlowInnovationFailsOnlyForMostOfTheWindowInFlight) {
   HealthMonitor h;
   h.start(0.0);
@@ -405,6 +432,32 @@ TEST(HealthMonitor, FlowInnovationFailsOnlyForMostOfTheWindowInFlight) {
   HealthConfig c;
   c.flow_innovation_failures = 7;  // more than the window
   EXPECT_NE(c.validate().find("flow_innovation_failures"), std::string::npos);
+}
+
+// The statistic itself. Flow and estimate variances as the onboard side gives them in flight
+// (flow sd 0.011 m/s, estimate sd 0.004 m/s).
+TEST(HealthMonitor, FlowInnovationAllowsAHeightScaleErrorNotAWrongFlow) {
+  const Eigen::Vector2d fv(1.2e-4, 1.2e-4), ev(1.6e-5, 1.6e-5);
+  HealthConfig c;
+  const HealthMonitor h(c);
+  // A door event forced 0.34 m into a 1.46 m height estimate: the flow reads 25 % fast (hall
+  // seed 6, 9.0 s: flow 2.14 m/s, estimate 1.64 m/s). Without the scale term it failed (d^2 24.9).
+  EXPECT_LT(h.flowInnovationD2({2.136, 0.142}, fv, {1.638, 0.077}, ev), c.flow_innovation_gate_chi2);
+  c.flow_innovation_scale = 0.0;
+  EXPECT_GT(HealthMonitor(c).flowInnovationD2({2.136, 0.142}, fv, {1.638, 0.077}, ev), c.flow_innovation_gate_chi2);
+  // A frozen image while the vehicle moves: the derotated flow is wild (metres per second off).
+  EXPECT_GT(h.flowInnovationD2({3.9, -1.5}, fv, {1.0, 0.05}, ev), HealthConfig{}.flow_innovation_gate_chi2);
+  // The flow says still while the estimate moves at 1 m/s, and the other way round.
+  EXPECT_GT(h.flowInnovationD2({0.0, 0.0}, fv, {1.0, 0.1}, ev), HealthConfig{}.flow_innovation_gate_chi2);
+  // Twice the estimate's speed: more than a height error can make.
+  EXPECT_GT(h.flowInnovationD2({2.0, 0.0}, fv, {1.0, 0.0}, ev), HealthConfig{}.flow_innovation_gate_chi2);
+  // Sideways to the estimate at the same speed: a scale does not turn a velocity.
+  EXPECT_GT(h.flowInnovationD2({0.0, 1.0}, fv, {1.0, 0.0}, ev), HealthConfig{}.flow_innovation_gate_chi2);
+  EXPECT_GT(h.flowInnovationD2({0.6, 0.6}, fv, {0.0, 0.0}, ev), HealthConfig{}.flow_innovation_gate_chi2);
+  // Hover: the absolute sigma alone.
+  EXPECT_LT(h.flowInnovationD2({0.1, -0.1}, fv, {0.0, 0.0}, ev), HealthConfig{}.flow_innovation_gate_chi2);
+  c.flow_innovation_scale = 1.5;
+  EXPECT_NE(c.validate().find("flow_innovation_scale"), std::string::npos);
 }
 
 TEST(HealthMonitor, HeightJumpIsAHeightTheClimbRateNeverMade) {

@@ -93,6 +93,8 @@ class FlightManagerRos {
   FlightMode published_mode_ = FlightMode::kDisarmed;
   std::string published_reason_;
   double flow_level_after_s_ = 3.0;  // flow invalid this long: level attitude instead of closed loop
+  double open_loop_recover_s_ = 1.0;  // IMU, estimate, flow and baro good this long: an open-loop landing closes the loop again
+  double recover_since_ = -1.0;
   bool level_attitude_ = false;  // flow hover failsafe: lat/lon neutral (hold attitude, height)
   HealthVerdict last_verdict_;
 

@@ -91,6 +91,9 @@ class FlightStateMachine {
                 const controller::VehicleState* trusted = nullptr);
   /// The hover failsafe's cause went away: resume the mission if it had paused one.
   bool clearHover(const std::string& reason, double now);
+  /// An open-loop landing (IMU or estimate lost) whose cause is gone: land closed loop from where
+  /// the estimate is now (the one exception to "failsafes only escalate": it still lands).
+  bool closeLoopAgain(const std::string& reason, double now);
 
   /// Latest estimate (finite or not) at `now`: advances take-off, landing and touchdown.
   void update(double now, const controller::VehicleState& s, bool estimate_ok);

@@ -3,6 +3,8 @@
 // ArduPilot's EKF failsafe, in this system's terms). Times in seconds on one clock.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <array>
 #include <deque>
 #include <string>
@@ -33,6 +35,12 @@ struct HealthConfig {
   // covariances plus a model sigma), and the estimated height against its own climb rate.
   double flow_innovation_sigma_mps = 0.1;  // added to both covariances (flow delay, attitude)
   double flow_innovation_gate_chi2 = 13.82;  // 2 dof, 99.9 %
+  // The flow's velocity is its angular rate times the estimated height: a height error scales
+  // it, which neither covariance carries. The estimate is first scaled by the factor in
+  // [1 / (1 + s), 1 + s] that fits the flow best (s = this; the barometer alone can be 0.5 m off
+  // at 1.5 m after a 6 Pa door event); a frozen camera's wild flow, or a still one while the
+  // estimate moves, stays far outside [-].
+  double flow_innovation_scale = 0.5;
   int flow_innovation_window = 6;          // of the last this many flow frames ...
   int flow_innovation_failures = 4;        // ... this many failed: land level (velocity untrusted)
   double height_jump_m = 0.7;              // estimated height this far from its integrated climb rate ...
@@ -70,6 +78,12 @@ class HealthMonitor {
   void control(double t, bool saturated);
   /// One flow frame's innovation test against the estimate (true: failed the gate).
   void flowInnovation(double t, bool failed);
+  /// The test itself: the flow's body velocity and its variances (x, y) against the estimate's
+  /// at the frame's stamp [m/s, (m/s)^2]; d^2 as documented in docs/flight.md.
+  void flowInnovation(double t, const Eigen::Vector2d& flow, const Eigen::Vector2d& flow_var, const Eigen::Vector2d& est,
+                      const Eigen::Vector2d& est_var);
+  double flowInnovationD2(const Eigen::Vector2d& flow, const Eigen::Vector2d& flow_var, const Eigen::Vector2d& est,
+                          const Eigen::Vector2d& est_var) const;
   /// Estimated height and climb rate (world, up) for the height-consistency test.
   void height(double t, double z_m, double climb_rate_mps);
   /// Stamp of the first failed flow frame in the current window (NaN if none failed).
