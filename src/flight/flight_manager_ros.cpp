@@ -61,6 +61,8 @@ HealthConfig readHealthConfig(ros::NodeHandle& pnh) {
   pnh.param("flow_innovation_sigma_mps", c.flow_innovation_sigma_mps, c.flow_innovation_sigma_mps);
   pnh.param("flow_innovation_gate_chi2", c.flow_innovation_gate_chi2, c.flow_innovation_gate_chi2);
   pnh.param("flow_innovation_scale", c.flow_innovation_scale, c.flow_innovation_scale);
+  pnh.param("flow_innovation_gap_s", c.flow_innovation_gap_s, c.flow_innovation_gap_s);
+  pnh.param("flow_innovation_grace_s", c.flow_innovation_grace_s, c.flow_innovation_grace_s);
   pnh.param("flow_innovation_window", c.flow_innovation_window, c.flow_innovation_window);
   pnh.param("flow_innovation_failures", c.flow_innovation_failures, c.flow_innovation_failures);
   pnh.param("height_jump_m", c.height_jump_m, c.height_jump_m);

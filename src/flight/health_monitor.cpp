@@ -30,7 +30,8 @@ std::string HealthConfig::validate() const {
       {"flow_invalid_land_s", flow_invalid_land_s}, {"laser_timeout_s", laser_timeout_s},
       {"laser_lost_land_s", laser_lost_land_s}, {"baro_timeout_s", baro_timeout_s},
       {"saturation_time_s", saturation_time_s}, {"flow_innovation_sigma_mps", flow_innovation_sigma_mps},
-      {"flow_innovation_gate_chi2", flow_innovation_gate_chi2}, {"height_jump_m", height_jump_m},
+      {"flow_innovation_gate_chi2", flow_innovation_gate_chi2},
+      {"flow_innovation_gap_s", flow_innovation_gap_s}, {"flow_innovation_grace_s", flow_innovation_grace_s}, {"height_jump_m", height_jump_m},
       {"height_jump_time_s", height_jump_time_s}, {"height_jump_decay_s", height_jump_decay_s}};
   for (const auto& p : all)
     if (!(std::isfinite(p.second) && p.second > 0.0 && p.second <= 100.0)) {
@@ -111,6 +112,9 @@ void HealthMonitor::flowInnovation(double t, const Eigen::Vector2d& flow, const 
 }
 
 void HealthMonitor::flowInnovation(double t, bool failed) {
+  if (!(t - last_flow_test_ <= cfg_.flow_innovation_gap_s)) flow_back_since_ = t;  // after an outage (or time went back)
+  last_flow_test_ = t;
+  if (t - flow_back_since_ < cfg_.flow_innovation_grace_s) return;
   flow_tests_.emplace_back(t, failed);
   while (static_cast<int>(flow_tests_.size()) > cfg_.flow_innovation_window) flow_tests_.pop_front();
 }

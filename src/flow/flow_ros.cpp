@@ -126,6 +126,7 @@ void FlowRos::reconfigureCb(uav_indoor_nav::FlowConfig& c, uint32_t) {
              c.rotation_source.c_str(), rotationSourceName(cfg_.rotation_source));
   cfg_.min_inliers = c.min_inliers;
   cfg_.min_contrast = c.min_contrast;
+  cfg_.reject_identical_frames = c.reject_identical_frames;
   cfg_.max_residual_px = c.max_residual_px;
   flow_->setConfig(cfg_);
 }

@@ -415,6 +415,14 @@ TEST(HealthMonitor, FlowInnovationFailsOnlyForMostOfTheWindowInFlight) {
   HealthMonitor h;
   h.start(0.0);
   double t = 0.0;
+  for (int i = 0; i < 30; ++i) h.flowInnovation(t += 0.033, true);  // the first second of flow: grace
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kFlowInnovation)].ok);
+  t += 3.0;  // a 3 s outage: the estimate ran on the IMU; its first second of flow is not judged
+  for (int i = 0; i < 29; ++i) h.flowInnovation(t += 0.033, true);
+  EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kFlowInnovation)].ok);
+  for (int i = 0; i < 4; ++i) h.flowInnovation(t += 0.033, true);  // judged again
+  EXPECT_FALSE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kFlowInnovation)].ok);
+  for (int i = 0; i < 6; ++i) h.flowInnovation(t += 0.033, false);
   for (int i = 0; i < 20; ++i) h.flowInnovation(t += 0.033, i % 3 == 0);  // a third fail: ok
   EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kFlowInnovation)].ok);
   EXPECT_TRUE(std::isfinite(h.flowInnovationSince()));

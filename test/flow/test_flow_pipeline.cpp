@@ -154,7 +154,8 @@ TEST(FlowPipeline, SyntheticFlightGyroRotation) {
   const cv::Mat img = synthetic::render(floorOf("speckle"), kK, mount.R_bc, Eigen::Vector3d(0, 0, 1.5), 2.0, rng);
   flow.process(img, no_gyro);
   no_gyro.stamp = 10.033;
-  const FlowResult r = flow.process(img, no_gyro);
+  const FlowResult r = flow.process(
+      synthetic::render(floorOf("speckle"), kK, mount.R_bc, Eigen::Vector3d(0.01, 0, 1.5), 2.0, rng), no_gyro);
   EXPECT_FALSE(r.valid);
   EXPECT_NE(r.message.find("gyro"), std::string::npos) << r.message;
 }
@@ -174,6 +175,33 @@ TEST(FlowPipeline, BlackSaturatedUniformGiveNoVelocity) {
       EXPECT_NE(r.message.find("texture"), std::string::npos) << r.message;
     }
   }
+}
+
+// A frozen camera (the driver resends its last buffer): the same bytes again give no velocity,
+// with the reason; the next new frame is measured against the last one that moved.
+TEST(FlowPipeline, IdenticalFrameIsAFrozenCamera) {
+  FlowVelocity flow(attitudeConfig(), kK, mounting());
+  const cv::Mat tex = synthetic::makeTexture("speckle", 1024, 3);
+  const cv::Mat a = tex(cv::Rect(100, 100, 640, 480)).clone();
+  const cv::Mat b = tex(cv::Rect(102, 100, 640, 480)).clone();
+  const cv::Mat c = tex(cv::Rect(104, 100, 640, 480)).clone();
+  EXPECT_FALSE(flow.process(a, goodInfo(1.0)).valid);
+  EXPECT_TRUE(flow.process(b, goodInfo(1.033)).valid);
+  for (double t : {1.066, 1.1}) {
+    const FlowResult r = flow.process(b.clone(), goodInfo(t));
+    EXPECT_FALSE(r.valid);
+    EXPECT_EQ(r.quality, 0.0);
+    EXPECT_NE(r.message.find("identical"), std::string::npos) << r.message;
+  }
+  EXPECT_TRUE(flow.process(c, goodInfo(1.133)).valid);
+  // Off: the repeated frame is tracked (zero motion) like any other.
+  FlowConfig cfg = attitudeConfig();
+  cfg.reject_identical_frames = false;
+  FlowVelocity off(cfg, kK, mounting());
+  off.process(a, goodInfo(1.0));
+  off.process(b, goodInfo(1.033));
+  const FlowResult r = off.process(b.clone(), goodInfo(1.066));
+  EXPECT_EQ(r.message.find("identical"), std::string::npos) << r.message;
 }
 
 TEST(FlowPipeline, SizeChangeStampsAttitudeAndHeight) {

@@ -41,6 +41,11 @@ struct HealthConfig {
   // at 1.5 m after a 6 Pa door event); a frozen camera's wild flow, or a still one while the
   // estimate moves, stays far outside [-].
   double flow_innovation_scale = 0.5;
+  // After valid flow returns from an outage longer than flow_innovation_gap_s, the estimate has
+  // run on the IMU alone: its first flows disagree with it, and the estimator takes them in.
+  // The test judges only from flow_innovation_grace_s after the return [s].
+  double flow_innovation_gap_s = 0.5;
+  double flow_innovation_grace_s = 1.0;
   int flow_innovation_window = 6;          // of the last this many flow frames ...
   int flow_innovation_failures = 4;        // ... this many failed: land level (velocity untrusted)
   double height_jump_m = 0.7;              // estimated height this far from its integrated climb rate ...
@@ -98,6 +103,7 @@ class HealthMonitor {
  private:
   HealthConfig cfg_;
   double last_imu_ = 0.0, last_baro_ = 0.0, last_odom_ = 0.0, last_flow_valid_ = 0.0, last_scan_ok_ = 0.0;
+  double last_flow_test_ = -1e300, flow_back_since_ = -1e300;  // innovation tests: last one, return from an outage
   double diverged_since_ = -1.0, saturated_since_ = -1.0;
   double position_sigma_ = 0.0, velocity_sigma_ = 0.0;
   std::deque<std::pair<double, bool>> flow_tests_;  // (stamp, failed), the last window

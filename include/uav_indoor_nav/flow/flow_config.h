@@ -68,6 +68,9 @@ struct FlowConfig {
   // Validity.
   int min_inliers{25};
   double min_contrast{3.0};     ///< minimum grey-level standard deviation of a usable frame
+  /// A frame equal to the previous one, byte for byte, gives no velocity: a real sensor's noise
+  /// never repeats, so the camera is frozen (a stalled driver resending its last buffer).
+  bool reject_identical_frames{true};
   double min_dt_s{1e-4};        ///< frame intervals outside [min_dt, max_dt] give no velocity
   double max_dt_s{0.25};
   double min_height_m{0.1};     ///< camera heights below this give no velocity

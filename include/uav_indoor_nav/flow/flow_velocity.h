@@ -98,6 +98,7 @@ class FlowVelocity {
   FeatureTracker tracker_;
   bool have_prev_{false};
   FrameInfo prev_;
+  cv::Mat prev_gray_;  // the last frame processed, for the identical-frame test
   bool have_last_T_{false};  // translation of the last valid interval, for the LK prediction
   Eigen::Vector3d last_T_{Eigen::Vector3d::Zero()};
   double last_dt_{0.0};
