@@ -420,7 +420,7 @@ TEST(HealthMonitor, FlowInnovationFailsOnlyForMostOfTheWindowInFlight) {
   t += 3.0;  // a 3 s outage: the estimate ran on the IMU; its first second of flow is not judged
   for (int i = 0; i < 29; ++i) h.flowInnovation(t += 0.033, true);
   EXPECT_TRUE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kFlowInnovation)].ok);
-  for (int i = 0; i < 4; ++i) h.flowInnovation(t += 0.033, true);  // judged again
+  for (int i = 0; i < 6; ++i) h.flowInnovation(t += 0.033, true);  // judged again from 1 s on
   EXPECT_FALSE(h.evaluate(t, true).checks[static_cast<size_t>(Check::kFlowInnovation)].ok);
   for (int i = 0; i < 6; ++i) h.flowInnovation(t += 0.033, false);
   for (int i = 0; i < 20; ++i) h.flowInnovation(t += 0.033, i % 3 == 0);  // a third fail: ok
