@@ -128,13 +128,14 @@ FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
     reset();
     return res;
   }
-  if (cfg_.reject_identical_frames && !prev_gray_.empty() && prev_gray_.size == gray.size &&
-      prev_gray_.isContinuous() && gray.isContinuous() &&
-      std::memcmp(prev_gray_.data, gray.data, gray.total()) == 0) {
-    res.message = "frame identical to the previous one, byte for byte: camera frozen (a stalled driver?)";
-    return res;  // tracks and the previous frame kept: the next new frame is measured against it
+  if (cfg_.reject_identical_frames) {
+    if (!prev_gray_.empty() && prev_gray_.size == gray.size && prev_gray_.isContinuous() && gray.isContinuous() &&
+        std::memcmp(prev_gray_.data, gray.data, gray.total()) == 0) {
+      res.message = "frame identical to the previous one, byte for byte: camera frozen (a stalled driver?)";
+      return res;  // tracks and the previous frame kept: the next new frame is measured against it
+    }
+    gray.copyTo(prev_gray_);  // into the same buffer from the second frame on
   }
-  gray.copyTo(prev_gray_);
   if (have_prev_ && !(info.stamp > prev_.stamp)) {
     std::snprintf(buf, sizeof(buf), "stamp %.6f not after the previous %.6f: tracks restarted",
                   info.stamp, prev_.stamp);
