@@ -111,6 +111,7 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.range_step_m = c.range_step;
   e.range_force_after = c.range_force_after;
   e.scale_skip_with_range_s = c.scale_skip_with_range;
+  e.scale_steady_laser_offset = c.scale_steady_laser_offset;
   e.baro_offset_noise = c.baro_offset_noise;
   e.baro_offset_sigma0_m = c.baro_offset_sigma0;
   e.at_rest_sigma_mps = c.at_rest_sigma;

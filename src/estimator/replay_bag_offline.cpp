@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
     else if (a == "--heading-smoothing-s" && more) c.heading_smoothing_s = std::stod(argv[++i]);
     else if (a == "--recorded") recorded = true;
     else if (a == "--no-range") c.use_range = false;
+    else if (a == "--skip-any-gated") c.scale_steady_laser_offset = false;
     else if (a == "--range-offset" && more) range_offset = std::stod(argv[++i]);
     else if (a == "--max-gap" && more) c.max_gap_s = std::stod(argv[++i]);  // e.g. across a recorder's drop
     else {

@@ -44,6 +44,10 @@ struct LaserPlan {
   // (scans sliding along a corridor: every match a little too far, each reported as good).
   double stretch_start = -1.0, stretch_length = 0.0, stretch_factor = 1.0;
   double scale_skip_with_range_s = 0.5;
+  // A door: the baro reads door_step_m higher from door_at, decaying with door_decay_s.
+  double door_at = -1.0, door_step_m = 0.0, door_decay_s = 15.0;
+  bool scale_steady_laser_offset = true;
+  double flow_cov_factor = 1.0;  // the flow's reported covariance times this
 };
 
 struct Trace {
@@ -69,6 +73,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   c.initial_height = plan.height + lp.initial_height_error_m;
   c.laser_flow_height = lp.flow_height;
   c.scale_skip_with_range_s = lp.scale_skip_with_range_s;
+  c.scale_steady_laser_offset = lp.scale_steady_laser_offset;
   StateEstimator est(c);
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -192,16 +197,19 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         }
         break;
       }
-      case SyntheticEvent::kBaro:
-        // 12 Pa per metre: a drift of baro_drift_mps upwards.
-        est.addBaro(e.stamp, e.pressure - 12.0 * lp.baro_drift_mps * e.stamp);
+      case SyntheticEvent::kBaro: {
+        // 12 Pa per metre: a drift of baro_drift_mps upwards, and the door.
+        const double door = lp.door_at >= 0.0 && e.stamp >= lp.door_at
+                                ? lp.door_step_m * std::exp(-(e.stamp - lp.door_at) / lp.door_decay_s) : 0.0;
+        est.addBaro(e.stamp, e.pressure - 12.0 * (lp.baro_drift_mps * e.stamp + door));
         break;
+      }
       case SyntheticEvent::kFlow: {
         FlowSample f;
         f.t = e.stamp;
         f.velocity_frd = e.flow_frd;
         if (lp.flow_scaled && est.initialized()) f.velocity_frd *= -est.output().position_ned.z() / truth_height;
-        f.covariance = e.flow_covariance;
+        f.covariance = e.flow_covariance * lp.flow_cov_factor;
         est.addFlow(f);
         break;
       }
@@ -443,6 +451,37 @@ TEST(LaserFusion, StretchedChainIsNotForcedIntoTheHeight) {
   EXPECT_LT(worst, 0.15);
   EXPECT_GE(tr.counters.scale_gate_rejections, 2u);
   EXPECT_GT(tr.counters.scale_heights, 10u);  // the other windows still give heights
+}
+
+TEST(LaserFusion, SteadyLaserOffsetKeepsItsScaleWindows) {
+  // Told a height 0.5 m low, the flow (confident, scaled by that height) pulls the state off the
+  // laser by a steady offset, and a few laser positions are gated. That offset is the scale
+  // error the laser/flow height corrects: its windows give heights. Skipping every window with
+  // a gated position (the old rule) dropped them, so a height the state lost was not taken
+  // back (twin, hall seed 9: 0.67 m height RMSE on the replayed bag, 0.21 m with this rule).
+  SyntheticPlan p = loopPlan(60.0, 46);
+  p.speed = 1.0;
+  LaserPlan lp = laserFlowHeight();
+  lp.initial_height_error_m = -0.5;
+  lp.flow_cov_factor = 0.05;
+  lp.scale_steady_laser_offset = false;
+  const Trace old_rule = fly(p, lp, 6);
+  lp.scale_steady_laser_offset = true;
+  const Trace steady = fly(p, lp, 6);
+  EXPECT_GE(old_rule.counters.scale_skipped_laser_gated, 1u);
+  EXPECT_EQ(steady.counters.scale_skipped_laser_gated, 0u);
+  EXPECT_GT(steady.counters.scale_heights, old_rule.counters.scale_heights);
+  EXPECT_LT(steady.score.heightRmse(), 0.2);
+}
+
+TEST(LaserFusion, ChainJumpStillSkipsItsScaleWindow) {
+  // A wrong match shifting the chain by 0.3 m: its window gives no height.
+  const SyntheticPlan p = loopPlan(50.0, 47);
+  LaserPlan lp = laserFlowHeight();
+  lp.chain_jump_at = 25.0;
+  const Trace tr = fly(p, lp, 7);
+  EXPECT_GE(tr.counters.scale_skipped_laser_gated, 1u);
+  EXPECT_LT(tr.score.heightRmse(), 0.05);
 }
 
 TEST(LaserFusion, RangeSkipsTheLaserFlowHeight) {

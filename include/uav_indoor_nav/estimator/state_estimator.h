@@ -90,6 +90,10 @@ struct EstimatorConfig {
   double scale_height_min_sigma_m = 0.02;  // floor on the height measurement sigma [m]
   double scale_gate_chi2 = 10.83;
   int scale_force_after = 4;  // gated heights forced after this many in a row agree (0: never) [count]
+  // A window is skipped when a laser position in it was gated as a jump (its innovation differs
+  // from the one before beyond the gate). true: a steady gated offset (the flow's scale error
+  // pulling the state off the laser) does not skip it; false: any gated position skips it.
+  bool scale_steady_laser_offset = true;
   // Downward range (range/down: a ToF sensor, or laser beams deflected by a mirror): height above
   // the floor along the body's down axis, tilt-compensated; gated (a table or a sill under the
   // beam is skipped). Gated ranges are forced when range_force_after of them in a row agree
@@ -270,6 +274,8 @@ class StateEstimator {
     int laser_rejections = 0, laser_agreeing = 0;
     Eigen::Vector2d laser_nu = Eigen::Vector2d::Zero();
     int laser_position_rejections = 0;  // consecutive
+    Eigen::Vector2d laser_position_nu = Eigen::Vector2d::Zero();  // the last laser position's innovation
+    bool have_laser_position_nu = false;
     GatedStreak height, range;  // laser/flow heights, ranges
     bool have_range = false, range_chain = false;  // range_chain: no step since the last accepted range
     double range_z = 0.0, range_t = 0.0;           // the previous range (NED z) and its stamp
