@@ -3,6 +3,7 @@
 # into results/bench.json and prints one table. Flight benchmarks are in scripts/bench_flights.sh:
 # every world, both sides, BENCH_SEEDS (default 10) seeds, realism real and ideal (see there
 # for BENCH_SEEDS, BENCH_WORLDS, BENCH_SIDES, BENCH_REALISM, BENCH_HOVER; BENCH_FLIGHTS=0 skips them).
+# BENCH_FAULTS=1 adds the fault rostests' flights on BENCH_SEEDS seeds (scripts/bench_faults.sh).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="$ROOT/results"
@@ -24,5 +25,8 @@ for b in "${benches[@]}"; do
 done
 if [ -f "$ROOT/scripts/bench_flights.sh" ] && [ "${BENCH_FLIGHTS:-1}" = "1" ]; then
   bash "$ROOT/scripts/bench_flights.sh" "$OUT"
+fi
+if [ "${BENCH_FAULTS:-0}" = "1" ]; then  # the fault rostests' flights on BENCH_SEEDS seeds (docs/flight.md)
+  bash "$ROOT/scripts/bench_faults.sh" "$OUT/faults"
 fi
 /usr/bin/python3 "$ROOT/scripts/bench_merge.py" "$OUT"

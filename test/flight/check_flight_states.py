@@ -8,6 +8,7 @@
   ~expect_resume                   after it, the mission resumed ("mission resumed")
   ~max_excursion_m                 the first fault's horizontal excursion (metrics), if given
   ~max_touchdown_speed_mps         and always: landed, no collision, take-off figures present
+  ~max_est_height_rmse_m           the flight's height estimate error, if given
   ~takeoff_after_s, ~max_takeoff_start_s   the take-off (taking_off) began within these, if given
 Prints the reaction time and the excursion (metrics' fault_reactions)."""
 import json
@@ -16,8 +17,12 @@ import sys
 import time
 import unittest
 
+import rospkg
 import rospy
 import rostest
+
+sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("uav_indoor_nav"), "scripts"))
+import flight_checks  # noqa: E402  (scripts/flight_checks.py: the criteria, shared with make bench)
 
 
 class CheckFlightStates(unittest.TestCase):
@@ -32,41 +37,16 @@ class CheckFlightStates(unittest.TestCase):
         print("flight states: %s" % json.dumps(m.get("flight_states"), indent=1))
         print("failsafes: %s" % json.dumps(m.get("failsafes")))
         print("fault_reactions: %s" % json.dumps(m.get("fault_reactions")))
-        for k in ("takeoff_time_s", "takeoff_overshoot_m", "touchdown_speed_mps", "landed", "collisions"):
+        for k in ("takeoff_time_s", "takeoff_overshoot_m", "touchdown_speed_mps", "landed", "collisions", "est_height_rmse_m"):
             print("%s: %s" % (k, m.get(k)))
-        self.assertEqual(m["collisions"], 0, "collided")
-        self.assertTrue(m["landed"], "did not end landed and disarmed: %s" % m.get("flight_states"))
-        self.assertEqual(m["flight_states"][-1]["state"], "disarmed")
-        self.assertIsNotNone(m["takeoff_time_s"], "no take-off")
-        self.assertIsNotNone(m["touchdown_speed_mps"], "no touchdown")
-        self.assertLessEqual(m["touchdown_speed_mps"], float(rospy.get_param("~max_touchdown_speed_mps", 0.3)))
-        if rospy.has_param("~takeoff_after_s"):
-            starts = [x["time"] for x in m["flight_states"] if x["state"] == "taking_off"]
-            self.assertTrue(starts, "never took off: %s" % m["flight_states"])
-            print("take-off started at %.2f s" % starts[0])
-            self.assertGreaterEqual(starts[0], float(rospy.get_param("~takeoff_after_s")) - 1e-6)
-            self.assertLessEqual(starts[0], float(rospy.get_param("~max_takeoff_start_s")))
-        want = rospy.get_param("~expect_failsafe", "")
-        at = float(rospy.get_param("~fault_at", 0.0))
-        fs = [x for x in m["failsafes"] if x["time"] >= at - 1e-6]
-        if not want:
-            self.assertEqual(m["failsafes"], [], "unexpected failsafes")
-            return
-        self.assertTrue(fs, "no failsafe after the fault at %.2f s" % at)
-        first = fs[0]
-        self.assertIn(want, first["reason"])
-        self.assertEqual(first["state"], rospy.get_param("~expect_failsafe_state"))
-        reaction = first["time"] - at
-        print("reaction_s: %.3f (%s -> %s)" % (reaction, first["reason"], first["state"]))
-        self.assertLessEqual(reaction, float(rospy.get_param("~max_reaction_s")))
-        if rospy.has_param("~max_excursion_m"):
-            exc = m["fault_reactions"][0]["excursion_m"]
-            print("excursion_m: %.3f" % exc)
-            self.assertLessEqual(exc, float(rospy.get_param("~max_excursion_m")))
-        if rospy.get_param("~expect_resume", False):
-            later = [s for s in m["flight_states"] if s["time"] >= first["time"]]
-            self.assertTrue(any(s["state"] == "mission" and "resumed" in s["reason"] for s in later),
-                            "the mission did not resume: %s" % later)
+        p = rospy.get_param("~")
+        first = flight_checks.first_failsafe_after(m, float(p.get("fault_at", 0.0)))
+        if first is not None:
+            print("reaction_s: %.3f (%s -> %s)" % (first["time"] - float(p.get("fault_at", 0.0)), first["reason"], first["state"]))
+        if m.get("fault_reactions"):
+            print("excursion_m: %s" % m["fault_reactions"][0].get("excursion_m"))
+        bad = flight_checks.failures(m, p)
+        self.assertEqual(bad, [], "; ".join(bad))
 
 
 if __name__ == "__main__":
