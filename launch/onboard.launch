@@ -33,7 +33,7 @@
   <arg name="side" default="left" doc="left | right"/>
   <arg name="height" default="1.5" doc="flight height [m]"/>
   <arg name="initial_height" default="0.0" doc="height when the estimator starts [m] (0: on the ground)"/>
-  <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (docs/laser_odometry.md); recommended where the walls are in range"/>
+  <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (docs/laser_odometry.md). Where no wall is in range it falls back to flow and baro (docs/laser_odometry.md, fallbacks); false: flow and baro alone"/>
   <arg name="laser_height" default="none" doc="none | mirror: your laser has a height mirror (config/laser_mirror.yaml: measure its beams, angle and distance): range/down from it, the planner and the laser odometry on scan_planar"/>
   <arg name="mirror_file" default="$(find uav_indoor_nav)/config/laser_mirror.yaml"/>
   <arg name="mount_sensors" default="true" doc="publish base_link -> laser / camera_optical (set false if your URDF does)"/>

@@ -19,7 +19,7 @@
   <arg name="manager" default="uav_manager"/>
   <arg name="rviz" default="false" doc="also start rviz (offboard.launch) and the offboard camera stream"/>
   <arg name="headless" default="false" doc="rviz under xvfb-run"/>
-  <arg name="laser_odom" default="false" doc="run the laser odometry on the bag's scans (set as the live flight had it)"/>
+  <arg name="laser_odom" default="true" doc="run the laser odometry on the bag's scans (set as the live flight had it: on by default there too)"/>
   <arg name="level_scan" default="true" doc="laser odometry: level scans with the IMU and drop the floor they see (a real vehicle's bag, or the realistic twin's; false for a bag of the ideal twin, whose scans are planar)"/>
 
   <param name="use_sim_time" value="true"/>

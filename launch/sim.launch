@@ -33,7 +33,7 @@
   <!-- Realism of the twin (docs/realism.md): real (default) | ideal; the airframe flown. -->
   <arg name="realism" default="real" doc="config/realism/NAME.yaml: real | ideal (the ideal twin of the first rounds)"/>
   <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/NAME.yaml (default airframe_a; paper with realism:=ideal)"/>
-  <arg name="laser_odom" default="false" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md). Off by default; see docs/laser_odometry.md"/>
+  <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md). false: flow and baro alone, the paper's sensors (on the realistic twin the velocity scale then rides on the barometer: drift about 10 %)"/>
   <arg name="laser_profile_step_m" default="0" doc="laser odometry: the cost-profile step that widens a match's covariance where its points slide (0: the Hessian alone; docs/laser_odometry.md)"/>
   <arg name="laser_height" default="none" doc="none | mirror: a mirror deflects the first 12 beams of the scan to the floor; MirrorHeightNodelet gives range/down (a height, fused by the bias filter) and scan_planar for the planner and the laser odometry (config/laser_mirror.yaml, docs/laser_odometry.md)"/>
   <arg name="range" default="none" doc="downward rangefinder simulated on range/down and fused as a height (bias filter): none | tof (4 m, 1 cm, 10 Hz)"/>
