@@ -37,6 +37,7 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
   imu_max_age_s_ = checkedParam(pnh_, "imu_max_age_s", imu_max_age_s_, 0.0, 10.0);
   m.floor_margin_m = checkedParam(pnh_, "floor_margin_m", m.floor_margin_m, 0.01, 2.0);
   height_max_age_s_ = checkedParam(pnh_, "height_max_age_s", height_max_age_s_, 0.0, 10.0);
+  height_startup_grace_s_ = checkedParam(pnh_, "height_startup_grace_s", height_startup_grace_s_, 0.0, 60.0);
   pnh_.param("floor_reject", floor_reject_, true);
   pnh_.param<std::string>("frame_id", frame_id_, "laser_odom");
   pnh_.param<std::string>("base_frame", base_frame_, "base_link");
@@ -107,10 +108,14 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
     if (warn_.allow("no imu"))
       ROS_WARN("laser_odom: no imu/data within %.2f s of the scan: not levelled, not de-skewed", imu_max_age_s_);
   }
+  if (!have_first_scan_) {
+    have_first_scan_ = true;
+    first_scan_stamp_ = s.stamp;
+  }
   if (floor_reject_) {
     if (have_height_ && std::abs(s.stamp - height_stamp_) <= height_max_age_s_) {
       s.floor_below_m = height_ + laserAboveBase(msg->header.frame_id);
-    } else if (warn_.allow("no height")) {
+    } else if ((have_height_ || s.stamp - first_scan_stamp_ > height_startup_grace_s_) && warn_.allow("no height")) {
       ROS_WARN("laser_odom: no odom height within %.2f s of the scan: the floor a tilted scan sees is not dropped",
                height_max_age_s_);
     }

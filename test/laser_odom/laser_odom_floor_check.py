@@ -93,6 +93,11 @@ class LaserOdomFloor(unittest.TestCase):
     def test_1_without_a_height_nothing_is_dropped(self):
         st = self.scan()
         self.assertEqual(st.floor_points, 0)
+        # Within height_startup_grace_s (2 s) of the first scan no height is the estimator
+        # starting; 2.5 s later (scan stamps) it is warned about.
+        type(self).stamp += rospy.Duration(2.5)
+        st = self.scan()
+        self.assertEqual(st.floor_points, 0)
         self.wait_for(lambda: any("no odom height" in m for m in self.log), "the no-height warning")
 
     def test_2_a_non_finite_height_is_ignored(self):

@@ -52,6 +52,11 @@ class LaserOdomRos {
   bool have_height_ = false;
   double height_ = 0.0, height_stamp_ = 0.0;  // base_link above the floor (odom z) [m], its stamp
   double height_max_age_s_ = 0.5;
+  // No height at all yet within this long of the first scan is the estimator starting, not a
+  // fault: not warned about [s].
+  double height_startup_grace_s_ = 2.0;
+  bool have_first_scan_ = false;
+  double first_scan_stamp_ = 0.0;
   std::string base_frame_;
   bool have_mount_ = false;
   double laser_above_base_m_ = 0.0;  // from TF base_frame_ <- the scan's frame
