@@ -660,25 +660,23 @@ void StateEstimator::fuse(Measurement& m) {
     } else if (m.kind == Kind::kHeight) {
       now_.height.reset();
     }
-    const Eigen::Vector2d nu_laser = m.v - p_est.head<2>();
     // Does this laser position's innovation differ from the previous one's (accepted or not)
     // beyond the gate on 2 R? A jump in the chain, not a steady offset from the flow's scale.
     bool laser_jump = false;
+    Eigen::Vector2d nu = Eigen::Vector2d::Zero();
     if (m.kind == Kind::kLaserPosition) {
-      const Eigen::Vector2d d = nu_laser - now_.laser_position_nu;
+      nu = m.v - p_est.head<2>();
+      const Eigen::Vector2d d = nu - now_.laser_position_nu;
       laser_jump = !now_.have_laser_position_nu || d.dot((2.0 * m.cov).ldlt().solve(d)) > gate;
-      now_.laser_position_nu = nu_laser;
+      now_.laser_position_nu = nu;
       now_.have_laser_position_nu = true;
     }
     if (m.kind == Kind::kLaserPosition && st == UpdateStatus::kRejectedGate) {
-      // Gated innovations that agree with the one before (within the gate on 2 R): the state has
-      // drifted from the laser (the flow's scale; small, as the laser holds it): fuse, widened.
-      // Large ones: a jump in the laser's chain (a wrong match);
+      // Gated innovations that agree with the one before (the previous position gated too, and
+      // no jump from it): the state has drifted from the laser (the flow's scale; small, as the
+      // laser holds it): fuse, widened. Large ones: a jump in the laser's chain (a wrong match);
       // after laser_reanchor_rejections of them, start again from the estimate.
-      const Eigen::Vector2d nu = nu_laser;
-      const Eigen::Vector2d d = nu - now_.laser_nu;
-      const bool agrees = now_.laser_position_rejections > 0 && d.dot((2.0 * m.cov).ldlt().solve(d)) <= gate;
-      now_.laser_nu = nu;
+      const bool agrees = now_.laser_position_rejections > 0 && !laser_jump;
       // A jump: the laser's displacement about here is suspect, no scale from it. A steady
       // offset is the flow's scale pulling the state off the laser: what the scale corrects.
       if (laser_jump || !cfg_.scale_steady_laser_offset) laser_gated_t_.push_back(m.t);

@@ -44,8 +44,6 @@ struct LaserPlan {
   // (scans sliding along a corridor: every match a little too far, each reported as good).
   double stretch_start = -1.0, stretch_length = 0.0, stretch_factor = 1.0;
   double scale_skip_with_range_s = 0.5;
-  // A door: the baro reads door_step_m higher from door_at, decaying with door_decay_s.
-  double door_at = -1.0, door_step_m = 0.0, door_decay_s = 15.0;
   bool scale_steady_laser_offset = true;
   double flow_cov_factor = 1.0;  // the flow's reported covariance times this
 };
@@ -197,13 +195,10 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         }
         break;
       }
-      case SyntheticEvent::kBaro: {
-        // 12 Pa per metre: a drift of baro_drift_mps upwards, and the door.
-        const double door = lp.door_at >= 0.0 && e.stamp >= lp.door_at
-                                ? lp.door_step_m * std::exp(-(e.stamp - lp.door_at) / lp.door_decay_s) : 0.0;
-        est.addBaro(e.stamp, e.pressure - 12.0 * (lp.baro_drift_mps * e.stamp + door));
+      case SyntheticEvent::kBaro:
+        // 12 Pa per metre: a drift of baro_drift_mps upwards.
+        est.addBaro(e.stamp, e.pressure - 12.0 * lp.baro_drift_mps * e.stamp);
         break;
-      }
       case SyntheticEvent::kFlow: {
         FlowSample f;
         f.t = e.stamp;
