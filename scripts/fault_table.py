@@ -47,13 +47,13 @@ def main():
                 m = json.load(f)
             flights.append((seed, m, flight_checks.failures(m, p)))
         ms = [(s, m) for s, m, _ in flights if m is not None]
-        firsts = {}
+        firsts, react = {}, []
         for s, m in ms:
             first = flight_checks.first_failsafe_after(m, at)
             key = "%s -> %s" % (first["reason"].replace("failsafe: ", "").split(":")[0] + ":", first["state"]) if first else "none"
             firsts.setdefault(key, []).append(s)
-        react = [flight_checks.first_failsafe_after(m, at)["time"] - at for s, m in ms
-                 if flight_checks.first_failsafe_after(m, at) is not None]
+            if first is not None:
+                react.append(first["time"] - at)
         exc = [m["fault_reactions"][0]["excursion_m"] for s, m in ms
                if m.get("fault_reactions") and m["fault_reactions"][0].get("excursion_m") is not None]
         td = [m["touchdown_speed_mps"] for s, m in ms if m.get("touchdown_speed_mps") is not None]
