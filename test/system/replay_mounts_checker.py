@@ -76,7 +76,7 @@ class ReplayUsesBagMounts(unittest.TestCase):
         # metrics:=false, as for a real vehicle's bag (no ground truth): the mountings must still
         # come from the bag.
         rc = launch(["uav_indoor_nav", "replay.launch", "bag:=" + bag, "duration:=%g" % (duration - 1.0),
-                     "metrics:=false", "results_dir:=" + replay_dir], port + 1, replay_log, 600)
+                     "metrics:=false", "laser_odom:=false", "results_dir:=" + replay_dir], port + 1, replay_log, 600)
         replay_bag = os.path.join(replay_dir, "replay.bag")
         self.assertTrue(os.path.exists(replay_bag), "no replay.bag (exit %d); see %s" % (rc, replay_log))
         mount = mounting_lines(replay_log)
