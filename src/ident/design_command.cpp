@@ -106,6 +106,7 @@ DesignOutcome designOnVehicle(const model::VehicleParams& v, const DesignOptions
   DesignModel on = o.on;
   double bw[3] = {o.bandwidth[0], o.bandwidth[1], o.bandwidth[2]};
   double zeta[3] = {o.damping[0], o.damping[1], o.damping[2]};
+  bool user_set[3] = {false, false, false};  // targets from the YAML's poles or a bandwidth
   if (!o.targets_yaml.empty()) {
     YAML::Node root;
     try {
@@ -124,6 +125,7 @@ DesignOutcome designOnVehicle(const model::VehicleParams& v, const DesignOptions
         const YAML::Node n = root[kYamlKeys[i]];
         if (!n) continue;
         if (n["poles"]) {
+          user_set[i] = true;
           std::vector<Complex>& p = targetsOf(t, i);
           p.clear();
           for (const auto& z : n["poles"])
@@ -144,6 +146,13 @@ DesignOutcome designOnVehicle(const model::VehicleParams& v, const DesignOptions
     const double z = std::isnan(zeta[i]) ? (i == 2 ? 1.0 : 0.8) : zeta[i];
     if (!(z > 0.0)) return fail(std::string("damping of ") + kKeys[i] + " must be > 0");
     targetsOf(t, i) = i == 2 ? std::vector<Complex>{-bw[i]} : polePair(bw[i], z);
+    user_set[i] = true;
+  }
+  for (int i = 0; i < 3; ++i) t.fallback[i] = !user_set[i];  // the user's targets: placed or refused
+  if (on == DesignModel::kFull) {  // defaults on the full model: the poles Table I gives on it
+    DesignTargets full = fullModelTargets();
+    for (int i = 0; i < 3; ++i)
+      if (!user_set[i]) targetsOf(t, i) = targetsOf(full, i);
   }
   const double delay = std::isnan(o.delay_s) ? v.actuator_delay_s : o.delay_s;
   if (!(delay >= 0.0 && delay <= 0.2)) return fail("delay " + std::to_string(delay) + " s outside [0, 0.2]");

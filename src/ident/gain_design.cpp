@@ -119,7 +119,100 @@ std::string formatPoles(const Eigen::VectorXcd& poles) {
   }
   return s;
 }
+/// More targets than gains (gain_design.h): a grid over log10 |f| in [-3, log10 kGainLimit] with
+/// Table I's signs, candidates by mismatch until one meets the design margins, then a pattern
+/// search that keeps them. Writes the channel's gains into g.
+void nearestGains(Channel c, const std::vector<Complex>& targets, const model::ModelParams& m, DesignModel on,
+                  double delay_s, Gains& g) {
+  const std::vector<GainRef> gains = gainsOf(c);
+  const size_t n = gains.size();
+  const Gains table_i;
+  std::vector<double> sign(n);
+  for (size_t k = 0; k < n; ++k) sign[k] = table_i.*gains[k].value < 0.0 ? -1.0 : 1.0;
+  auto withGains = [&](const std::vector<double>& lg) {
+    Gains x = g;
+    for (size_t k = 0; k < n; ++k) x.*gains[k].value = sign[k] * std::pow(10.0, lg[k]);
+    return x;
+  };
+  // Mismatch of a stable loop, +inf otherwise.
+  auto mismatch = [&](const std::vector<double>& lg) {
+    const Eigen::VectorXcd p = closedLoopPoles(c, withGains(lg), m, on, delay_s);
+    return p.real().maxCoeff() < 0.0 ? poleMismatch(p, targets) : kInf;
+  };
+  auto meetsMargins = [&](const std::vector<double>& lg) {
+    const Margins mg = loopMargins(c, withGains(lg), m, delay_s);
+    return std::abs(mg.gain_margin_db) >= kDesignGainMarginDb && mg.phase_margin_deg >= kDesignPhaseMarginDeg;
+  };
+  const double lo = -3.0, hi = std::log10(kGainLimit), step0 = (hi - lo) / 56.0;
+  std::vector<std::pair<double, std::vector<double>>> grid;
+  std::vector<int> idx(n, 0);
+  for (;;) {
+    std::vector<double> lg(n);
+    for (size_t k = 0; k < n; ++k) lg[k] = lo + idx[k] * step0;
+    const double e = mismatch(lg);
+    if (std::isfinite(e)) grid.emplace_back(e, lg);
+    size_t k = 0;
+    while (k < n && ++idx[k] > 56) idx[k++] = 0;
+    if (k == n) break;
+  }
+  std::sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  if (grid.empty()) {
+    for (size_t k = 0; k < n; ++k) g.*gains[k].value = kNaN;  // nothing stable: refused
+    return;
+  }
+  size_t start = 0;
+  while (start < grid.size() && !meetsMargins(grid[start].second)) ++start;
+  const bool keep_margins = start < grid.size();
+  std::vector<double> best = grid[keep_margins ? start : 0].second;
+  double best_e = grid[keep_margins ? start : 0].first;
+  for (double step = step0; step > 1e-5;) {
+    bool moved = false;
+    for (size_t k = 0; k < n && !moved; ++k)
+      for (double d : {-step, step}) {
+        std::vector<double> lg = best;
+        lg[k] = std::min(hi, lg[k] + d);
+        const double e = mismatch(lg);
+        if (e < best_e && (!keep_margins || meetsMargins(lg))) {
+          best = lg;
+          best_e = e;
+          moved = true;
+          break;
+        }
+      }
+    if (!moved) step *= 0.5;
+  }
+  g = withGains(best);
+}
+/// Exact placement on the full model is kept when checkGains() would accept the channel.
+bool exactKeepsMargins(Channel c, const Gains& g, const model::ModelParams& m, double delay_s) {
+  if (!finiteGains(g, c)) return false;
+  for (const GainRef& r : gainsOf(c))
+    if (std::abs(g.*r.value) > kGainLimit) return false;
+  if (!(closedLoopPoles(c, g, m, DesignModel::kFull, delay_s).real().maxCoeff() < 0.0)) return false;
+  const Margins mg = loopMargins(c, g, m, delay_s);
+  return std::abs(mg.gain_margin_db) >= kMinGainMarginDb && mg.phase_margin_deg >= kMinPhaseMarginDeg;
+}
 }  // namespace
+
+DesignTargets fullModelTargets() {
+  Eigen::VectorXcd p =
+      closedLoopPoles(Channel::kHorizontal, Gains{}, model::ModelParams{}, DesignModel::kFull, 0.0);
+  std::vector<Complex> v(p.data(), p.data() + p.size());
+  std::sort(v.begin(), v.end(), [](Complex a, Complex b) { return std::abs(a) < std::abs(b); });
+  DesignTargets t;
+  t.horizontal.assign(v.begin(), v.begin() + 3);
+  return t;
+}
+
+double poleMismatch(const Eigen::VectorXcd& poles, const std::vector<Complex>& targets) {
+  double sum = 0.0;
+  for (const Complex& t : targets) {
+    double d = kInf;
+    for (Eigen::Index i = 0; i < poles.size(); ++i) d = std::min(d, std::abs(poles[i] - t));
+    sum += (d / std::abs(t)) * (d / std::abs(t));
+  }
+  return sum;
+}
 
 const char* toString(Channel c) {
   switch (c) {
@@ -145,19 +238,27 @@ std::vector<Complex> polePair(double bandwidth, double damping) {
   return {{re, im}, {re, -im}};
 }
 
-Gains designGains(const model::ModelParams& m, const DesignTargets& targets, DesignModel on, double delay_s) {
+namespace {
+/// designGains (nearest: true) and placePoles (false).
+Gains design(const model::ModelParams& m, const DesignTargets& targets, DesignModel on, double delay_s,
+             bool nearest) {
   Gains g;
   for (Channel c : kChannels) {
     const std::vector<Complex>& t = targetsOf(targets, c);
     const std::vector<GainRef> gains = gainsOf(c);
-    if (t.size() != gains.size())
-      throw std::invalid_argument(std::string("designGains: ") + toString(c) + " needs " +
-                                  std::to_string(gains.size()) + " target poles, got " +
-                                  std::to_string(t.size()));
+    if (t.size() < gains.size() || (!nearest && t.size() != gains.size()))
+      throw std::invalid_argument(std::string(nearest ? "designGains: " : "placePoles: ") + toString(c) +
+                                  " needs " + (nearest ? "at least " : "") + std::to_string(gains.size()) +
+                                  " target poles, got " + std::to_string(t.size()));
     for (const Complex& s : t) {
       auto conjugate = [&](Complex o) { return std::abs(o - std::conj(s)) <= 1e-9 * std::abs(s); };
       if (std::none_of(t.begin(), t.end(), conjugate))
-        throw std::invalid_argument(std::string("designGains: ") + toString(c) + " target has no conjugate");
+        throw std::invalid_argument(std::string(nearest ? "designGains: " : "placePoles: ") + toString(c) +
+                                  " target has no conjugate");
+    }
+    if (t.size() > gains.size()) {
+      nearestGains(c, t, m, on, delay_s, g);
+      continue;
     }
     // A and B do not depend on the gains, and F is linear in them: row k of S is the loop's F
     // with gain k = 1 and the others 0.
@@ -181,8 +282,20 @@ Gains designGains(const model::ModelParams& m, const DesignTargets& targets, Des
     }
     const Eigen::VectorXd f = M.colPivHouseholderQr().solve(rhs);  // consistent: exact placement
     for (size_t k = 0; k < gains.size(); ++k) g.*gains[k].value = f(k);
+    if (nearest && on == DesignModel::kFull && targets.fallback[static_cast<int>(c)] &&
+        !exactKeepsMargins(c, g, m, delay_s))
+      nearestGains(c, t, m, on, delay_s, g);
   }
   return g;
+}
+}  // namespace
+
+Gains designGains(const model::ModelParams& m, const DesignTargets& targets, DesignModel on, double delay_s) {
+  return design(m, targets, on, delay_s, true);
+}
+
+Gains placePoles(const model::ModelParams& m, const DesignTargets& targets, DesignModel on, double delay_s) {
+  return design(m, targets, on, delay_s, false);
 }
 
 Eigen::VectorXcd closedLoopPoles(Channel c, const Gains& gains, const model::ModelParams& m, DesignModel on,

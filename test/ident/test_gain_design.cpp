@@ -1,5 +1,6 @@
 // Gain design: Table I back from its poles on the paper's model; the targets placed on other
-// vehicles where Table I misses them; margins two ways; fragile gains refused; the gains file.
+// vehicles where Table I misses them; margins two ways; fragile gains refused; the gains file;
+// the full-model default (Table I's slow poles, nearest within the margins) and its fallback.
 #include <gtest/gtest.h>
 
 #include <yaml-cpp/yaml.h>
@@ -104,7 +105,9 @@ TEST(GainDesign, PlacesTheTargetsOnOtherVehicles) {
     // kFull: its full model with its actuator delay, the targets as the dominant poles.
     for (DesignModel on : {DesignModel::kPaper, DesignModel::kFull}) {
       const double delay = on == DesignModel::kFull ? v.delay_s : 0.0;
-      const controller::Gains g = designGains(v.model, targets, on, delay);
+      // Exact placement; designGains keeps it unless, on the full model, the result would be refused.
+      const controller::Gains g = placePoles(v.model, targets, on, delay);
+      const controller::Gains designed = designGains(v.model, targets, on, delay);
       double paper_worst = 0.0;
       for (Channel c : kChannels) {
         const std::vector<double> mine =
@@ -112,16 +115,31 @@ TEST(GainDesign, PlacesTheTargetsOnOtherVehicles) {
         const std::vector<double> theirs =
             relativeErrors(closedLoopPoles(c, table_i, v.model, on, delay), targetsOf(targets, c));
         std::printf(
-            "[ figures  ] %s, %s model, %s: poles off the targets by designed %.2g %%, Table I %.1f %%\n",
+            "[ figures  ] %s, %s model, %s: poles off the targets by placed %.2g %%, Table I %.1f %%\n",
             v.name.c_str(), on == DesignModel::kPaper ? "design" : "full", toString(c), 100.0 * worst(mine),
             100.0 * worst(theirs));
         EXPECT_LT(worst(mine), 0.05) << v.name << " " << toString(c);
         paper_worst = std::max(paper_worst, worst(theirs));
+        GainAnalysis only_c = analyzeGains(g, v.model, delay);
+        only_c.channels = {only_c.channels[static_cast<int>(c)]};
+        const bool placed_accepted = checkGains(only_c).ok;
+        const bool kept = closedLoopPoles(c, designed, v.model, on, delay) == closedLoopPoles(c, g, v.model, on, delay);
+        if (on == DesignModel::kPaper || placed_accepted) {
+          EXPECT_TRUE(kept) << v.name << " " << toString(c);
+        } else {
+          only_c = analyzeGains(designed, v.model, delay);
+          only_c.channels = {only_c.channels[static_cast<int>(c)]};
+          std::printf("[ figures  ]   placed: %s; designed instead: %s\n",
+                      checkGains(analyzeGains(g, v.model, delay)).message.c_str(), checkGains(only_c).message.c_str());
+          EXPECT_FALSE(kept) << v.name << " " << toString(c);
+          EXPECT_TRUE(checkGains(only_c).ok) << v.name << " " << toString(c);
+        }
       }
       EXPECT_GT(paper_worst, 0.05) << v.name;
       std::printf("[ figures  ] %s, %s model: f1..f5 = %+.4f %+.4f %+.4f %+.4f %+.4f; %s\n", v.name.c_str(),
                   on == DesignModel::kPaper ? "design" : "full", g.f1, g.f2, g.f3, g.f4, g.f5,
                   checkGains(analyzeGains(g, v.model, v.delay_s)).message.c_str());
+      if (on == DesignModel::kFull) EXPECT_TRUE(checkGains(analyzeGains(designed, v.model, delay)).ok) << v.name;
     }
   }
 }
@@ -242,5 +260,96 @@ TEST(GainDesign, GainsFileHasTheControllersParameters) {
     EXPECT_NE(cfg.str().find(std::string("add(\"") + key + "\", double_t"), std::string::npos) << key;
     ASSERT_TRUE(root[key]) << key;
     EXPECT_NEAR(root[key].as<double>(), value, 1e-8) << key;
+  }
+}
+
+TEST(GainDesign, FullModelTargetsAreTableIsSlowPolesOnThePaper) {
+  const DesignTargets t = fullModelTargets();
+  ASSERT_EQ(t.horizontal.size(), 3u);
+  const std::vector<Complex> design_md{{-1.03, 2.43}, {-1.03, -2.43}, -0.85};  // DESIGN.md, rounded
+  for (double e : relativeErrors(Eigen::Map<const Eigen::VectorXcd>(t.horizontal.data(), 3), design_md))
+    EXPECT_LT(e, 1e-2);
+  EXPECT_EQ(t.heave, DesignTargets{}.heave);
+  EXPECT_EQ(t.yaw, DesignTargets{}.yaw);
+  // Mismatch is the sum of squared relative distances: 0 on Table I's own loop.
+  const model::ModelParams paper;
+  EXPECT_LT(poleMismatch(closedLoopPoles(Channel::kHorizontal, controller::Gains{}, paper, DesignModel::kFull),
+                         t.horizontal),
+            1e-20);
+}
+
+TEST(GainDesign, NearestPolesWithinTheMarginsOnTheVehicleFiles) {
+  // Three targets, two gains: the nearest gains whose loop keeps 6.5 dB / 36 deg with the delay.
+  // On the paper vehicle Table I itself is nearest but has 33 deg; on light the nearest keeps
+  // its margins; heavy (H1 x0.8 and 25 ms) cannot come near with 36 deg.
+  const DesignTargets t = fullModelTargets();
+  const controller::Gains table_i;
+  struct Expect {
+    const char* name;
+    double max_mismatch;
+  };
+  for (const Expect& e : {Expect{"paper", 0.02}, Expect{"light", 0.08}, Expect{"heavy", 0.30},
+                          Expect{"airframe_a", 0.02}}) {
+    const model::VehicleParams v =
+        model::readVehicle(std::string(UAV_SOURCE_DIR) + "/config/vehicles/" + e.name + ".yaml");
+    const controller::Gains g = designGains(v.model, t, DesignModel::kFull, v.actuator_delay_s);
+    const GainAnalysis a = analyzeGains(g, v.model, v.actuator_delay_s);
+    const GainCheck check = checkGains(a);
+    const Margins& xy = a.channels[0].margins;
+    const double mine = poleMismatch(a.channels[0].poles, t.horizontal);
+    const double theirs = poleMismatch(closedLoopPoles(Channel::kHorizontal, table_i, v.model, DesignModel::kFull,
+                                                       v.actuator_delay_s),
+                                       t.horizontal);
+    std::printf("[ figures  ] %s: f1 %+.4f f2 %+.4f, x/y %.2f dB / %.1f deg, mismatch %.4f (Table I %.4f); %s\n",
+                e.name, g.f1, g.f2, xy.gain_margin_db, xy.phase_margin_deg, mine, theirs, check.message.c_str());
+    EXPECT_TRUE(check.ok) << e.name;
+    for (const ChannelAnalysis& ch : a.channels) {
+      EXPECT_GE(std::abs(ch.margins.gain_margin_db), kMinGainMarginDb) << e.name << " " << toString(ch.channel);
+      EXPECT_GE(ch.margins.phase_margin_deg, kMinPhaseMarginDeg) << e.name << " " << toString(ch.channel);
+    }
+    EXPECT_GE(xy.phase_margin_deg, kDesignPhaseMarginDeg - 0.05) << e.name;
+    EXPECT_LT(mine, e.max_mismatch) << e.name;
+  }
+  // On the paper vehicle the design is Table I moved just enough for 36 deg: within 20 %.
+  const controller::Gains g = designGains(model::ModelParams{}, t, DesignModel::kFull, 0.0);
+  EXPECT_NEAR(g.f1 / table_i.f1, 1.0, 0.2);
+  EXPECT_NEAR(g.f2 / table_i.f2, 1.0, 0.2);
+}
+
+TEST(GainDesign, ExactPlacementThatFailsTheMarginsFallsBackToTheNearest) {
+  // light's z: H5 -17.4 / (s + 2.78) with 10 ms; placing Table I's z poles exactly leaves 5.7 dB.
+  const model::VehicleParams v = model::readVehicle(std::string(UAV_SOURCE_DIR) + "/config/vehicles/light.yaml");
+  const DesignTargets t;
+  const controller::Gains exact = placePoles(v.model, t, DesignModel::kFull, v.actuator_delay_s);
+  const Margins before = loopMargins(Channel::kHeave, exact, v.model, v.actuator_delay_s);
+  const controller::Gains g = designGains(v.model, t, DesignModel::kFull, v.actuator_delay_s);
+  const Margins after = loopMargins(Channel::kHeave, g, v.model, v.actuator_delay_s);
+  const double err =
+      worst(relativeErrors(closedLoopPoles(Channel::kHeave, g, v.model, DesignModel::kFull, v.actuator_delay_s),
+                           t.heave));
+  std::printf("[ figures  ] light z: exact %.2f dB / %.1f deg; designed f3 %+.4f f4 %+.4f %.2f dB / %.1f deg, "
+              "poles off the targets by %.1f %%\n",
+              before.gain_margin_db, before.phase_margin_deg, g.f3, g.f4, after.gain_margin_db,
+              after.phase_margin_deg, 100.0 * err);
+  EXPECT_LT(std::abs(before.gain_margin_db), kMinGainMarginDb);
+  EXPECT_GE(std::abs(after.gain_margin_db), kDesignGainMarginDb - 0.05);
+  EXPECT_LT(err, 0.15);
+  EXPECT_TRUE(checkGains(analyzeGains(g, v.model, v.actuator_delay_s)).ok);
+}
+
+TEST(GainDesign, WrongNumberOfTargetsNamed) {
+  DesignTargets t;
+  t.horizontal = {-1.0};
+  try {
+    designGains(model::ModelParams{}, t);
+    ADD_FAILURE() << "one target for two gains was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "designGains: x/y needs at least 2 target poles, got 1");
+  }
+  try {
+    placePoles(model::ModelParams{}, fullModelTargets(), DesignModel::kFull);
+    ADD_FAILURE() << "three targets placed exactly by two gains";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "placePoles: x/y needs 2 target poles, got 3");
   }
 }

@@ -8,12 +8,19 @@
 // u = F x, so a loop's closed-loop matrix is A + B F (controller::DesignLoop).
 //
 // Pole placement: F is linear in the channel's gains and a target s is a closed-loop pole iff
-// F (sI - A)^-1 B = 1 (determinant lemma), one complex equation per target. Each channel has as
-// many targets as gains (x/y and z two, yaw one), so they are placed exactly by a linear solve.
+// F (sI - A)^-1 B = 1 (determinant lemma), one complex equation per target. With as many targets
+// as gains (x/y and z two, yaw one) they are placed exactly by a linear solve.
 //   DesignModel::kPaper: H3 (x/y), H5, H4, as the paper designed Table I: every pole is placed.
 //   DesignModel::kFull:  H1*H2 (x/y, 6 states), H5, H4. The targets are the dominant poles: they
 //     are placed, H1's four poles (x/y) and the delay's Pade poles follow where the feedback
 //     moves them; analyzeGains() reports them and checkGains() refuses an unstable result.
+// With more targets than gains (the full-model default for x/y: the three slow poles Table I gives
+// on the paper's full model) no gains place them all: the design takes the gains whose closed loop
+// comes nearest (sum over the targets of the squared distance to the nearest closed-loop pole,
+// relative to the target's magnitude) among those whose loop is stable with margins of at least
+// kDesignGainMarginDb / kDesignPhaseMarginDeg on the full model with the delay (a grid over
+// log |f| with the signs of Table I's gains, then a pattern search). The same search replaces an
+// exact full-model placement whose gains checkGains() would refuse (light's z: 5.7 dB).
 // An actuator delay (delay_s) sits in front of the plant input in either model: for poles as its
 // (3,3) Pade approximant, for the margins exactly (e^{-j w delay}).
 #pragma once
@@ -38,24 +45,44 @@ enum class DesignModel {
   kFull,   // H1*H2, H5, H4: the identified model as the simulator flies it
 };
 
-/// Closed-loop pole targets [1/s], conjugate pairs complete: two for x/y and z, one for yaw.
-/// Defaults: the poles Table I gives on the design models (docs/DESIGN.md).
+/// Closed-loop pole targets [1/s], conjugate pairs complete: at least as many as the channel has
+/// gains (two for x/y and z, one for yaw). Defaults: the poles Table I gives on the design models
+/// (docs/DESIGN.md); fullModelTargets() for the full model.
 struct DesignTargets {
   std::vector<std::complex<double>> horizontal{-1.280, -1.273};
   std::vector<std::complex<double>> heave{{-0.660, 0.494}, {-0.660, -0.494}};
   std::vector<std::complex<double>> yaw{-1.667};
+  /// Per channel (x/y, z, yaw): a full-model exact placement that checkGains() would refuse is
+  /// replaced by the nearest gains within the design margins (true), or kept, to be refused (false:
+  /// what the commands do for targets the user chose).
+  bool fallback[3] = {true, true, true};
 };
+
+/// The targets the full-model design takes by default: x/y the three slowest closed-loop poles of
+/// Table I on the paper's full model (-0.849, -1.029 +- 2.434i; its H1 poles stay near H1's),
+/// z and yaw as DesignTargets{} (their full models are their design models).
+DesignTargets fullModelTargets();
+
+/// Sum over targets of (|t - nearest pole| / |t|)^2: 0 when every target is a pole.
+double poleMismatch(const Eigen::VectorXcd& poles, const std::vector<std::complex<double>>& targets);
 
 /// The two poles of s^2 + 2 zeta w s + w^2: w the bandwidth (natural frequency) [rad/s] > 0,
 /// zeta the damping ratio > 0 (a real pair from zeta >= 1). Yaw's one pole is {-w}.
 std::vector<std::complex<double>> polePair(double bandwidth, double damping);
 
 /// Gains placing `targets` on the loops of `on` built from `model` (its H1, H2, H4, H5) with the
-/// actuator delay `delay_s` [s] >= 0. Throws std::invalid_argument for a wrong number of targets
-/// or an incomplete conjugate pair. The result may be non-finite (a target on an open-loop pole):
-/// checkGains() refuses it.
+/// actuator delay `delay_s` [s] >= 0; more targets than gains: the nearest gains within the design
+/// margins (above), or, if no stable gains meet them, the nearest stable ones (checkGains() then
+/// names the margin that fails). Throws std::invalid_argument for too few targets or an incomplete
+/// conjugate pair. The result may be non-finite (a target on an open-loop pole): checkGains()
+/// refuses it.
 controller::Gains designGains(const model::ModelParams& model, const DesignTargets& targets = {},
                               DesignModel on = DesignModel::kPaper, double delay_s = 0.0);
+
+/// Exact placement only, as many targets as gains, whatever the margins (designGains without its
+/// fallbacks). Throws std::invalid_argument like designGains, also for more targets than gains.
+controller::Gains placePoles(const model::ModelParams& model, const DesignTargets& targets,
+                             DesignModel on = DesignModel::kPaper, double delay_s = 0.0);
 
 /// Closed-loop poles of one channel under `gains` on `on`'s loop, with the delay's Pade poles.
 Eigen::VectorXcd closedLoopPoles(Channel c, const controller::Gains& gains, const model::ModelParams& model,
@@ -99,6 +126,10 @@ GainAnalysis analyzeGains(const controller::Gains& gains, const model::ModelPara
 constexpr double kMinGainMarginDb = 6.0;
 constexpr double kMinPhaseMarginDeg = 35.0;
 constexpr double kGainLimit = 5.0;
+/// What the nearest-poles design keeps (a cushion over the refusal thresholds, for the model's
+/// identification error).
+constexpr double kDesignGainMarginDb = 6.5;
+constexpr double kDesignPhaseMarginDeg = 36.0;
 
 /// ok, with a one-line summary of the margins; or refused, with one line naming the channel and
 /// what failed, checked per channel in this order: gains finite, within +-kGainLimit, closed
