@@ -21,6 +21,8 @@
   <arg name="land_at" default="$(eval float(arg('duration')) - 12.0)" doc="start:=floor: land at this sim time [s]"/>
   <arg name="seed" default="1" doc="seed of every random source"/>
   <arg name="push_at" default="-1" doc="sim time of a 1 m/s horizontal push [s]; negative = none"/>
+  <arg name="step_at" default="-1" doc="mode hover: sim time [s] of a step of the hold point by step_m along the start heading (step_overshoot_m, step_settling_s in metrics.json); negative = none"/>
+  <arg name="step_m" default="1.0" doc="mode hover: the step [m], within [-5, 5]"/>
   <arg name="headless" default="true" doc="no display: rviz (if asked) runs under xvfb-run"/>
   <arg name="rviz" default="false" doc="start rviz"/>
   <arg name="results_dir" default="$(env HOME)/.ros/uav_indoor_nav/results" doc="where metrics.json etc. go"/>
@@ -135,6 +137,8 @@
       <arg name="literal" value="$(arg literal)"/>
       <arg name="scan_topic" value="$(eval 'scan_planar' if laser_height == 'mirror' else 'scan')"/>
       <arg name="height" value="$(arg height)"/>
+      <arg name="step_at" value="$(arg step_at)"/>
+      <arg name="step_m" value="$(arg step_m)"/>
     </include>
   </group>
 
@@ -182,6 +186,8 @@
     <param name="state_source" value="$(arg state_source)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="push_at" value="$(arg push_at)"/>
+    <param name="step_at" value="$(arg step_at)"/>
+    <param name="step_m" value="$(arg step_m)"/>
     <param name="start" value="$(arg start)"/>
     <param name="faults" value="$(arg faults)"/>
     <param name="flight_height" value="$(arg height)"/>

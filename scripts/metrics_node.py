@@ -51,10 +51,16 @@ Definitions (keys of metrics.json):
   hover_rms_m           hover mode: RMS horizontal truth distance from the hold point (the
                         start, as above), over samples after start + 2 s and not
                         within [push, push + 8 s]
+  step_overshoot_m      hover mode with a step (~step_at >= 0): the largest truth travel along
+                        the step (the odom frame's x axis in map) beyond ~step_m after step_at
+  step_settling_s       seconds from step_at until the truth is within 5 % of |step_m| of the
+                        new hold point and stays there to the end; null if it never settles
+                        (hover_rms_m then measures from the new hold point, skipping
+                        [step_at, step_at + 8 s])
   push_recovery_s       hover mode with a push: seconds from the push (sim time push_at) until
                         the truth is back within 0.2 m of the hold point and stays within it
-                        to the end; null if no push, or if it never got back (see
-                        push_recovered)
+                        to the end (or to a later step_at); null if no push, or if it never
+                        got back (see push_recovered)
 Flight manager (flight/state, uav_indoor_nav/FlightState; functions flight_state_figures and
 fault_reactions below):
   failsafes             list of {time, reason, state}: every state change whose reason is a failsafe
@@ -156,8 +162,10 @@ class Definitions:
 
     def __init__(self, mode="wall_follow", t_start=0.0, push_at=-1.0, body_radius=DEFS["body_radius"],
                  loop_leave_m=DEFS["loop_leave_m"], loop_return_m=DEFS["loop_return_m"], drift_min_distance_m=10.0, hover_skip_s=2.0, push_skip_s=8.0,
-                 push_radius_m=0.2):
+                 push_radius_m=0.2, step_at=-1.0, step_m=1.0, step_dir=None, step_band=0.05):
         self.mode, self.t_start, self.push_at = mode, t_start, push_at
+        # Hover step: at step_at the hold point moves step_m along step_dir (unit, map frame).
+        self.step_at, self.step_m, self.step_dir, self.step_band = step_at, step_m, step_dir, step_band
         self.body_radius, self.loop_leave_m, self.loop_return_m = body_radius, loop_leave_m, loop_return_m
         self.drift_min_distance_m = drift_min_distance_m
         self.hover_skip_s, self.push_skip_s, self.push_radius_m = hover_skip_s, push_skip_s, push_radius_m
@@ -195,15 +203,38 @@ def hover_figures(t, r, d):
     keep = t >= d.t_start + d.hover_skip_s
     if d.push_at >= 0:
         keep &= ~((t >= d.push_at) & (t <= d.push_at + d.push_skip_s))
+    if d.step_at >= 0:
+        keep &= ~((t >= d.step_at) & (t <= d.step_at + d.push_skip_s))
     hover_rms = rms(r[keep]) if np.any(keep) else None
     if d.push_at < 0 or t.size == 0 or t[-1] <= d.push_at:
         return hover_rms, None, None
-    out = np.nonzero((t >= d.push_at) & (r > d.push_radius_m))[0]
+    # A later step ends the push's window: recovery is judged before it.
+    end = d.step_at if d.step_at > d.push_at else np.inf
+    inside = t < end
+    out = np.nonzero((t >= d.push_at) & inside & (r > d.push_radius_m))[0]
     if out.size == 0:
         return hover_rms, 0.0, True
-    if out[-1] + 1 < t.size:  # back inside from the next sample on, to the end
+    if out[-1] + 1 < np.count_nonzero(inside):  # back inside from the next sample on, to the end
         return hover_rms, float(t[out[-1] + 1] - d.push_at), True
     return hover_rms, None, False
+
+
+def step_figures(t, xy, start, d):
+    """(step_overshoot_m, step_settling_s) of a hover step: the largest truth travel along the
+    step beyond step_m, and the seconds from step_at until the truth is within step_band * |step_m|
+    of the new hold point and stays there to the end (None: never settled, or no step)."""
+    if d.step_at < 0 or d.step_dir is None or t.size == 0 or t[-1] <= d.step_at:
+        return None, None
+    after = t >= d.step_at
+    target = start + d.step_m * d.step_dir
+    along = (xy[after] - start).dot(d.step_dir) * np.sign(d.step_m)
+    overshoot = max(float(np.max(along)) - abs(d.step_m), 0.0)
+    out = np.nonzero(after & (np.linalg.norm(xy - target, axis=1) > d.step_band * abs(d.step_m)))[0]
+    if out.size == 0:
+        return overshoot, 0.0
+    if out[-1] + 1 < t.size:
+        return overshoot, float(t[out[-1] + 1] - d.step_at)
+    return overshoot, None
 
 
 def flight_state_figures(states, truth, flight_height, ground_height):
@@ -300,7 +331,14 @@ def flight_metrics(truth, est_map, clr, flow, frames, valid, start, d):
             dp = drift_percent(e_xy, np.interp(est_map[ok, 0], truth[:, 0], dist), d.drift_min_distance_m)
             m["drift_percent"] = round(dp, 3) if dp is not None else None
     if d.mode == "hover":
-        m["hover_rms_m"], push_s, push_recovered = hover_figures(truth[:, 0], r, d)
+        r_hold = r
+        if d.step_at >= 0 and d.step_dir is not None:
+            stepped = (truth[:, 0] >= d.step_at)[:, None] * (d.step_m * d.step_dir)[None, :]
+            r_hold = np.linalg.norm(truth[:, 1:3] - start - stepped, axis=1)
+            ov, ts = step_figures(truth[:, 0], truth[:, 1:3], start, d)
+            m["step_overshoot_m"] = round(ov, 4) if ov is not None else None
+            m["step_settling_s"] = round(ts, 3) if ts is not None else None
+        m["hover_rms_m"], push_s, push_recovered = hover_figures(truth[:, 0], r_hold, d)
         m["push_recovery_s"] = round(push_s, 3) if push_s is not None else None
     return m, push_recovered
 
@@ -500,6 +538,8 @@ class Metrics:
         self.hover_skip_s = float(rospy.get_param("~hover_skip_s", 2.0))
         self.push_skip_s = float(rospy.get_param("~push_skip_s", 8.0))
         self.push_radius_m = float(rospy.get_param("~push_radius_m", 0.2))
+        self.step_at = float(rospy.get_param("~step_at", -1.0))
+        self.step_m = float(rospy.get_param("~step_m", 1.0))
         self.side = str(rospy.get_param("~side", "left"))
         self.literal = bool(rospy.get_param("~literal", False))
         self.standoff_m = float(rospy.get_param("~standoff_m", 1.2))
@@ -717,7 +757,16 @@ class Metrics:
                            body_radius=self.body_radius, loop_leave_m=self.loop_leave_m,
                            loop_return_m=self.loop_return_m, drift_min_distance_m=self.drift_min_distance_m,
                            hover_skip_s=self.hover_skip_s, push_skip_s=self.push_skip_s,
-                           push_radius_m=self.push_radius_m)
+                           push_radius_m=self.push_radius_m, step_at=self.step_at, step_m=self.step_m,
+                           step_dir=self.step_direction())
+
+    def step_direction(self):
+        """The hover step's direction in map: the state frame's (odom's) x axis through the
+        map -> odom TF; None without it."""
+        tf = self.lookup_map_T_odom()
+        if tf is None:
+            return None
+        return tf[0][:2, 0] / np.linalg.norm(tf[0][:2, 0])
 
     # ---- progress and final metrics ----
     def progress(self, now):
@@ -749,11 +798,13 @@ class Metrics:
             "loop_closed": None, "flow_velocity_rmse_mps": None, "flow_valid_fraction": None,
             "est_velocity_rmse_mps": None, "est_height_rmse_m": None, "position_drift_m": None,
             "drift_percent": None, "ate_rmse_m": None, "hover_rms_m": None, "push_recovery_s": None,
+            "step_overshoot_m": None, "step_settling_s": None,
             "wall_hold_fraction": None, "standoff_rms_m": None, "stuck_events": None, "island_orbits": None,
             "perimeter_coverage": None,
         }
         extra = {"mode": self.mode, "state_source": self.state_source, "seed": self.seed,
                  "world": self.world, "side": self.side, "literal": self.literal, "push_at": self.push_at if self.push_at >= 0 else None,
+                 "step_at": self.step_at if self.step_at >= 0 else None, "step_m": self.step_m if self.step_at >= 0 else None,
                  "push_recovered": None,
                  "samples": {"ground_truth": int(truth.shape[0]), "estimate": int(est.shape[0]),
                              "clearance": int(clr.shape[0]), "flow_twist": int(flow.shape[0]),

@@ -7,7 +7,8 @@
 //        planner/status (std_msgs/String, latched, on change: follow | corner | passage | gap |
 //        search | wall_lost | leave_island: <reason> | stuck_recovery: <reason> | hover | bad_input)
 //   params (dynamic_reconfigure WallFollow.cfg): mode hover|wall_follow, side left|right, ...
-//        ~base_frame (base_link), ~hover_position [x, y] (default: where hover started)
+//        ~base_frame (base_link), ~hover_position [x, y] (default: where hover started),
+//        ~step_at [s] (< 0: none), ~step_m [m]: in hover the hold point steps along the frame x
 // Threading: the callbacks are serialised on the nodelet's own queue; the mutex guards the
 // planner against onInit's first reconfigure call and keeps it correct on a multi-threaded queue.
 #include <dynamic_reconfigure/server.h>
@@ -27,6 +28,7 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <cmath>
 #include <memory>
 #include <mutex>
 
@@ -46,6 +48,14 @@ class WallFollowNodelet : public nodelet::Nodelet {
     if (pnh.getParam("hover_position", hp) && hp.size() >= 2) {
       hover_param_ = true;
       hover_xy_ = Eigen::Vector2d(hp[0], hp[1]);
+    }
+    // Hover step response (gain checks, docs/identify.md): at ~step_at [s, stamp time; < 0 none]
+    // the hold point moves ~step_m [m] along the state frame's x axis.
+    pnh.param("step_at", step_at_, -1.0);
+    pnh.param("step_m", step_m_, 1.0);
+    if (step_at_ >= 0.0 && !(std::isfinite(step_m_) && std::abs(step_m_) <= 5.0)) {
+      NODELET_ERROR("~step_m = %g must be finite and within [-5, 5] m: no step", step_m_);
+      step_at_ = -1.0;
     }
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
@@ -191,7 +201,9 @@ class WallFollowNodelet : public nodelet::Nodelet {
           hover_hold_ = hover_param_ ? hover_xy_ : st.position.head<2>();
           hover_yaw_ = st.yaw;
         }
-        r = planner_.hover(t, hover_init_ ? hover_hold_ : Eigen::Vector2d::Zero(), hover_init_ ? hover_yaw_ : 0.0);
+        const Eigen::Vector2d step(step_at_ >= 0.0 && t >= step_at_ ? step_m_ : 0.0, 0.0);
+        r = planner_.hover(t, hover_init_ ? Eigen::Vector2d(hover_hold_ + step) : Eigen::Vector2d::Zero(),
+                           hover_init_ ? hover_yaw_ : 0.0);
       } else {
         updateMount(scan->header.frame_id);
         planner::ScanView v;
@@ -292,6 +304,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
   bool hover_mode_ = false, hover_init_ = false, hover_param_ = false;
   Eigen::Vector2d hover_xy_ = Eigen::Vector2d::Zero(), hover_hold_ = Eigen::Vector2d::Zero();
   double hover_yaw_ = 0.0;
+  double step_at_ = -1.0, step_m_ = 1.0;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   std::unique_ptr<dynamic_reconfigure::Server<WallFollowConfig>> reconf_;

@@ -79,9 +79,40 @@ class Definitions(unittest.TestCase):
         self.assertAlmostEqual(rms, 0.01)
         self.assertAlmostEqual(rec, 3.0, places=6)
         self.assertTrue(ok)
+        # A step at 16 s (r measured from the stepped hold point) ends the push's window.
+        r_step = r.copy()
+        r_step[(t >= 16.0) & (t < 18.0)] = 0.8
+        self.assertAlmostEqual(mn.hover_figures(t, r_step, mn.Definitions(mode="hover", push_at=6.0, step_at=16.0))[1],
+                               3.0, places=6)
+        self.assertAlmostEqual(mn.hover_figures(t, r_step, d)[1], 12.0, places=6)  # without the step: the last exit
         r[-1] = 0.3                          # out again at the end: never recovered "to stay"
         self.assertEqual(mn.hover_figures(t, r, d)[1:], (None, False))
         self.assertEqual(mn.hover_figures(t, r, mn.Definitions(mode="hover"))[1:], (None, None))
+
+    def test_step_overshoot_and_settling_along_the_step(self):
+        # A 1 m step at 5 s along the frame's x axis, which points along map +y: the truth goes
+        # to 1.2 m (0.2 m overshoot), comes back within 0.05 m of the new hold at 9 s and stays.
+        t = np.arange(0.0, 20.0 + 1e-9, 0.02)
+        start = np.array([2.0, 3.0])
+        along = np.zeros(t.size)
+        along[(t >= 5.0) & (t < 7.0)] = 1.2
+        along[(t >= 7.0) & (t < 9.0)] = 0.9
+        along[t >= 9.0] = 1.01
+        xy = start + np.column_stack([np.full(t.size, 0.003), along])
+        d = mn.Definitions(mode="hover", step_at=5.0, step_m=1.0, step_dir=np.array([0.0, 1.0]))
+        ov, ts = mn.step_figures(t, xy, start, d)
+        self.assertAlmostEqual(ov, 0.2, places=9)
+        self.assertAlmostEqual(ts, 4.0, places=6)
+        m, _ = mn.flight_metrics(truth_rows(t, xy), None, np.zeros((0, 2)), np.zeros((0, 3)), 0, 0, start, d)
+        self.assertAlmostEqual(m["step_overshoot_m"], 0.2, places=4)
+        self.assertAlmostEqual(m["step_settling_s"], 4.0, places=3)
+        # From the new hold point, outside [5, 13] s: before the step 0.003 m, after it 0.01 m.
+        keep = (t >= 2.0) & ~((t >= 5.0) & (t <= 13.0))
+        expect = np.sqrt(np.mean(np.where(t[keep] < 5.0, 0.003, np.hypot(0.003, 0.01)) ** 2))
+        self.assertAlmostEqual(m["hover_rms_m"], expect, places=6)
+        xy[-1, 1] = start[1] + 0.9           # out of the 5 % band at the end: never settled
+        self.assertIsNone(mn.step_figures(t, xy, start, d)[1])
+        self.assertEqual(mn.step_figures(t, xy, start, mn.Definitions(mode="hover")), (None, None))
 
     def test_flight_figures_on_a_known_flight(self):
         # 40 s along +x at 0.5 m/s from the start (2, 3); the estimate is 2 % of the distance off
