@@ -33,7 +33,47 @@ std::string poleList(const std::vector<Complex>& p) {
 std::string poleList(const Eigen::VectorXcd& p) {
   return poleList(std::vector<Complex>(p.data(), p.data() + p.size()));
 }
+
+/// Per target, "|nearest pole - target| / |target|" in %, and (pair) natural frequency and
+/// damping of the nearest pole against the target's.
+std::string targetErrors(const Eigen::VectorXcd& poles, const std::vector<Complex>& targets) {
+  std::string s;
+  char b[160];
+  for (const Complex& t : targets) {
+    if (t.imag() < 0.0) continue;  // with its conjugate
+    Complex best = poles.size() ? poles[0] : Complex(NAN, NAN);
+    for (Eigen::Index i = 0; i < poles.size(); ++i)
+      if (std::abs(poles[i] - t) < std::abs(best - t)) best = poles[i];
+    if (t.imag() > 0.0)
+      std::snprintf(b, sizeof b, "%.1f %% (wn %+.1f %%, zeta %+.1f %%)", 100.0 * std::abs(best - t) / std::abs(t),
+                    100.0 * (std::abs(best) / std::abs(t) - 1.0),
+                    100.0 * ((-best.real() / std::abs(best)) / (-t.real() / std::abs(t)) - 1.0));
+    else
+      std::snprintf(b, sizeof b, "%.1f %%", 100.0 * std::abs(best - t) / std::abs(t));
+    s += (s.empty() ? "" : ", ") + std::string(b);
+  }
+  return s;
+}
 }  // namespace
+
+std::string analysisReport(const GainAnalysis& a, DesignTargets t) {
+  std::string report;
+  char line[512];
+  for (size_t i = 0; i < a.channels.size(); ++i) {
+    const ChannelAnalysis& ch = a.channels[i];
+    const std::vector<Complex>& target = targetsOf(t, static_cast<int>(i));
+    std::snprintf(line, sizeof line,
+                  "%-4s targets %s\n     closed loop %s\n     nearest poles off the targets by %s\n"
+                  "     gain margin %.2f dB at %.3f rad/s, phase margin %.1f deg at %.3f rad/s\n",
+                  toString(ch.channel), poleList(target).c_str(), poleList(ch.poles).c_str(),
+                  targetErrors(ch.poles, target).c_str(), ch.margins.gain_margin_db, ch.margins.phase_crossover_rad_s,
+                  ch.margins.phase_margin_deg, ch.margins.gain_crossover_rad_s);
+    report += line;
+  }
+  const controller::Gains& g = a.gains;
+  std::snprintf(line, sizeof line, "gains f1 %.5f f2 %.5f f3 %.5f f4 %.5f f5 %.5f\n", g.f1, g.f2, g.f3, g.f4, g.f5);
+  return report + line;
+}
 
 std::string parsePerChannel(const std::string& arg, const char* what, double out[3]) {
   const std::string bad = std::string("--") + what + " " + arg + ": expected a number or xy=X,z=Y,yaw=Z";
@@ -166,19 +206,7 @@ DesignOutcome designOnVehicle(const model::VehicleParams& v, const DesignOptions
   char line[512];
   std::snprintf(line, sizeof line, "design on the %s model, actuator delay %.1f ms; analysed on the full model\n",
                 on == DesignModel::kFull ? "full (H1*H2, H5, H4)" : "paper's design (H3, H5, H4)", 1e3 * delay);
-  r.report = line;
-  for (size_t i = 0; i < a.channels.size(); ++i) {
-    const ChannelAnalysis& ch = a.channels[i];
-    std::snprintf(line, sizeof line,
-                  "%-4s targets %s\n     closed loop %s\n     gain margin %.2f dB at %.3f rad/s, phase margin %.1f "
-                  "deg at %.3f rad/s\n",
-                  toString(ch.channel), poleList(targetsOf(t, static_cast<int>(i))).c_str(),
-                  poleList(ch.poles).c_str(), ch.margins.gain_margin_db, ch.margins.phase_crossover_rad_s,
-                  ch.margins.phase_margin_deg, ch.margins.gain_crossover_rad_s);
-    r.report += line;
-  }
-  std::snprintf(line, sizeof line, "gains f1 %.5f f2 %.5f f3 %.5f f4 %.5f f5 %.5f\n", g.f1, g.f2, g.f3, g.f4, g.f5);
-  r.report += line;
+  r.report = line + analysisReport(a, t);
   const GainCheck check = checkGains(a);
   if (!check.ok) return fail(check.message);
   r.yaml = gainsYaml(a);

@@ -22,6 +22,10 @@ struct DesignOptions {
   double delay_s = NAN;  // NaN: the vehicle's actuator_delay_s
 };
 
+/// Per channel: the targets, the closed-loop poles, each target's nearest pole's distance from it
+/// (% of |target|; pairs also by natural frequency and damping), the margins; then the gains.
+std::string analysisReport(const GainAnalysis& analysis, DesignTargets targets);
+
 /// Parses "X" (every channel) or "xy=X,z=Y,yaw=Z" (any subset) into out[3]; "" or an error line.
 std::string parsePerChannel(const std::string& arg, const char* what, double out[3]);
 

@@ -229,6 +229,29 @@ TEST(IdentifyCommand, PaperModelDefaultDesignIsAccepted) {
   std::printf("%s%s", p.out.c_str(), p.err.c_str());
   EXPECT_NE(p.code, 0);
   EXPECT_EQ(lines(p.err), 1) << p.err;
+  // --check: the designed file accepted on the model it was designed on; Table I refused on it
+  // with the same line as the design; a file that is not there named.
+  const std::string paper = std::string(UAV_SOURCE_DIR) + "/config/vehicles/paper.yaml";
+  const Result c = run(std::string(DESIGN_GAINS_EXE) + " " + paper + " --check " + ::testing::TempDir() +
+                    "/paper_gains.yaml");
+  std::printf("%s%s", c.out.c_str(), c.err.c_str());
+  EXPECT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.out.find("nearest poles off the targets by"), std::string::npos);
+  EXPECT_NE(c.out.find("gains accepted"), std::string::npos);
+  {
+    std::ofstream f(::testing::TempDir() + "/table_i.yaml");
+    f << "f1: -0.3059\nf2: -0.4614\nf3: -0.0509\nf4: 0.0749\nf5: -0.4943\n";
+  }
+  const Result t = run(std::string(DESIGN_GAINS_EXE) + " " + paper + " --check " + ::testing::TempDir() +
+                    "/table_i.yaml");
+  std::printf("%s%s", t.out.c_str(), t.err.c_str());
+  EXPECT_EQ(t.code, 1);
+  EXPECT_EQ(lines(t.err), 1) << t.err;
+  EXPECT_NE(t.err.find("gains refused: x/y phase margin 33.2 deg"), std::string::npos) << t.err;
+  const Result m = run(std::string(DESIGN_GAINS_EXE) + " " + paper + " --check /nonexistent/gains.yaml");
+  EXPECT_EQ(m.code, 1);
+  EXPECT_EQ(lines(m.err), 1) << m.err;
+  EXPECT_NE(m.err.find("/nonexistent/gains.yaml"), std::string::npos) << m.err;
 }
 
 TEST(IdentifyCommand, BadBagsOneLineNoFiles) {
