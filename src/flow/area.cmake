@@ -1,7 +1,7 @@
 # flow: optical-flow velocity from the downward camera (paper IV-A, eq. 9-12).
 # ROS-free library, synthetic-floor helper (tests, bench), nodelet, tests, benchmark.
 add_library(uav_flow src/flow/feature_tracker.cpp src/flow/flow_velocity.cpp
-  src/flow/plane_homography.cpp src/flow/stamped_buffer.cpp)
+  src/flow/plane_homography.cpp src/flow/stamped_buffer.cpp src/flow/time_offset.cpp)
 target_link_libraries(uav_flow ${OpenCV_LIBS} Ceres::ceres)
 
 add_library(uav_flow_synthetic src/flow/synthetic_floor.cpp)

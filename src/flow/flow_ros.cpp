@@ -38,6 +38,15 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   qc.max_frames = static_cast<std::size_t>(checkedParam(pnh_, "flow", "max_queued_frames", 10, 1, 100));
   queue_.setConfig(qc);
   time_offset_s_ = checkedParam(pnh_, "flow", "time_offset_s", 0.0, -0.5, 0.5);
+  pnh_.param("estimate_time_offset", estimate_time_offset_, true);
+  TimeOffsetConfig oc;
+  oc.span_s = checkedParam(pnh_, "flow", "time_offset_span_s", oc.span_s, 0.002, 0.2);
+  oc.min_intervals = static_cast<int>(checkedParam(pnh_, "flow", "time_offset_min_intervals", oc.min_intervals, 10, 100000));
+  oc.min_rise = checkedParam(pnh_, "flow", "time_offset_min_rise", oc.min_rise, 1e-3, 1e3);
+  oc.max_offset_s = checkedParam(pnh_, "flow", "time_offset_max_s", oc.max_offset_s, 1e-3, 0.5);
+  oc.step_s = std::min(oc.step_s, oc.span_s / 2.0);
+  time_offset_min_correction_s_ = checkedParam(pnh_, "flow", "time_offset_min_correction_s", 0.001, 0.0, 0.1);
+  offset_estimator_ = TimeOffsetEstimator(oc, CameraMounting::lookingDown());
   attitude_ = AttitudeBuffer(imu_max_gap, imu_max_extrapolation);
   odom_height_ = ScalarBuffer(0.2, height_max_hold);
   baro_height_ = ScalarBuffer(0.2, height_max_hold);
@@ -68,9 +77,9 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   odom_sub_ = nh_.subscribe("odom", 200, &FlowRos::odomCb, this, nodelay);
   baro_sub_ = nh_.subscribe("baro/pressure", 100, &FlowRos::baroCb, this, nodelay);
   ROS_INFO("flow: images wait up to %.0f ms (stamp time; %.0f ms wall) for imu/data covering "
-           "them; attitude extrapolated at most %.0f ms; camera-IMU time offset %.1f ms",
+           "them; attitude extrapolated at most %.0f ms; camera-IMU time offset %.1f ms%s",
            1e3 * qc.max_wait_s, 1e3 * qc.max_wait_wall_s, 1e3 * imu_max_extrapolation,
-           1e3 * time_offset_s_);
+           1e3 * time_offset_s_, estimate_time_offset_ ? ", estimated online" : "");
 }
 
 double FlowRos::wallNow() const {
@@ -87,6 +96,8 @@ void FlowRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("imu wait timed out, no attitude (lost)", n_timed_out_lost_);
   stat.add("refused: stamp not after a processed frame", n_refused_order_);
   stat.add("queued now", queue_.size());
+  stat.add("camera-IMU time offset [ms]", 1e3 * time_offset_s_);
+  stat.add("time offset corrections", n_offset_corrections_);
   std::vector<double> w = wait_ms_;
   if (!w.empty()) {
     std::sort(w.begin(), w.end());
@@ -235,6 +246,7 @@ void FlowRos::updateMounting() {
     m.R_bc = iso.rotation();
     m.t_bc = iso.translation();
     flow_->setMounting(m);
+    offset_estimator_.setMounting(m);
     have_mount_ = true;
     ROS_INFO("flow: camera mounting %s -> %s from TF, t = (%.3f, %.3f, %.3f)", base_frame_.c_str(),
              camera_frame_.c_str(), m.t_bc.x(), m.t_bc.y(), m.t_bc.z());
@@ -287,6 +299,41 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
     return;
   }
   releaseFrames();
+}
+
+void FlowRos::updateTimeOffset(const FlowResult& r) {
+  FlowInterval in;
+  in.t1 = r.t1;
+  in.t2 = r.t2;
+  in.T = r.T;
+  in.R = r.R_used;
+  in.N = r.N;
+  in.d = r.d;
+  in.height1_m = r.height1_m;
+  offset_estimator_.add(in);
+  const bool gyro = cfg_.rotation_source == RotationSource::kGyro;
+  offset_estimator_.update(attitude_.newestStamp(),
+                           [&](double t1, double t2, Eigen::Quaterniond* q1, Eigen::Quaterniond* q2) {
+                             if (attitude_.lookup(t1, q1) != LookupStatus::kOk) return false;
+                             if (!gyro) return attitude_.lookup(t2, q2) == LookupStatus::kOk;
+                             Eigen::Quaterniond q12;
+                             if (attitude_.integrateRates(t1, t2, &q12) != LookupStatus::kOk) return false;
+                             *q2 = *q1 * q12;
+                             return true;
+                           });
+  const TimeOffsetEstimate e = offset_estimator_.estimate();
+  if (!e.ready) return;
+  offset_estimator_.reset();
+  if (std::abs(e.correction_s) < time_offset_min_correction_s_) return;
+  const double limit = offset_estimator_.config().max_offset_s;
+  const double next = std::clamp(time_offset_s_ + e.correction_s, -limit, limit);
+  ROS_INFO("flow: camera-IMU time offset %+.1f ms -> %+.1f ms (%s)", 1e3 * time_offset_s_, 1e3 * next,
+           e.message.c_str());
+  if (next == limit || next == -limit)
+    ROS_WARN("flow: the estimated camera-IMU time offset reached its limit %.0f ms: check the clocks", 1e3 * limit);
+  time_offset_s_ = next;
+  ++n_offset_corrections_;
+  flow_->reset();  // the next interval would mix the two offsets
 }
 
 void FlowRos::releaseFrames() {
@@ -400,6 +447,7 @@ void FlowRos::processFrame(const FrameQueue<Queued>::Frame& f, Release why_relea
   ZeroCopyLedger::instance().notePublished(twist_pub_.getTopic(), tw);
   twist_pub_.publish(tw);  // before the status, so a lock-stepped reader sees both
   ++n_valid_;
+  if (estimate_time_offset_) updateTimeOffset(r);
   status->quality = static_cast<float>(r.quality);
   if (why_released == Release::kTimedOut) {  // reported even though it gave a velocity
     char buf[200];

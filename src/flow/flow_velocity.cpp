@@ -246,6 +246,12 @@ FlowResult FlowVelocity::process(const cv::Mat& gray, const FrameInfo& info) {
     return res;
   }
   res.T = m.T;
+  res.t1 = prev.stamp;
+  res.t2 = info.stamp;
+  res.R_used = m.R;
+  res.N = g.N;
+  res.d = g.d;
+  res.height1_m = prev.height_m;
   res.velocity_body = bodyVelocity(m.T, m.R, dt, prev.q_wb, q_wb2, mount_,
                                    &res.angular_velocity_body);
   if (!res.velocity_body.allFinite() || !res.angular_velocity_body.allFinite()) {

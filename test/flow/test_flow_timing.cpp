@@ -5,12 +5,15 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <opencv2/calib3d.hpp>
 
+#include "uav_indoor_nav/common/frames.h"
 #include "uav_indoor_nav/flow/flow_velocity.h"
 #include "uav_indoor_nav/flow/frame_queue.h"
 #include "uav_indoor_nav/flow/stamped_buffer.h"
 #include "uav_indoor_nav/flow/synthetic_floor.h"
+#include "uav_indoor_nav/flow/time_offset.h"
 
 using namespace uav_indoor_nav::flow;
 
@@ -52,14 +55,15 @@ struct FlightRun {
 // IMU buffer whose samples are stamped `imu_clock_offset` late, read at stamp + time_offset.
 FlightRun fly(const CameraIntrinsics& K_render, const CameraIntrinsics& K_flow, int frames,
         double imu_clock_offset = 0.0, double time_offset = 0.0, double max_tilt = 0.17,
-        double speed = 1.0) {
+        double speed = 1.0, TimeOffsetEstimator* estimator = nullptr,
+        std::function<synthetic::Truth(double)> truth_of = nullptr) {
   CameraMounting mount = CameraMounting::lookingDown();
   mount.t_bc = Eigen::Vector3d(0.05, 0.0, -0.05);
   FlowVelocity flow(FlowConfig(), K_flow, mount);
-  AttitudeBuffer imu(0.05, 0.02);
   const double t0 = 2.0;
+  AttitudeBuffer imu(0.05, 0.02, frames / 30.0 + 2.0);  // keeps the whole flight
   const double dt_imu = 0.005;
-  auto truth = [&](double t) { return synthetic::flight(t, 1.5, max_tilt, speed); };
+  auto truth = [&](double t) { return truth_of ? truth_of(t) : synthetic::flight(t, 1.5, max_tilt, speed); };
   // IMU samples at true time s, stamped s + imu_clock_offset (the camera's clock is true time)
   for (double s = t0 - 0.5; s < t0 + frames / 30.0 + 0.5; s += dt_imu) {
     const double h = 1e-4;
@@ -88,6 +92,25 @@ FlightRun fly(const CameraIntrinsics& K_render, const CameraIntrinsics& K_flow, 
     t_prev = info.stamp;
     const FlowResult r = flow.process(img, info);
     if (!r.valid) continue;
+    if (estimator) {
+      FlowInterval in;
+      in.t1 = r.t1;
+      in.t2 = r.t2;
+      in.T = r.T;
+      in.R = r.R_used;
+      in.N = r.N;
+      in.d = r.d;
+      in.height1_m = r.height1_m;
+      estimator->setMounting(mount);
+      estimator->add(in);
+      estimator->update(imu.newestStamp(), [&](double t1, double t2, Eigen::Quaterniond* q1, Eigen::Quaterniond* q2) {
+        Eigen::Quaterniond q12;
+        if (imu.lookup(t1, q1) != LookupStatus::kOk || imu.integrateRates(t1, t2, &q12) != LookupStatus::kOk)
+          return false;
+        *q2 = *q1 * q12;
+        return true;
+      });
+    }
     const Eigen::Vector3d v = truth(r.stamp - time_offset).velocityBody();
     run.ss += (r.velocity_body - v).head<2>().squaredNorm();
     ++run.valid;
@@ -222,4 +245,48 @@ TEST(TimeOffset, CorrectsAHiddenCameraImuClockOffset) {
               synced.rmse(), offset.rmse(), corrected.rmse());
   EXPECT_NEAR(corrected.rmse(), synced.rmse(), 0.1 * synced.rmse() + 1e-4);
   EXPECT_GT(offset.rmse(), 1.3 * corrected.rmse());
+}
+
+// The offset found online (time_offset.h): IMU stamps 10 ms late, then 10 ms early, then in
+// step: the correction is the hidden offset within 2 ms; hovering without tilt swings it is not
+// reported (too little rotation).
+// A hover with tilt swings of `tilt` [rad] at 1.5 and 2.1 Hz (an identification sweep's upper
+// decade), the velocity what they give (a = g tilt), as a quadrotor moves.
+synthetic::Truth swinging(double t, double tilt) {
+  const double g = 9.81, w1 = 2.0 * M_PI * 1.5, w2 = 2.0 * M_PI * 2.1;
+  synthetic::Truth tr;
+  tr.roll = tilt * std::sin(w1 * t);
+  tr.pitch = tilt * std::sin(w2 * t + 1.0);
+  tr.yaw = 0.3;
+  tr.q_wb = Eigen::Quaterniond(uav_indoor_nav::frames::eulerToMatrix({tr.roll, tr.pitch, tr.yaw}));
+  // pitch (nose down) accelerates forward, roll (right down) to the right: body x, -y
+  const Eigen::Vector3d v_body(-g * tilt / w2 * std::cos(w2 * t + 1.0), g * tilt / w1 * std::cos(w1 * t), 0.0);
+  const Eigen::Vector3d p_body(-g * tilt / (w2 * w2) * std::sin(w2 * t + 1.0), g * tilt / (w1 * w1) * std::sin(w1 * t), 0.0);
+  const Eigen::Matrix3d Ryaw = Eigen::AngleAxisd(tr.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  tr.v_world = Ryaw * v_body;
+  tr.p_wb = Ryaw * p_body + Eigen::Vector3d(0.0, 0.0, 1.5);
+  return tr;
+}
+
+TEST(TimeOffset, EstimatedOnlineFromTheRoughnessOfTheVelocity) {
+  const CameraIntrinsics K;
+  const int frames = 240;  // 8 s at 30 Hz
+  TimeOffsetConfig cfg;
+  auto swings = [](double t) { return swinging(t, 0.08); };  // +-4.6 deg
+  for (double hidden : {0.010, -0.010, 0.0}) {
+    TimeOffsetEstimator est(cfg);
+    fly(K, K, frames, hidden, 0.0, 0.0, 0.0, &est, swings);
+    const TimeOffsetEstimate e = est.estimate();
+    std::printf("[ figures  ] hidden %+.0f ms: %s\n", 1e3 * hidden, e.message.c_str());
+    EXPECT_TRUE(e.ready) << e.message;
+    EXPECT_NEAR(e.correction_s, hidden, 0.002);
+  }
+  TimeOffsetEstimator still(cfg);
+  fly(K, K, frames, 0.010, 0.0, 0.0, 0.5, &still, [](double t) { return swinging(t, 0.0); });
+  const TimeOffsetEstimate e = still.estimate();
+  std::printf("[ figures  ] no tilt swings, hidden +10 ms: %s\n", e.message.c_str());
+  EXPECT_FALSE(e.ready);
+  EXPECT_NE(e.message.find("too little rotation"), std::string::npos) << e.message;
+  EXPECT_NE(TimeOffsetConfig{0.0}.check().find("span_s"), std::string::npos);
+  EXPECT_EQ(cfg.check(), "");
 }

@@ -32,6 +32,7 @@
 #include "uav_indoor_nav/flow/flow_velocity.h"
 #include "uav_indoor_nav/flow/frame_queue.h"
 #include "uav_indoor_nav/flow/stamped_buffer.h"
+#include "uav_indoor_nav/flow/time_offset.h"
 
 #include <vector>
 
@@ -61,6 +62,7 @@ class FlowRos {
   void publishStatus(uav_indoor_nav::FlowStatusPtr status, const std::string& why,
                      std::chrono::steady_clock::time_point wall0);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void updateTimeOffset(const FlowResult& r);
   double wallNow() const;
 
   ros::NodeHandle nh_, pnh_;
@@ -80,6 +82,11 @@ class FlowRos {
   ScalarBuffer odom_height_, baro_height_;
   FrameQueue<Queued> queue_;
   double time_offset_s_{0.0};  // t_imu = t_image + time_offset_s
+  // Online estimate of the offset (time_offset.h): corrections applied to time_offset_s_.
+  bool estimate_time_offset_{true};
+  double time_offset_min_correction_s_{0.001};
+  TimeOffsetEstimator offset_estimator_;
+  int n_offset_corrections_{0};
   // diagnostics: frame counts by outcome, and the wait (arrival to release) of recent frames
   std::size_t n_images_{0}, n_covered_{0}, n_at_stamp_{0}, n_timed_out_{0}, n_timed_out_lost_{0},
       n_refused_order_{0}, n_valid_{0};

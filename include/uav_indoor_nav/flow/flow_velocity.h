@@ -43,6 +43,12 @@ struct FlowResult {
   Eigen::Matrix3d velocity_cov{Eigen::Matrix3d::Identity()};
   Eigen::Vector3d angular_velocity_body{Eigen::Vector3d::Zero()};  ///< from the rotation used
   Eigen::Vector3d T{Eigen::Vector3d::Zero()};  ///< eq. 12 translation (camera frames)
+  // What T was solved with (valid only; for the time-offset estimate, time_offset.h):
+  double t1{0.0}, t2{0.0};                        ///< the interval's stamps
+  Eigen::Matrix3d R_used{Eigen::Matrix3d::Identity()};  ///< rotation (IMU's, or joint-corrected)
+  Eigen::Vector3d N{Eigen::Vector3d::UnitZ()};    ///< floor normal in camera 1 (eq. 10)
+  double d{0.0};                                  ///< camera height [m]
+  double height1_m{0.0};                          ///< base_link height at t1
   int features{0};
   int inliers{0};
   double quality{0.0};
