@@ -302,25 +302,9 @@ void FlowRos::imageCb(const sensor_msgs::ImageConstPtr& msg) {
 }
 
 void FlowRos::updateTimeOffset(const FlowResult& r) {
-  FlowInterval in;
-  in.t1 = r.t1;
-  in.t2 = r.t2;
-  in.T = r.T;
-  in.R = r.R_used;
-  in.N = r.N;
-  in.d = r.d;
-  in.height1_m = r.height1_m;
-  offset_estimator_.add(in);
-  const bool gyro = cfg_.rotation_source == RotationSource::kGyro;
+  offset_estimator_.add(intervalOf(r));
   offset_estimator_.update(attitude_.newestStamp(),
-                           [&](double t1, double t2, Eigen::Quaterniond* q1, Eigen::Quaterniond* q2) {
-                             if (attitude_.lookup(t1, q1) != LookupStatus::kOk) return false;
-                             if (!gyro) return attitude_.lookup(t2, q2) == LookupStatus::kOk;
-                             Eigen::Quaterniond q12;
-                             if (attitude_.integrateRates(t1, t2, &q12) != LookupStatus::kOk) return false;
-                             *q2 = *q1 * q12;
-                             return true;
-                           });
+                           attitudeAtFrom(attitude_, cfg_.rotation_source == RotationSource::kGyro));
   const TimeOffsetEstimate e = offset_estimator_.estimate();
   if (!e.ready) return;
   offset_estimator_.reset();

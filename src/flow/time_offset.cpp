@@ -32,6 +32,29 @@ std::string TimeOffsetConfig::check() const {
   return "";
 }
 
+FlowInterval intervalOf(const FlowResult& r) {
+  FlowInterval in;
+  in.t1 = r.t1;
+  in.t2 = r.t2;
+  in.T = r.T;
+  in.R = r.R_used;
+  in.N = r.N;
+  in.d = r.d;
+  in.height1_m = r.height1_m;
+  return in;
+}
+
+AttitudeAt attitudeAtFrom(const AttitudeBuffer& imu, bool gyro) {
+  return [&imu, gyro](double t1, double t2, Eigen::Quaterniond* q1, Eigen::Quaterniond* q2) {
+    if (imu.lookup(t1, q1) != LookupStatus::kOk) return false;
+    if (!gyro) return imu.lookup(t2, q2) == LookupStatus::kOk;
+    Eigen::Quaterniond q12;
+    if (imu.integrateRates(t1, t2, &q12) != LookupStatus::kOk) return false;
+    *q2 = *q1 * q12;
+    return true;
+  };
+}
+
 TimeOffsetEstimator::TimeOffsetEstimator(const TimeOffsetConfig& cfg, const CameraMounting& mount)
     : cfg_(cfg), mount_(mount) {
   const int n = static_cast<int>(std::round(cfg_.span_s / cfg_.step_s));

@@ -93,23 +93,9 @@ FlightRun fly(const CameraIntrinsics& K_render, const CameraIntrinsics& K_flow, 
     const FlowResult r = flow.process(img, info);
     if (!r.valid) continue;
     if (estimator) {
-      FlowInterval in;
-      in.t1 = r.t1;
-      in.t2 = r.t2;
-      in.T = r.T;
-      in.R = r.R_used;
-      in.N = r.N;
-      in.d = r.d;
-      in.height1_m = r.height1_m;
       estimator->setMounting(mount);
-      estimator->add(in);
-      estimator->update(imu.newestStamp(), [&](double t1, double t2, Eigen::Quaterniond* q1, Eigen::Quaterniond* q2) {
-        Eigen::Quaterniond q12;
-        if (imu.lookup(t1, q1) != LookupStatus::kOk || imu.integrateRates(t1, t2, &q12) != LookupStatus::kOk)
-          return false;
-        *q2 = *q1 * q12;
-        return true;
-      });
+      estimator->add(intervalOf(r));
+      estimator->update(imu.newestStamp(), attitudeAtFrom(imu, true));
     }
     const Eigen::Vector3d v = truth(r.stamp - time_offset).velocityBody();
     run.ss += (r.velocity_body - v).head<2>().squaredNorm();

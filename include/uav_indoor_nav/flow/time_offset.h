@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "uav_indoor_nav/flow/flow_velocity.h"
+#include "uav_indoor_nav/flow/stamped_buffer.h"
 
 namespace uav_indoor_nav {
 namespace flow {
@@ -47,6 +48,13 @@ struct FlowInterval {
   double d{0.0};                                  // camera height [m]
   double height1_m{0.0};                          // base_link height at t1
 };
+
+/// The interval of a valid result (FlowResult's t1, t2, T, R_used, N, d, height1_m).
+FlowInterval intervalOf(const FlowResult& r);
+
+/// AttitudeAt from the IMU buffer: q1 looked up at t1, q2 at t2 or, with `gyro`, q1 carried on by
+/// the integrated rates (as the flow's RotationSource::kGyro does).
+AttitudeAt attitudeAtFrom(const AttitudeBuffer& imu, bool gyro);
 
 struct TimeOffsetEstimate {
   bool ready{false};        // enough excitation: correction is meaningful
