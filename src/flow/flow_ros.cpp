@@ -98,6 +98,7 @@ void FlowRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("queued now", queue_.size());
   stat.add("camera-IMU time offset [ms]", 1e3 * time_offset_s_);
   stat.add("time offset corrections", n_offset_corrections_);
+  if (estimate_time_offset_) stat.add("time offset estimate", offset_status_);
   std::vector<double> w = wait_ms_;
   if (!w.empty()) {
     std::sort(w.begin(), w.end());
@@ -306,6 +307,7 @@ void FlowRos::updateTimeOffset(const FlowResult& r) {
   offset_estimator_.update(attitude_.newestStamp(),
                            attitudeAtFrom(attitude_, cfg_.rotation_source == RotationSource::kGyro));
   const TimeOffsetEstimate e = offset_estimator_.estimate();
+  offset_status_ = e.message;
   if (!e.ready) return;
   offset_estimator_.reset();
   if (std::abs(e.correction_s) < time_offset_min_correction_s_) return;

@@ -87,6 +87,7 @@ class FlowRos {
   double time_offset_min_correction_s_{0.001};
   TimeOffsetEstimator offset_estimator_;
   int n_offset_corrections_{0};
+  std::string offset_status_;  // the estimator's last message (diagnostics)
   // diagnostics: frame counts by outcome, and the wait (arrival to release) of recent frames
   std::size_t n_images_{0}, n_covered_{0}, n_at_stamp_{0}, n_timed_out_{0}, n_timed_out_lost_{0},
       n_refused_order_{0}, n_valid_{0};
