@@ -35,6 +35,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_wall_follow_nodelet ${catkin_LIBRARIES} GTest::gtest)
   add_dependencies(test_wall_follow_nodelet ${UAV_GENERATED_DEPS})
   add_rostest(test/planner/wall_follow_nodelet_hover.test DEPENDENCIES test_wall_follow_nodelet)
+  add_rostest(test/planner/wall_follow_nodelet_step.test DEPENDENCIES test_wall_follow_nodelet)
+  add_rostest(test/planner/wall_follow_nodelet_step_bad.test DEPENDENCIES test_wall_follow_nodelet)
   # Short closed loop in the real simulator on ground truth (full loops: test/planner/run_loops.sh).
   add_rostest(test/planner/wall_follow_truth.test)
 endif()

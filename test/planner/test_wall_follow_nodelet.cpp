@@ -177,6 +177,30 @@ TEST_F(WallFollowNodeletTest, HoverHoldsWhereHoverStarted) {
   EXPECT_NEAR(r->position.x, 2.0, 1e-9);
   EXPECT_TRUE(finite(*r));
 }
+// ~step_at / ~step_m (hover step response): the hold point moves ~step_m along the state frame's
+// x axis from the first scan stamped at or after ~step_at; a ~step_m outside [-5, 5] m is refused
+// with an error and no step (~expect_step_m says which the launch file set up).
+TEST_F(WallFollowNodeletTest, HoverStepsTheHoldPointAtStepAt) {
+  const double expect = ros::NodeHandle("~").param("expect_step_m", 1.0);
+  double t = 200.0;
+  uav_indoor_nav::Reference::ConstPtr r;
+  ASSERT_TRUE(waitFor([&] {
+    publishOdom();
+    r = answer(corridorScan(t += 0.025));
+    return r && r->header.frame_id == "map";
+  }));
+  ASSERT_LT(t, 210.0);
+  EXPECT_NEAR(r->position.x, 2.0, 1e-9);
+  while (t < 210.0 - 1e-9) r = answer(corridorScan(t += 0.025));  // ~step_at is 209.99 s
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->position.x, 2.0 + expect, 1e-9);
+  EXPECT_NEAR(r->position.y, 3.0, 1e-9);
+  EXPECT_NEAR(r->yaw, 0.5, 1e-9);
+  r = answer(corridorScan(t += 0.025));
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->position.x, 2.0 + expect, 1e-9);
+  EXPECT_EQ(r->velocity.x, 0.0);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
