@@ -10,7 +10,7 @@
   <arg name="baro_initial_height_m" default="1.5" doc="height of the first baro sample (used until odom exists)"/>
   <arg name="imu_wait_s" default="0.1" doc="stamp time an image waits for imu/data covering it [s] (docs/flow.md)"/>
   <arg name="time_offset_s" default="0.0" doc="camera-IMU clock offset, t_imu = t_image + time_offset_s [s] (the start value when estimated)"/>
-  <arg name="estimate_time_offset" default="true" doc="correct time_offset_s online from the velocity's roughness (docs/flow.md)"/>
+  <arg name="estimate_time_offset" default="false" doc="correct time_offset_s online from the velocity's roughness (docs/flow.md; sim.launch and onboard.launch turn it on in mode identify)"/>
   <node pkg="nodelet" type="nodelet" name="flow" args="load uav_indoor_nav/FlowNodelet $(arg manager) --no-bond" output="screen">
     <param name="method" value="$(arg method)"/>
     <param name="rotation_source" value="$(arg rotation_source)"/>

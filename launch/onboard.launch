@@ -23,6 +23,7 @@
   <arg name="stick_output" default="manual_control" doc="mavlink: manual_control (PX4) | rc_override (ArduPilot)"/>
   <arg name="mode" default="wall_follow"
        doc="wall_follow | hover | identify (identification flight from a hover in mission; the pilot lands when ident/status says done or aborted; docs/identify.md)"/>
+  <arg name="estimate_time_offset" default="$(eval mode == 'identify')" doc="the flow corrects its camera-IMU time offset online (docs/flow.md); on by default in mode identify, whose fast tilting needs it"/>
   <arg name="controller_gains" default="" doc="controller gains YAML (f1..f5, from the identify tool); empty: the paper's Table I"/>
   <arg name="ident_config" default="$(find uav_indoor_nav)/config/identify.yaml" doc="mode identify: session YAML"/>
   <arg name="ident_channels" default="" doc="mode identify: channels in order; empty: the config's"/>
@@ -61,6 +62,7 @@
     <include file="$(find uav_indoor_nav)/launch/flow.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="baro_initial_height_m" value="$(arg initial_height)"/>
+      <arg name="estimate_time_offset" value="$(arg estimate_time_offset)"/>
     </include>
     <include file="$(find uav_indoor_nav)/launch/estimator.launch">
       <arg name="manager" value="$(arg manager)"/>

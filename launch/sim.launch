@@ -21,6 +21,7 @@
   <arg name="land_at" default="$(eval float(arg('duration')) - 12.0)" doc="start:=floor: land at this sim time [s]"/>
   <arg name="seed" default="1" doc="seed of every random source"/>
   <arg name="push_at" default="-1" doc="sim time of a 1 m/s horizontal push [s]; negative = none"/>
+  <arg name="estimate_time_offset" default="$(eval mode == 'identify')" doc="the flow corrects its camera-IMU time offset online (docs/flow.md); on by default in mode identify, whose fast tilting needs it"/>
   <arg name="step_at" default="-1" doc="mode hover: sim time [s] of a step of the hold point by step_m along the start heading (step_overshoot_m, step_settling_s in metrics.json); negative = none"/>
   <arg name="step_m" default="1.0" doc="mode hover: the step [m], within [-5, 5]"/>
   <arg name="headless" default="true" doc="no display: rviz (if asked) runs under xvfb-run"/>
@@ -107,6 +108,7 @@
   <include file="$(find uav_indoor_nav)/launch/flow.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="baro_initial_height_m" value="$(arg start_height)"/>
+    <arg name="estimate_time_offset" value="$(arg estimate_time_offset)"/>
   </include>
   <include file="$(find uav_indoor_nav)/launch/estimator.launch">
     <arg name="manager" value="$(arg manager)"/>

@@ -38,12 +38,13 @@ FlowRos::FlowRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   qc.max_frames = static_cast<std::size_t>(checkedParam(pnh_, "flow", "max_queued_frames", 10, 1, 100));
   queue_.setConfig(qc);
   time_offset_s_ = checkedParam(pnh_, "flow", "time_offset_s", 0.0, -0.5, 0.5);
-  pnh_.param("estimate_time_offset", estimate_time_offset_, true);
+  pnh_.param("estimate_time_offset", estimate_time_offset_, false);
   TimeOffsetConfig oc;
   oc.span_s = checkedParam(pnh_, "flow", "time_offset_span_s", oc.span_s, 0.002, 0.2);
   oc.min_intervals = static_cast<int>(checkedParam(pnh_, "flow", "time_offset_min_intervals", oc.min_intervals, 10, 100000));
   oc.min_rise = checkedParam(pnh_, "flow", "time_offset_min_rise", oc.min_rise, 1e-3, 1e3);
   oc.max_offset_s = checkedParam(pnh_, "flow", "time_offset_max_s", oc.max_offset_s, 1e-3, 0.5);
+  oc.min_height_m = checkedParam(pnh_, "flow", "time_offset_min_height_m", oc.min_height_m, 0.0, 100.0);
   oc.step_s = std::min(oc.step_s, oc.span_s / 2.0);
   time_offset_min_correction_s_ = checkedParam(pnh_, "flow", "time_offset_min_correction_s", 0.001, 0.0, 0.1);
   offset_estimator_ = TimeOffsetEstimator(oc, CameraMounting::lookingDown());

@@ -25,6 +25,10 @@ std::string TimeOffsetConfig::check() const {
     std::snprintf(b, sizeof b, "time_offset min_rise = %g must be > 0", min_rise);
     return b;
   }
+  if (!(min_height_m >= 0.0)) {
+    std::snprintf(b, sizeof b, "time_offset min_height_m = %g must be >= 0", min_height_m);
+    return b;
+  }
   if (!(max_offset_s > 0.0 && max_offset_s <= 0.5)) {
     std::snprintf(b, sizeof b, "time_offset max_offset_s = %g outside (0, 0.5] s", max_offset_s);
     return b;
@@ -72,6 +76,10 @@ void TimeOffsetEstimator::reset() {
 
 void TimeOffsetEstimator::add(const FlowInterval& in) {
   if (!(in.t2 > in.t1) || !(in.d > 0.0) || !in.T.allFinite()) return;
+  if (!(in.height1_m >= cfg_.min_height_m)) {
+    have_last_ = false;  // the series restarts above the height
+    return;
+  }
   pending_.push_back(in);
   if (pending_.size() > 100) pending_.pop_front();  // the IMU stopped: keep the newest
 }

@@ -258,6 +258,7 @@ TEST(TimeOffset, EstimatedOnlineFromTheRoughnessOfTheVelocity) {
   const CameraIntrinsics K;
   const int frames = 240;  // 8 s at 30 Hz
   TimeOffsetConfig cfg;
+  cfg.min_intervals = 200;  // the flight default (300) wants 10 s
   auto swings = [](double t) { return swinging(t, 0.08); };  // +-4.6 deg
   for (double hidden : {0.010, -0.010, 0.0}) {
     TimeOffsetEstimator est(cfg);
@@ -274,5 +275,11 @@ TEST(TimeOffset, EstimatedOnlineFromTheRoughnessOfTheVelocity) {
   EXPECT_FALSE(e.ready);
   EXPECT_NE(e.message.find("too little rotation"), std::string::npos) << e.message;
   EXPECT_NE(TimeOffsetConfig{0.0}.check().find("span_s"), std::string::npos);
+  // Below min_height_m (take-off, landing) nothing is accumulated.
+  TimeOffsetConfig high = cfg;
+  high.min_height_m = 2.0;
+  TimeOffsetEstimator low(high);
+  fly(K, K, 60, 0.010, 0.0, 0.0, 0.0, &low, swings);
+  EXPECT_EQ(low.estimate().intervals, 0);
   EXPECT_EQ(cfg.check(), "");
 }

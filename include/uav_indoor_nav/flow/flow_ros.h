@@ -83,7 +83,7 @@ class FlowRos {
   FrameQueue<Queued> queue_;
   double time_offset_s_{0.0};  // t_imu = t_image + time_offset_s
   // Online estimate of the offset (time_offset.h): corrections applied to time_offset_s_.
-  bool estimate_time_offset_{true};
+  bool estimate_time_offset_{false};
   double time_offset_min_correction_s_{0.001};
   TimeOffsetEstimator offset_estimator_;
   int n_offset_corrections_{0};

@@ -28,8 +28,11 @@ namespace flow {
 struct TimeOffsetConfig {
   double span_s = 0.03;      // candidates delta in [-span, span] around the current offset [s]
   double step_s = 0.001;     // candidate spacing [s]
-  int min_intervals = 150;   // consecutive pairs accumulated before an estimate (~5 s at 30 Hz)
-  double min_rise = 0.5;     // roughness at +-span over the minimum, relative, to report
+  int min_intervals = 300;   // consecutive pairs accumulated before an estimate (~10 s at 30 Hz)
+  double min_rise = 1.0;     // roughness at +-span over the minimum, relative, to report
+  double min_height_m = 0.5; // intervals lower than this are not used (take-off, landing: the
+                             // motion is not a hovering multirotor's; hall seed 9's take-off
+                             // gave +14.8 ms for a true -10 ms with 155 intervals at 50 %)
   double max_offset_s = 0.1; // |offset| applied at most [s]
   /// Empty when valid, else one line naming the bad parameter.
   std::string check() const;
