@@ -547,11 +547,11 @@ void ImuSimulator::enableRealism(const AhrsRealism& r, unsigned tilt_seed, unsig
   phase_ = ph(vib_rng_);
 }
 
-ImuSample ImuSimulator::sample(const model::QuadrotorModel& m, double dt) {
+ImuSample ImuSimulator::sample(const model::QuadrotorModel& m, double dt, const Eigen::Vector3d& extra_accel_ned) {
   // Made in ROS conventions (the AHRS's errors are defined on them), held in the paper's frames.
   frames::Euler e = frames::eulerNedFrdToEnuFlu({m.roll(), m.pitch(), m.yaw()});
   e.yaw = frames::wrapAngle(e.yaw - start_yaw_);  // odom frame: x axis = start heading
-  Eigen::Vector3d accel_flu = frames::frdToFlu(m.specificForceFrd());
+  Eigen::Vector3d accel_flu = frames::frdToFlu(m.specificForceFrd() + m.rotationNedFrd().transpose() * extra_accel_ned);
   Eigen::Vector3d gyro_flu = frames::frdToFlu(m.angularVelocityFrd());
   if (cfg_.noise) {
     const double sdt = std::sqrt(std::max(dt, 0.0));

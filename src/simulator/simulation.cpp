@@ -168,7 +168,12 @@ Due Simulation::step(const model::StickInput& u) {
   return d;
 }
 
-ImuSample Simulation::imu() { return imu_->sample(model_, cfg_.imu_every * cfg_.dt); }
+ImuSample Simulation::imu() {
+  const double T = cfg_.imu_every * cfg_.dt;
+  const ImuSample s = imu_->sample(model_, T, contact_dv_ned_ / T);
+  contact_dv_ned_.setZero();
+  return s;
+}
 
 double Simulation::pressure() {
   const double h = -model_.positionNed().z();
@@ -181,8 +186,16 @@ double Simulation::pressure() {
 void Simulation::applyGroundContact() {
   // Standing on the floor: at rest and level at the standing height (heading kept).
   const Eigen::Vector3d p = model_.positionNed();
-  if (inGroundContact(-p.z(), cfg_.ground) && model_.velocityNed().z() >= 0.0)
+  const Eigen::Vector3d v = model_.velocityNed();
+  if (inGroundContact(-p.z(), cfg_.ground) && v.z() >= 0.0) {
     model_.reset(Eigen::Vector3d(p.x(), p.y(), -cfg_.ground.contact_height_m), model_.yaw());
+    // The touchdown's impulse (standing on, the model's own small pushes down are not counted:
+    // it reads at rest).
+    if (!in_contact_) contact_dv_ned_ += model_.velocityNed() - v;
+    in_contact_ = true;
+  } else if (!inGroundContact(-p.z(), cfg_.ground)) {
+    in_contact_ = false;
+  }
 }
 
 Eigen::Isometry3d Simulation::bodyPose() const {

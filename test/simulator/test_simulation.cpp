@@ -156,3 +156,26 @@ TEST(Simulation, DeterministicForASeedAndDifferentAcrossSeeds) {
   EXPECT_EQ(run(5), run(5));
   EXPECT_NE(run(5), run(6));
 }
+
+TEST(Simulation, TouchdownIsSeenByTheAccelerometer) {
+  // Descend from 1.5 m with the collective down until the floor stops the vehicle: the IMU's
+  // vertical acceleration, integrated, gives the velocity the truth has (0 on the floor), the
+  // impulse of the stop included; standing on, it reads +g up.
+  Simulation sim(World::load(kRoot + "/worlds/hall.yaml"), CameraIntrinsics{}, quiet());
+  model::StickInput down;
+  down.col = -0.15;
+  double w_imu = 0.0, w_max = 0.0;  // integrated up velocity [m/s]
+  const double T = 0.01;            // IMU period (100 Hz)
+  for (int k = 0; k < 12000; ++k) {
+    const Due d = sim.step(down);
+    if (d.imu) {
+      const ImuSample s = sim.imu();
+      w_imu += (s.linearAccelerationFlu().z() - 9.80665) * T;
+      w_max = std::min(w_max, w_imu);
+    }
+  }
+  EXPECT_NEAR(sim.truth().position.z(), 0.1, 1e-9);  // standing on the floor
+  EXPECT_LT(w_max, -0.6);                            // it did descend (0.85 m/s at the floor)
+  EXPECT_NEAR(w_imu, 0.0, 0.02);                     // and the stop is in the accelerometer
+  EXPECT_NEAR(sim.imu().linearAccelerationFlu().z(), 9.80665, 1e-6);
+}

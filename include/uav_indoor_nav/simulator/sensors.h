@@ -154,7 +154,10 @@ class ImuSimulator {
   /// start_yaw_map: ENU yaw of the odom frame's x axis in the map [rad].
   ImuSimulator(const ImuConfig& cfg, double start_yaw_map);
   /// dt: time since the previous sample [s] (drives the bias walk and yaw drift).
-  ImuSample sample(const model::QuadrotorModel& m, double dt);
+  /// extra_accel_ned: an acceleration the model does not carry (the floor stopping a descent,
+  /// spread over the sample) [m/s^2, NED].
+  ImuSample sample(const model::QuadrotorModel& m, double dt,
+                   const Eigen::Vector3d& extra_accel_ned = Eigen::Vector3d::Zero());
   /// Realism (AhrsRealism): Gauss-Markov tilt error instead of constant bias + white noise, and
   /// rotor vibration; each from its own generator (seeds), before the first sample.
   void enableRealism(const AhrsRealism& r, unsigned tilt_seed, unsigned vibration_seed);

@@ -147,6 +147,10 @@ class Simulation {
   Eigen::Isometry3d onboard_laser_, onboard_camera_;
   CameraIntrinsics onboard_K_;
   double last_col_ = -1.0;  // collective of the last step (ground effect)
+  // Touchdown: the descent the floor stopped (NED velocity change at the first contact step),
+  // seen by the next IMU sample as an acceleration over its interval, as a real one sees it.
+  bool in_contact_ = false;
+  Eigen::Vector3d contact_dv_ned_ = Eigen::Vector3d::Zero();
   void applyGroundContact();
 };
 
