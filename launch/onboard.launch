@@ -34,6 +34,9 @@
   <arg name="side" default="left" doc="left | right"/>
   <arg name="height" default="1.5" doc="flight height [m]"/>
   <arg name="initial_height" default="0.0" doc="height when the estimator starts [m] (0: on the ground)"/>
+  <arg name="floor" default="true" doc="the estimate never reads below floor_height, the take-off floor (docs/height.md); false for a flight below it (a stairwell)"/>
+  <arg name="floor_height" default="$(arg initial_height)" doc="[m] the body's height standing on the floor"/>
+  <arg name="flow_climb" default="true" doc="the estimator fuses the flow's climb rate (docs/height.md)"/>
   <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (docs/laser_odometry.md). Where no wall is in range it falls back to flow and baro (docs/laser_odometry.md, fallbacks); false: flow and baro alone"/>
   <arg name="laser_height" default="none" doc="none | mirror: your laser has a height mirror (config/laser_mirror.yaml: measure its beams, angle and distance): range/down from it, the planner and the laser odometry on scan_planar"/>
   <arg name="mirror_file" default="$(find uav_indoor_nav)/config/laser_mirror.yaml"/>
@@ -68,6 +71,9 @@
       <arg name="manager" value="$(arg manager)"/>
       <arg name="initial_height" value="$(arg initial_height)"/>
       <arg name="use_laser" value="$(arg laser_odom)"/>
+      <arg name="use_floor" value="$(arg floor)"/>
+      <arg name="floor_height" value="$(arg floor_height)"/>
+      <arg name="flow_climb" value="$(arg flow_climb)"/>
     </include>
     <include if="$(eval laser_height == 'mirror')" file="$(find uav_indoor_nav)/launch/mirror_height.launch">
       <arg name="manager" value="$(arg manager)"/>

@@ -14,6 +14,8 @@
   <arg name="flow" default="true" doc="true: run the flow on the bag's images; false: use the bag's flow/twist"/>
   <arg name="planner" default="false" doc="also run the wall follower on the bag's scans"/>
   <arg name="initial_height" default="1.5" doc="height at the bag's start [m] (estimator initial_height)"/>
+  <arg name="floor" default="true" doc="the estimate never reads below floor_height (as sim.launch); false for a flight below its take-off floor"/>
+  <arg name="floor_height" default="0.1" doc="[m] the body's height standing on the floor (the twin's 0.1)"/>
   <arg name="metrics" default="true" doc="score against the bag's ground_truth/odom"/>
   <arg name="record" default="true" doc="record the replayed estimate to results_dir/replay.bag"/>
   <arg name="manager" default="uav_manager"/>
@@ -33,6 +35,8 @@
   <include file="$(find uav_indoor_nav)/launch/estimator.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="initial_height" value="$(arg initial_height)"/>
+    <arg name="use_floor" value="$(arg floor)"/>
+    <arg name="floor_height" value="$(arg floor_height)"/>
     <!-- the onboard 0.3 s of wall time at the replay rate (a loaded machine delays a topic) -->
     <arg name="history" value="$(eval max(0.3, 0.3 * float(arg('rate'))))"/>
   </include>

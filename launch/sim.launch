@@ -40,6 +40,10 @@
   <arg name="laser_profile_step_m" default="0" doc="laser odometry: the cost-profile step that widens a match's covariance where its points slide (0: the Hessian alone; docs/laser_odometry.md)"/>
   <arg name="laser_height" default="none" doc="none | mirror: a mirror deflects the first 12 beams of the scan to the floor; MirrorHeightNodelet gives range/down (a height, fused by the bias filter) and scan_planar for the planner and the laser odometry (config/laser_mirror.yaml, docs/laser_odometry.md)"/>
   <arg name="range" default="none" doc="downward rangefinder simulated on range/down and fused as a height (bias filter): none | tof (4 m, 1 cm, 10 Hz)"/>
+  <arg name="flow_climb" default="true" doc="estimator: fuse the flow's climb rate (the floor's expansion); the baro offset estimated from the start"/>
+  <arg name="floor" default="true" doc="estimator: the estimate never reads below the body's height standing on the floor (the twin's 0.1 m)"/>
+  <arg name="climb_max_rate" default="1.0" doc="[m/s] estimator: the flow climb rate is not used beyond this climb or descent rate"/>
+  <arg name="baro_offset_tau" default="8.0" doc="[s] estimator: the baro offset's correlation time (Gauss-Markov); 0: a random walk"/>
   <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
   <arg name="controller_gains" default="" doc="controller gains YAML (f1..f5, from the identify tool); empty: the paper's Table I"/>
   <!-- mode:=identify (launch/identify.launch, config/identify.yaml); empty: the config's value. -->
@@ -115,6 +119,11 @@
     <arg name="initial_height" value="$(arg start_height)"/>
     <arg name="filter" value="$(arg filter)"/>
     <arg name="use_laser" value="$(arg laser_odom)"/>
+    <arg name="flow_climb" value="$(arg flow_climb)"/>
+    <arg name="baro_offset_tau" value="$(arg baro_offset_tau)"/>
+    <arg name="climb_max_rate" value="$(arg climb_max_rate)"/>
+    <arg name="use_floor" value="$(arg floor)"/>
+    <arg name="floor_height" value="0.1"/>
   </include>
   <include if="$(eval laser_height == 'mirror')" file="$(find uav_indoor_nav)/launch/mirror_height.launch">
     <arg name="manager" value="$(arg manager)"/>

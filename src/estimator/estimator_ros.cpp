@@ -1,5 +1,6 @@
 #include "uav_indoor_nav/estimator/estimator_ros.h"
 #include "uav_indoor_nav/common/checked_param.h"
+#include "uav_indoor_nav/estimator/flow_sample_msg.h"
 #include "uav_indoor_nav/estimator/laser_sample_msg.h"
 
 #include <nav_msgs/Odometry.h>
@@ -115,6 +116,15 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.baro_offset_noise = c.baro_offset_noise;
   e.baro_offset_sigma0_m = c.baro_offset_sigma0;
   e.at_rest_sigma_mps = c.at_rest_sigma;
+  e.baro_offset_tau_s = c.baro_offset_tau;
+  e.use_flow_climb = c.use_flow_climb;
+  e.climb_min_sigma_mps = c.climb_min_sigma;
+  e.climb_gate_chi2 = c.climb_gate_chi2;
+  e.climb_max_speed_mps = c.climb_max_speed;
+  e.climb_mount_sigma_rad = c.climb_mount_sigma;
+  e.climb_max_rate_mps = c.climb_max_rate;
+  e.use_floor = c.use_floor;
+  e.floor_height_m = c.floor_height;
   estimator_.setConfig(e);
   NODELET_INFO("filter %s, initial_height %.2f m, P0 %s", c.filter.c_str(),
                  c.initial_height, c.p0 > 0.0 ? std::to_string(c.p0).c_str() : "from the first samples");
@@ -170,20 +180,11 @@ void EstimatorRos::baroCallback(const sensor_msgs::FluidPressureConstPtr& msg) {
 
 void EstimatorRos::flowCallback(const geometry_msgs::TwistWithCovarianceStampedConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
-  FlowSample f;
-  f.t = msg->header.stamp.toSec();
-  const auto& lin = msg->twist.twist.linear;
-  const Eigen::Vector3d v_frd = frames::fluToFrd(Eigen::Vector3d(lin.x, lin.y, lin.z));
-  f.velocity_frd = v_frd.head<2>();
-  const auto& c = msg->twist.covariance;  // row-major 6x6, (x y z rx ry rz), FLU
-  const bool finite = std::isfinite(c[0]) && std::isfinite(c[7]) && std::isfinite(c[1]) && std::isfinite(c[6]);
-  if (!finite || (c[0] > 0.0 && c[7] > 0.0)) {
-    // FLU -> FRD flips y: the xy covariance changes sign (non-finite: the estimator refuses it).
-    f.covariance << c[0], -c[1], -c[6], c[7];
-  } else if (c[0] > 0.0 || c[7] > 0.0) {  // one axis given, the other 0 or -1: flow_sigma for both
-    if (warn_.allow("flow/twist partial covariance"))
-      NODELET_WARN("flow/twist: covariance given for one axis only (xx %g, yy %g): flow_sigma used", c[0], c[7]);
-  }  // else (zeros or -1 "unknown"): none given, flow_sigma is used
+  bool partial = false;
+  const FlowSample f = flowSampleFromTwist(*msg, &partial);
+  if (partial && warn_.allow("flow/twist partial covariance"))  // one axis given, the other 0 or -1
+    NODELET_WARN("flow/twist: covariance given for one axis only (xx %g, yy %g): flow_sigma used",
+                 msg->twist.covariance[0], msg->twist.covariance[7]);
   const InputStatus st = estimator_.addFlow(f);
   if (st != InputStatus::kAccepted) warnRejected("flow/twist", st, f.t);
 }
@@ -304,6 +305,10 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("range out of limits", c.range_out_of_limits);
   stat.add("range gate rejections", c.range_gate_rejections);
   stat.add("range forced", c.range_forced);
+  stat.add("flow climb rates", c.climb);
+  stat.add("flow climb gate rejections", c.climb_gate_rejections);
+  stat.add("flow climb rates not used (moving)", c.climb_skipped_moving);
+  stat.add("floor constraints (estimate below the floor)", c.floor_constraints);
   stat.add("laser/flow heights skipped (range)", c.scale_skipped_range);
   stat.add("laser/flow heights skipped (laser gated)", c.scale_skipped_laser_gated);
   stat.add("at rest (flight state)", estimator_.atRest());

@@ -48,7 +48,15 @@ bool NavKalmanFilter<N>::predict(double dt, const Eigen::Vector3d& accel_ned, co
     P_(3 + i, 3 + i) += q_.velocity * dt;
     if constexpr (kHasBias) P_(6 + i, 6 + i) += q_.bias * dt;
   }
-  if constexpr (kHasBaroOffset) P_(9, 9) += q_.baro_offset * dt;
+  if constexpr (kHasBaroOffset) {
+    if (q_.baro_offset_tau_s > 0.0 && P_(9, 9) > 0.0) {  // F(9, 9) = phi
+      const double phi = std::exp(-dt / q_.baro_offset_tau_s);
+      x_(9) *= phi;
+      P_.row(9) *= phi;
+      P_.col(9) *= phi;
+    }
+    P_(9, 9) += q_.baro_offset * dt;
+  }
   return true;
 }
 
@@ -107,6 +115,22 @@ UpdateStatus NavKalmanFilter<N>::updateBaro(double z_ned, double var, double gat
     if (force && P_(9, 9) > 0.0 && gate_chi2 > 0.0 && nu * nu > gate_chi2 * S) P_(9, 9) += nu * nu;
   }
   return update<1>(H, Eigen::Matrix<double, 1, 1>(z_ned), Eigen::Matrix<double, 1, 1>(var), gate_chi2, force);
+}
+
+template <int N>
+UpdateStatus NavKalmanFilter<N>::updateClimb(double w_ned, double h_used, double var, double gate_chi2, bool force) {
+  if (!(var > 0.0) || !std::isfinite(h_used)) return UpdateStatus::kRejectedInvalid;
+  Eigen::Matrix<double, 1, N> H = Eigen::Matrix<double, 1, N>::Zero();
+  H(0, 5) = 1.0;
+  double y = w_ned;
+  if (h_used > 0.0) {
+    // y = f(z, w) = w h_used / (-z); H = df/d(z, w); y - f + H x is the innovation plus H x.
+    const double h = std::max(0.3, -x_(2)), w = x_(5);
+    H(0, 5) = h_used / h;
+    H(0, 2) = -x_(2) > 0.3 ? w * h_used / (h * h) : 0.0;
+    y = w_ned - w * h_used / h + H.dot(x_);
+  }
+  return update<1>(H, Eigen::Matrix<double, 1, 1>(y), Eigen::Matrix<double, 1, 1>(var), gate_chi2, force);
 }
 
 template <int N>

@@ -34,6 +34,7 @@
 #include <string>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/estimator/flow_sample_msg.h"
 #include "uav_indoor_nav/estimator/laser_sample_msg.h"
 #include "uav_indoor_nav/estimator/state_estimator.h"
 #include "uav_indoor_nav/estimator/synthetic_flight.h"
@@ -184,13 +185,12 @@ int main(int argc, char** argv) {
       r.offset_m = range_offset;
       est.addRange(r);
     } else if (auto f = m.instantiate<geometry_msgs::TwistWithCovarianceStamped>()) {
-      estimator::FlowSample fs;
-      fs.t = f->header.stamp.toSec();
-      fs.velocity_frd = Eigen::Vector2d(f->twist.twist.linear.x, -f->twist.twist.linear.y);
+      estimator::FlowSample fs = estimator::flowSampleFromTwist(*f);
       const double h_live = liveHeight(fs.t), h_now = -est.output().position_ned.z();
-      if (rescale_flow && h_live > 0.3 && h_now > 0.3) fs.velocity_frd *= h_now / h_live;
-      const auto& cv = f->twist.covariance;
-      if (cv[0] > 0.0 && cv[7] > 0.0) fs.covariance << cv[0], -cv[1], -cv[6], cv[7];
+      if (rescale_flow && h_live > 0.3 && h_now > 0.3) {
+        fs.velocity_frd *= h_now / h_live;
+        fs.climb_frd *= h_now / h_live;
+      }
       est.addFlow(fs);
     } else if (auto o = m.instantiate<nav_msgs::Odometry>()) {
       if (o->header.frame_id != "map" && o->header.frame_id != "odom") {  // laser odometry

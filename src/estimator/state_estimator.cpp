@@ -61,6 +61,7 @@ void StateEstimator::reset() {
   last_imu_t_ = last_baro_t_ = last_flow_t_ = -kInf;
   now_ = Snapshot{};
   offset_on_ = false;
+  range_seen_ = false;
   initFilter(now_.paper, cfg_, cfg_.paper_noise, -cfg_.initial_height);
   initFilter(now_.bias, cfg_, biasNoise(), -cfg_.initial_height);
   out_ = EstimatorOutput{};
@@ -87,6 +88,7 @@ void StateEstimator::reset() {
 ProcessNoise StateEstimator::biasNoise() const {
   ProcessNoise q = cfg_.bias_noise;
   q.baro_offset = offset_on_ ? cfg_.baro_offset_noise : 0.0;
+  q.baro_offset_tau_s = range_seen_ ? 0.0 : cfg_.baro_offset_tau_s;
   return q;
 }
 
@@ -252,7 +254,8 @@ InputStatus StateEstimator::addBaro(double t, double pressure_pa) {
 
 InputStatus StateEstimator::addFlow(const FlowSample& s) {
   if (!std::isfinite(s.t) || !s.velocity_frd.allFinite() || !s.covariance.allFinite() ||
-      s.covariance(0, 0) < 0.0 || s.covariance(1, 1) < 0.0) {
+      s.covariance(0, 0) < 0.0 || s.covariance(1, 1) < 0.0 || !std::isfinite(s.climb_frd) ||
+      !std::isfinite(s.climb_var)) {
     ++counters_.non_finite;
     return InputStatus::kRejectedNonFinite;
   }
@@ -275,6 +278,23 @@ InputStatus StateEstimator::addFlow(const FlowSample& s) {
   const bool has_cov = cfg_.use_flow_covariance && s.covariance(0, 0) > 0.0 && s.covariance(1, 1) > 0.0;
   m.cov = has_cov ? s.covariance : Eigen::Matrix2d::Identity() * cfg_.flow_sigma_mps * cfg_.flow_sigma_mps;
   pending_.push_back(m);
+  if (cfg_.use_flow_climb && cfg_.filter == FilterType::kBias && s.climb_var > 0.0) {
+    const double speed = s.velocity_frd.norm();
+    if (speed > cfg_.climb_max_speed_mps || std::abs(s.climb_frd) > cfg_.climb_max_rate_mps) {
+      ++counters_.climb_skipped_moving;
+    } else {
+      Measurement c{Kind::kClimb, s.t};
+      c.z = s.climb_frd;
+      const double leak = cfg_.climb_mount_sigma_rad * speed;
+      c.var = std::max(s.climb_var, cfg_.climb_min_sigma_mps * cfg_.climb_min_sigma_mps) + leak * leak;
+      c.v = m.v;
+      c.cov = m.cov;
+      c.h_used = publishedHeightAt(s.t);
+      pending_.push_back(c);
+      ++counters_.climb;
+      enableBaroOffset();  // the climb rate observes the height's changes, the baro's offset with them
+    }
+  }
   if (laserActive() && cfg_.laser_flow_height) {
     // The flow's horizontal displacement in NED, each velocity held over the interval before its stamp.
     const Eigen::Vector2d v = attitudeAt(s.t).topLeftCorner<2, 2>() * s.velocity_frd;
@@ -488,6 +508,17 @@ Eigen::Vector2d StateEstimator::flowDisplacementAt(double t) const {
   return a.second + f * (it->second - a.second);
 }
 
+double StateEstimator::publishedHeightAt(double t) const {
+  // The published height nearest to t (the flow reads our odom at its image stamps); 0: none near.
+  double best = 0.0, gap = 0.1;
+  for (const auto& h : heights_)
+    if (std::abs(h.first - t) < gap) {
+      gap = std::abs(h.first - t);
+      best = h.second;
+    }
+  return best;
+}
+
 void StateEstimator::scaleFromWindows() {
   while (!scale_windows_.empty()) {
     const ScaleWindow w = scale_windows_.front();
@@ -553,6 +584,13 @@ InputStatus StateEstimator::addRange(const RangeSample& s) {
   const double c = attitudeAt(s.t)(2, 2);
   if (c < 0.7) return InputStatus::kAccepted;  // tilted beyond 45 deg: the beam leaves the floor below
   enableBaroOffset();
+  if (!range_seen_) {
+    // The range observes the offset all the time: a random walk, which follows the temperature
+    // drift (a Gauss-Markov offset would pull the height to it under a table, 8 s: 0.068 m).
+    range_seen_ = true;
+    now_.bias.setProcessNoise(biasNoise());
+    for (Interval& iv : history_) iv.start.bias.setProcessNoise(biasNoise());
+  }
   Measurement m{Kind::kRange, s.t};
   m.z = -(s.range_m + s.offset_m) * c;
   const double sig = std::max(s.sigma_m, cfg_.range_min_sigma_m);
@@ -586,6 +624,7 @@ void StateEstimator::setDecision(Measurement& m, Decision d) {
                            : m.kind == Kind::kFlow  ? &counters_.flow_gate_rejections
                            : m.kind == Kind::kLaser || m.kind == Kind::kLaserPosition ? &counters_.laser_gate_rejections
                            : m.kind == Kind::kRange ? &counters_.range_gate_rejections
+                           : m.kind == Kind::kClimb ? &counters_.climb_gate_rejections
                                                     : &counters_.scale_gate_rejections;
     std::uint64_t* forced = m.kind == Kind::kBaro    ? &counters_.baro_forced
                             : m.kind == Kind::kFlow  ? &counters_.flow_forced
@@ -611,6 +650,19 @@ void StateEstimator::fuse(Measurement& m) {
   const Eigen::Vector3d p_est = paper ? now_.paper.position() : now_.bias.position();
   const Eigen::Vector3d v_est = paper ? now_.paper.velocity() : now_.bias.velocity();
   UpdateStatus st;
+  if (m.kind == Kind::kClimb) {
+    // NED climb rate: the attitude's third row on the flow's body velocity (x, y measured, z the
+    // floor's expansion), all scaled by the height the flow used. Gated, never forced: a climb
+    // rate off the state is the flow's (its scale), the baro and the laser still hold the state.
+    const Eigen::Matrix3d& R = m.r_ned_frd;
+    const Eigen::RowVector2d r = R.block<1, 2>(2, 0);
+    const double w = r.dot(m.v) + R(2, 2) * m.z;
+    const double var = R(2, 2) * R(2, 2) * m.var + r * m.cov * r.transpose();
+    const double gate = cfg_.climb_gate_chi2;
+    st = now_.bias.updateClimb(w, m.h_used, var, gate, false);
+    finishFuse(m, st, gate);
+    return;
+  }
   if (m.kind == Kind::kHeight || m.kind == Kind::kRange || m.kind == Kind::kLaserPosition) {
     // Laser/flow heights, ranges and laser positions: gated, forced only when several in a row
     // agree (ranges: and no table came under the beam).
@@ -790,7 +842,7 @@ void StateEstimator::finishFuse(Measurement& m, UpdateStatus st, double gate) {
   }
 }
 
-void StateEstimator::runInterval(Interval& iv) {
+bool StateEstimator::runInterval(Interval& iv) {
   iv.start = now_;
   double t = iv.t0;
   for (Measurement& m : iv.meas) {
@@ -799,6 +851,17 @@ void StateEstimator::runInterval(Interval& iv) {
     fuse(m);
   }
   if (iv.t1 > t) predict(iv.t1 - t, iv.accel_ned, iv.r_ned_frd);
+  // The floor: the body is never lower than its standing height (one-sided, bias filter), and
+  // there the floor has stopped it: z = -floor_height and w = 0 (z alone would hand its
+  // correction to w through their correlation: the estimate rose 0.37 m off the floor after a
+  // touchdown, hall seed 1).
+  if (cfg_.use_floor && cfg_.filter == FilterType::kBias &&
+      -now_.bias.position().z() < cfg_.floor_height_m) {
+    now_.bias.updateHeight(-cfg_.floor_height_m, cfg_.floor_sigma_m * cfg_.floor_sigma_m, 0.0, false);
+    now_.bias.updateClimb(0.0, 0.0, cfg_.floor_sigma_mps * cfg_.floor_sigma_mps, 0.0, false);
+    return true;
+  }
+  return false;
 }
 
 void StateEstimator::tick(double t_tick) {
@@ -830,7 +893,7 @@ void StateEstimator::tick(double t_tick) {
     }
     std::size_t i = history_.size() - 1;
     while (i > 0 && m.t <= history_[i].t0 + kEps) --i;
-    if (m.kind == Kind::kFlow || m.kind == Kind::kLaser) m.r_ned_frd = attitudeAt(m.t);
+    if (m.kind == Kind::kFlow || m.kind == Kind::kLaser || m.kind == Kind::kClimb) m.r_ned_frd = attitudeAt(m.t);
     auto& v = history_[i].meas;
     v.insert(std::upper_bound(v.begin(), v.end(), m, [](const Measurement& a, const Measurement& b) { return a.t < b.t; }),
              m);
@@ -840,7 +903,9 @@ void StateEstimator::tick(double t_tick) {
 
   // Roll back to the earliest interval that changed and re-run to the present.
   now_ = history_[first].start;
-  for (std::size_t i = first; i < history_.size(); ++i) runInterval(history_[i]);
+  bool on_floor = false;
+  for (std::size_t i = first; i < history_.size(); ++i) on_floor = runInterval(history_[i]);
+  if (on_floor) ++counters_.floor_constraints;
   t_last_tick_ = t_tick;
   while (history_.size() > 1 && history_.front().t1 < t_tick - cfg_.history_s) history_.pop_front();
   makeOutput(t_tick);
@@ -871,7 +936,7 @@ void StateEstimator::makeOutput(double t) {
   out_.flow_scale = flow_scale_;
   out_.baro_offset = now_.bias.baroOffset();
   out_.baro_offset_variance = now_.bias.covariance()(9, 9);
-  if (laserActive()) {
+  if (laserActive() || cfg_.use_flow_climb) {
     heights_.emplace_back(t, -out_.position_ned.z());
     while (heights_.size() > 2 && heights_.front().first < t - 1.0) heights_.pop_front();
   }

@@ -177,6 +177,67 @@ TEST(BiasKalmanFilter, BodyFrameBiasIsObservedAtRest) {
   EXPECT_GT(g.velocity().head<2>().norm(), 3.0 * f.velocity().head<2>().norm());
 }
 
+TEST(BiasKalmanFilter, GaussMarkovBaroOffsetDecaysToItsStationaryVariance) {
+  // o decays as exp(-t / tau); with nothing observed its variance goes to q tau / 2.
+  BiasKalmanFilter f;
+  BiasKalmanFilter::State x = BiasKalmanFilter::State::Zero();
+  x(9) = 0.4;
+  f.reset(x, BiasKalmanFilter::Covariance::Identity() * 0.01);
+  ProcessNoise q{1e-5, 1e-4, 1e-7, 0.004};
+  q.baro_offset_tau_s = 8.0;
+  f.setProcessNoise(q);
+  for (int k = 0; k < 400; ++k) f.predict(0.02, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());  // 8 s
+  EXPECT_NEAR(f.baroOffset(), 0.4 * std::exp(-1.0), 1e-9);
+  for (int k = 0; k < 5000; ++k) f.predict(0.02, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+  EXPECT_NEAR(f.covariance()(9, 9), 0.004 * 8.0 / 2.0, 0.0004);
+  // tau 0: the random walk, its variance grows without bound (100 s more: +0.4 m^2).
+  q.baro_offset_tau_s = 0.0;
+  f.setProcessNoise(q);
+  const double v = f.covariance()(9, 9);
+  for (int k = 0; k < 5000; ++k) f.predict(0.02, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+  EXPECT_NEAR(f.covariance()(9, 9) - v, 0.4, 1e-6);
+}
+
+TEST(BiasKalmanFilter, ClimbRateUpdatesTheVerticalVelocityAndIsGated) {
+  BiasKalmanFilter f;
+  f.reset(BiasKalmanFilter::State::Zero(), BiasKalmanFilter::Covariance::Identity() * 0.01);
+  // By hand: P_ww = 0.01, var 0.01: K = 0.5, w = 0.5 * 0.1.
+  EXPECT_EQ(f.updateClimb(0.1, 0.0, 0.01, 10.83), UpdateStatus::kAccepted);
+  EXPECT_NEAR(f.velocity().z(), 0.05, 1e-12);
+  EXPECT_NEAR(f.covariance()(5, 5), 0.005, 1e-12);
+  EXPECT_NEAR(f.velocity().x(), 0.0, 1e-12);
+  EXPECT_EQ(f.updateClimb(5.0, 0.0, 0.01, 10.83), UpdateStatus::kRejectedGate);
+  EXPECT_NEAR(f.velocity().z(), 0.05, 1e-12);
+  EXPECT_EQ(f.updateClimb(0.0, 0.0, 0.0, 10.83), UpdateStatus::kRejectedInvalid);
+  EXPECT_EQ(f.updateClimb(std::nan(""), 0.0, 0.01, 10.83), UpdateStatus::kRejectedInvalid);
+  EXPECT_EQ(f.updateClimb(0.0, std::nan(""), 0.01, 10.83), UpdateStatus::kRejectedInvalid);
+}
+
+TEST(BiasKalmanFilter, ClimbRateScaledByTheUsedHeightObservesTheHeight) {
+  // Climbing at 0.5 m/s (NED w = -0.5) from 1 m; the state believes 1.3 m. The flow scales the
+  // expansion rate by the state's height, so it reads 0.5 * 1.3 / 1.0 too fast; with the
+  // accelerometer (no acceleration) the state's height is pulled to the truth.
+  BiasKalmanFilter f;
+  BiasKalmanFilter::State x = BiasKalmanFilter::State::Zero();
+  x(2) = -1.3;
+  x(5) = -0.5;
+  BiasKalmanFilter::Covariance P = BiasKalmanFilter::Covariance::Zero();
+  P(2, 2) = 0.09;
+  P(5, 5) = 1e-4;
+  f.reset(x, P);
+  f.setProcessNoise({1e-6, 1e-6, 0.0});
+  double z_true = -1.0;
+  for (int k = 0; k < 60; ++k) {  // 2 s at 30 Hz
+    const double dt = 1.0 / 30.0;
+    f.predict(dt, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+    z_true += -0.5 * dt;
+    const double h_used = -f.position().z();
+    EXPECT_NE(f.updateClimb(-0.5 * h_used / -z_true, h_used, 1e-4, 0.0), UpdateStatus::kRejectedInvalid);
+  }
+  EXPECT_NEAR(f.position().z(), z_true, 0.03);
+  EXPECT_NEAR(f.velocity().z(), -0.5, 0.02);
+}
+
 TEST(BaroHeight, Eq13AgainstHandComputedPressures) {
   // z = -44307 [1 - (P/P0)^0.1902], values from a calculator.
   const double P0 = 101325.0;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <random>
 
+#include "uav_indoor_nav/estimator/flow_sample_msg.h"
 #include "uav_indoor_nav/estimator/state_estimator.h"
 
 using namespace uav_indoor_nav::estimator;
@@ -353,4 +354,119 @@ TEST(StateEstimator, AtRestZeroVelocityUpdatesStopTheDriftAndLearnTheBias) {
   const StateEstimator fresh = run(false, 0.0, 3.0);
   EXPECT_LT(later.output().velocity_ned.head<2>().norm(), 0.03);
   EXPECT_GT(fresh.output().velocity_ned.head<2>().norm(), 0.1);
+}
+
+// Hover at 1.5 m under an indoor baro (ventilation wander 1.5 Pa RMS, 8 s, ~0.12 m; 1 Pa white):
+// the baro alone carries the wander into the height; with the flow's climb rate (0.02 m/s white)
+// the height holds and the baro offset takes the wander.
+TEST(StateEstimator, FlowClimbRateHoldsTheHeightThroughTheBaroWander) {
+  auto run = [](bool climb, double* offset_rms) {
+    EstimatorConfig c;
+    c.initial_height = 1.5;
+    c.use_flow_climb = climb;
+    c.baro_offset_tau_s = 8.0;
+    StateEstimator e(c);
+    std::mt19937 rng(11);
+    std::normal_distribution<double> g(0.0, 1.0);
+    const double p0 = 101325.0, tau = 8.0, sigma_pa = 1.5;
+    double wander = 0.0, se = 0.0, so = 0.0;
+    int n = 0;
+    for (int k = 0; k <= 12000; ++k) {  // 120 s at 100 Hz
+      const double t = 0.01 * k;
+      ImuSample s = restImu(t, c);
+      s.specific_force_frd += 0.03 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+      e.addImu(s);
+      wander = wander * std::exp(-0.01 / tau) + sigma_pa * std::sqrt(1.0 - std::exp(-0.02 / tau)) * g(rng);
+      if (k % 2 == 0) e.addBaro(t, p0 + (k > 50 ? wander : 0.0) + 1.0 * g(rng));
+      if (k % 3 == 0 && k > 0) {
+        FlowSample f;
+        f.t = t - 0.015;
+        f.velocity_frd = 0.03 * Eigen::Vector2d(g(rng), g(rng));
+        f.covariance = Eigen::Matrix2d::Identity() * 9e-4;
+        f.climb_frd = 0.02 * g(rng);
+        f.climb_var = 4e-4;
+        e.addFlow(f);
+      }
+      if (t > 10.0 && k % 2 == 0) {
+        se += std::pow(e.output().position_ned.z() + 1.5, 2);
+        so += std::pow(-wander / 12.0, 2);  // the wander as a height [m] (about 12 Pa/m)
+        ++n;
+      }
+    }
+    *offset_rms = std::sqrt(so / n);
+    if (climb) {
+      EXPECT_GT(e.counters().climb, 3000u);
+      EXPECT_GT(e.output().baro_offset_variance, 0.0);
+    } else {
+      EXPECT_EQ(e.counters().climb, 0u);
+    }
+    return std::sqrt(se / n);
+  };
+  double wander_off = 0.0, wander_on = 0.0;
+  const double off = run(false, &wander_off), on = run(true, &wander_on);
+  EXPECT_GT(wander_off, 0.08);  // the wander is there: ~0.12 m
+  EXPECT_GT(off, 0.6 * wander_off);  // the baro alone follows it
+  EXPECT_LT(on, 0.5 * off);
+  std::printf("height RMS: baro alone %.3f m, with the climb rate %.3f m (wander %.3f m)\n", off, on, wander_off);
+}
+
+// Standing on the floor at 0.1 m with the rotors turning: the baro reads 0.3 m lower (ground
+// effect, 3.6 Pa). Without the floor the estimate sinks below it; with floor_height_m it stays.
+TEST(StateEstimator, FloorConstraintKeepsTheEstimateAboveTheFloor) {
+  auto run = [](double floor_height, std::uint64_t* hits) {
+    EstimatorConfig c;
+    c.initial_height = 0.1;
+    c.use_floor = floor_height >= 0.0;
+    c.floor_height_m = floor_height;
+    StateEstimator e(c);
+    Feed f;
+    double lowest = 1e9;
+    for (int k = 0; k <= 3000; ++k) {  // 30 s at 100 Hz
+      const double t = 0.01 * k;
+      f.imu(e, t);
+      if (k % 2 == 0) e.addBaro(t, f.p0 + (t > 1.0 ? 3.6 : 0.0) + 1.0 * f.g(f.rng));
+      if (t > 2.0) lowest = std::min(lowest, -e.output().position_ned.z());
+    }
+    *hits = e.counters().floor_constraints;
+    return lowest;
+  };
+  std::uint64_t hits_off = 0, hits_on = 0;
+  EXPECT_LT(run(-1.0, &hits_off), -0.1);  // sinks 0.2 m or more below the floor
+  EXPECT_EQ(hits_off, 0u);
+  EXPECT_GT(run(0.1, &hits_on), 0.1 - 0.03);
+  EXPECT_GT(hits_on, 100u);
+}
+
+// flow/twist to FlowSample: the climb rate (FLU z up -> FRD down) only with a finite variance
+// of its own; a NaN z or no z variance leaves the horizontal velocity in use, no climb rate.
+TEST(StateEstimator, FlowTwistClimbRateOnlyWithItsOwnFiniteVariance) {
+  geometry_msgs::TwistWithCovarianceStamped m;
+  m.header.stamp.sec = 12;
+  m.header.stamp.nsec = 500000000;
+  m.twist.twist.linear.x = 0.4;
+  m.twist.twist.linear.y = 0.1;
+  m.twist.twist.linear.z = 0.05;  // climbing (FLU)
+  m.twist.covariance[0] = m.twist.covariance[7] = 1e-4;
+  m.twist.covariance[14] = 4e-4;
+  FlowSample f = flowSampleFromTwist(m);
+  EXPECT_DOUBLE_EQ(f.t, 12.5);
+  EXPECT_DOUBLE_EQ(f.velocity_frd.y(), -0.1);
+  EXPECT_DOUBLE_EQ(f.climb_frd, -0.05);
+  EXPECT_DOUBLE_EQ(f.climb_var, 4e-4);
+  m.twist.twist.linear.z = std::numeric_limits<double>::quiet_NaN();
+  f = flowSampleFromTwist(m);
+  EXPECT_EQ(f.climb_var, 0.0);
+  EXPECT_DOUBLE_EQ(f.velocity_frd.x(), 0.4);
+  m.twist.twist.linear.z = 0.05;
+  m.twist.covariance[14] = 0.0;
+  EXPECT_EQ(flowSampleFromTwist(m).climb_var, 0.0);
+  // The library itself refuses a non-finite climb rate given with a variance.
+  StateEstimator e;
+  e.addImu(restImu(0.0));
+  FlowSample bad;
+  bad.t = 0.01;
+  bad.climb_frd = kNan;
+  bad.climb_var = 1e-4;
+  EXPECT_EQ(e.addFlow(bad), InputStatus::kRejectedNonFinite);
+  EXPECT_EQ(e.counters().climb, 0u);
 }

@@ -5,8 +5,9 @@
 // Bias variant (N = 9): x = (x y z u v w bx by bz), b = accelerometer bias in the FRD body
 // frame, the input acceleration becomes a - R_n/b b (R_n/b = body-to-NED attitude).
 // Bias variant with the barometer's offset (N = 10): x_10 = o, the baro measures z + o (a
-// random walk: temperature drift, ventilation, doors). Without a second height source o is not
-// observed; its noise and initial variance are then zero and it stays 0 (the N = 9 filter).
+// random walk, or first-order Gauss-Markov with baro_offset_tau_s: temperature drift,
+// ventilation, doors). Without a second height source (laser/flow height, range, the flow's climb
+// rate) o is not observed; its noise and initial variance are then zero and it stays 0 (N = 9).
 #pragma once
 
 #include <Eigen/Dense>
@@ -26,6 +27,9 @@ struct ProcessNoise {
   double velocity = 2e-3;  // [(m/s)^2/s]
   double bias = 1e-6;      // [(m/s^2)^2/s]  (bias filter only)
   double baro_offset = 0.0;  // [m^2/s] (N = 10 only)
+  // Correlation time of the offset [s]: o decays as exp(-dt / tau) (stationary variance
+  // baro_offset * tau / 2); 0: a random walk (N = 10 only).
+  double baro_offset_tau_s = 0.0;
 };
 
 /// Initial standard deviations of the state.
@@ -73,6 +77,10 @@ class NavKalmanFilter {
   UpdateStatus updateHeight(double z_ned, double var, double gate_chi2, bool force = false);
   /// Barometer height update y = z + o (N = 10; z alone otherwise).
   UpdateStatus updateBaro(double z_ned, double var, double gate_chi2, bool force = false);
+  /// Climb-rate update from the flow, which scaled the floor's expansion rate w / h by the
+  /// height h_used [m] (h = -z, the state's): y = w h_used / h, linearised at the state (its
+  /// height is observed while the vehicle climbs or descends). h_used <= 0: y = w.
+  UpdateStatus updateClimb(double w_ned, double h_used, double var, double gate_chi2, bool force = false);
   /// Horizontal NED position update y = (x, y) with covariance cov [m^2].
   UpdateStatus updatePosition(const Eigen::Vector2d& xy_ned, const Eigen::Matrix2d& cov, double gate_chi2,
                               bool force = false);

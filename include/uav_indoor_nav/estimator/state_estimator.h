@@ -112,6 +112,36 @@ struct EstimatorConfig {
   // height, or range/down): a random walk for HVAC wander, temperature drift and doors.
   double baro_offset_noise = 0.004;      // [m^2/s] (1.5 Pa RMS wander, tau 8 s: 2 sigma^2 / tau)
   double baro_offset_sigma0_m = 0.1;     // initial [m]
+  // Correlation time of the offset: 0 a random walk; > 0 first-order Gauss-Markov, its
+  // stationary sigma sqrt(baro_offset_noise * tau / 2) (8 s: 0.126 m, the wander the noise was
+  // derived from), until a range (ToF, mirror) is fused: from then a random walk [s].
+  double baro_offset_tau_s = 8.0;
+  // The floor (use_floor): the body's height standing on it (the landing gear) [m]; the
+  // estimate never goes below it (at a tick reading lower, a height update to it with
+  // floor_sigma_m and a zero climb rate: the baro's ground effect near the floor, a touchdown
+  // seen late). A flight down
+  // a stairwell or below the take-off floor needs it off.
+  bool use_floor = false;
+  double floor_height_m = 0.0;
+  double floor_sigma_m = 0.02;
+  double floor_sigma_mps = 0.02;  // the climb rate there (0) [m/s]
+  // Flow climb rate: the body z velocity of flow/twist (the homography's translation along the
+  // optical axis: the floor's expansion, scaled by the height) fused as the NED climb rate (bias
+  // filter). It observes the height's changes, so the baro's offset is estimated from the first
+  // one: the baro's wander (ventilation, doors) no longer moves the height where the laser/flow
+  // height is not made (take-off, hover, landing).
+  bool use_flow_climb = true;
+  double climb_min_sigma_mps = 0.01;     // floor on its sigma [m/s]
+  // The camera's mounting error (calibration) leaks the horizontal velocity into the body z one:
+  // not used above this horizontal speed (the laser/flow height holds the height there), and
+  // its sigma grows by climb_mount_sigma_rad times the speed below it.
+  double climb_max_speed_mps = 0.3;      // [m/s]
+  // Nor where it climbs or descends faster than this [m/s]. The flow's velocity is the
+  // expansion rate times our height: the update models that (a climb measures the height); a
+  // plain w would keep the height's relative error through a climb (3 cm off at 0.1 m: 30 %).
+  double climb_max_rate_mps = 1.0;
+  double climb_mount_sigma_rad = 0.0175; // [rad] (1 deg)
+  double climb_gate_chi2 = 10.83;        // chi^2 1 dof 99.9 % (<= 0: off)
   // At rest on the floor (setAtRest: the flight manager's disarmed, armed and landed states,
   // sticks idle): a zero-velocity update at every tick with this sigma per axis, so the
   // velocity and position do not drift while the vehicle waits and the accelerometer bias is
@@ -152,6 +182,8 @@ struct FlowSample {
   double t = 0.0;
   Eigen::Vector2d velocity_frd = Eigen::Vector2d::Zero();
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
+  double climb_frd = 0.0;  // body z velocity (FRD, down) [m/s]
+  double climb_var = 0.0;  // its variance [(m/s)^2] (<= 0: not measured)
 };
 
 enum class InputStatus {
@@ -174,6 +206,9 @@ struct EstimatorCounters {
   std::uint64_t range_forced = 0;
   std::uint64_t scale_skipped_range = 0, scale_skipped_laser_gated = 0;  // laser/flow windows not used
   std::uint64_t at_rest_updates = 0;  // zero-velocity updates (ticks at rest)
+  std::uint64_t climb = 0, climb_gate_rejections = 0;  // flow climb rates (never forced)
+  std::uint64_t climb_skipped_moving = 0;
+  std::uint64_t floor_constraints = 0;  // ticks at which the estimate read below the floor  // not used: faster than climb_max_speed_mps or climb_max_rate_mps
 };
 
 /// The state at a tick, NED/FRD.
@@ -234,13 +269,14 @@ class StateEstimator {
   std::uint64_t innovationCount() const { return nll_count_; }
 
  private:
-  enum class Kind { kBaro, kFlow, kLaser, kHeight, kLaserPosition, kRange, kAtRest };
+  enum class Kind { kBaro, kFlow, kLaser, kHeight, kLaserPosition, kRange, kAtRest, kClimb };
   enum class Decision { kNone, kAccepted, kForced, kGated, kInvalid };
   struct Measurement {
     Kind kind;
     double t;
     double z = 0.0;                 // baro, height: NED z [m]
     double var = 0.0;               // height: variance [m^2]
+    double h_used = 0.0;            // climb: the height the flow scaled it by [m] (0: unknown)
     Eigen::Vector2d v = Eigen::Vector2d::Zero();  // flow: FRD body (x, y) [m/s]
     Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
     Eigen::Matrix3d r_ned_frd = Eigen::Matrix3d::Identity();  // attitude at the stamp
@@ -290,7 +326,7 @@ class StateEstimator {
 
   void initialize(double t);
   void tick(double t_tick);
-  void runInterval(Interval& iv);
+  bool runInterval(Interval& iv);  // true: the floor constraint acted at its end
   bool predict(double dt, const Eigen::Vector3d& a, const Eigen::Matrix3d& r);
   void fuse(Measurement& m);
   void setDecision(Measurement& m, Decision d);
@@ -308,6 +344,7 @@ class StateEstimator {
   Eigen::Matrix2d laserToNed() const;
   Eigen::Vector2d flowDisplacementAt(double t) const;
   void scaleFromWindows();
+  double publishedHeightAt(double t) const;
 
   EstimatorConfig cfg_;
   double period_;
@@ -349,6 +386,7 @@ class StateEstimator {
   Eigen::Vector2d anchor_p_ = Eigen::Vector2d::Zero();
   bool reanchor_ = false;
   bool offset_on_ = false;  // the baro offset is estimated (a second height source has spoken)
+  bool range_seen_ = false;  // a range has been fused: the offset is a random walk from then
   // Flow displacement (NED, horizontal) integrated at the flow stamps, and laser windows
   // (start, end stamp, NED laser displacement) waiting for the flow to reach their end.
   std::deque<std::pair<double, Eigen::Vector2d>> flow_path_;
