@@ -39,6 +39,7 @@ Simulation::Simulation(World world, const CameraIntrinsics& intrinsics, const Si
   cfg_.laser.noise = cfg_.camera_cfg.noise = cfg_.imu.noise = cfg_.baro.noise = cfg_.noise;
   const Pose2D& s = world_.start_pose;
   model_.reset(frames::enuToNed(Eigen::Vector3d(s.x, s.y, cfg_.flight_height)), frames::yawEnuToNed(s.yaw));
+  in_contact_ = inGroundContact(cfg_.flight_height, cfg_.ground);  // starting on the floor: no touchdown
   laser_ = std::make_unique<LaserSimulator>(world_, cfg_.laser);
   if (cfg_.camera)
     camera_ = std::make_unique<CameraSimulator>(world_, K_, cfg_.camera_cfg,
