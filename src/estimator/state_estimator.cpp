@@ -278,7 +278,10 @@ InputStatus StateEstimator::addFlow(const FlowSample& s) {
   const bool has_cov = cfg_.use_flow_covariance && s.covariance(0, 0) > 0.0 && s.covariance(1, 1) > 0.0;
   m.cov = has_cov ? s.covariance : Eigen::Matrix2d::Identity() * cfg_.flow_sigma_mps * cfg_.flow_sigma_mps;
   pending_.push_back(m);
-  if (cfg_.use_flow_climb && cfg_.filter == FilterType::kBias && s.climb_var > 0.0) {
+  // Only with a second height source (the laser/flow height, a range: the baro offset estimated).
+  // With the baro the one height source, its errors must reach the health checks (a baro step
+  // is the height-jump failsafe's, fault_baro_step_flow_baro.test), not an offset.
+  if (cfg_.use_flow_climb && offset_on_ && s.climb_var > 0.0) {
     const double speed = s.velocity_frd.norm();
     if (speed > cfg_.climb_max_speed_mps || std::abs(s.climb_frd) > cfg_.climb_max_rate_mps) {
       ++counters_.climb_skipped_moving;
@@ -292,7 +295,6 @@ InputStatus StateEstimator::addFlow(const FlowSample& s) {
       c.h_used = publishedHeightAt(s.t);
       pending_.push_back(c);
       ++counters_.climb;
-      enableBaroOffset();  // the climb rate observes the height's changes, the baro's offset with them
     }
   }
   if (laserActive() && cfg_.laser_flow_height) {
@@ -855,7 +857,8 @@ bool StateEstimator::runInterval(Interval& iv) {
   // there the floor has stopped it: z = -floor_height and w = 0 (z alone would hand its
   // correction to w through their correlation: the estimate rose 0.37 m off the floor after a
   // touchdown, hall seed 1).
-  if (cfg_.use_floor && cfg_.filter == FilterType::kBias &&
+  // Not with the baro the one height source: a baro read too low would be hidden at the floor.
+  if (cfg_.use_floor && offset_on_ && cfg_.filter == FilterType::kBias &&
       -now_.bias.position().z() < cfg_.floor_height_m) {
     now_.bias.updateHeight(-cfg_.floor_height_m, cfg_.floor_sigma_m * cfg_.floor_sigma_m, 0.0, false);
     now_.bias.updateClimb(0.0, 0.0, cfg_.floor_sigma_mps * cfg_.floor_sigma_mps, 0.0, false);

@@ -15,6 +15,18 @@ namespace {
 const double kNan = std::numeric_limits<double>::quiet_NaN();
 const double kInf = std::numeric_limits<double>::infinity();
 
+// The laser odometry of a vehicle that does not move sideways (40 Hz): the baro offset is then
+// estimated, which the climb rate and the floor need (a second height source).
+void stillLaser(StateEstimator& e, double t) {
+  LaserSample l;
+  l.t = t;
+  l.covariance = Eigen::Matrix2d::Identity() * 1e-4;
+  l.dt = 0.025;
+  l.position_covariance = Eigen::Matrix2d::Identity() * 1e-4;
+  l.has_position = true;
+  e.addLaser(l);
+}
+
 ImuSample restImu(double t, const EstimatorConfig& c = {}) {
   ImuSample s;
   s.t = t;
@@ -360,7 +372,7 @@ TEST(StateEstimator, AtRestZeroVelocityUpdatesStopTheDriftAndLearnTheBias) {
 // the baro alone carries the wander into the height; with the flow's climb rate (0.02 m/s white)
 // the height holds and the baro offset takes the wander.
 TEST(StateEstimator, FlowClimbRateHoldsTheHeightThroughTheBaroWander) {
-  auto run = [](bool climb, double* offset_rms) {
+  auto run = [](bool climb, bool laser, double* offset_rms) {
     EstimatorConfig c;
     c.initial_height = 1.5;
     c.use_flow_climb = climb;
@@ -378,6 +390,7 @@ TEST(StateEstimator, FlowClimbRateHoldsTheHeightThroughTheBaroWander) {
       e.addImu(s);
       wander = wander * std::exp(-0.01 / tau) + sigma_pa * std::sqrt(1.0 - std::exp(-0.02 / tau)) * g(rng);
       if (k % 2 == 0) e.addBaro(t, p0 + (k > 50 ? wander : 0.0) + 1.0 * g(rng));
+      if (laser && k % 5 == 2 && k > 100) stillLaser(e, t - 0.005);
       if (k % 3 == 0 && k > 0) {
         FlowSample f;
         f.t = t - 0.015;
@@ -394,7 +407,7 @@ TEST(StateEstimator, FlowClimbRateHoldsTheHeightThroughTheBaroWander) {
       }
     }
     *offset_rms = std::sqrt(so / n);
-    if (climb) {
+    if (climb && laser) {
       EXPECT_GT(e.counters().climb, 3000u);
       EXPECT_GT(e.output().baro_offset_variance, 0.0);
     } else {
@@ -403,17 +416,21 @@ TEST(StateEstimator, FlowClimbRateHoldsTheHeightThroughTheBaroWander) {
     return std::sqrt(se / n);
   };
   double wander_off = 0.0, wander_on = 0.0;
-  const double off = run(false, &wander_off), on = run(true, &wander_on);
+  const double off = run(false, true, &wander_off), on = run(true, true, &wander_on);
   EXPECT_GT(wander_off, 0.08);  // the wander is there: ~0.12 m
   EXPECT_GT(off, 0.6 * wander_off);  // the baro alone follows it
   EXPECT_LT(on, 0.5 * off);
+  // Without the laser (flow and baro alone) the climb rate is not used: the baro's errors reach
+  // the health checks as before.
+  double w = 0.0;
+  EXPECT_NEAR(run(true, false, &w), run(false, false, &w), 1e-12);
   std::printf("height RMS: baro alone %.3f m, with the climb rate %.3f m (wander %.3f m)\n", off, on, wander_off);
 }
 
 // Standing on the floor at 0.1 m with the rotors turning: the baro reads 0.3 m lower (ground
 // effect, 3.6 Pa). Without the floor the estimate sinks below it; with floor_height_m it stays.
 TEST(StateEstimator, FloorConstraintKeepsTheEstimateAboveTheFloor) {
-  auto run = [](double floor_height, std::uint64_t* hits) {
+  auto run = [](double floor_height, std::uint64_t* hits, bool laser = true) {
     EstimatorConfig c;
     c.initial_height = 0.1;
     c.use_floor = floor_height >= 0.0;
@@ -425,6 +442,7 @@ TEST(StateEstimator, FloorConstraintKeepsTheEstimateAboveTheFloor) {
       const double t = 0.01 * k;
       f.imu(e, t);
       if (k % 2 == 0) e.addBaro(t, f.p0 + (t > 1.0 ? 3.6 : 0.0) + 1.0 * f.g(f.rng));
+      if (laser && k % 5 == 2 && k > 100) stillLaser(e, t - 0.005);
       if (t > 2.0) lowest = std::min(lowest, -e.output().position_ned.z());
     }
     *hits = e.counters().floor_constraints;
@@ -435,6 +453,9 @@ TEST(StateEstimator, FloorConstraintKeepsTheEstimateAboveTheFloor) {
   EXPECT_EQ(hits_off, 0u);
   EXPECT_GT(run(0.1, &hits_on), 0.1 - 0.03);
   EXPECT_GT(hits_on, 100u);
+  // Flow and baro alone: not used (a baro read too low would be hidden at the floor).
+  EXPECT_LT(run(0.1, &hits_on, false), -0.1);
+  EXPECT_EQ(hits_on, 0u);
 }
 
 // flow/twist to FlowSample: the climb rate (FLU z up -> FRD down) only with a finite variance
