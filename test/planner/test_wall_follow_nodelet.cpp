@@ -76,6 +76,15 @@ class WallFollowNodeletTest : public ::testing::Test {
     EXPECT_EQ(count_, before + 1) << "exactly one reference per scan";
     return last_;
   }
+  // Until the state has arrived the nodelet answers in its default frame: scans every 25 ms from
+  // *t with the state until it answers in "map" (that answer in *r).
+  bool answerInMap(double* t, uav_indoor_nav::Reference::ConstPtr* r) {
+    return waitFor([&] {
+      publishOdom();
+      *r = answer(corridorScan(*t += 0.025));
+      return *r && (*r)->header.frame_id == "map";
+    });
+  }
   static bool finite(const uav_indoor_nav::Reference& r) {
     return std::isfinite(r.position.x) && std::isfinite(r.position.y) && std::isfinite(r.position.z) &&
            std::isfinite(r.velocity.x) && std::isfinite(r.velocity.y) && std::isfinite(r.acceleration.x) &&
@@ -92,14 +101,9 @@ class WallFollowNodeletTest : public ::testing::Test {
 
 TEST_F(WallFollowNodeletTest, OneReferencePerScanAndHoverOnBadInput) {
   ASSERT_EQ(ros::NodeHandle("~").param<std::string>("mode", "wall_follow"), "wall_follow");
-  // Until the state has arrived the nodelet answers in its default frame; wait for "map".
   double t = 100.0;
   uav_indoor_nav::Reference::ConstPtr r;
-  ASSERT_TRUE(waitFor([&] {
-    publishOdom();
-    r = answer(corridorScan(t += 0.025));
-    return r && r->header.frame_id == "map";
-  }));
+  ASSERT_TRUE(answerInMap(&t, &r));
   // Good scans: wall following moves the reference forward, at the flight height.
   for (int i = 0; i < 20; ++i) {
     r = answer(corridorScan(t += 0.025));
@@ -149,11 +153,7 @@ TEST_F(WallFollowNodeletTest, HoverHoldsWhereHoverStarted) {
   ASSERT_EQ(ros::NodeHandle("~").param<std::string>("mode", "wall_follow"), "hover");
   double t = 200.0;
   uav_indoor_nav::Reference::ConstPtr r;
-  ASSERT_TRUE(waitFor([&] {
-    publishOdom();
-    r = answer(corridorScan(t += 0.025));
-    return r && r->header.frame_id == "map";
-  }));
+  ASSERT_TRUE(answerInMap(&t, &r));
   EXPECT_NEAR(r->position.x, 2.0, 1e-9);
   EXPECT_NEAR(r->position.y, 3.0, 1e-9);
   EXPECT_NEAR(r->position.z, 1.5, 1e-9);
@@ -184,11 +184,7 @@ TEST_F(WallFollowNodeletTest, HoverStepsTheHoldPointAtStepAt) {
   const double expect = ros::NodeHandle("~").param("expect_step_m", 1.0);
   double t = 200.0;
   uav_indoor_nav::Reference::ConstPtr r;
-  ASSERT_TRUE(waitFor([&] {
-    publishOdom();
-    r = answer(corridorScan(t += 0.025));
-    return r && r->header.frame_id == "map";
-  }));
+  ASSERT_TRUE(answerInMap(&t, &r));
   ASSERT_LT(t, 210.0);
   EXPECT_NEAR(r->position.x, 2.0, 1e-9);
   while (t < 210.0 - 1e-9) r = answer(corridorScan(t += 0.025));  // ~step_at is 209.99 s
