@@ -99,11 +99,14 @@ void StateEstimator::enableBaroOffset() {
   offset_on_ = true;
   const double v = cfg_.baro_offset_sigma0_m * cfg_.baro_offset_sigma0_m;
   now_.bias.enableBaroOffset(v);
+  for (Interval& iv : history_) iv.start.bias.enableBaroOffset(v);
+  applyBiasNoise();
+}
+
+void StateEstimator::applyBiasNoise() {
+  // Now and in the kept history, so a re-run from a late measurement's stamp has it too.
   now_.bias.setProcessNoise(biasNoise());
-  for (Interval& iv : history_) {
-    iv.start.bias.enableBaroOffset(v);
-    iv.start.bias.setProcessNoise(biasNoise());
-  }
+  for (Interval& iv : history_) iv.start.bias.setProcessNoise(biasNoise());
 }
 
 void StateEstimator::recalibrateBaro() {
@@ -590,8 +593,7 @@ InputStatus StateEstimator::addRange(const RangeSample& s) {
     // The range observes the offset all the time: a random walk, which follows the temperature
     // drift (a Gauss-Markov offset would pull the height to it under a table, 8 s: 0.068 m).
     range_seen_ = true;
-    now_.bias.setProcessNoise(biasNoise());
-    for (Interval& iv : history_) iv.start.bias.setProcessNoise(biasNoise());
+    applyBiasNoise();
   }
   Measurement m{Kind::kRange, s.t};
   m.z = -(s.range_m + s.offset_m) * c;

@@ -339,6 +339,7 @@ class StateEstimator {
   double rawYawFit(double t) const;
   ProcessNoise biasNoise() const;
   void enableBaroOffset();
+  void applyBiasNoise();  // biasNoise() into the filter now and in the kept history
   void anchorLaser(const LaserSample& s);
   Eigen::Vector2d laserDisplacementNed(const LaserSample& s) const;
   Eigen::Matrix2d laserToNed() const;
