@@ -13,6 +13,10 @@
 #   BENCH_HOVER=1         also the hover-with-push flight (hall, 30 s, push at 10 s); 0: not
 #   BENCH_DURATION=<s>    override every wall-following flight's length
 #   BENCH_ARGS="laser_odom:=true laser_height:=mirror"   more sim.launch args for every flight
+#   BENCH_JOBS=1          flights run at once (each its own ROS master); 2 on the 2-core machine
+#                         halves each flight's real-time factor, not the bench's wall time much
+#   BENCH_RESUME=0        1: keep a flight whose directory already holds metrics.json from the
+#                         same code (last commit of src, launch, config, ...), realism, seed and launch args (a bench cut short goes on)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="${1:-$ROOT/results}"
@@ -43,10 +47,34 @@ done
 if [ "${BENCH_HOVER:-1}" = "1" ]; then FLIGHTS+=("hall_hover_push|world:=$W/hall.yaml mode:=hover duration:=30 push_at:=10"); fi
 mkdir -p "$OUT/flights"
 rows="$OUT/flights/rows.jsonl"
-: > "$rows"
-port=$(( 12000 + RANDOM % 1000 ))
+jobs_max="${BENCH_JOBS:-1}"
+[[ "$jobs_max" =~ ^[1-9][0-9]*$ ]] || { echo "bench_flights: BENCH_JOBS must be a positive integer, not '$jobs_max'" >&2; exit 1; }
+# the last commit of what a flight runs (docs and tests may change between a bench's parts)
+flown="src include launch config worlds cfg msg srv scripts CMakeLists.txt package.xml nodelet_plugins.xml"
+# shellcheck disable=SC2086
+rev=$(cd "$ROOT" && git log -1 --format=%h -- $flown 2>/dev/null || echo unknown)
+# shellcheck disable=SC2086
+(cd "$ROOT" && git diff --quiet HEAD -- $flown 2>/dev/null) || rev="$rev+uncommitted"
+port0=$(( 12000 + RANDOM % 500 ))
 n_total=$(( ${#FLIGHTS[@]} * $(echo $seeds | wc -w) * $(echo $realisms | wc -w) ))
+fly_one() {  # n name args seed realism dir key
+  local n=$1 name=$2 args=$3 seed=$4 realism=$5 dir=$6 key=$7 port=$(( port0 + $1 ))
+  rm -rf "$dir" && mkdir -p "$dir"
+  echo "---- flight $n/$n_total $name seed $seed realism $realism: sim.launch $args ${BENCH_ARGS:-}"
+  # shellcheck disable=SC2086
+  ROS_MASTER_URI="http://localhost:$port" roslaunch -p "$port" uav_indoor_nav sim.launch start:=air \
+      headless:=true rviz:=false record:=false results_dir:="$dir" seed:="$seed" realism:="$realism" $args ${BENCH_ARGS:-} \
+      > "$dir/launch.log" 2>&1 || true
+  if [ -f "$dir/metrics.json" ]; then
+    echo "$key" > "$dir/bench_key"
+    echo "---- done $n/$n_total $name seed $seed ($realism): $(grep -E '^\[metrics\] (t |---)' "$dir/launch.log" | tail -n 1)"
+  else
+    echo "flight $name seed $seed ($realism): no metrics.json (see $dir/launch.log)" >&2
+  fi
+}
 n=0
+skipped=0
+planned=()
 for realism in $realisms; do
   for f in "${FLIGHTS[@]}"; do
     name=${f%%|*}
@@ -54,21 +82,27 @@ for realism in $realisms; do
     for seed in $seeds; do
       n=$((n + 1))
       dir="$OUT/flights/$realism/${name}_s$seed"
-      rm -rf "$dir" && mkdir -p "$dir"
-      echo "---- flight $n/$n_total $name seed $seed realism $realism: sim.launch $args ${BENCH_ARGS:-}"
-      # shellcheck disable=SC2086
-      ROS_MASTER_URI="http://localhost:$port" roslaunch -p "$port" uav_indoor_nav sim.launch start:=air \
-          headless:=true rviz:=false record:=false results_dir:="$dir" seed:="$seed" realism:="$realism" $args ${BENCH_ARGS:-} \
-          > "$dir/launch.log" 2>&1 || true
-      if [ ! -f "$dir/metrics.json" ]; then
-        echo "flight $name seed $seed ($realism): no metrics.json (see $dir/launch.log)" >&2
-        echo "{\"flight\": \"$name\", \"seed\": $seed, \"realism\": \"$realism\", \"missing\": true}" >> "$rows"
+      planned+=("$name|$seed|$realism|$dir")
+      key="$rev $realism $seed $args ${BENCH_ARGS:-}"
+      if [ "${BENCH_RESUME:-0}" = "1" ] && [ -f "$dir/metrics.json" ] && [ "$(cat "$dir/bench_key" 2>/dev/null)" = "$key" ]; then
+        skipped=$((skipped + 1))
         continue
       fi
-      grep -E '^\[metrics\] (t |---)' "$dir/launch.log" | tail -n 2 || true
-      /usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); m.update(flight=sys.argv[2], seed=int(sys.argv[3]), realism=sys.argv[4]); print(json.dumps(m))" \
-          "$dir/metrics.json" "$name" "$seed" "$realism" >> "$rows"
+      while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
+      fly_one "$n" "$name" "$args" "$seed" "$realism" "$dir" "$key" &
     done
   done
+done
+wait
+[ "$skipped" -eq 0 ] || echo "bench_flights: $skipped of $n_total flights kept from an earlier run (BENCH_RESUME=1, commit $rev)"
+: > "$rows"
+for p in "${planned[@]}"; do
+  IFS='|' read -r name seed realism dir <<< "$p"
+  if [ -f "$dir/metrics.json" ]; then
+    /usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); m.update(flight=sys.argv[2], seed=int(sys.argv[3]), realism=sys.argv[4]); print(json.dumps(m))" \
+        "$dir/metrics.json" "$name" "$seed" "$realism" >> "$rows"
+  else
+    echo "{\"flight\": \"$name\", \"seed\": $seed, \"realism\": \"$realism\", \"missing\": true}" >> "$rows"
+  fi
 done
 /usr/bin/python3 "$ROOT/scripts/flight_rows.py" "$rows" "$OUT/bench_flights.json"
