@@ -16,7 +16,7 @@
 #   BENCH_JOBS=1          flights run at once (each its own ROS master); 2 on the 2-core machine
 #                         halves each flight's real-time factor, not the bench's wall time much
 #   BENCH_RESUME=0        1: keep a flight whose directory already holds metrics.json from the
-#                         same code (last commit of src, launch, config, ...), realism, seed and launch args (a bench cut short goes on)
+#                         same code (the content of src, launch, config, ...), realism, seed and launch args (a bench cut short goes on)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="${1:-$ROOT/results}"
@@ -49,10 +49,10 @@ mkdir -p "$OUT/flights"
 rows="$OUT/flights/rows.jsonl"
 jobs_max="${BENCH_JOBS:-1}"
 [[ "$jobs_max" =~ ^[1-9][0-9]*$ ]] || { echo "bench_flights: BENCH_JOBS must be a positive integer, not '$jobs_max'" >&2; exit 1; }
-# the last commit of what a flight runs (docs and tests may change between a bench's parts)
-flown="src include launch config worlds cfg msg srv scripts CMakeLists.txt package.xml nodelet_plugins.xml"
+# what a flight runs, by content (docs, tests and these bench scripts may change between parts)
+flown="src include launch config worlds cfg msg srv scripts/metrics_node.py CMakeLists.txt package.xml nodelet_plugins.xml"
 # shellcheck disable=SC2086
-rev=$(cd "$ROOT" && git log -1 --format=%h -- $flown 2>/dev/null || echo unknown)
+rev=$(cd "$ROOT" && git ls-tree -r HEAD -- $flown 2>/dev/null | sha1sum | cut -c1-10 || echo unknown)
 # shellcheck disable=SC2086
 (cd "$ROOT" && git diff --quiet HEAD -- $flown 2>/dev/null) || rev="$rev+uncommitted"
 port0=$(( 12000 + RANDOM % 500 ))
@@ -94,7 +94,7 @@ for realism in $realisms; do
   done
 done
 wait
-[ "$skipped" -eq 0 ] || echo "bench_flights: $skipped of $n_total flights kept from an earlier run (BENCH_RESUME=1, commit $rev)"
+[ "$skipped" -eq 0 ] || echo "bench_flights: $skipped of $n_total flights kept from an earlier run (BENCH_RESUME=1, code $rev)"
 : > "$rows"
 for p in "${planned[@]}"; do
   IFS='|' read -r name seed realism dir <<< "$p"
