@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Runs every stage benchmark (devel/lib/uav_indoor_nav/bench_*), then merges their rows
 # into results/bench.json and prints one table. Flight benchmarks are in scripts/bench_flights.sh:
-# every world, both sides, BENCH_SEEDS (default 10) seeds, realism real and ideal (see there
-# for BENCH_SEEDS, BENCH_WORLDS, BENCH_SIDES, BENCH_REALISM, BENCH_HOVER; BENCH_FLIGHTS=0 skips them).
+# every world, both sides, BENCH_SEEDS (default 10) seeds, realism real and ideal, and on real the
+# paper's filter and the literal planner beside the default (see there
+# for BENCH_SEEDS, BENCH_WORLDS, BENCH_SIDES, BENCH_REALISM, BENCH_VARIANTS, BENCH_HOVER, BENCH_JOBS,
+# BENCH_RESUME; BENCH_FLIGHTS=0 skips them).
 # BENCH_FAULTS=1 adds the fault rostests' flights on BENCH_SEEDS seeds (scripts/bench_faults.sh).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

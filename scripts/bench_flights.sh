@@ -8,6 +8,9 @@
 # Environment (all optional; the defaults are the full bench):
 #   BENCH_SEEDS=10        number of seeds (1..N), or a list "3 7 11"
 #   BENCH_REALISM="real ideal"
+#   BENCH_VARIANTS="filter:=paper literal:=true"   one sim.launch arg each: the wall-following
+#                         flights again on realism real with it (the paper's filter, the planner's
+#                         literal law), rows "real filter:=paper" etc.; "" for none
 #   BENCH_WORLDS="hall l_room"   world names (worlds/<name>.yaml); default every world
 #   BENCH_SIDES="left right"
 #   BENCH_HOVER=1         also the hover-with-push flight (hall, 30 s, push at 10 s); 0: not
@@ -56,40 +59,52 @@ rev=$(cd "$ROOT" && git ls-tree -r HEAD -- $flown 2>/dev/null | sha1sum | cut -c
 # shellcheck disable=SC2086
 (cd "$ROOT" && git diff --quiet HEAD -- $flown 2>/dev/null) || rev="$rev+uncommitted"
 port0=$(( 12000 + RANDOM % 500 ))
-n_total=$(( ${#FLIGHTS[@]} * $(echo $seeds | wc -w) * $(echo $realisms | wc -w) ))
-fly_one() {  # n name args seed realism dir key
-  local n=$1 name=$2 args=$3 seed=$4 realism=$5 dir=$6 key=$7 port=$(( port0 + $1 ))
+# runs: label | realism | args of the run (the variants: realism real, wall following only)
+RUNS=()
+for realism in $realisms; do RUNS+=("$realism|$realism|"); done
+for v in ${BENCH_VARIANTS-filter:=paper literal:=true}; do RUNS+=("real $v|real|$v"); done
+n_total=0
+for r in "${RUNS[@]}"; do
+  for f in "${FLIGHTS[@]}"; do
+    case "$r|$f" in "real "*"|hall_hover_push|"*) continue ;; esac
+    n_total=$(( n_total + $(echo $seeds | wc -w) ))
+  done
+done
+fly_one() {  # n name args seed realism dir key label
+  local n=$1 name=$2 args=$3 seed=$4 realism=$5 dir=$6 key=$7 label=$8 port=$(( port0 + $1 ))
   rm -rf "$dir" && mkdir -p "$dir"
-  echo "---- flight $n/$n_total $name seed $seed realism $realism: sim.launch $args ${BENCH_ARGS:-}"
+  echo "---- flight $n/$n_total $name seed $seed [$label]: sim.launch $args ${BENCH_ARGS:-}"
   # shellcheck disable=SC2086
   ROS_MASTER_URI="http://localhost:$port" roslaunch -p "$port" uav_indoor_nav sim.launch start:=air \
       headless:=true rviz:=false record:=false results_dir:="$dir" seed:="$seed" realism:="$realism" $args ${BENCH_ARGS:-} \
       > "$dir/launch.log" 2>&1 || true
   if [ -f "$dir/metrics.json" ]; then
     echo "$key" > "$dir/bench_key"
-    echo "---- done $n/$n_total $name seed $seed ($realism): $(grep -E '^\[metrics\] (t |---)' "$dir/launch.log" | tail -n 1)"
+    echo "---- done $n/$n_total $name seed $seed [$label]: $(grep -E '^\[metrics\] (t |---)' "$dir/launch.log" | tail -n 1)"
   else
-    echo "flight $name seed $seed ($realism): no metrics.json (see $dir/launch.log)" >&2
+    echo "flight $name seed $seed [$label]: no metrics.json (see $dir/launch.log)" >&2
   fi
 }
 n=0
 skipped=0
 planned=()
-for realism in $realisms; do
+for r in "${RUNS[@]}"; do
+  IFS='|' read -r label realism extra <<< "$r"
   for f in "${FLIGHTS[@]}"; do
     name=${f%%|*}
-    args=${f#*|}
+    args="${f#*|} $extra"
+    if [ -n "$extra" ] && [ "$name" = hall_hover_push ]; then continue; fi
     for seed in $seeds; do
       n=$((n + 1))
-      dir="$OUT/flights/$realism/${name}_s$seed"
-      planned+=("$name|$seed|$realism|$dir")
-      key="$rev $realism $seed $args ${BENCH_ARGS:-}"
+      dir="$OUT/flights/$(echo "$label" | sed 's/ /+/g; s/:=/=/g')/${name}_s$seed"
+      planned+=("$name|$seed|$label|$dir")
+      key="$rev $realism $seed ${args% } ${BENCH_ARGS:-}"
       if [ "${BENCH_RESUME:-0}" = "1" ] && [ -f "$dir/metrics.json" ] && [ "$(cat "$dir/bench_key" 2>/dev/null)" = "$key" ]; then
         skipped=$((skipped + 1))
         continue
       fi
       while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
-      fly_one "$n" "$name" "$args" "$seed" "$realism" "$dir" "$key" &
+      fly_one "$n" "$name" "$args" "$seed" "$realism" "$dir" "$key" "$label" &
     done
   done
 done
