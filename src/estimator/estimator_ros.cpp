@@ -107,6 +107,8 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.laser_position = c.laser_position;
   e.laser_position_min_sigma_m = c.laser_position_min_sigma;
   e.scale_window_s = c.scale_window;
+  e.scale_max_rel_sigma = c.scale_max_rel_sigma;
+  e.laser_weak_sigma_m = c.laser_weak_sigma;
   e.use_range = c.use_range;
   e.range_min_sigma_m = c.range_min_sigma;
   e.range_step_m = c.range_step;
@@ -121,6 +123,7 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.climb_min_sigma_mps = c.climb_min_sigma;
   e.climb_gate_chi2 = c.climb_gate_chi2;
   e.climb_max_speed_mps = c.climb_max_speed;
+  e.climb_cruise_after_s = c.climb_cruise_after;
   e.climb_mount_sigma_rad = c.climb_mount_sigma;
   e.climb_max_rate_mps = c.climb_max_rate;
   e.use_floor = c.use_floor;
@@ -311,6 +314,9 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("floor constraints (estimate below the floor)", c.floor_constraints);
   stat.add("laser/flow heights skipped (range)", c.scale_skipped_range);
   stat.add("laser/flow heights skipped (laser gated)", c.scale_skipped_laser_gated);
+  stat.add("laser/flow heights skipped (laser weak along the motion)", c.scale_skipped_weak);
+  stat.add("laser positions with a weak axis (fused along the strong one)", c.laser_weak_positions);
+  stat.add("laser re-anchors after a weak stretch", c.laser_weak_reanchors);
   stat.add("at rest (flight state)", estimator_.atRest());
   stat.add("zero-velocity updates", c.at_rest_updates);
   stat.add("baro offset [m]", estimator_.output().baro_offset);

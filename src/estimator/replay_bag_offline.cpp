@@ -11,6 +11,8 @@
 //   --no-rescale: feed the flow as recorded (by default it is rescaled by this replay's height
 //   over the live one's, as the flow would have scaled it)
 //   --recorded: score the bag's own odom (recorded from a live flight) instead of replaying
+//   --floor H: the estimate never reads below the body's height H standing on the floor (as
+//   floor:=true in sim.launch, floor_height 0.1; the flights' default)
 //   --no-range: range/down (a ToF sensor or the laser mirror) not fused; --range-offset M: as the
 //   nodelet's range_offset_m
 // Messages are fed in the lockstepped simulator's order, not rosbag record's receipt order
@@ -69,6 +71,10 @@ int main(int argc, char** argv) {
     else if (a == "--heading-smoothing-s" && more) c.heading_smoothing_s = std::stod(argv[++i]);
     else if (a == "--recorded") recorded = true;
     else if (a == "--no-range") c.use_range = false;
+    else if (a == "--floor" && more) {  // as sim.launch / onboard.launch floor:=true floor_height:=H
+      c.use_floor = true;
+      c.floor_height_m = std::stod(argv[++i]);
+    }
     else if (a == "--skip-any-gated") c.scale_steady_laser_offset = false;
     else if (a == "--range-offset" && more) range_offset = std::stod(argv[++i]);
     else if (a == "--max-gap" && more) c.max_gap_s = std::stod(argv[++i]);  // e.g. across a recorder's drop
@@ -235,13 +241,15 @@ int main(int argc, char** argv) {
               (unsigned long)k.baro_gate_rejections, (unsigned long)k.flow_gate_rejections, (unsigned long)k.baro_forced,
               (unsigned long)k.flow_forced, (unsigned long)k.non_finite, (unsigned long)k.non_positive_dt,
               (unsigned long)k.backwards, (unsigned long)k.too_old, (unsigned long)k.resets);
-  std::printf("laser: samples %lu gaps %lu gated %lu forced %lu anchors %lu | laser/flow heights %lu gated %lu | "
-              "heading gated %lu | range %lu out of limits %lu gated %lu forced %lu | laser/flow heights skipped: range %lu, laser gated %lu | baro offset %+.3f m, flow scale %.3f\n",
+  std::printf("laser: samples %lu gaps %lu gated %lu forced %lu anchors %lu (weak %lu, weak positions %lu) | laser/flow heights %lu gated %lu | "
+              "heading gated %lu | range %lu out of limits %lu gated %lu forced %lu | laser/flow heights skipped: range %lu, laser gated %lu, laser weak %lu | baro offset %+.3f m, flow scale %.3f\n",
               (unsigned long)k.laser, (unsigned long)k.laser_gaps, (unsigned long)k.laser_gate_rejections,
-              (unsigned long)k.laser_forced, (unsigned long)k.laser_anchors, (unsigned long)k.scale_heights,
+              (unsigned long)k.laser_forced, (unsigned long)k.laser_anchors, (unsigned long)k.laser_weak_reanchors,
+              (unsigned long)k.laser_weak_positions, (unsigned long)k.scale_heights,
               (unsigned long)k.scale_gate_rejections, (unsigned long)k.heading_rejections, (unsigned long)k.range,
               (unsigned long)k.range_out_of_limits, (unsigned long)k.range_gate_rejections, (unsigned long)k.range_forced,
-              (unsigned long)k.scale_skipped_range, (unsigned long)k.scale_skipped_laser_gated, est.output().baro_offset,
+              (unsigned long)k.scale_skipped_range, (unsigned long)k.scale_skipped_laser_gated,
+              (unsigned long)k.scale_skipped_weak, est.output().baro_offset,
               est.output().flow_scale);
   return 0;
 }

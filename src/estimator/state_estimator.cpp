@@ -12,6 +12,7 @@ namespace estimator {
 namespace {
 constexpr double kEps = 1e-6;  // [s] stamp tolerance on the tick grid
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNoInformationVar = 1e8;  // [m^2] the variance of an axis that carries nothing
 
 template <class Filter>
 void initFilter(Filter& f, const EstimatorConfig& c, const ProcessNoise& q, double z0) {
@@ -80,6 +81,7 @@ void StateEstimator::reset() {
   scale_windows_.clear();
   laser_gated_t_.clear();
   last_range_ok_t_ = -1e9;
+  last_scale_height_t_ = -1e9;
   have_scale_start_ = false;
   reanchor_ = false;
   flow_scale_ = 1.0;
@@ -286,7 +288,11 @@ InputStatus StateEstimator::addFlow(const FlowSample& s) {
   // is the height-jump failsafe's, fault_baro_step_flow_baro.test), not an offset.
   if (cfg_.use_flow_climb && offset_on_ && s.climb_var > 0.0) {
     const double speed = s.velocity_frd.norm();
-    if (speed > cfg_.climb_max_speed_mps || std::abs(s.climb_frd) > cfg_.climb_max_rate_mps) {
+    // Faster than climb_max_speed_mps only where no other height came for climb_cruise_after_s:
+    // the mount's leak is smaller than the baro's errors there (doors, the rotor wash).
+    const double last_height = std::max(last_scale_height_t_, last_range_ok_t_);
+    const bool cruise_ok = cfg_.climb_cruise_after_s > 0.0 && s.t - last_height > cfg_.climb_cruise_after_s;
+    if ((speed > cfg_.climb_max_speed_mps && !cruise_ok) || std::abs(s.climb_frd) > cfg_.climb_max_rate_mps) {
       ++counters_.climb_skipped_moving;
     } else {
       Measurement c{Kind::kClimb, s.t};
@@ -393,6 +399,9 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
     return InputStatus::kAccepted;
   }
   const double dt = s.dt > 0.0 ? s.dt : s.t - last_laser_.t;
+  // This scan's own match covariance in the odometry frame: half its increment's (two matches).
+  const Eigen::Matrix2d Ry = Eigen::Rotation2Dd(s.yaw_enu).toRotationMatrix();
+  const Eigen::Matrix2d match_cov = 0.5 * (dt * dt) * Ry * s.covariance * Ry.transpose();
   // Heading: the laser's yaw change (ENU, counter-clockwise) is minus the NED one.
   laser_heading_ = wrapPi(laser_heading_ - wrapPi(s.yaw_enu - last_laser_.yaw_enu));
   heading_var_ += cfg_.heading_drift_sigma * cfg_.heading_drift_sigma * std::max(0.0, s.t - heading_t_);
@@ -429,26 +438,45 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
   const Eigen::Matrix2d flip = Eigen::Vector2d(1.0, -1.0).asDiagonal();
   const Eigen::Matrix2d floor_cov = Eigen::Matrix2d::Identity() * cfg_.laser_min_sigma_mps * cfg_.laser_min_sigma_mps;
   if (s.has_position && cfg_.laser_position) {
-    if (reanchor_) {
+    // The chain's covariance since the anchor; an axis weaker than laser_weak_sigma_m (a
+    // corridor the scans slid along) carries nothing: 40 such positions a second, each fused as
+    // if independent, would pull the state along the chain's error (they share it).
+    const Eigen::Matrix2d rel = relativeCovariance(anchor_laser_, anchor_match_cov_, s);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(rel);
+    const double weak2 = cfg_.laser_weak_sigma_m * cfg_.laser_weak_sigma_m;
+    const bool weak = cfg_.laser_weak_sigma_m > 0.0 && es.eigenvalues()(1) > weak2;
+    const bool match_weak = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(match_cov).eigenvalues()(1) > weak2;
+    if (reanchor_ || (weak && !match_weak)) {
+      // A persistent disagreement, or a good match after a weak stretch: start again from the
+      // estimate (not forced), so that the positions from here measure the motion again.
+      if (!reanchor_) ++counters_.laser_weak_reanchors;
       reanchor_ = false;
-      anchorLaser(s);  // persistent disagreement: start again from the estimate, do not force
+      anchorLaser(s);
+      anchor_match_cov_ = scale_start_match_cov_ = match_cov;
     } else {
       Measurement m{Kind::kLaserPosition, s.t};
       const Eigen::Vector2d d = laserDisplacementNed(s);
       m.v = anchor_p_ + d;
-      // The chain's covariance accumulated since the anchor and a floor for what the match
-      // covariance does not see (mount, calibration). The anchor heading's error is not in it:
-      // it turns the whole frame, as it turns the flow's velocities (both use that heading).
+      // A floor for what the match covariance does not see (mount, calibration). The anchor
+      // heading's error is not in it: it turns the whole frame, as it turns the flow's
+      // velocities (both use that heading).
+      Eigen::Vector2d ev = es.eigenvalues();
+      if (weak) {
+        ev(1) = kNoInformationVar;
+        ++counters_.laser_weak_positions;
+      }
       const Eigen::Matrix2d T = laserToNed();
-      Eigen::Matrix2d rel = s.position_covariance - anchor_laser_.position_covariance;
-      if (!(rel(0, 0) >= 0.0 && rel(1, 1) >= 0.0 && rel.determinant() >= 0.0)) rel = s.position_covariance;
       const double f = cfg_.laser_position_min_sigma_m;
-      m.cov = T * rel * T.transpose() + Eigen::Matrix2d::Identity() * f * f;
+      m.cov = T * es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose() * T.transpose() +
+              Eigen::Matrix2d::Identity() * f * f;
       pending_.push_back(m);
     }
     if (cfg_.laser_flow_height && have_scale_start_ && s.t - scale_start_.t >= cfg_.scale_window_s) {
-      scale_windows_.push_back({scale_start_.t, s.t, laserToNed() * (s.position - scale_start_.position)});
+      const Eigen::Matrix2d T = laserToNed();
+      scale_windows_.push_back({scale_start_.t, s.t, T * (s.position - scale_start_.position),
+                                T * relativeCovariance(scale_start_, scale_start_match_cov_, s) * T.transpose()});
       scale_start_ = s;
+      scale_start_match_cov_ = match_cov;
       scaleFromWindows();
     }
   } else if (!s.has_position) {
@@ -489,6 +517,17 @@ Eigen::Matrix2d StateEstimator::laserToNed() const {
   return Eigen::Rotation2Dd(anchor_heading_).toRotationMatrix() * flip * to_anchor;
 }
 
+Eigen::Matrix2d StateEstimator::relativeCovariance(const LaserSample& a, const Eigen::Matrix2d& a_match,
+                                                   const LaserSample& b) {
+  // Var(p_b - p_a), both chained over keyframes: the chain's growth from a to b and a's own
+  // match twice (it is in a's covariance, not in b's chain), so that two scans matched to one
+  // keyframe still carry their matches' errors (in a corridor the scans slide along: metres).
+  // A chain turned between the two is not exactly monotone: negative eigenvalues are clipped.
+  const Eigen::Matrix2d rel = b.position_covariance - a.position_covariance + 2.0 * a_match;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(0.5 * (rel + rel.transpose()));
+  return es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+}
+
 Eigen::Vector2d StateEstimator::laserDisplacementNed(const LaserSample& s) const {
   return laserToNed() * (s.position - anchor_laser_.position);
 }
@@ -500,6 +539,7 @@ void StateEstimator::anchorLaser(const LaserSample& s) {
   anchor_p_ = out_.position_ned.head<2>() + out_.velocity_ned.head<2>() * (s.t - out_.t);
   scale_start_ = s;
   have_scale_start_ = true;
+  anchor_match_cov_ = scale_start_match_cov_ = Eigen::Matrix2d::Zero();  // the first scan: not known
   ++counters_.laser_anchors;
 }
 
@@ -557,10 +597,19 @@ void StateEstimator::scaleFromWindows() {
     const double k = w.d_laser.dot(dF) / n2;
     if (!(k > 1.0 / 3.0 && k < 3.0)) continue;
     // Errors: the laser displacement (its floor sigma) and the flow's integrated white noise.
+    // The match covariance along the flow's displacement decides whether the window is used
+    // (a corridor the scans slide along: metres); it is not the variance, which it overstates
+    // where the matches hold (corridor_loop: 0.3-0.7 m reported over 1 s, 0.01 m off the truth).
     const double sl = cfg_.laser_position_min_sigma_m;
     const double sf = cfg_.flow_sigma_mps * std::sqrt((w.t1 - w.t0) / 30.0);
     const double var_k = (sl * sl + k * k * sf * sf) / n2;
+    const double var_l = dF.dot(w.cov_laser * dF) / n2;
+    if (cfg_.scale_max_rel_sigma > 0.0 && var_l / n2 > cfg_.scale_max_rel_sigma * cfg_.scale_max_rel_sigma * k * k) {
+      ++counters_.scale_skipped_weak;  // the laser does not see this motion
+      continue;
+    }
     flow_scale_ = k;
+    last_scale_height_t_ = std::max(last_scale_height_t_, w.t1);
     ++counters_.scale_heights;
     enableBaroOffset();
     Measurement m{Kind::kHeight, w.t1};

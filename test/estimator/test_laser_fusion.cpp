@@ -43,6 +43,10 @@ struct LaserPlan {
   // The chain's displacements stretched by this factor over [stretch_start, +stretch_length)
   // (scans sliding along a corridor: every match a little too far, each reported as good).
   double stretch_start = -1.0, stretch_length = 0.0, stretch_factor = 1.0;
+  // Over [slide_start, +slide_length) the scans slide along a corridor: each match gives half
+  // the motion along the body's x and says so (its own x variance 200 m^2, as the laser
+  // odometry's capped one; the chain's covariance the keyframe's plus that match's).
+  double slide_start = -1.0, slide_length = 0.0;
   double scale_skip_with_range_s = 0.5;
   bool scale_steady_laser_offset = true;
   double flow_cov_factor = 1.0;  // the flow's reported covariance times this
@@ -119,13 +123,20 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         // chain's heading error); each scan's match 3 mm off the chain (matched to a keyframe).
         const Eigen::Vector2d d_flu(b.x(), -b.y());
         const bool stretched = e.stamp >= lp.stretch_start && e.stamp < lp.stretch_start + lp.stretch_length;
-        chain += Eigen::Rotation2Dd(yaw_enu_prev) * d_flu * (stretched ? lp.stretch_factor : 1.0);
+        const bool slid = e.stamp >= lp.slide_start && e.stamp < lp.slide_start + lp.slide_length;
+        chain += Eigen::Rotation2Dd(yaw_enu_prev) * Eigen::Vector2d(d_flu.x() * (slid ? 0.5 : 1.0), d_flu.y()) *
+                 (stretched ? lp.stretch_factor : 1.0);
         chain_cov += Eigen::Matrix2d::Identity() * 1e-7;  // a keyframe chain: ~1 cm after a minute
         if (lp.chain_jump_at >= 0.0 && prev->stamp < lp.chain_jump_at && e.stamp >= lp.chain_jump_at)
           chain += Eigen::Vector2d(0.3, 0.0);
         s.position = chain + 0.003 * Eigen::Vector2d(g(rng), g(rng));
         s.position_covariance = chain_cov;
         s.has_position = true;
+        if (slid) {
+          const Eigen::Matrix2d ry = Eigen::Rotation2Dd(yaw_enu).toRotationMatrix();
+          s.position_covariance += ry * Eigen::Vector2d(200.0, 0.0).asDiagonal() * ry.transpose();
+          s.covariance(0, 0) = 2.0 * 200.0 / (dt * dt);  // the increment: two such matches
+        }
       }
       if (e.stamp >= lp.degenerate_start && e.stamp < lp.degenerate_start + lp.degenerate_length) {
         s.velocity_flu.x() += 1.0 * g(rng);   // along the corridor: nothing known ...
@@ -445,6 +456,25 @@ TEST(LaserFusion, StretchedChainIsNotForcedIntoTheHeight) {
     if (tr.t[i] > 15.0) worst = std::max(worst, std::abs(tr.height_err[i]));
   EXPECT_LT(worst, 0.15);
   EXPECT_GE(tr.counters.scale_gate_rejections, 2u);
+  EXPECT_GT(tr.counters.scale_heights, 10u);  // the other windows still give heights
+}
+
+TEST(LaserFusion, CorridorTheScansSlideAlongGivesNoHeight) {
+  // For 6 s the matches see half the motion along the corridor and report that axis as weak.
+  // Their windows' laser/flow ratio (0.5) is as uncertain as the match: skipped, not a height.
+  // Their covariance was left out (only the chain's growth between two scans of one keyframe,
+  // nothing): four such windows in a row were forced (twin, corridor_loop seed 1: the height
+  // 0.8 m low at 5 s, a failsafe landing).
+  const SyntheticPlan p = loopPlan(40.0, 46);
+  LaserPlan lp = laserFlowHeight();
+  lp.slide_start = 10.0;
+  lp.slide_length = 6.0;
+  const Trace tr = fly(p, lp, 6);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < tr.t.size(); ++i)
+    if (tr.t[i] > 8.0) worst = std::max(worst, std::abs(tr.height_err[i]));
+  EXPECT_LT(worst, 0.1);
+  EXPECT_GE(tr.counters.scale_skipped_weak, 4u);
   EXPECT_GT(tr.counters.scale_heights, 10u);  // the other windows still give heights
 }
 

@@ -370,51 +370,60 @@ TEST(StateEstimator, AtRestZeroVelocityUpdatesStopTheDriftAndLearnTheBias) {
 
 // Hover at 1.5 m under an indoor baro (ventilation wander 1.5 Pa RMS, 8 s, ~0.12 m; 1 Pa white):
 // the baro alone carries the wander into the height; with the flow's climb rate (0.02 m/s white)
-// the height holds and the baro offset takes the wander.
+// the height holds and the baro offset takes the wander. cruise: as if faster than
+// climb_max_speed_mps (0 here), where the climb rate waits climb_cruise_after_s after the last
+// other height.
+static double climbHover(bool climb, bool laser, double* offset_rms, bool cruise = false,
+                         double cruise_after = 3.0, EstimatorCounters* counters = nullptr) {
+  EstimatorConfig c;
+  c.initial_height = 1.5;
+  c.use_flow_climb = climb;
+  c.baro_offset_tau_s = 8.0;
+  if (cruise) c.climb_max_speed_mps = 0.0;
+  c.climb_cruise_after_s = cruise_after;
+  StateEstimator e(c);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double p0 = 101325.0, tau = 8.0, sigma_pa = 1.5;
+  double wander = 0.0, se = 0.0, so = 0.0;
+  int n = 0;
+  for (int k = 0; k <= 12000; ++k) {  // 120 s at 100 Hz
+    const double t = 0.01 * k;
+    ImuSample s = restImu(t, c);
+    s.specific_force_frd += 0.03 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    e.addImu(s);
+    wander = wander * std::exp(-0.01 / tau) + sigma_pa * std::sqrt(1.0 - std::exp(-0.02 / tau)) * g(rng);
+    if (k % 2 == 0) e.addBaro(t, p0 + (k > 50 ? wander : 0.0) + 1.0 * g(rng));
+    if (laser && k % 5 == 2 && k > 100) stillLaser(e, t - 0.005);
+    if (k % 3 == 0 && k > 0) {
+      FlowSample f;
+      f.t = t - 0.015;
+      f.velocity_frd = 0.03 * Eigen::Vector2d(g(rng), g(rng));
+      f.covariance = Eigen::Matrix2d::Identity() * 9e-4;
+      f.climb_frd = 0.02 * g(rng);
+      f.climb_var = 4e-4;
+      e.addFlow(f);
+    }
+    if (t > 10.0 && k % 2 == 0) {
+      se += std::pow(e.output().position_ned.z() + 1.5, 2);
+      so += std::pow(-wander / 12.0, 2);  // the wander as a height [m] (about 12 Pa/m)
+      ++n;
+    }
+  }
+  *offset_rms = std::sqrt(so / n);
+  if (counters) *counters = e.counters();
+  if (cruise) return std::sqrt(se / n);
+  if (climb && laser) {
+    EXPECT_GT(e.counters().climb, 3000u);
+    EXPECT_GT(e.output().baro_offset_variance, 0.0);
+  } else {
+    EXPECT_EQ(e.counters().climb, 0u);
+  }
+  return std::sqrt(se / n);
+}
+
 TEST(StateEstimator, FlowClimbRateHoldsTheHeightThroughTheBaroWander) {
-  auto run = [](bool climb, bool laser, double* offset_rms) {
-    EstimatorConfig c;
-    c.initial_height = 1.5;
-    c.use_flow_climb = climb;
-    c.baro_offset_tau_s = 8.0;
-    StateEstimator e(c);
-    std::mt19937 rng(11);
-    std::normal_distribution<double> g(0.0, 1.0);
-    const double p0 = 101325.0, tau = 8.0, sigma_pa = 1.5;
-    double wander = 0.0, se = 0.0, so = 0.0;
-    int n = 0;
-    for (int k = 0; k <= 12000; ++k) {  // 120 s at 100 Hz
-      const double t = 0.01 * k;
-      ImuSample s = restImu(t, c);
-      s.specific_force_frd += 0.03 * Eigen::Vector3d(g(rng), g(rng), g(rng));
-      e.addImu(s);
-      wander = wander * std::exp(-0.01 / tau) + sigma_pa * std::sqrt(1.0 - std::exp(-0.02 / tau)) * g(rng);
-      if (k % 2 == 0) e.addBaro(t, p0 + (k > 50 ? wander : 0.0) + 1.0 * g(rng));
-      if (laser && k % 5 == 2 && k > 100) stillLaser(e, t - 0.005);
-      if (k % 3 == 0 && k > 0) {
-        FlowSample f;
-        f.t = t - 0.015;
-        f.velocity_frd = 0.03 * Eigen::Vector2d(g(rng), g(rng));
-        f.covariance = Eigen::Matrix2d::Identity() * 9e-4;
-        f.climb_frd = 0.02 * g(rng);
-        f.climb_var = 4e-4;
-        e.addFlow(f);
-      }
-      if (t > 10.0 && k % 2 == 0) {
-        se += std::pow(e.output().position_ned.z() + 1.5, 2);
-        so += std::pow(-wander / 12.0, 2);  // the wander as a height [m] (about 12 Pa/m)
-        ++n;
-      }
-    }
-    *offset_rms = std::sqrt(so / n);
-    if (climb && laser) {
-      EXPECT_GT(e.counters().climb, 3000u);
-      EXPECT_GT(e.output().baro_offset_variance, 0.0);
-    } else {
-      EXPECT_EQ(e.counters().climb, 0u);
-    }
-    return std::sqrt(se / n);
-  };
+  auto run = [](bool climb, bool laser, double* offset_rms) { return climbHover(climb, laser, offset_rms); };
   double wander_off = 0.0, wander_on = 0.0;
   const double off = run(false, true, &wander_off), on = run(true, true, &wander_on);
   EXPECT_GT(wander_off, 0.08);  // the wander is there: ~0.12 m
@@ -425,6 +434,22 @@ TEST(StateEstimator, FlowClimbRateHoldsTheHeightThroughTheBaroWander) {
   double w = 0.0;
   EXPECT_NEAR(run(true, false, &w), run(false, false, &w), 1e-12);
   std::printf("height RMS: baro alone %.3f m, with the climb rate %.3f m (wander %.3f m)\n", off, on, wander_off);
+}
+
+// Faster than climb_max_speed_mps the mount leaks the speed into the climb rate: not used while
+// the laser/flow ratio or a range gives heights, used where neither came for
+// climb_cruise_after_s (a corridor the scans slide along: corridor_loop seed 4 on the realistic
+// twin, replayed, drift 11.4 % -> 3.0 %, height RMSE 0.060 -> 0.022 m). Here the laser stands
+// still (no laser/flow height), so the climb rate is used at "speed" unless cruise_after is 0.
+TEST(StateEstimator, FlowClimbRateAtSpeedOnlyWhereNoOtherHeightCame) {
+  double w = 0.0;
+  EstimatorCounters used, never;
+  const double on = climbHover(true, true, &w, true, 3.0, &used);
+  const double off = climbHover(true, true, &w, true, 0.0, &never);
+  EXPECT_GT(used.climb, 3000u);
+  EXPECT_EQ(never.climb, 0u);
+  EXPECT_GT(never.climb_skipped_moving, 3000u);
+  EXPECT_LT(on, 0.5 * off);
 }
 
 // Standing on the floor at 0.1 m with the rotors turning: the baro reads 0.3 m lower (ground

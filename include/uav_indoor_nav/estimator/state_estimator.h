@@ -82,6 +82,9 @@ struct EstimatorConfig {
   // forced into the state) [count].
   int laser_reanchor_rejections = 20;
   double laser_force_max_m = 0.15;  // gated positions further off than this are never forced [m]
+  // A laser position's axis whose sigma since the anchor exceeds this carries no information
+  // (the flow carries it); the first well matched scan after such a stretch re-anchors [m] (0: off).
+  double laser_weak_sigma_m = 3.0;
   // Height from the ratio of laser to flow displacement over a window (the flow scales its
   // angular rate by the estimated height): one height measurement per window.
   bool laser_flow_height = true;
@@ -90,6 +93,9 @@ struct EstimatorConfig {
   double scale_height_min_sigma_m = 0.02;  // floor on the height measurement sigma [m]
   double scale_gate_chi2 = 10.83;
   int scale_force_after = 4;  // gated heights forced after this many in a row agree (0: never) [count]
+  // A window whose height ratio is more uncertain than this (relative sigma) is skipped: the
+  // laser does not see the motion along the flow's (a corridor the scans slide along) [1] (0: never).
+  double scale_max_rel_sigma = 1.0;
   // A window is skipped when a laser position in it was gated as a jump (its innovation differs
   // from the one before beyond the gate). true: a steady gated offset (the flow's scale error
   // pulling the state off the laser) does not skip it; false: any gated position skips it.
@@ -136,6 +142,9 @@ struct EstimatorConfig {
   // not used above this horizontal speed (the laser/flow height holds the height there), and
   // its sigma grows by climb_mount_sigma_rad times the speed below it.
   double climb_max_speed_mps = 0.3;      // [m/s]
+  // ... except where neither a laser/flow height nor a range came for this long (a corridor the
+  // scans slide along): there the leak is smaller than the baro's errors [s] (0: never).
+  double climb_cruise_after_s = 3.0;
   // Nor where it climbs or descends faster than this [m/s]. The flow's velocity is the
   // expansion rate times our height: the update models that (a climb measures the height); a
   // plain w would keep the height's relative error through a climb (3 cm off at 0.1 m: 30 %).
@@ -205,6 +214,9 @@ struct EstimatorCounters {
   std::uint64_t laser_anchors = 0, range = 0, range_out_of_limits = 0, range_gate_rejections = 0;
   std::uint64_t range_forced = 0;
   std::uint64_t scale_skipped_range = 0, scale_skipped_laser_gated = 0;  // laser/flow windows not used
+  std::uint64_t scale_skipped_weak = 0;  // the laser's displacement too uncertain along the flow's
+  std::uint64_t laser_weak_positions = 0;  // laser positions fused along their strong axis only
+  std::uint64_t laser_weak_reanchors = 0;  // re-anchored at a good match after a weak stretch
   std::uint64_t at_rest_updates = 0;  // zero-velocity updates (ticks at rest)
   std::uint64_t climb = 0, climb_gate_rejections = 0;  // flow climb rates (never forced)
   std::uint64_t climb_skipped_moving = 0;
@@ -343,6 +355,7 @@ class StateEstimator {
   void anchorLaser(const LaserSample& s);
   Eigen::Vector2d laserDisplacementNed(const LaserSample& s) const;
   Eigen::Matrix2d laserToNed() const;
+  static Eigen::Matrix2d relativeCovariance(const LaserSample& a, const Eigen::Matrix2d& a_match, const LaserSample& b);
   Eigen::Vector2d flowDisplacementAt(double t) const;
   void scaleFromWindows();
   double publishedHeightAt(double t) const;
@@ -380,6 +393,7 @@ class StateEstimator {
   std::vector<LaserSample> laser_window_;  // samples since the window start (first = start)
   std::deque<std::pair<double, double>> heights_;  // (tick, height up) as published
   double last_range_ok_t_ = -1e9;       // stamp of the last accepted or forced range [s]
+  double last_scale_height_t_ = -1e9;   // end of the last window that gave a laser/flow height [s]
   std::deque<double> laser_gated_t_;    // stamps of gated laser positions (recent)
   // Laser anchor: stamp, laser pose there, estimate there, corrected NED heading there.
   double anchor_heading_ = 0.0;
@@ -394,10 +408,15 @@ class StateEstimator {
   struct ScaleWindow {
     double t0, t1;
     Eigen::Vector2d d_laser;
+    Eigen::Matrix2d cov_laser;  // of d_laser, NED [m^2]
   };
   std::deque<ScaleWindow> scale_windows_;
   LaserSample scale_start_;
   bool have_scale_start_ = false;
+  // The own match covariance of the anchor's and the scale window start's scans, odometry frame
+  // (half their increment covariances): the keyframe chain's covariance does not grow between
+  // two scans matched to one keyframe, their matches' errors are still there [m^2].
+  Eigen::Matrix2d anchor_match_cov_ = Eigen::Matrix2d::Zero(), scale_start_match_cov_ = Eigen::Matrix2d::Zero();
   double flow_scale_ = 1.0;
   bool at_rest_ = false;
 };
