@@ -45,8 +45,10 @@ struct LaserPlan {
   double stretch_start = -1.0, stretch_length = 0.0, stretch_factor = 1.0;
   // Over [slide_start, +slide_length) the scans slide along a corridor: each match gives half
   // the motion along the body's x and says so (its own x variance 200 m^2, as the laser
-  // odometry's capped one; the chain's covariance the keyframe's plus that match's).
+  // odometry's capped one; the chain's covariance the keyframe's plus that match's, and from
+  // the slide's end on the chain keeps it: the keyframe made in it).
   double slide_start = -1.0, slide_length = 0.0;
+  bool slide_both = false;  // both axes (a hall whose walls are out of the matcher's reach)
   double scale_skip_with_range_s = 0.5;
   bool scale_steady_laser_offset = true;
   double flow_cov_factor = 1.0;  // the flow's reported covariance times this
@@ -124,7 +126,8 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         const Eigen::Vector2d d_flu(b.x(), -b.y());
         const bool stretched = e.stamp >= lp.stretch_start && e.stamp < lp.stretch_start + lp.stretch_length;
         const bool slid = e.stamp >= lp.slide_start && e.stamp < lp.slide_start + lp.slide_length;
-        chain += Eigen::Rotation2Dd(yaw_enu_prev) * Eigen::Vector2d(d_flu.x() * (slid ? 0.5 : 1.0), d_flu.y()) *
+        chain += Eigen::Rotation2Dd(yaw_enu_prev) *
+                 Eigen::Vector2d(d_flu.x() * (slid ? 0.5 : 1.0), d_flu.y() * (slid && lp.slide_both ? 0.5 : 1.0)) *
                  (stretched ? lp.stretch_factor : 1.0);
         chain_cov += Eigen::Matrix2d::Identity() * 1e-7;  // a keyframe chain: ~1 cm after a minute
         if (lp.chain_jump_at >= 0.0 && prev->stamp < lp.chain_jump_at && e.stamp >= lp.chain_jump_at)
@@ -132,10 +135,18 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         s.position = chain + 0.003 * Eigen::Vector2d(g(rng), g(rng));
         s.position_covariance = chain_cov;
         s.has_position = true;
+        const bool slid_before = prev->stamp >= lp.slide_start && prev->stamp < lp.slide_start + lp.slide_length;
+        const double yy = lp.slide_both ? 200.0 : 0.0;
+        if (slid_before && !slid) {  // the next keyframe, made in the slide, keeps its covariance
+          const Eigen::Matrix2d ry = Eigen::Rotation2Dd(yaw_enu_prev).toRotationMatrix();
+          chain_cov += ry * Eigen::Vector2d(200.0, yy).asDiagonal() * ry.transpose();
+          s.position_covariance = chain_cov;
+        }
         if (slid) {
           const Eigen::Matrix2d ry = Eigen::Rotation2Dd(yaw_enu).toRotationMatrix();
-          s.position_covariance += ry * Eigen::Vector2d(200.0, 0.0).asDiagonal() * ry.transpose();
+          s.position_covariance += ry * Eigen::Vector2d(200.0, yy).asDiagonal() * ry.transpose();
           s.covariance(0, 0) = 2.0 * 200.0 / (dt * dt);  // the increment: two such matches
+          if (lp.slide_both) s.covariance(1, 1) = 2.0 * 200.0 / (dt * dt);
         }
       }
       if (e.stamp >= lp.degenerate_start && e.stamp < lp.degenerate_start + lp.degenerate_length) {
@@ -460,7 +471,8 @@ TEST(LaserFusion, StretchedChainIsNotForcedIntoTheHeight) {
 }
 
 TEST(LaserFusion, CorridorTheScansSlideAlongGivesNoHeight) {
-  // For 6 s the matches see half the motion along the corridor and report that axis as weak.
+  // For 6 s the matches see half the motion along the corridor and report that axis as weak
+  // (the laser positions carry nothing along it, laser_weak_sigma_m).
   // Their windows' laser/flow ratio (0.5) is as uncertain as the match: skipped, not a height.
   // Their covariance was left out (only the chain's growth between two scans of one keyframe,
   // nothing): four such windows in a row were forced (twin, corridor_loop seed 1: the height
@@ -476,6 +488,14 @@ TEST(LaserFusion, CorridorTheScansSlideAlongGivesNoHeight) {
   EXPECT_LT(worst, 0.1);
   EXPECT_GE(tr.counters.scale_skipped_weak, 4u);
   EXPECT_GT(tr.counters.scale_heights, 10u);  // the other windows still give heights
+  const double t_end = lp.slide_start + lp.slide_length;
+  std::printf("horizontal error at the slide's start %.3f m, end %.3f m, 5 s later %.3f m; weak re-anchors %lu\n",
+              at(tr, tr.err, lp.slide_start), at(tr, tr.err, t_end), at(tr, tr.err, t_end + 5.0),
+              (unsigned long)tr.counters.laser_weak_reanchors);
+  // The first good match after it re-anchors (the chain keeps the slide's covariance): the
+  // positions measure the motion again.
+  EXPECT_GE(tr.counters.laser_weak_reanchors, 1u);
+  EXPECT_LT(at(tr, tr.err, t_end + 5.0), 0.05);
 }
 
 TEST(LaserFusion, SteadyLaserOffsetKeepsItsScaleWindows) {
