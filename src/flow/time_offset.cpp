@@ -151,9 +151,13 @@ TimeOffsetEstimate TimeOffsetEstimator::estimate() const {
   const double den = cm - 2.0 * c0 + cp;
   const double frac = den > 0.0 ? 0.5 * (cm - cp) / den : 0.0;
   e.correction_s = deltas_[k] + std::clamp(frac, -0.5, 0.5) * cfg_.step_s;
+  // Curvature A from the second difference, C at the vertex.
+  const double A = den / (2.0 * cfg_.step_s * cfg_.step_s);
+  const double C = den > 0.0 ? std::max(0.0, c0 - (cm - cp) * (cm - cp) / (8.0 * den)) : c0;
+  e.sigma_s = A > 0.0 ? std::sqrt(C / (A * pairs_)) : cfg_.span_s;
   e.ready = true;
-  std::snprintf(b, sizeof b, "correction %+.1f ms (roughness rises %.0f %% at +-%.0f ms, %d intervals)",
-                1e3 * e.correction_s, 100.0 * e.rise, 1e3 * cfg_.span_s, pairs_);
+  std::snprintf(b, sizeof b, "correction %+.1f +- %.1f ms (roughness rises %.0f %% at +-%.0f ms, %d intervals)",
+                1e3 * e.correction_s, 1e3 * e.sigma_s, 100.0 * e.rise, 1e3 * cfg_.span_s, pairs_);
   e.message = b;
   return e;
 }

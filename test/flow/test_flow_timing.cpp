@@ -267,6 +267,21 @@ TEST(TimeOffset, EstimatedOnlineFromTheRoughnessOfTheVelocity) {
     std::printf("[ figures  ] hidden %+.0f ms: %s\n", 1e3 * hidden, e.message.c_str());
     EXPECT_TRUE(e.ready) << e.message;
     EXPECT_NEAR(e.correction_s, hidden, 0.002);
+    // Its sigma: positive, below the 2 ms the estimate is held to, and the error within 3 of it.
+    EXPECT_GT(e.sigma_s, 0.0);
+    EXPECT_LT(e.sigma_s, 0.002);
+    EXPECT_LT(std::abs(e.correction_s - hidden), 3.0 * e.sigma_s + 2e-4);
+  }
+  {  // Fewer intervals: a larger sigma.
+    TimeOffsetConfig few = cfg;
+    few.min_intervals = 60;
+    TimeOffsetEstimator short_run(few), long_run(few);
+    fly(K, K, 80, 0.010, 0.0, 0.0, 0.0, &short_run, swings);
+    fly(K, K, frames, 0.010, 0.0, 0.0, 0.0, &long_run, swings);
+    const TimeOffsetEstimate a = short_run.estimate(), b = long_run.estimate();
+    std::printf("[ figures  ] %d intervals: %s; %d: %s\n", a.intervals, a.message.c_str(), b.intervals, b.message.c_str());
+    ASSERT_TRUE(a.ready && b.ready) << a.message << " / " << b.message;
+    EXPECT_GT(a.sigma_s, b.sigma_s);
   }
   TimeOffsetEstimator still(cfg);
   fly(K, K, frames, 0.010, 0.0, 0.0, 0.5, &still, [](double t) { return swinging(t, 0.0); });

@@ -62,6 +62,9 @@ AttitudeAt attitudeAtFrom(const AttitudeBuffer& imu, bool gyro);
 struct TimeOffsetEstimate {
   bool ready{false};        // enough excitation: correction is meaningful
   double correction_s{0.0}; // add to the current offset
+  // Its standard deviation: the roughness read as a sum of `intervals` squared residuals, the
+  // parabola's curvature as the information, sqrt(C / (A n)) with R = A (delta - d0)^2 + C [s].
+  double sigma_s{0.0};
   double rise{0.0};         // min over the two edges of (roughness - minimum) / minimum
   int intervals{0};         // consecutive pairs accumulated
   std::string message;      // why not ready, or the figures
