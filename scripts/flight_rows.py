@@ -70,7 +70,7 @@ def summarise(flights):
         if not present:
             continue
         table = dict(HOVER if present[0].get("mode") == "hover" else WALL)
-        if table is not HOVER and "min_clearance_m" in table and not flight.startswith(CLEAN_WORLDS):
+        if "min_clearance_m" in table and not flight.startswith(CLEAN_WORLDS):
             table["min_clearance_m"] = FLOOR_CLEARANCE
         for key, spec in table.items():
             worse, target, ok = spec[:3]

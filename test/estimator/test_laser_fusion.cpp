@@ -244,6 +244,14 @@ double at(const Trace& tr, const std::vector<double>& v, double t) {
   return v.back();
 }
 
+// The largest |v| after t.
+double worstAfter(const Trace& tr, const std::vector<double>& v, double t) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < tr.t.size(); ++i)
+    if (tr.t[i] > t) worst = std::max(worst, std::abs(v[i]));
+  return worst;
+}
+
 SyntheticPlan loopPlan(double duration, std::uint32_t seed) {
   SyntheticPlan p;
   p.duration = duration;
@@ -462,10 +470,7 @@ TEST(LaserFusion, StretchedChainIsNotForcedIntoTheHeight) {
   lp.stretch_length = 3.0;
   lp.stretch_factor = 1.3;
   const Trace tr = fly(p, lp, 6);
-  double worst = 0.0;
-  for (std::size_t i = 0; i < tr.t.size(); ++i)
-    if (tr.t[i] > 15.0) worst = std::max(worst, std::abs(tr.height_err[i]));
-  EXPECT_LT(worst, 0.15);
+  EXPECT_LT(worstAfter(tr, tr.height_err, 15.0), 0.15);
   EXPECT_GE(tr.counters.scale_gate_rejections, 2u);
   EXPECT_GT(tr.counters.scale_heights, 10u);  // the other windows still give heights
 }
@@ -482,10 +487,7 @@ TEST(LaserFusion, CorridorTheScansSlideAlongGivesNoHeight) {
   lp.slide_start = 10.0;
   lp.slide_length = 6.0;
   const Trace tr = fly(p, lp, 6);
-  double worst = 0.0;
-  for (std::size_t i = 0; i < tr.t.size(); ++i)
-    if (tr.t[i] > 8.0) worst = std::max(worst, std::abs(tr.height_err[i]));
-  EXPECT_LT(worst, 0.1);
+  EXPECT_LT(worstAfter(tr, tr.height_err, 8.0), 0.1);
   EXPECT_GE(tr.counters.scale_skipped_weak, 4u);
   EXPECT_GT(tr.counters.scale_heights, 10u);  // the other windows still give heights
   const double t_end = lp.slide_start + lp.slide_length;
