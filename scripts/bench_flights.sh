@@ -63,13 +63,6 @@ port0=$(( 12000 + RANDOM % 500 ))
 RUNS=()
 for realism in $realisms; do RUNS+=("$realism|$realism|"); done
 for v in ${BENCH_VARIANTS-filter:=paper literal:=true}; do RUNS+=("real $v|real|$v"); done
-n_total=0
-for r in "${RUNS[@]}"; do
-  for f in "${FLIGHTS[@]}"; do
-    case "$r|$f" in "real "*"|hall_hover_push|"*) continue ;; esac
-    n_total=$(( n_total + $(echo $seeds | wc -w) ))
-  done
-done
 fly_one() {  # n name args seed realism dir key label
   local n=$1 name=$2 args=$3 seed=$4 realism=$5 dir=$6 key=$7 label=$8 port=$(( port0 + $1 ))
   rm -rf "$dir" && mkdir -p "$dir"
@@ -85,9 +78,8 @@ fly_one() {  # n name args seed realism dir key label
     echo "flight $name seed $seed [$label]: no metrics.json (see $dir/launch.log)" >&2
   fi
 }
-n=0
-skipped=0
-planned=()
+# The plan first (its count is the progress lines' total), then the flights.
+planned=()  # name | seed | label | realism | args | dir | key
 for r in "${RUNS[@]}"; do
   IFS='|' read -r label realism extra <<< "$r"
   for f in "${FLIGHTS[@]}"; do
@@ -95,29 +87,34 @@ for r in "${RUNS[@]}"; do
     args="${f#*|} $extra"
     if [ -n "$extra" ] && [ "$name" = hall_hover_push ]; then continue; fi
     for seed in $seeds; do
-      n=$((n + 1))
       dir="$OUT/flights/$(echo "$label" | sed 's/ /+/g; s/:=/=/g')/${name}_s$seed"
-      planned+=("$name|$seed|$label|$dir")
-      key="$rev $realism $seed ${args% } ${BENCH_ARGS:-}"
-      if [ "${BENCH_RESUME:-0}" = "1" ] && [ -f "$dir/metrics.json" ] && [ "$(cat "$dir/bench_key" 2>/dev/null)" = "$key" ]; then
-        skipped=$((skipped + 1))
-        continue
-      fi
-      while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
-      fly_one "$n" "$name" "$args" "$seed" "$realism" "$dir" "$key" "$label" &
+      planned+=("$name|$seed|$label|$realism|$args|$dir|$rev $realism $seed ${args% } ${BENCH_ARGS:-}")
     done
   done
+done
+n_total=${#planned[@]}
+n=0
+skipped=0
+for p in "${planned[@]}"; do
+  IFS='|' read -r name seed label realism args dir key <<< "$p"
+  n=$((n + 1))
+  if [ "${BENCH_RESUME:-0}" = "1" ] && [ -f "$dir/metrics.json" ] && [ "$(cat "$dir/bench_key" 2>/dev/null)" = "$key" ]; then
+    skipped=$((skipped + 1))
+    continue
+  fi
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
+  fly_one "$n" "$name" "$args" "$seed" "$realism" "$dir" "$key" "$label" &
 done
 wait
 [ "$skipped" -eq 0 ] || echo "bench_flights: $skipped of $n_total flights kept from an earlier run (BENCH_RESUME=1, code $rev)"
 : > "$rows"
 for p in "${planned[@]}"; do
-  IFS='|' read -r name seed realism dir <<< "$p"
+  IFS='|' read -r name seed label _ _ dir _ <<< "$p"
   if [ -f "$dir/metrics.json" ]; then
     /usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); m.update(flight=sys.argv[2], seed=int(sys.argv[3]), realism=sys.argv[4]); print(json.dumps(m))" \
-        "$dir/metrics.json" "$name" "$seed" "$realism" >> "$rows"
+        "$dir/metrics.json" "$name" "$seed" "$label" >> "$rows"
   else
-    echo "{\"flight\": \"$name\", \"seed\": $seed, \"realism\": \"$realism\", \"missing\": true}" >> "$rows"
+    echo "{\"flight\": \"$name\", \"seed\": $seed, \"realism\": \"$label\", \"missing\": true}" >> "$rows"
   fi
 done
 /usr/bin/python3 "$ROOT/scripts/flight_rows.py" "$rows" "$OUT/bench_flights.json"
