@@ -20,6 +20,10 @@
 #                         halves each flight's real-time factor, not the bench's wall time much
 #   BENCH_RESUME=0        1: keep a flight whose directory already holds metrics.json from the
 #                         same code (the content of src, launch, config, ...), realism, seed and launch args (a bench cut short goes on)
+#   BENCH_ARCHIVE=docs/bench/flights   where each finished flight's metrics.json and bench_key are
+#                         also kept (in git: the flights behind the tables outlive results/ and the
+#                         machine); with BENCH_RESUME=1 a flight found there with the same key is
+#                         restored instead of flown; "" for no archive
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="${1:-$ROOT/results}"
@@ -50,6 +54,7 @@ done
 if [ "${BENCH_HOVER:-1}" = "1" ]; then FLIGHTS+=("hall_hover_push|world:=$W/hall.yaml mode:=hover duration:=30 push_at:=10"); fi
 mkdir -p "$OUT/flights"
 rows="$OUT/flights/rows.jsonl"
+archive="${BENCH_ARCHIVE-$ROOT/docs/bench/flights}"
 jobs_max="${BENCH_JOBS:-1}"
 [[ "$jobs_max" =~ ^[1-9][0-9]*$ ]] || { echo "bench_flights: BENCH_JOBS must be a positive integer, not '$jobs_max'" >&2; exit 1; }
 # what a flight runs, by content (docs, tests and these bench scripts may change between parts)
@@ -63,8 +68,8 @@ port0=$(( 12000 + RANDOM % 500 ))
 RUNS=()
 for realism in $realisms; do RUNS+=("$realism|$realism|"); done
 for v in ${BENCH_VARIANTS-filter:=paper literal:=true}; do RUNS+=("real $v|real|$v"); done
-fly_one() {  # n name args seed realism dir key label
-  local n=$1 name=$2 args=$3 seed=$4 realism=$5 dir=$6 key=$7 label=$8 port=$(( port0 + $1 ))
+fly_one() {  # n name args seed realism dir key label kept
+  local n=$1 name=$2 args=$3 seed=$4 realism=$5 dir=$6 key=$7 label=$8 kept=$9 port=$(( port0 + $1 ))
   rm -rf "$dir" && mkdir -p "$dir"
   echo "---- flight $n/$n_total $name seed $seed [$label]: sim.launch $args ${BENCH_ARGS:-}"
   # shellcheck disable=SC2086
@@ -73,6 +78,7 @@ fly_one() {  # n name args seed realism dir key label
       > "$dir/launch.log" 2>&1 || true
   if [ -f "$dir/metrics.json" ]; then
     echo "$key" > "$dir/bench_key"
+    if [ -n "$archive" ]; then mkdir -p "$kept" && cp "$dir/metrics.json" "$dir/bench_key" "$kept/"; fi
     echo "---- done $n/$n_total $name seed $seed [$label]: $(grep -E '^\[metrics\] (t |---)' "$dir/launch.log" | tail -n 1)"
   else
     echo "flight $name seed $seed [$label]: no metrics.json (see $dir/launch.log)" >&2
@@ -98,15 +104,20 @@ skipped=0
 for p in "${planned[@]}"; do
   IFS='|' read -r name seed label realism args dir key <<< "$p"
   n=$((n + 1))
+  kept="$archive/${dir#"$OUT/flights/"}"
+  if [ "${BENCH_RESUME:-0}" = "1" ] && [ -n "$archive" ] && [ "$(cat "$dir/bench_key" 2>/dev/null)" != "$key" ] \
+      && [ -f "$kept/metrics.json" ] && [ "$(cat "$kept/bench_key" 2>/dev/null)" = "$key" ]; then
+    rm -rf "$dir" && mkdir -p "$dir" && cp "$kept/metrics.json" "$kept/bench_key" "$dir/"
+  fi
   if [ "${BENCH_RESUME:-0}" = "1" ] && [ -f "$dir/metrics.json" ] && [ "$(cat "$dir/bench_key" 2>/dev/null)" = "$key" ]; then
     skipped=$((skipped + 1))
     continue
   fi
   while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
-  fly_one "$n" "$name" "$args" "$seed" "$realism" "$dir" "$key" "$label" &
+  fly_one "$n" "$name" "$args" "$seed" "$realism" "$dir" "$key" "$label" "$kept" &
 done
 wait
-[ "$skipped" -eq 0 ] || echo "bench_flights: $skipped of $n_total flights kept from an earlier run (BENCH_RESUME=1, code $rev)"
+[ "$skipped" -eq 0 ] || echo "bench_flights: $skipped of $n_total flights kept from an earlier run or ${archive#"$ROOT/"} (BENCH_RESUME=1, code $rev)"
 : > "$rows"
 for p in "${planned[@]}"; do
   IFS='|' read -r name seed label _ _ dir _ <<< "$p"
