@@ -598,7 +598,9 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   if (side_turn_) {
     front_wall = false;
     if (std::abs(frames::wrapAngle(front_target_ - yaw_ref_)) < turn_done || escaping_) side_turn_ = false;
-  } else if (p_.junction_turns && front_wall && !front_mode_ && side_ok) {  // following a wall that ends
+  } else if (p_.junction_turns && front_wall && !front_mode_ && side_ok && acquired_) {
+    // Following a wall that ends (not the search meeting its first wall, seen across the way on
+    // the side's front: that one is a corner, turned away from the side).
     const double ahead = std::max(0.0, debug_.front_clearance - probe_radius);
     // An opening goes beyond the followed wall: 1 m past its line, at least junction_side_length.
     const double side_len = std::max(p_.junction_side_length,
@@ -661,7 +663,13 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     prev_line_angle_ = target;
     debug_.heading = H::kSideWall;
     lost_travel_ = lost_turned_ = 0.0;
-    acquired_ = true;
+    // A wall is followed (acquired). On real floors (gap_closing) only one along the way (within
+    // 30 deg) with a run of min_wall_length without a gap the gap closing would leave open
+    // (2 body_radius + door_margin): a line fitted through a row of pillars is not one.
+    const double wall_gap = 2.0 * p_.body_radius + p_.door_margin;
+    if (!p_.gap_closing || (std::abs(d.y()) < 0.5 && longestRun(debug_.side_line, side_pts_,
+                                                                p_.line.distance_threshold, wall_gap) >= p_.min_wall_length))
+      acquired_ = true;
   } else if (p_.corner_handling) {
     lost_travel_ += st.velocity.head<2>().norm() * dt;
     // Before any wall was followed (search from the start): straight on until a wall ahead.

@@ -206,12 +206,13 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
         const auto& d = planner.debug();
         std::printf("t %6.2f p (%6.2f %6.2f) yaw %6.2f yref %6.2f clr %.2f %s vreq (%5.2f %5.2f) v (%5.2f %5.2f) "
                     "width %.2f front %.2f side %d gaps %zu heading %d stalled %d sidestep %.2f opening %d/%d "
-                    "front_line %d (%.2f %.2f)-(%.2f %.2f)\n", t, p.x(), p.y(), yaw, ref.yaw, world.clearance(p_true.x(), p_true.y()),
+                    "front_line %d (%.2f %.2f)-(%.2f %.2f) side_line (%.2f %.2f)-(%.2f %.2f)\n", t, p.x(), p.y(), yaw, ref.yaw, world.clearance(p_true.x(), p_true.y()),
                     toString(d.status_mode), d.velocity_requested.x(), d.velocity_requested.y(), d.velocity_body.x(),
                     d.velocity_body.y(), d.passage_width, d.front_clearance, d.side_line.valid ? 1 : 0, d.gaps_closed,
                     static_cast<int>(d.heading), d.stalled ? 1 : 0, d.sidestep, d.side_opening.found() ? 1 : 0,
                     d.other_opening.found() ? 1 : 0, d.front_line.valid ? 1 : 0, d.front_line.first.x(),
-                    d.front_line.first.y(), d.front_line.last.x(), d.front_line.last.y());
+                    d.front_line.first.y(), d.front_line.last.x(), d.front_line.last.y(), d.side_line.first.x(),
+                    d.side_line.first.y(), d.side_line.last.x(), d.side_line.last.y());
       }
       const Eigen::Vector2d pr = ref.position.head<2>();
       if (k > 0) res.max_ref_jump = std::max(res.max_ref_jump, (pr - prev_ref - 0.025 * prev_vref).norm());

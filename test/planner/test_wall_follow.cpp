@@ -570,6 +570,7 @@ double segmentDistance(const Eigen::Vector2d& q, const Segment& s) {
 struct KinematicRun {
   Eigen::Vector2d p;
   double yaw = 0.0, min_clearance = std::numeric_limits<double>::infinity();
+  double y_min = std::numeric_limits<double>::infinity();  // [m] lowest y of the path
 };
 // The vehicle follows the reference velocity and yaw exactly (kinematic) for `steps` scans.
 KinematicRun flyKinematic(const std::vector<Segment>& world, WallFollowParams params, Eigen::Vector2d p, double yaw,
@@ -595,6 +596,7 @@ KinematicRun flyKinematic(const std::vector<Segment>& world, WallFollowParams pa
                   wf.debug().side_opening.first, wf.debug().side_opening.end, wf.debug().other_opening.first,
                   wf.debug().other_opening.end, wf.debug().stalled, v.x(), v.y());
     for (const auto& seg : world) run.min_clearance = std::min(run.min_clearance, segmentDistance(p, seg));
+    run.y_min = std::min(run.y_min, p.y());
   }
   run.p = p;
   run.yaw = yaw;
@@ -647,6 +649,50 @@ TEST(RealFloors, JunctionTurnsIntoTheOpening) {
       EXPECT_LT(off.p.y(), 1.0) << "without the junction rule it took the branch too";
     }
   }
+}
+
+TEST(RealFloors, SearchMeetsAWallAcrossAndTurnsAwayFromTheSide) {
+  // The hall's start for a right follower: the north wall 1.5 m on the left, nothing on the
+  // right within the laser's fit range, the east wall ahead. Met from the search, the east wall
+  // (seen on the right's front, across the way) is a corner: turned left, north, then west along
+  // the north wall, the walls on the right. (The junction rule took it for a followed wall that
+  // ends and turned right into the open hall, the walls on the left.)
+  const std::vector<Segment> room = {{{-10.0, 1.5}, {6.0, 1.5}}, {{6.0, 1.5}, {6.0, -12.0}},
+                                     {{6.0, -12.0}, {-10.0, -12.0}}, {{-10.0, -12.0}, {-10.0, 1.5}}};
+  WallFollowParams p;
+  p.side = Side::kRight;
+  const KinematicRun run = flyKinematic(room, p, {0.0, 0.0}, 0.0, 500);  // 12.5 s: before out-and-back is "stuck"
+  EXPECT_GT(run.y_min, -1.5) << "turned into the open, ended at (" << run.p.x() << ", " << run.p.y() << ")";
+  EXPECT_LT(run.p.x(), 3.0) << "not back west along the north wall";
+  EXPECT_NEAR(std::abs(std::remainder(run.yaw, 2.0 * M_PI)), M_PI, 0.3);
+  EXPECT_GE(run.min_clearance, p.body_radius + 0.02);
+}
+
+TEST(RealFloors, ARowOfPillarsIsNoFollowedWall) {
+  // Searching (a right follower with no wall yet), two 0.6 m pillars 4.4 m apart on the right:
+  // the side line fitted through their faces is 5 m long but no wall (its longest run of
+  // inliers is a pillar's face). When they are out of view the planner still searches: it did
+  // not take them for a followed wall that ended (then it turned toward the side, lost).
+  auto pillar = [](double x, double y) {
+    const double h = 0.3;
+    return std::vector<Segment>{{{x - h, y - h}, {x + h, y - h}}, {{x + h, y - h}, {x + h, y + h}},
+                                {{x + h, y + h}, {x - h, y + h}}, {{x - h, y + h}, {x - h, y - h}}};
+  };
+  std::vector<Segment> row = pillar(-2.2, -2.6);
+  for (const auto& seg : pillar(2.2, -2.6)) row.push_back(seg);
+  row.push_back({{20.0, -10.0}, {20.0, 10.0}});  // a wall far ahead
+  WallFollowParams p;
+  p.side = Side::kRight;
+  WallFollower wf(p);
+  PlannerState st;
+  st.velocity = {0.5, 0.0, 0.0};
+  const SyntheticScan pillars(row);
+  for (int k = 0; k < 8; ++k) wf.update(0.025 * k, pillars.view, st);
+  ASSERT_TRUE(wf.debug().side_line.valid);
+  EXPECT_GT((wf.debug().side_line.last - wf.debug().side_line.first).norm(), 3.0) << "the line through both";
+  const SyntheticScan open({{{20.0, -10.0}, {20.0, 10.0}}});
+  for (int k = 8; k < 16; ++k) wf.update(0.025 * k, open.view, st);
+  EXPECT_EQ(wf.debug().status_mode, PlannerStatus::kSearch) << toString(wf.debug().status_mode);
 }
 
 TEST(RealFloors, StallEscapeFromLocalMinimum) {
