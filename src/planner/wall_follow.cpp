@@ -369,6 +369,7 @@ void WallFollower::initialise(double t, const PlannerState& state) {
   front_mode_ = false;
   escaping_ = false;
   side_turn_ = junction_hold_ = false;
+  junction_left_ = -1.0;
   travel_.clear();
   timeline_.clear();
   travel_total_ = heading_unwrapped_ = last_heading_ = 0.0;
@@ -594,6 +595,8 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   // the opening on the other side is abeam (turning 2 m early ends in the corner).
   debug_.side_opening = debug_.other_opening = SideOpening{};
   junction_hold_ = false;
+  const double junction_left = junction_left_;
+  junction_left_ = -1.0;
   const double probe_radius = p_.body_radius + p_.clearance_margin;
   if (side_turn_) {
     front_wall = false;
@@ -608,7 +611,12 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     debug_.side_opening = sideOpening(all_pts_, s, probe_radius, ahead, side_len);
     if (debug_.side_opening.found()) {
       front_wall = false;
-      if (debug_.side_opening.turnAt() <= 0.15) {
+      // Where to turn is fixed in travel when the opening is first found: once the vehicle is in
+      // it, the probe's start is abeam (first = 0) and the middle moves on with the vehicle
+      // (it turned at the far end, next to the wall ahead).
+      junction_left_ = junction_left < 0.0 ? debug_.side_opening.turnAt()
+                                            : junction_left - st.velocity.head<2>().norm() * dt;
+      if (std::min(debug_.side_opening.turnAt(), junction_left_) <= 0.15) {
         side_turn_ = true;
         front_target_ = st.yaw + s * 0.5 * M_PI;
       } else {

@@ -362,6 +362,7 @@ class WallFollower {
   double travel_total_ = 0.0, heading_unwrapped_ = 0.0, last_heading_ = 0.0;
   double open_direction_ = 0.0;   // body bearing of the most open direction of the last scan
   bool junction_hold_ = false;    // holding the heading to reach a junction's opening
+  double junction_left_ = -1.0;   // [m] of travel to the turn into the side opening (< 0: none)
   bool side_turn_ = false;        // turning toward the side into a junction's opening (to front_target_)
   bool escaping_ = false;         // leaving an island or recovering...
   double escape_heading_ = 0.0;   // ...toward this world heading...
