@@ -571,6 +571,7 @@ struct KinematicRun {
   Eigen::Vector2d p;
   double yaw = 0.0, min_clearance = std::numeric_limits<double>::infinity();
   double y_min = std::numeric_limits<double>::infinity();  // [m] lowest y of the path
+  double x_max = -std::numeric_limits<double>::infinity();  // [m] farthest x of the path
 };
 // The vehicle follows the reference velocity and yaw exactly (kinematic) for `steps` scans.
 KinematicRun flyKinematic(const std::vector<Segment>& world, WallFollowParams params, Eigen::Vector2d p, double yaw,
@@ -597,6 +598,7 @@ KinematicRun flyKinematic(const std::vector<Segment>& world, WallFollowParams pa
                   wf.debug().other_opening.end, wf.debug().stalled, v.x(), v.y());
     for (const auto& seg : world) run.min_clearance = std::min(run.min_clearance, segmentDistance(p, seg));
     run.y_min = std::min(run.y_min, p.y());
+    run.x_max = std::max(run.x_max, p.x());
   }
   run.p = p;
   run.yaw = yaw;
@@ -666,6 +668,21 @@ TEST(RealFloors, SearchMeetsAWallAcrossAndTurnsAwayFromTheSide) {
   EXPECT_LT(run.p.x(), 3.0) << "not back west along the north wall";
   EXPECT_NEAR(std::abs(std::remainder(run.yaw, 2.0 * M_PI)), M_PI, 0.3);
   EXPECT_GE(run.min_clearance, p.body_radius + 0.02);
+}
+
+TEST(RealFloors, JunctionTurnNotAtTheFarEndOfTheOpening) {
+  // corridor_loop's corner: a 3 m corridor along +x, the followed (left) wall ends at x = 0 and
+  // the branch goes north between x = 0 and the outer wall at x = 3. The wall ahead comes within
+  // turn_distance only when the vehicle is already past the wall's end (the probe's start is
+  // abeam): the turn comes at the travel fixed then, not when the far end of the opening is
+  // reached (it went on to 0.9 m from the outer wall).
+  const std::vector<Segment> corner = {{{-12.0, 1.2}, {0.0, 1.2}}, {{0.0, 1.2}, {0.0, 14.0}},
+                                       {{3.0, -1.8}, {3.0, 14.0}}, {{-12.0, -1.8}, {3.0, -1.8}}};
+  WallFollowParams p;
+  const KinematicRun run = flyKinematic(corner, p, {-6.0, 0.0}, 0.0, 1000);
+  EXPECT_GT(run.p.y(), 4.0) << "not into the branch, at (" << run.p.x() << ", " << run.p.y() << ")";
+  EXPECT_LT(run.x_max, 1.9) << "turned next to the wall ahead";
+  EXPECT_GE(run.min_clearance, 0.9);
 }
 
 TEST(RealFloors, ARowOfPillarsIsNoFollowedWall) {
