@@ -24,6 +24,8 @@
 #                         also kept (in git: the flights behind the tables outlive results/ and the
 #                         machine); with BENCH_RESUME=1 a flight found there with the same key is
 #                         restored instead of flown; "" for no archive
+#   BENCH_FLY=1           0: fly nothing, only gather the rows and tables from the flights kept
+#                         (with BENCH_RESUME=1: the tables of docs/bench/flights; the rest missing)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="${1:-$ROOT/results}"
@@ -113,6 +115,7 @@ for p in "${planned[@]}"; do
     skipped=$((skipped + 1))
     continue
   fi
+  if [ "${BENCH_FLY:-1}" = "0" ]; then continue; fi  # missing in the rows
   while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
   fly_one "$n" "$name" "$args" "$seed" "$realism" "$dir" "$key" "$label" "$kept" &
 done
@@ -120,8 +123,8 @@ wait
 [ "$skipped" -eq 0 ] || echo "bench_flights: $skipped of $n_total flights kept from an earlier run or ${archive#"$ROOT/"} (BENCH_RESUME=1, code $rev)"
 : > "$rows"
 for p in "${planned[@]}"; do
-  IFS='|' read -r name seed label _ _ dir _ <<< "$p"
-  if [ -f "$dir/metrics.json" ]; then
+  IFS='|' read -r name seed label _ _ dir key <<< "$p"
+  if [ -f "$dir/metrics.json" ] && [ "$(cat "$dir/bench_key" 2>/dev/null)" = "$key" ]; then  # not another code's
     /usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); m.update(flight=sys.argv[2], seed=int(sys.argv[3]), realism=sys.argv[4]); print(json.dumps(m))" \
         "$dir/metrics.json" "$name" "$seed" "$label" >> "$rows"
   else
