@@ -96,7 +96,10 @@ for r in "${RUNS[@]}"; do
     if [ -n "$extra" ] && [ "$name" = hall_hover_push ]; then continue; fi
     for seed in $seeds; do
       dir="$OUT/flights/$(echo "$label" | sed 's/ /+/g; s/:=/=/g')/${name}_s$seed"
-      planned+=("$name|$seed|$label|$realism|$args|$dir|$rev $realism $seed ${args% } ${BENCH_ARGS:-}")
+      # the key names the worlds relative to the checkout (kept flights hold wherever it is cloned)
+      rel_args="${args% }"
+      rel_args="${rel_args//"$ROOT/"/}"
+      planned+=("$name|$seed|$label|$realism|$args|$dir|$rev $realism $seed $rel_args ${BENCH_ARGS:-}")
     done
   done
 done
