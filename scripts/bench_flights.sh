@@ -70,6 +70,9 @@ port0=$(( 12000 + RANDOM % 500 ))
 RUNS=()
 for realism in $realisms; do RUNS+=("$realism|$realism|"); done
 for v in ${BENCH_VARIANTS-filter:=paper literal:=true}; do RUNS+=("real $v|real|$v"); done
+holds() {  # dir key: the directory holds a finished flight of that key
+  [ -f "$1/metrics.json" ] && [ "$(cat "$1/bench_key" 2>/dev/null)" = "$2" ]
+}
 fly_one() {  # n name args seed realism dir key label kept
   local n=$1 name=$2 args=$3 seed=$4 realism=$5 dir=$6 key=$7 label=$8 kept=$9 port=$(( port0 + $1 ))
   rm -rf "$dir" && mkdir -p "$dir"
@@ -110,13 +113,14 @@ for p in "${planned[@]}"; do
   IFS='|' read -r name seed label realism args dir key <<< "$p"
   n=$((n + 1))
   kept="$archive/${dir#"$OUT/flights/"}"
-  if [ "${BENCH_RESUME:-0}" = "1" ] && [ -n "$archive" ] && [ "$(cat "$dir/bench_key" 2>/dev/null)" != "$key" ] \
-      && [ -f "$kept/metrics.json" ] && [ "$(cat "$kept/bench_key" 2>/dev/null)" = "$key" ]; then
-    rm -rf "$dir" && mkdir -p "$dir" && cp "$kept/metrics.json" "$kept/bench_key" "$dir/"
-  fi
-  if [ "${BENCH_RESUME:-0}" = "1" ] && [ -f "$dir/metrics.json" ] && [ "$(cat "$dir/bench_key" 2>/dev/null)" = "$key" ]; then
-    skipped=$((skipped + 1))
-    continue
+  if [ "${BENCH_RESUME:-0}" = "1" ]; then
+    if [ -n "$archive" ] && ! holds "$dir" "$key" && holds "$kept" "$key"; then
+      rm -rf "$dir" && mkdir -p "$dir" && cp "$kept/metrics.json" "$kept/bench_key" "$dir/"
+    fi
+    if holds "$dir" "$key"; then
+      skipped=$((skipped + 1))
+      continue
+    fi
   fi
   if [ "${BENCH_FLY:-1}" = "0" ]; then continue; fi  # missing in the rows
   while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do wait -n || true; done
@@ -127,7 +131,7 @@ wait
 : > "$rows"
 for p in "${planned[@]}"; do
   IFS='|' read -r name seed label _ _ dir key <<< "$p"
-  if [ -f "$dir/metrics.json" ] && [ "$(cat "$dir/bench_key" 2>/dev/null)" = "$key" ]; then  # not another code's
+  if holds "$dir" "$key"; then  # not another code's
     /usr/bin/python3 -c "import json,sys; m=json.load(open(sys.argv[1])); m.update(flight=sys.argv[2], seed=int(sys.argv[3]), realism=sys.argv[4]); print(json.dumps(m))" \
         "$dir/metrics.json" "$name" "$seed" "$label" >> "$rows"
   else
