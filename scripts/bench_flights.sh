@@ -59,12 +59,9 @@ rows="$OUT/flights/rows.jsonl"
 archive="${BENCH_ARCHIVE-$ROOT/docs/bench/flights}"
 jobs_max="${BENCH_JOBS:-1}"
 [[ "$jobs_max" =~ ^[1-9][0-9]*$ ]] || { echo "bench_flights: BENCH_JOBS must be a positive integer, not '$jobs_max'" >&2; exit 1; }
-# what a flight runs, by content (docs, tests and these bench scripts may change between parts)
-flown="src include launch config worlds cfg msg srv scripts/metrics_node.py CMakeLists.txt package.xml nodelet_plugins.xml"
-# shellcheck disable=SC2086
-rev=$(cd "$ROOT" && git ls-tree -r HEAD -- $flown 2>/dev/null | sha1sum | cut -c1-10 || echo unknown)
-# shellcheck disable=SC2086
-(cd "$ROOT" && git diff --quiet HEAD -- $flown 2>/dev/null) || rev="$rev+uncommitted"
+# what a flight runs, by content (docs, tests and these bench scripts may change between parts;
+# the identification and, without mavlink in BENCH_ARGS, the MAVLink code are not hashed)
+rev=$("$ROOT/scripts/bench_key.sh" "$ROOT")
 port0=$(( 12000 + RANDOM % 500 ))
 # runs: label | realism | args of the run (the variants: realism real, wall following only)
 RUNS=()
