@@ -7,7 +7,10 @@
 //                  [--keyframe-age-s 20] [--keyframe-min-overlap 0.4] [--no-symmetric]
 //                  [--no-level] [--no-deskew] [--truth-shift-s 0] [--csv out.csv]
 //                  [--odom /odom] [--no-floor] [--laser-above-base-m 0.1] [--profile-step-m 0.05]
-// The floor a tilted scan sees is dropped as the nodelet drops it, with the height of --odom.
+//                  [--no-prior]
+// The floor a tilted scan sees is dropped as the nodelet drops it, with the height of --odom; the
+// odom's velocity is the guess along a degenerate match's weak axis, as in the nodelet
+// (--no-prior: without it).
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <nav_msgs/Odometry.h>
@@ -35,7 +38,7 @@ int main(int argc, char** argv) {
   std::string bag_path, scan_topic = "/scan", imu_topic = "/imu/data", truth_topic = "/ground_truth/odom", csv;
   int skip_beams = 0;
   double truth_shift = 0.0;
-  bool level = true, deskew = true, floor = true;
+  bool level = true, deskew = true, floor = true, prior = true;
   std::string odom_topic = "/odom";
   double laser_above_base = 0.1;
   const double height_max_age_s = 0.5;  // as LaserOdomNodelet's ~height_max_age_s default
@@ -65,6 +68,7 @@ int main(int argc, char** argv) {
     else if (a == "--csv") csv = next();
     else if (a == "--odom") odom_topic = next();
     else if (a == "--no-floor") floor = false;
+    else if (a == "--no-prior") prior = false;
     else if (a == "--laser-above-base-m") laser_above_base = std::atof(next().c_str());
     else if (a == "--profile-step-m") mc.profile_step_m = std::atof(next().c_str());
     else if (a[0] != '-' && bag_path.empty()) bag_path = a;
@@ -77,7 +81,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: bag_laser_odom BAG [--scan T] [--imu T] [--truth T] [--skip-beams N] "
                          "[--keyframe-distance-m D] [--keyframe-angle-deg A] [--keyframe-age-s S] [--keyframe-min-overlap F] "
                          "[--no-symmetric] [--no-level] [--no-deskew] [--truth-shift-s S] [--csv out.csv] "
-                         "[--odom T] [--no-floor] [--laser-above-base-m H]\n");
+                         "[--odom T] [--no-floor] [--laser-above-base-m H] [--no-prior]\n");
     return 2;
   }
   rosbag::Bag bag;
@@ -129,6 +133,7 @@ int main(int argc, char** argv) {
   double chain = 0.0, max_chain = 0.0;
   int scans = 0, unusable = 0, keyframes = 0;
   double height = NAN, height_t = -1e9;
+  Eigen::Vector2d odom_v = Eigen::Vector2d::Zero();  // odom twist (base frame; the laser's yaw in it taken as 0)
   int floor_points = 0;
   rosbag::View v(bag, rosbag::TopicQuery(std::vector<std::string>{scan_topic, imu_topic, odom_topic}));
   for (const rosbag::MessageInstance& m : v) {
@@ -140,6 +145,7 @@ int main(int argc, char** argv) {
       if (std::isfinite(msg->pose.pose.position.z)) {
         height = msg->pose.pose.position.z;
         height_t = msg->header.stamp.toSec();
+        odom_v = Eigen::Vector2d(msg->twist.twist.linear.x, msg->twist.twist.linear.y);
       }
       continue;
     }
@@ -156,6 +162,7 @@ int main(int argc, char** argv) {
       }
     }
     if (floor && std::abs(s.stamp - height_t) <= height_max_age_s) s.floor_below_m = height + laser_above_base;
+    if (prior && std::abs(s.stamp - height_t) <= height_max_age_s && odom_v.allFinite()) s.prior_velocity = odom_v;
     const OdometryStep st = odo.addScan(s);
     floor_points += static_cast<int>(st.floor_points);
     ++scans;

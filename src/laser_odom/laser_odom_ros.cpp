@@ -65,6 +65,8 @@ void LaserOdomRos::odomCb(const nav_msgs::OdometryConstPtr& msg) {
   height_ = z;
   height_stamp_ = msg->header.stamp.toSec();
   have_height_ = true;
+  const auto& v = msg->twist.twist.linear;  // base frame (REP-105 child frame)
+  odom_velocity_ = std::isfinite(v.x) && std::isfinite(v.y) ? Eigen::Vector2d(v.x, v.y) : Eigen::Vector2d::Zero();
 }
 
 // The laser's height above base_frame_ from TF (once); 0 until it is there.
@@ -73,6 +75,8 @@ double LaserOdomRos::laserAboveBase(const std::string& laser_frame) {
   try {
     const auto T = tf_buffer_->lookupTransform(base_frame_, laser_frame, ros::Time(0));
     laser_above_base_m_ = T.transform.translation.z;
+    const auto& q = T.transform.rotation;
+    laser_yaw_in_base_ = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
     have_mount_ = true;
   } catch (const tf2::TransformException& e) {
     if (warn_.allow("no mount"))
@@ -111,6 +115,13 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
   if (!have_first_scan_) {
     have_first_scan_ = true;
     first_scan_stamp_ = s.stamp;
+  }
+  if (have_height_ && std::abs(s.stamp - height_stamp_) <= height_max_age_s_) {
+    // The state's velocity, a guess where the previous match was degenerate (laser frame).
+    laserAboveBase(msg->header.frame_id);  // looks the mount (height, yaw) up once
+    const double c = std::cos(laser_yaw_in_base_), sn = std::sin(laser_yaw_in_base_);
+    s.prior_velocity = Eigen::Vector2d(c * odom_velocity_.x() + sn * odom_velocity_.y(),
+                                       -sn * odom_velocity_.x() + c * odom_velocity_.y());
   }
   if (floor_reject_) {
     if (have_height_ && std::abs(s.stamp - height_stamp_) <= height_max_age_s_) {

@@ -401,6 +401,7 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
     }
     makeKeyframe(std::move(prepared), last_pose_, last_pose_cov_);
     last_increment_ = Pose2{};
+    last_weak_ = false;
     has_keyframe_ = true;
     last_matched_ = true;
     out.status = MatchStatus::kOk;
@@ -411,7 +412,14 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
     out.message = "new keyframe (no previous match)";
     return out;
   }
-  const Pose2 guess = last_rel_ * last_increment_;
+  Pose2 step = last_increment_;
+  if (last_weak_ && in.prior_velocity.allFinite() && dt > 0.0) {
+    // Along the previous match's weak axis the increment is the guess's own: the prior's instead.
+    Eigen::Vector2d t = step.t();
+    t += weak_axis_ * (weak_axis_.dot(in.prior_velocity * dt) - weak_axis_.dot(t));
+    step = Pose2{t.x(), t.y(), step.yaw};
+  }
+  const Pose2 guess = last_rel_ * step;
   MatchResult m = matchScans(keyframe_, prepared, guess, mcfg_);
   if (!m.usable() && has_previous_ && last_matched_) {
     // The keyframe is too far from this scan: the previous scan (matched, one step away)
@@ -444,6 +452,11 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
     velocity_ = a * velocity_ + (1.0 - a) * out.increment.t() / dt;
   }
   last_increment_ = out.increment;
+  last_weak_ = m.status == MatchStatus::kDegenerate;
+  if (last_weak_) {  // the weakest translation axis of the match, into this scan's frame
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m.covariance.topLeftCorner<2, 2>());
+    weak_axis_ = rel.R().transpose() * es.eigenvectors().col(1);
+  }
   last_pose_ = out.pose;
   last_pose_cov_ = out.pose_covariance;
   last_matched_ = true;

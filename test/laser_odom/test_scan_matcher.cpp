@@ -295,6 +295,42 @@ TEST(LaserOdometry, WallsOutOfRangeCarryOnAndRestart) {
   EXPECT_NEAR(s.increment.x, 0.02, 0.003);
 }
 
+// A corridor whose end wall, 12 m ahead, the first keyframe sees and the next 40 scans do not (a
+// scanner pitched to accelerate sees the floor there): those matches are degenerate along the
+// corridor and keep their guess. Without a prior the guess is the chain's own last increment,
+// zero along the corridor: when the wall is back it lies 0.8 m from where the stalled chain puts
+// it, outside the association gate, and the chain never moves again (l_room left seed 9 on the
+// realistic twin: 11 s degenerate, the chain at -1.1 m where the vehicle flew 6.4 m). With the state's
+// velocity as the prior (5 % fast, as a flow on a wrong height) the wall is associated again.
+TEST(LaserOdometry, PriorVelocityEndsADegenerateStall) {
+  const SyntheticLaser laser;
+  auto world = corridor(-40.0, 40.0, 2.4);
+  const auto open = world;
+  world.push_back(Segment{Eigen::Vector2d(12.0, -1.2), Eigen::Vector2d(12.0, 1.2)});
+  const double dt = 0.025, v = 0.8;
+  for (const bool prior : {false, true}) {
+    std::mt19937 rng(21);
+    LaserOdometry odo;
+    OdometryStep st;
+    for (int k = 0; k <= 160; ++k) {
+      Scan s = simulateScan(k >= 1 && k <= 40 ? open : world, Pose2{v * dt * k, 0.0, 0.0}, laser, &rng, k * dt);
+      if (prior) s.prior_velocity = Eigen::Vector2d(1.05 * v, 0.0);
+      st = odo.addScan(s);
+      ASSERT_TRUE(st.status == MatchStatus::kOk || st.status == MatchStatus::kDegenerate) << "scan " << k;
+      if (k == 40) EXPECT_EQ(st.status, MatchStatus::kDegenerate);
+    }
+    const double truth = v * dt * 160;  // 3.2 m
+    if (prior) {
+      EXPECT_EQ(st.status, MatchStatus::kOk);
+      EXPECT_NEAR(st.pose.x, truth, 0.05);
+      EXPECT_LT(std::sqrt(st.pose_covariance(0, 0)), 0.05);
+    } else {  // the failure the prior removes
+      EXPECT_EQ(st.status, MatchStatus::kDegenerate);
+      EXPECT_LT(st.pose.x, 0.5 * truth);
+    }
+  }
+}
+
 TEST(LaserOdometry, BadInputIsNamed) {
   LaserOdometry odo;
   Scan s = simulateScan(furnishedRoom(), Pose2{}, SyntheticLaser{}, nullptr, 1.0);

@@ -8,6 +8,8 @@
 // onInit and keeps it correct on a multi-threaded queue.
 #pragma once
 
+#include <Eigen/Dense>
+
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
@@ -51,6 +53,7 @@ class LaserOdomRos {
   bool floor_reject_ = true;  // drop the floor hits of a tilted scan (needs odom's height)
   bool have_height_ = false;
   double height_ = 0.0, height_stamp_ = 0.0;  // base_link above the floor (odom z) [m], its stamp
+  Eigen::Vector2d odom_velocity_ = Eigen::Vector2d::Zero();  // odom twist, horizontal, base frame [m/s]
   double height_max_age_s_ = 0.5;
   // No height at all yet within this long of the first scan is the estimator starting, not a
   // fault: not warned about [s].
@@ -60,6 +63,7 @@ class LaserOdomRos {
   std::string base_frame_;
   bool have_mount_ = false;
   double laser_above_base_m_ = 0.0;  // from TF base_frame_ <- the scan's frame
+  double laser_yaw_in_base_ = 0.0;   // [rad], from the same transform
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
 };

@@ -44,6 +44,11 @@ struct Scan {
   // pitched or rolled in flight sees the floor ahead of it, a line that moves with the tilt, not
   // with the vehicle; its points are dropped (MatcherConfig::floor_margin_m).
   double floor_below_m = std::numeric_limits<double>::quiet_NaN();
+  // The vehicle's horizontal velocity in the laser frame from elsewhere (the state estimate) [m/s],
+  // NaN if none: where the previous match was degenerate, the match's guess along that weak axis
+  // (the match keeps its guess there, so without it a chain that stalled along a wall stays
+  // stalled, and the far wall that would end the degeneracy is never associated again).
+  Eigen::Vector2d prior_velocity = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct MatcherConfig {
@@ -160,7 +165,8 @@ struct OdometryStep {
 };
 
 /// Keyframe odometry: matches every scan against the current keyframe (guess: the previous
-/// relative pose advanced by the last increment), switches keyframe on distance, angle, overlap
+/// relative pose advanced by the last increment, along a weak axis of the previous match by
+/// Scan::prior_velocity when given), switches keyframe on distance, angle, overlap
 /// or age. After a failed scan the next usable one starts a new keyframe and the odometry pose
 /// is carried on with the last velocity, its covariance grown (no increment reported).
 class LaserOdometry {
@@ -188,6 +194,8 @@ class LaserOdometry {
   Pose2 last_pose_;
   Eigen::Matrix3d last_pose_cov_ = Eigen::Matrix3d::Zero();
   Eigen::Vector2d velocity_ = Eigen::Vector2d::Zero();
+  bool last_weak_ = false;              // the previous match was degenerate along...
+  Eigen::Vector2d weak_axis_ = Eigen::Vector2d::UnitX();  // ...this axis (unit, the previous scan's frame)
   double yaw_rate_ = 0.0;
   int keyframes_ = 0;
   bool started_ = false;
