@@ -452,18 +452,10 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
     velocity_ = a * velocity_ + (1.0 - a) * out.increment.t() / dt;
   }
   last_increment_ = out.increment;
-  last_weak_ = false;
-  if (m.status == MatchStatus::kDegenerate) {
-    // The weakest translation axis of the match (keyframe frame). The prior is for a keyframe
-    // that has walls across that axis which the scan failed to associate (the guess fell behind
-    // them), not for a corridor, whose keyframe has none: there the chain keeps its own guess.
+  last_weak_ = m.status == MatchStatus::kDegenerate;
+  if (last_weak_) {  // the weakest translation axis of the match, into this scan's frame
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m.covariance.topLeftCorner<2, 2>());
-    const Eigen::Vector2d w = es.eigenvectors().col(1);
-    int across = 0;
-    for (const auto& n : keyframe_.normals())
-      if (std::abs(n.dot(w)) > 0.5) ++across;
-    last_weak_ = across >= mcfg_.min_points / 2;
-    weak_axis_ = rel.R().transpose() * w;  // into this scan's frame
+    weak_axis_ = rel.R().transpose() * es.eigenvectors().col(1);
   }
   last_pose_ = out.pose;
   last_pose_cov_ = out.pose_covariance;

@@ -331,25 +331,6 @@ TEST(LaserOdometry, PriorVelocityEndsADegenerateStall) {
   }
 }
 
-// In a corridor the keyframe has nothing across the corridor's axis: the prior is not used there
-// (the chain's motion along a corridor would be the state's own velocity, fed back to it).
-TEST(LaserOdometry, NoPriorAlongACorridorWithoutEnds) {
-  const SyntheticLaser laser;
-  const auto world = corridor(-40.0, 40.0, 2.4);
-  std::mt19937 rng(22);
-  LaserOdometry odo;
-  OdometryStep st;
-  for (int k = 0; k <= 80; ++k) {
-    Scan s = simulateScan(world, Pose2{0.02 * k, 0.0, 0.0}, laser, &rng, k * 0.025);
-    s.prior_velocity = Eigen::Vector2d(0.8, 0.0);
-    st = odo.addScan(s);
-    ASSERT_TRUE(st.status == MatchStatus::kOk || st.status == MatchStatus::kDegenerate) << "scan " << k;
-  }
-  EXPECT_EQ(st.status, MatchStatus::kDegenerate);
-  EXPECT_LT(std::abs(st.pose.x), 0.2);         // its own guess (no motion seen), not the prior's 1.6 m
-  EXPECT_GT(std::sqrt(st.pose_covariance(0, 0)), 1.0);  // and it says so
-}
-
 TEST(LaserOdometry, BadInputIsNamed) {
   LaserOdometry odo;
   Scan s = simulateScan(furnishedRoom(), Pose2{}, SyntheticLaser{}, nullptr, 1.0);

@@ -45,11 +45,9 @@ struct Scan {
   // with the vehicle; its points are dropped (MatcherConfig::floor_margin_m).
   double floor_below_m = std::numeric_limits<double>::quiet_NaN();
   // The vehicle's horizontal velocity in the laser frame from elsewhere (the state estimate) [m/s],
-  // NaN if none: where the previous match was degenerate along an axis that the keyframe's walls
-  // do constrain (at least min_points / 2 of its line normals within 60 deg of it), the match's
-  // guess along that axis (the match keeps its guess there, so without it a chain that stalled
-  // stays stalled, and the far wall that would end the degeneracy is never associated again).
-  // Not in a corridor, whose keyframe has nothing across its axis.
+  // NaN if none: where the previous match was degenerate, the match's guess along that weak axis
+  // (the match keeps its guess there, so without it a chain that stalled along a wall stays
+  // stalled, and the far wall that would end the degeneracy is never associated again).
   Eigen::Vector2d prior_velocity = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
