@@ -317,7 +317,9 @@ TEST(LaserOdometry, PriorVelocityEndsADegenerateStall) {
       if (prior) s.prior_velocity = Eigen::Vector2d(1.05 * v, 0.0);
       st = odo.addScan(s);
       ASSERT_TRUE(st.status == MatchStatus::kOk || st.status == MatchStatus::kDegenerate) << "scan " << k;
-      if (k == 40) EXPECT_EQ(st.status, MatchStatus::kDegenerate);
+      if (k == 40) {
+        EXPECT_EQ(st.status, MatchStatus::kDegenerate);
+      }
     }
     const double truth = v * dt * 160;  // 3.2 m
     if (prior) {
