@@ -7,10 +7,11 @@
 //                  [--keyframe-age-s 20] [--keyframe-min-overlap 0.4] [--no-symmetric]
 //                  [--no-level] [--no-deskew] [--truth-shift-s 0] [--csv out.csv]
 //                  [--odom /odom] [--no-floor] [--laser-above-base-m 0.1] [--profile-step-m 0.05]
-//                  [--no-prior]
+//                  [--no-prior] [--max-normal-angle-deg 45] [--out-bag OUT.bag]
 // The floor a tilted scan sees is dropped as the nodelet drops it, with the height of --odom; the
 // odom's velocity is the guess along a degenerate match's weak axis, as in the nodelet
-// (--no-prior: without it).
+// (--no-prior: without it). --out-bag: a copy of the bag with laser_odom/odom (and without
+// laser_odom/status) from this run, for estimator_replay_offline.
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <nav_msgs/Odometry.h>
@@ -36,6 +37,7 @@ struct Stamped {
 
 int main(int argc, char** argv) {
   std::string bag_path, scan_topic = "/scan", imu_topic = "/imu/data", truth_topic = "/ground_truth/odom", csv;
+  std::string out_bag, laser_odom_topic = "/laser_odom/odom";
   int skip_beams = 0;
   double truth_shift = 0.0;
   bool level = true, deskew = true, floor = true, prior = true;
@@ -66,11 +68,13 @@ int main(int argc, char** argv) {
     else if (a == "--no-level") level = false;
     else if (a == "--no-deskew") deskew = false;
     else if (a == "--csv") csv = next();
+    else if (a == "--out-bag") out_bag = next();
     else if (a == "--odom") odom_topic = next();
     else if (a == "--no-floor") floor = false;
     else if (a == "--no-prior") prior = false;
     else if (a == "--laser-above-base-m") laser_above_base = std::atof(next().c_str());
     else if (a == "--profile-step-m") mc.profile_step_m = std::atof(next().c_str());
+    else if (a == "--max-normal-angle-deg") mc.max_normal_angle_rad = std::atof(next().c_str()) * M_PI / 180.0;
     else if (a[0] != '-' && bag_path.empty()) bag_path = a;
     else {
       std::fprintf(stderr, "bag_laser_odom: unknown argument %s\n", a.c_str());
@@ -81,7 +85,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: bag_laser_odom BAG [--scan T] [--imu T] [--truth T] [--skip-beams N] "
                          "[--keyframe-distance-m D] [--keyframe-angle-deg A] [--keyframe-age-s S] [--keyframe-min-overlap F] "
                          "[--no-symmetric] [--no-level] [--no-deskew] [--truth-shift-s S] [--csv out.csv] "
-                         "[--odom T] [--no-floor] [--laser-above-base-m H] [--no-prior]\n");
+                         "[--odom T] [--no-floor] [--laser-above-base-m H] [--no-prior] [--max-normal-angle-deg A] [--out-bag B]\n");
     return 2;
   }
   rosbag::Bag bag;
@@ -135,6 +139,7 @@ int main(int argc, char** argv) {
   double height = NAN, height_t = -1e9;
   Eigen::Vector2d odom_v = Eigen::Vector2d::Zero();  // odom twist (base frame; the laser's yaw in it taken as 0)
   int floor_points = 0;
+  std::vector<std::pair<ros::Time, nav_msgs::Odometry>> odom_out;
   rosbag::View v(bag, rosbag::TopicQuery(std::vector<std::string>{scan_topic, imu_topic, odom_topic}));
   for (const rosbag::MessageInstance& m : v) {
     if (auto msg = m.instantiate<sensor_msgs::Imu>()) {
@@ -161,9 +166,15 @@ int main(int argc, char** argv) {
         s.pitch = imu.pitch;
       }
     }
-    if (floor && std::abs(s.stamp - height_t) <= height_max_age_s) s.floor_below_m = height + laser_above_base;
-    if (prior && std::abs(s.stamp - height_t) <= height_max_age_s && odom_v.allFinite()) s.prior_velocity = odom_v;
+    const bool odom_fresh = std::abs(s.stamp - height_t) <= height_max_age_s;
+    if (floor && odom_fresh) s.floor_below_m = height + laser_above_base;
+    if (prior && odom_fresh && odom_v.allFinite()) s.prior_velocity = odom_v;
     const OdometryStep st = odo.addScan(s);
+    if (!out_bag.empty() && st.has_increment) {
+      nav_msgs::Odometry o;
+      odometryMsg(st, msg->header.stamp, "laser_odom", msg->header.frame_id, &o);
+      odom_out.emplace_back(m.getTime(), o);
+    }
     floor_points += static_cast<int>(st.floor_points);
     ++scans;
     const double ty = truthYaw(s.stamp + truth_shift);
@@ -195,6 +206,20 @@ int main(int argc, char** argv) {
   if (scans == 0) {
     std::fprintf(stderr, "bag_laser_odom: %s has no %s (sensor_msgs/LaserScan)\n", bag_path.c_str(), scan_topic.c_str());
     return 1;
+  }
+  if (!out_bag.empty()) {
+    try {
+      rosbag::Bag out(out_bag, rosbag::bagmode::Write);
+      out.setCompression(rosbag::compression::LZ4);
+      for (const rosbag::MessageInstance& m : rosbag::View(bag))
+        if (m.getTopic() != laser_odom_topic && m.getTopic() != "/laser_odom/status") out.write(m.getTopic(), m.getTime(), m);
+      for (const auto& o : odom_out) out.write(laser_odom_topic, o.first, o.second);
+      std::printf("bag_laser_odom: wrote %s (%zu %s messages of this run)\n", out_bag.c_str(), odom_out.size(),
+                  laser_odom_topic.c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bag_laser_odom: cannot write %s: %s\n", out_bag.c_str(), e.what());
+      return 1;
+    }
   }
   std::sort(match_err.begin(), match_err.end());
   const std::size_t n = match_err.size();

@@ -3,7 +3,10 @@
 #include <chrono>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "uav_indoor_nav/LaserOdomStatus.h"
+#include "uav_indoor_nav/common/frames.h"
 
 namespace uav_indoor_nav {
 namespace laser_odom {
@@ -76,7 +79,7 @@ double LaserOdomRos::laserAboveBase(const std::string& laser_frame) {
     const auto T = tf_buffer_->lookupTransform(base_frame_, laser_frame, ros::Time(0));
     laser_above_base_m_ = T.transform.translation.z;
     const auto& q = T.transform.rotation;
-    laser_yaw_in_base_ = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+    laser_yaw_in_base_ = frames::quaternionToYaw(Eigen::Quaterniond(q.w, q.x, q.y, q.z));
     have_mount_ = true;
   } catch (const tf2::TransformException& e) {
     if (warn_.allow("no mount"))
@@ -116,17 +119,15 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
     have_first_scan_ = true;
     first_scan_stamp_ = s.stamp;
   }
-  if (have_height_ && std::abs(s.stamp - height_stamp_) <= height_max_age_s_) {
+  const bool odom_fresh = have_height_ && std::abs(s.stamp - height_stamp_) <= height_max_age_s_;
+  if (odom_fresh) {
+    const double above = laserAboveBase(msg->header.frame_id);  // looks the mount (height, yaw) up once
     // The state's velocity, a guess where the previous match was degenerate (laser frame).
-    laserAboveBase(msg->header.frame_id);  // looks the mount (height, yaw) up once
-    const double c = std::cos(laser_yaw_in_base_), sn = std::sin(laser_yaw_in_base_);
-    s.prior_velocity = Eigen::Vector2d(c * odom_velocity_.x() + sn * odom_velocity_.y(),
-                                       -sn * odom_velocity_.x() + c * odom_velocity_.y());
+    s.prior_velocity = Eigen::Rotation2Dd(-laser_yaw_in_base_) * odom_velocity_;
+    if (floor_reject_) s.floor_below_m = height_ + above;
   }
-  if (floor_reject_) {
-    if (have_height_ && std::abs(s.stamp - height_stamp_) <= height_max_age_s_) {
-      s.floor_below_m = height_ + laserAboveBase(msg->header.frame_id);
-    } else if ((have_height_ || s.stamp - first_scan_stamp_ > height_startup_grace_s_) && warn_.allow("no height")) {
+  if (floor_reject_ && !odom_fresh) {
+    if ((have_height_ || s.stamp - first_scan_stamp_ > height_startup_grace_s_) && warn_.allow("no height")) {
       ROS_WARN("laser_odom: no odom height within %.2f s of the scan: the floor a tilted scan sees is not dropped",
                height_max_age_s_);
     }
@@ -154,26 +155,7 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
 
   if (st.has_increment) {
     nav_msgs::OdometryPtr o(new nav_msgs::Odometry);
-    o->header.stamp = msg->header.stamp;
-    o->header.frame_id = frame_id_;
-    o->child_frame_id = msg->header.frame_id;
-    o->pose.pose.position.x = st.pose.x;
-    o->pose.pose.position.y = st.pose.y;
-    o->pose.pose.orientation.z = std::sin(0.5 * st.pose.yaw);
-    o->pose.pose.orientation.w = std::cos(0.5 * st.pose.yaw);
-    // (x, y, z, roll, pitch, yaw): the unobserved ones get a large variance.
-    const int idx[3] = {0, 1, 5};
-    for (int i = 0; i < 6; ++i) o->pose.covariance[i * 7] = o->twist.covariance[i * 7] = 1e6;
-    const double dt = st.dt;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        o->pose.covariance[idx[a] * 6 + idx[b]] = st.pose_covariance(a, b);
-        o->twist.covariance[idx[a] * 6 + idx[b]] = st.increment_covariance(a, b) / (dt * dt);
-      }
-    // Twist: the mean velocity over the interval since the previous scan, in the laser frame.
-    o->twist.twist.linear.x = st.increment.x / dt;
-    o->twist.twist.linear.y = st.increment.y / dt;
-    o->twist.twist.angular.z = st.increment.yaw / dt;
+    odometryMsg(st, msg->header.stamp, frame_id_, msg->header.frame_id, o.get());
     odom_pub_.publish(o);
   }
   status_pub_.publish(status);

@@ -101,12 +101,11 @@ PreparedScan::PreparedScan(const Scan& scan, const MatcherConfig& cfg, bool line
   }
   beam_ = std::move(beam);
   angle_increment_ = scan.angle_increment;
+  fitNormals(cfg);
   if (line_index) buildLineIndex(cfg);
 }
 
-void PreparedScan::buildLineIndex(const MatcherConfig& cfg) {
-  if (indexed_) return;
-  indexed_ = true;
+void PreparedScan::fitNormals(const MatcherConfig& cfg) {
   const std::vector<int>& beam = beam_;
   // Line normals from the neighbours in beam order, over about 0.3 m of wall.
   normals_.assign(points_.size(), Eigen::Vector2d::Zero());
@@ -141,6 +140,13 @@ void PreparedScan::buildLineIndex(const MatcherConfig& cfg) {
     if (nrm.dot(points_[j]) > 0.0) nrm = -nrm;  // towards the sensor
     normals_[j] = nrm;
   }
+}
+
+void PreparedScan::buildLineIndex(const MatcherConfig& cfg) {
+  (void)cfg;
+  if (indexed_) return;
+  indexed_ = true;
+  const int m = static_cast<int>(points_.size());
   // Bearing bins of the points that have a normal.
   bin_width_ = std::abs(angle_increment_);
   const int bins = static_cast<int>(std::ceil(2.0 * kPi / bin_width_));
@@ -152,15 +158,18 @@ void PreparedScan::buildLineIndex(const MatcherConfig& cfg) {
   }
 }
 
-int PreparedScan::nearest(const Eigen::Vector2d& p, int half_width, double* d2) const {
+int PreparedScan::nearest(const Eigen::Vector2d& p, int half_width, double* d2, const Eigen::Vector2d& normal,
+                          double min_cos) const {
   if (bins_.empty()) return -1;
   const int bins = static_cast<int>(bins_.size());
   const int k = std::min(bins - 1, static_cast<int>((std::atan2(p.y(), p.x()) + kPi) / bin_width_));
   int best = -1;
   double best_d2 = std::numeric_limits<double>::infinity();
+  const bool check_normal = !normal.isZero();
   for (int o = -half_width; o <= half_width; ++o) {
     const int b = (k + o + bins) % bins;
     for (int j : bins_[b]) {
+      if (check_normal && normals_[j].dot(normal) < min_cos) continue;
       const double d = (points_[j] - p).squaredNorm();
       if (d < best_d2) {
         best_d2 = d;
@@ -188,6 +197,9 @@ MatchResult matchScans(const PreparedScan& reference, const PreparedScan& scan, 
   }
   const double sigma = cfg.range_sigma_m;
   const double huber = cfg.huber_k * sigma;
+  // Only points of walls facing the same way are associated (a wall's end at the edge of the
+  // field of view, which moves with the vehicle, is not slid onto the wall round the corner).
+  const double min_cos = std::cos(std::min(cfg.max_normal_angle_rad, kPi));
   Pose2 x = guess;
   Eigen::Matrix3d H_info = Eigen::Matrix3d::Zero();  // information, with the normal-noise correction
   Eigen::Matrix3d degenerate_projector = Eigen::Matrix3d::Zero();
@@ -212,7 +224,7 @@ MatchResult matchScans(const PreparedScan& reference, const PreparedScan& scan, 
       const Eigen::Vector2d& p = scan.points()[i];
       const Eigen::Vector2d q = R * p + x.t();
       double d2 = 0.0;
-      const int j = reference.nearest(q, cfg.search_half_width, &d2);
+      const int j = reference.nearest(q, cfg.search_half_width, &d2, R * scan.normals()[i], min_cos);
       assoc[i] = -1;
       if (j < 0 || d2 > gate * gate) continue;
       const Eigen::Vector2d& n = reference.normals()[j];
@@ -288,7 +300,7 @@ MatchResult matchScans(const PreparedScan& reference, const PreparedScan& scan, 
         if (assoc[i] < 0) continue;
         const Eigen::Vector2d q = R * scan.points()[i] + x.t() + shift;
         double d2 = 0.0;
-        int j = reference.nearest(q, cfg.search_half_width, &d2);
+        int j = reference.nearest(q, cfg.search_half_width, &d2, R * scan.normals()[i], min_cos);
         if (j < 0 || d2 > last_gate * last_gate) j = assoc[i];  // lost: the optimum's line, extended
         const double r = reference.normals()[j].dot(q - reference.points()[j]);
         c += weight[i] * r * r;
@@ -327,8 +339,9 @@ MatchResult matchScans(const PreparedScan& reference, const PreparedScan& scan, 
   Eigen::Matrix3d cov = A * cov_left * A.transpose();
   cov(2, 2) = std::min(cov(2, 2), cfg.max_sigma_rad * cfg.max_sigma_rad);
   res.covariance = cov;
-  res.weakest_sigma_m = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov.topLeftCorner<2, 2>())
-                                      .eigenvalues()(1));
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> ec(cov.topLeftCorner<2, 2>());
+  res.weakest_sigma_m = std::sqrt(ec.eigenvalues()(1));
+  res.weakest_axis = ec.eigenvectors().col(1);
   // Associations flipping between neighbours can keep the last steps from vanishing: accept a
   // step within 100 times the convergence threshold.
   if (!converged && last_step > 100.0 * cfg.convergence_m) {
@@ -360,7 +373,7 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
   out.dt = dt;
   Scan scan = in;
   scan.velocity = velocity_;
-  PreparedScan prepared(scan, mcfg_, false);  // normals only if it becomes the keyframe
+  PreparedScan prepared(scan, mcfg_, false);  // bearing bins only if it becomes the keyframe
   out.floor_points = prepared.floorPoints();
   // Pose carried on with the last velocity when a scan gives no match.
   auto carryOn = [&](const std::string& why) {
@@ -453,10 +466,7 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
   }
   last_increment_ = out.increment;
   last_weak_ = m.status == MatchStatus::kDegenerate;
-  if (last_weak_) {  // the weakest translation axis of the match, into this scan's frame
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m.covariance.topLeftCorner<2, 2>());
-    weak_axis_ = rel.R().transpose() * es.eigenvectors().col(1);
-  }
+  if (last_weak_) weak_axis_ = rel.R().transpose() * m.weakest_axis;  // into this scan's frame
   last_pose_ = out.pose;
   last_pose_cov_ = out.pose_covariance;
   last_matched_ = true;

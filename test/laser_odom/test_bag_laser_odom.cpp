@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/LaserScan.h>
 
@@ -109,6 +110,37 @@ TEST(BagLaserOdom, ScoresALoopAgainstItsTruth) {
   ASSERT_EQ(shorter.rc, 0) << shorter.out;
   auto keyframes = [](const std::string& out) { return std::atoi(out.c_str() + out.find("scans, ") + 7); };
   EXPECT_GT(keyframes(shorter.out), keyframes(r.out)) << r.out << shorter.out;
+}
+
+TEST(BagLaserOdom, OutBagCarriesThisRunsOdometry) {
+  // --out-bag: the input's messages and this run's laser_odom/odom (one per matched scan after
+  // the first), the pose in the odometry frame as the nodelet publishes it.
+  const std::string dir = ::testing::TempDir();
+  const std::string in = dir + "/bag_laser_odom_in.bag", out = dir + "/bag_laser_odom_out.bag";
+  writeBag(in, true, true);
+  const ToolRun r = run(in + " --out-bag " + out);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("wrote " + out + " (500 /laser_odom/odom"), std::string::npos) << r.out;
+  rosbag::Bag b(out, rosbag::bagmode::Read);
+  int scans = 0, odom = 0;
+  nav_msgs::Odometry last;
+  for (const rosbag::MessageInstance& m : rosbag::View(b)) {
+    if (m.getTopic() == "/scan") ++scans;
+    if (auto o = m.instantiate<nav_msgs::Odometry>(); o && m.getTopic() == "/laser_odom/odom") {
+      ++odom;
+      last = *o;
+    }
+  }
+  EXPECT_EQ(scans, 501);
+  EXPECT_EQ(odom, 500);
+  EXPECT_EQ(last.header.frame_id, "laser_odom");
+  EXPECT_EQ(last.child_frame_id, "laser");
+  EXPECT_GT(last.pose.covariance[0], 0.0);
+  EXPECT_EQ(last.pose.covariance[14], 1e6);  // z is not observed
+  EXPECT_TRUE(std::isfinite(last.twist.twist.linear.x));
+  const ToolRun bad = run(in + " --out-bag " + dir + "/no_such_dir/x.bag");
+  EXPECT_NE(bad.rc, 0);
+  EXPECT_NE(bad.out.find("cannot write"), std::string::npos) << bad.out;
 }
 
 TEST(BagLaserOdom, BadInputIsNamed) {

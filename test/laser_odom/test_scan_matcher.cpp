@@ -357,3 +357,40 @@ TEST(LaserOdometry, BadInputIsNamed) {
   for (float& v : nan_ranges.ranges) v = std::nanf("");
   EXPECT_EQ(PreparedScan(nan_ranges, MatcherConfig{}).size(), 0u);
 }
+
+TEST(LaserOdometry, WallEndAtTheFieldOfViewIsNotSlidRoundACorner) {
+  // Out of a cross corridor into a 3 m corridor along x: the left wall (y = 1.5) starts at the
+  // corner x = 0, where the cross corridor's wall (x = 0, facing -x) goes up. Once past it, the
+  // scan's last beams (135 deg, behind on the left) end on the left wall at a point that moves
+  // with the vehicle; next to the keyframe's corner, matched with the cross wall's normal, it
+  // held the chain still. Along x only a far end wall (seen by the new scans, not the keyframe's).
+  const SyntheticLaser laser;
+  auto seg = [](double x0, double y0, double x1, double y1) {
+    return Segment{Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y1)};
+  };
+  const std::vector<Segment> near = {seg(-3.0, -1.5, 40.0, -1.5), seg(0.0, 1.5, 40.0, 1.5), seg(0.0, 1.5, 0.0, 12.0),
+                                     seg(-3.0, -1.5, -3.0, 12.0)};
+  std::vector<Segment> far = near;
+  far.push_back(seg(16.0, -1.5, 16.0, 1.5));
+  const double dt = 0.025, v = 0.7;
+  for (const double max_angle : {3.2, MatcherConfig{}.max_normal_angle_rad}) {
+    MatcherConfig mc;
+    mc.max_normal_angle_rad = max_angle;
+    std::mt19937 rng(5);
+    LaserOdometry odo(mc, KeyframeConfig{});
+    OdometryStep st;
+    double worst = 0.0;
+    for (int k = 0; k <= 160; ++k) {
+      const double t = k * dt, x = -0.5 + v * t + 0.1 * std::sin(3.0 * t);  // speeding up and down
+      // The keyframe (first scan) does not see the end wall: a pitched scanner sees the floor there.
+      st = odo.addScan(simulateScan(k == 0 ? near : far, Pose2{x, 0.0, 0.0}, laser, &rng, k * dt));
+      ASSERT_TRUE(st.status == MatchStatus::kOk || st.status == MatchStatus::kDegenerate) << "scan " << k;
+      worst = std::max(worst, std::abs(st.pose.x - (x + 0.5)));
+    }
+    if (max_angle > 3.14) {
+      EXPECT_GT(worst, 0.2) << "the failure the normal check removes";
+    } else {
+      EXPECT_LT(worst, 0.03);
+    }
+  }
+}

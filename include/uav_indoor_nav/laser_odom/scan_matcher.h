@@ -62,6 +62,10 @@ struct MatcherConfig {
   double normal_max_gap_m = 0.15;      // neighbours further than this (plus 2% of range) break a line
   double normal_min_planarity = 0.9;   // 1 - (small eigenvalue / large): line-like neighbourhood
   double huber_k = 2.0;                // Huber threshold in residual sigmas
+  // A scan point with a line normal is associated only with reference points whose normal is
+  // within this angle of its own [rad] (pi: any). A wall's end where the field of view cuts it
+  // moves with the vehicle; slid onto the wall round a corner it held a chain still.
+  double max_normal_angle_rad = 0.785;
   // Levelled points lower than this above the floor (Scan::floor_below_m) are floor hits [m].
   double floor_margin_m = 0.25;
   // A translation axis whose standard deviation exceeds this is degenerate (e.g. along a corridor).
@@ -95,7 +99,7 @@ struct KeyframeConfig {
 class PreparedScan {
  public:
   PreparedScan() = default;
-  /// line_index: also fit the line normals and the bearing bins (needed of a reference only).
+  /// line_index: also build the bearing bins (needed of a reference only).
   PreparedScan(const Scan& scan, const MatcherConfig& cfg, bool line_index = true);
   void buildLineIndex(const MatcherConfig& cfg);
   bool indexed() const { return indexed_; }
@@ -103,8 +107,10 @@ class PreparedScan {
   const std::vector<Eigen::Vector2d>& normals() const { return normals_; }
   std::size_t size() const { return points_.size(); }
   /// Index of the point nearest to p among those with a normal whose bearing lies within
-  /// half_width bins of p's, or -1; *d2 is the squared distance.
-  int nearest(const Eigen::Vector2d& p, int half_width, double* d2) const;
+  /// half_width bins of p's, or -1; *d2 is the squared distance. With a non-zero normal (unit),
+  /// only points whose normal has a dot product of at least min_cos with it.
+  int nearest(const Eigen::Vector2d& p, int half_width, double* d2, const Eigen::Vector2d& normal = Eigen::Vector2d::Zero(),
+              double min_cos = -1.0) const;
   double stamp() const { return stamp_; }
   /// Returns dropped as floor hits (Scan::floor_below_m).
   std::size_t floorPoints() const { return floor_points_; }
@@ -112,6 +118,7 @@ class PreparedScan {
   const std::string& problem() const { return problem_; }
 
  private:
+  void fitNormals(const MatcherConfig& cfg);
   std::vector<Eigen::Vector2d> points_, normals_;
   std::vector<std::vector<int>> bins_;  // bearing bins -> points with normals
   std::vector<int> beam_;               // beam index of each point
@@ -135,6 +142,7 @@ struct MatchResult {
   double residual_m = 0.0;   // RMS point-to-line residual of the inliers [m]
   double overlap = 0.0;      // matched / usable points of the scan
   double weakest_sigma_m = 0.0;  // largest translation standard deviation [m]
+  Eigen::Vector2d weakest_axis = Eigen::Vector2d::UnitX();  // ... along this axis (reference frame, unit)
   // Cost profile / Hessian along the weaker translation axis (1: as the Hessian says; small:
   // the associations slide, the covariance was widened by its inverse).
   double profile_ratio = 1.0;
