@@ -62,7 +62,7 @@ std::string identifyPair(const ChannelRecord& rec, const IdentifyConfig& c, cons
   sc.segment_samples = static_cast<int>(std::lround(segment_s * fs));
   sc.difference = p.difference;
   sc.points = c.points;
-  sc.f_min_hz = std::max(c.f_min_hz, 2.0 * fs / sc.segment_samples * (1.0 + 1e-9));
+  sc.f_min_hz = std::max(c.f_min_hz, (p.velocity ? 2.0 : c.min_bins) * fs / sc.segment_samples * (1.0 + 1e-9));
   sc.f_max_hz = std::min(p.velocity ? c.velocity_f_max_hz : c.f_max_hz, 0.45 * fs);
   if (!(sc.f_min_hz < sc.f_max_hz))
     return what + "the sweep's " + fmt("%.1f", sweep_s) + " s leave no band (lowest frequency " +
@@ -147,6 +147,7 @@ std::string IdentifyConfig::check() const {
     return "band f_min_hz = " + std::to_string(f_min_hz) + " .. f_max_hz = " + std::to_string(f_max_hz) +
            " (velocity " + std::to_string(velocity_f_max_hz) + ") is empty";
   if (points < 2) return "points = " + std::to_string(points) + " below 2";
+  if (!(min_bins >= 2.0)) return "min_bins = " + std::to_string(min_bins) + " below 2";
   if (!(vaf_warmup_s >= 0.0)) return "vaf_warmup_s must be >= 0";
   return "";
 }

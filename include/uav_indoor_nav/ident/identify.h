@@ -56,8 +56,12 @@ struct ChannelRecord {
 
 struct IdentifyConfig {
   // Welch segment [s]; for a sweep shorter than 2.5 segments, sweep / 2.5. The band's low end is
-  // then at least 2 / segment (the estimator's lowest trustworthy frequency).
+  // then at least min_bins / segment.
   double segment_s = 20.0;
+  // H1, H4, H5: the Hann window's main lobe spans +-2 bins, and at the lowest bins a steep
+  // response (H4's integrator) leaks in from above and reads low (airframe_a: H4's gain -1.7 %
+  // with 2 bins, -0.3 % with 4). At least 2. H2 keeps 2: its pole rests on the lowest bins.
+  double min_bins = 4.0;
   // H2's Welch segment [s] (also at most sweep / 2.5). H2's pole (~0.1 1/s, ~0.015 Hz) lies far
   // below the band: at 0.1 Hz its phase is only ~10 deg off an integrator's, so the pole (and the
   // DC gain K / a) rests on a few degrees of phase and moves with the segment length and the
