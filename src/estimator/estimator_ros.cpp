@@ -108,6 +108,7 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.laser_position_min_sigma_m = c.laser_position_min_sigma;
   e.scale_window_s = c.scale_window;
   e.scale_max_rel_sigma = c.scale_max_rel_sigma;
+  e.scale_height_rel_sigma = c.scale_height_rel_sigma;
   e.laser_weak_sigma_m = c.laser_weak_sigma;
   e.use_range = c.use_range;
   e.range_min_sigma_m = c.range_min_sigma;
@@ -302,6 +303,7 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("laser forced updates", c.laser_forced);
   stat.add("laser/flow heights", c.scale_heights);
   stat.add("laser/flow height gate rejections", c.scale_gate_rejections);
+  stat.add("laser/flow heights forced", c.scale_forced);
   stat.add("laser heading rejections", c.heading_rejections);
   stat.add("laser anchors", c.laser_anchors);
   stat.add("range samples", c.range);

@@ -614,7 +614,8 @@ void StateEstimator::scaleFromWindows() {
     enableBaroOffset();
     Measurement m{Kind::kHeight, w.t1};
     m.z = -k * h_used;
-    m.var = std::max(h_used * h_used * var_k, cfg_.scale_height_min_sigma_m * cfg_.scale_height_min_sigma_m);
+    m.var = std::max(h_used * h_used * var_k, cfg_.scale_height_min_sigma_m * cfg_.scale_height_min_sigma_m) +
+            std::pow(cfg_.scale_height_rel_sigma * k * h_used, 2);
     pending_.push_back(m);
   }
 }
@@ -683,6 +684,7 @@ void StateEstimator::setDecision(Measurement& m, Decision d) {
                             : m.kind == Kind::kFlow  ? &counters_.flow_forced
                             : m.kind == Kind::kLaser ? &counters_.laser_forced
                             : m.kind == Kind::kRange ? &counters_.range_forced
+                            : m.kind == Kind::kHeight ? &counters_.scale_forced
                                                      : &unused;
     if (x == Decision::kGated) *gated += sign;
     if (x == Decision::kForced) *forced += sign;

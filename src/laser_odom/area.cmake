@@ -52,4 +52,9 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   add_rostest(test/laser_odom/mirror_height.test)  # the height mirror's nodelet, synthetic scans
   add_rostest(test/laser_odom/laser_odom_floor.test)  # the laser odometry's nodelet: the floor of a tilted scan
+  # ... refuses a parameter out of range with a line that names it
+  add_rostest_gtest(test_laser_odom_bad_param test/laser_odom/laser_odom_bad_param.test
+                    test/laser_odom/test_laser_odom_bad_param.cpp)
+  target_link_libraries(test_laser_odom_bad_param ${catkin_LIBRARIES})
+  add_dependencies(test_laser_odom_bad_param uav_laser_odom_nodelet)
 endif()

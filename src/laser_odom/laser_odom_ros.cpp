@@ -32,6 +32,8 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
   m.max_match_distance_m = checkedParam(pnh_, "max_match_distance_m", m.max_match_distance_m, 0.01, 5.0);
   m.degenerate_sigma_m = checkedParam(pnh_, "degenerate_sigma_m", m.degenerate_sigma_m, 1e-3, 10.0);
   m.profile_step_m = checkedParam(pnh_, "profile_step_m", m.profile_step_m, 0.0, 0.5);
+  m.max_normal_angle_rad =
+      checkedParam(pnh_, "max_normal_angle_deg", m.max_normal_angle_rad * 180.0 / M_PI, 1.0, 180.0) * M_PI / 180.0;
   k.max_distance_m = checkedParam(pnh_, "keyframe_distance_m", k.max_distance_m, 0.01, 10.0);
   k.max_angle_rad = checkedParam(pnh_, "keyframe_angle_deg", k.max_angle_rad * 180.0 / M_PI, 0.1, 90.0) * M_PI / 180.0;
   k.min_overlap = checkedParam(pnh_, "keyframe_min_overlap", k.min_overlap, 0.0, 1.0);

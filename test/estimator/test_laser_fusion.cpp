@@ -7,6 +7,7 @@
 // scaled by the estimated height as the flow nodelet's is.)
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -52,6 +53,9 @@ struct LaserPlan {
   double scale_skip_with_range_s = 0.5;
   bool scale_steady_laser_offset = true;
   double flow_cov_factor = 1.0;  // the flow's reported covariance times this
+  // The baro climbs baro_ramp_mps over [baro_ramp_start, +baro_ramp_length), then holds that offset.
+  double baro_ramp_start = -1.0, baro_ramp_length = 0.0, baro_ramp_mps = 0.0;
+  double scale_height_rel_sigma = EstimatorConfig{}.scale_height_rel_sigma;
 };
 
 struct Trace {
@@ -78,6 +82,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   c.laser_flow_height = lp.flow_height;
   c.scale_skip_with_range_s = lp.scale_skip_with_range_s;
   c.scale_steady_laser_offset = lp.scale_steady_laser_offset;
+  c.scale_height_rel_sigma = lp.scale_height_rel_sigma;
   StateEstimator est(c);
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -219,7 +224,9 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
       }
       case SyntheticEvent::kBaro:
         // 12 Pa per metre: a drift of baro_drift_mps upwards.
-        est.addBaro(e.stamp, e.pressure - 12.0 * lp.baro_drift_mps * e.stamp);
+        est.addBaro(e.stamp, e.pressure - 12.0 * lp.baro_drift_mps * e.stamp -
+                                 12.0 * lp.baro_ramp_mps *
+                                     std::clamp(e.stamp - lp.baro_ramp_start, 0.0, lp.baro_ramp_length));
         break;
       case SyntheticEvent::kFlow: {
         FlowSample f;
@@ -473,6 +480,33 @@ TEST(LaserFusion, StretchedChainIsNotForcedIntoTheHeight) {
   EXPECT_LT(worstAfter(tr, tr.height_err, 15.0), 0.15);
   EXPECT_GE(tr.counters.scale_gate_rejections, 2u);
   EXPECT_GT(tr.counters.scale_heights, 10u);  // the other windows still give heights
+}
+
+TEST(LaserFusion, WindowsWeighedByTheChainsRelativeError) {
+  // For 2 s the chain's displacements are 10 % long (each match reported as good: sigma 0.3 % of
+  // the window), then the baro climbs 0.1 m/s for 6 s. Weighed by the matches alone, the long
+  // windows pull the height up and the next ones, right, are gated while the baro carries the
+  // state on (the twin's corridor_loop seed 9: 0.6 m off, a height-jump landing). With the
+  // chain's relative error (1.5 %, as measured on the twin) the long windows weigh less.
+  const SyntheticPlan p = loopPlan(40.0, 46);
+  LaserPlan lp = laserFlowHeight();
+  lp.stretch_start = 13.0;
+  lp.stretch_length = 2.0;
+  lp.stretch_factor = 1.1;
+  lp.baro_ramp_start = 15.0;
+  lp.baro_ramp_length = 6.0;
+  lp.baro_ramp_mps = 0.1;
+  lp.scale_height_rel_sigma = 0.0;
+  const Trace matches_only = fly(p, lp, 6);
+  lp.scale_height_rel_sigma = EstimatorConfig{}.scale_height_rel_sigma;
+  const Trace relative = fly(p, lp, 6);
+  const double w0 = worstAfter(matches_only, matches_only.height_err, 12.0);
+  const double w1 = worstAfter(relative, relative.height_err, 12.0);
+  std::printf("worst height error from 12 s: matches' sigma only %.3f m, with the relative error %.3f m\n", w0, w1);
+  EXPECT_GT(w0, 0.3);
+  EXPECT_LT(w1, 0.7 * w0);
+  EXPECT_LT(std::abs(at(relative, relative.height_err, 30.0)), 0.06);
+  EXPECT_GT(relative.counters.scale_heights, 25u);
 }
 
 TEST(LaserFusion, CorridorTheScansSlideAlongGivesNoHeight) {

@@ -93,6 +93,10 @@ struct EstimatorConfig {
   double scale_height_min_sigma_m = 0.02;  // floor on the height measurement sigma [m]
   double scale_gate_chi2 = 10.83;
   int scale_force_after = 4;  // gated heights forced after this many in a row agree (0: never) [count]
+  // The chain's error over a window relative to its displacement, beyond the matches' sigma (1 s
+  // windows on the realistic twin's recorded flights: median 0.4-0.6 %, 90th percentile 1.3-2.9 %,
+  // the matches claiming 0.07-0.13 %) [1].
+  double scale_height_rel_sigma = 0.015;
   // A window whose height ratio is more uncertain than this (relative sigma) is skipped: the
   // laser does not see the motion along the flow's (a corridor the scans slide along) [1] (0: never).
   double scale_max_rel_sigma = 1.0;
@@ -210,7 +214,7 @@ struct EstimatorCounters {
   std::uint64_t baro_gate_rejections = 0, flow_gate_rejections = 0;
   std::uint64_t baro_forced = 0, flow_forced = 0;
   std::uint64_t laser = 0, laser_gaps = 0, laser_gate_rejections = 0, laser_forced = 0;
-  std::uint64_t scale_heights = 0, scale_gate_rejections = 0, heading_rejections = 0;
+  std::uint64_t scale_heights = 0, scale_gate_rejections = 0, scale_forced = 0, heading_rejections = 0;
   std::uint64_t laser_anchors = 0, range = 0, range_out_of_limits = 0, range_gate_rejections = 0;
   std::uint64_t range_forced = 0;
   std::uint64_t scale_skipped_range = 0, scale_skipped_laser_gated = 0;  // laser/flow windows not used

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -65,7 +66,7 @@ struct MatcherConfig {
   // A scan point with a line normal is associated only with reference points whose normal is
   // within this angle of its own [rad] (pi: any). A wall's end where the field of view cuts it
   // moves with the vehicle; slid onto the wall round a corner it held a chain still.
-  double max_normal_angle_rad = 0.785;
+  double max_normal_angle_rad = M_PI / 4.0;
   // Levelled points lower than this above the floor (Scan::floor_below_m) are floor hits [m].
   double floor_margin_m = 0.25;
   // A translation axis whose standard deviation exceeds this is degenerate (e.g. along a corridor).
