@@ -19,6 +19,9 @@ box_horizontal_m: 1.5         # excursion box half size, x and y, around the sta
 box_vertical_m: 0.5           # excursion box half size, z [m], (0, 10]
 max_tilt_deg: 25.0            # roll/pitch tilt limit [deg], (0, 80]
 max_channel_s: 120.0          # 2 settle_s + sweep + PRBS of one channel must fit [s], (0, 3600]
+soft_tilt_fraction: 0.7       # excitation scaled down above this fraction of max_tilt_deg, (0, 1] (1: off)
+min_excitation_gain: 0.2      # ... not below this, [0, 1]
+excitation_recover_s: 5.0     # ... and back up with this time constant [s], (0, 600]
 ready_state: mission          # flight/state that must hold; "" = no flight manager
 max_state_age_s: 0.2          # odom older than this behind the stick: no state [s]
 

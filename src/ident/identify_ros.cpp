@@ -56,6 +56,9 @@ SessionConfig readSessionConfig(const ros::NodeHandle& pnh) {
   optionalDouble(pnh, "box_vertical_m", &c.box_vertical_m);
   optionalDouble(pnh, "max_tilt_deg", &c.max_tilt_deg);
   optionalDouble(pnh, "max_channel_s", &c.max_channel_s);
+  optionalDouble(pnh, "soft_tilt_fraction", &c.soft_tilt_fraction);
+  optionalDouble(pnh, "min_excitation_gain", &c.min_excitation_gain);
+  optionalDouble(pnh, "excitation_recover_s", &c.excitation_recover_s);
   // Overrides for every channel (launch args ident_sweep_s, ident_prbs_s, ident_amplitude); <= 0: unset.
   double sweep_s = 0.0, prbs_s = 0.0, amplitude = 0.0;
   optionalDouble(pnh, "sweep_s", &sweep_s);
@@ -186,8 +189,20 @@ void IdentifyRos::onStick(const uav_indoor_nav::ControlInput::ConstPtr& msg) {
       NODELET_INFO("identify: waiting for flight state '%s' (now '%s')", ready_state_.c_str(),
                    flight_state_.empty() ? "none yet" : flight_state_.c_str());
     const std::string before = session_->status();
+    const StickChannel ch = session_->channel();
     out = session_->step(in, stick);
-    if (session_->status() != before) publishStatus();
+    if (session_->status() != before) {
+      if (before.rfind("prbs ", 0) == 0 && session_->minExcitationGain() < 1.0)
+        NODELET_INFO("identify: %s flown with the excitation scaled down to %.2f at the least (tilt above %.1f deg)",
+                     toString(ch), session_->minExcitationGain(),
+                     session_->config().soft_tilt_fraction * session_->config().max_tilt_deg);
+      publishStatus();
+    }
+    if (out.excitation_gain < 0.99 && warn_.allow("tilt governor"))
+      NODELET_WARN("identify: tilt governor: excitation on %s at %.2f of its plan (tilt %.1f deg now, scaled "
+                   "down above %.1f deg, limit %.1f deg)", toString(session_->channel()), out.excitation_gain,
+                   in.tilt_rad * 180.0 / M_PI, session_->config().soft_tilt_fraction * session_->config().max_tilt_deg,
+                   session_->config().max_tilt_deg);
   }
   if (out.stick_not_finite && warn_.allow("stick not finite"))
     NODELET_WARN("identify: non-finite stick (lat %g, lon %g, col %g, ped %g, stamp %.3f) passed through "

@@ -64,7 +64,9 @@ std::string SessionConfig::check() const {
         inRange("max_hover_speed_mps", max_hover_speed_mps, 0.0, 2.0),
         inRange("max_amplitude", max_amplitude, 0.0, 1.0), inRange("box_horizontal_m", box_horizontal_m, 0.0, 50.0),
         inRange("box_vertical_m", box_vertical_m, 0.0, 10.0), inRange("max_tilt_deg", max_tilt_deg, 0.0, 80.0),
-        inRange("max_channel_s", max_channel_s, 0.0, 3600.0)})
+        inRange("max_channel_s", max_channel_s, 0.0, 3600.0), inRange("soft_tilt_fraction", soft_tilt_fraction, 0.0, 1.0),
+        inRange("min_excitation_gain", min_excitation_gain, 0.0, 1.0, true),
+        inRange("excitation_recover_s", excitation_recover_s, 0.0, 600.0)})
     if (!e.empty()) return e;
   if (!(std::isfinite(settle_timeout_s) && settle_timeout_s >= settle_s && settle_timeout_s <= 600.0))
     return "settle_timeout_s = " + num(settle_timeout_s) + " outside [settle_s = " + num(settle_s) + ", 600]";
@@ -132,7 +134,10 @@ void IdentifySession::enter(Phase p, double t0) {
   phase_ = p;
   phase_t0_ = t0;
   const ChannelPlan& plan = c_.plan[static_cast<int>(channel())];
-  if (p == Phase::kSweep) sweep_.reset(new FrequencySweep(plan.sweep));
+  if (p == Phase::kSweep) {
+    sweep_.reset(new FrequencySweep(plan.sweep));
+    gain_ = min_gain_ = 1.0;  // each channel starts at the planned amplitude
+  }
   if (p == Phase::kPrbs) prbs_.reset(new Prbs(plan.prbs));
 }
 
@@ -181,6 +186,7 @@ SessionStep IdentifySession::step(const SessionSample& s, const Sticks& stick) {
   const std::string before = status();
   const double t = s.t;
   const bool active = !finished() && phase_ != Phase::kHold;
+  const double dt = have_t_ && std::isfinite(t) && t > last_t_ ? t - last_t_ : 0.0;
 
   if (!std::isfinite(t) || (have_t_ && t < last_t_)) {
     if (active) abort(std::isfinite(t) ? "time went back" : "time not finite");
@@ -246,6 +252,16 @@ SessionStep IdentifySession::step(const SessionSample& s, const Sticks& stick) {
   double e = 0.0;
   if (phase_ == Phase::kSweep && sweep_) e = sweep_->value(t - phase_t0_);
   if (phase_ == Phase::kPrbs && prbs_) e = prbs_->value(t - phase_t0_);
+  if (phase_ == Phase::kSweep || phase_ == Phase::kPrbs) {
+    const double soft = c_.soft_tilt_fraction * c_.max_tilt_deg * M_PI / 180.0;
+    if (c_.soft_tilt_fraction < 1.0 && s.tilt_rad > soft)
+      gain_ = std::max(c_.min_excitation_gain, gain_ * std::pow(soft / s.tilt_rad, dt / 0.1));
+    else
+      gain_ += (1.0 - gain_) * std::min(1.0, dt / c_.excitation_recover_s);
+    min_gain_ = std::min(min_gain_, gain_);
+    e *= gain_;
+  }
+  out.excitation_gain = phase_ == Phase::kSweep || phase_ == Phase::kPrbs ? gain_ : 1.0;
   e = std::clamp(e, -c_.max_amplitude, c_.max_amplitude);
   if (finite_stick && e != 0.0) {
     const int i = static_cast<int>(channel());

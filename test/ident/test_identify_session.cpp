@@ -1,6 +1,6 @@
 // IdentifySession: hold until steady, then per channel settle -> sweep -> PRBS -> settle with
 // the excitation on that channel only; abort on the box and the tilt; amplitude limits; bad
-// parameters named; NaN sticks passed through.
+// parameters named; NaN sticks passed through; the tilt governor.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -192,6 +192,39 @@ TEST(IdentifySession, VerticalBoxTiltAndNonFiniteStateAbort) {
   }
 }
 
+TEST(IdentifySession, TiltGovernorScalesTheExcitationDownAndBackUp) {
+  // In the lat sweep the vehicle tilts 20 deg (above 0.7 x 25 = 17.5 deg) from 4 to 5 s: the
+  // excitation shrinks by (17.5 / 20) per 0.1 s, to 0.26 after the second, then comes back with
+  // the 5 s time constant; no abort. With the governor off the same flight is the plan's.
+  const auto flyTilted = [](SessionConfig c, std::vector<SessionStep>* steps) {
+    IdentifySession s(c);
+    for (int k = 0; k * kDt <= 12.0 + 1e-9; ++k) {
+      SessionSample in;
+      in.t = k * kDt;
+      in.position = {1.0, 2.0, 1.5};
+      in.tilt_rad = (in.t > 4.0 && in.t <= 5.0 ? 20.0 : 2.0) * M_PI / 180.0;
+      steps->push_back(s.step(in, Sticks{}));
+    }
+    return s.minExcitationGain();
+  };
+  SessionConfig c = shortConfig();
+  c.channels = {StickChannel::kLat};
+  std::vector<SessionStep> gov, plan;
+  const double min_gain = flyTilted(c, &gov);
+  c.soft_tilt_fraction = 1.0;
+  EXPECT_EQ(flyTilted(c, &plan), 1.0);
+  const auto at = [](const std::vector<SessionStep>& v, double t) { return v[static_cast<size_t>(std::lround(t / kDt))]; };
+  EXPECT_EQ(at(gov, 3.9).excitation_gain, 1.0);
+  EXPECT_NEAR(at(gov, 5.0).excitation_gain, std::pow(17.5 / 20.0, 10.0), 0.01);
+  EXPECT_NEAR(min_gain, std::pow(17.5 / 20.0, 10.0), 0.01);
+  EXPECT_NEAR(at(gov, 10.0).excitation_gain, 1.0 - (1.0 - min_gain) * std::exp(-1.0), 0.02);
+  for (double t : {3.0, 4.5, 5.0, 7.0, 10.0}) {  // the excitation is the plan's times the gain
+    const SessionStep g = at(gov, t), p = at(plan, t);
+    EXPECT_NEAR(g.excitation[0], p.excitation[0] * g.excitation_gain, 1e-12) << t;
+  }
+  EXPECT_EQ(at(plan, 5.0).excitation_gain, 1.0);
+}
+
 TEST(IdentifySession, AmplitudeCappedAndSumSaturated) {
   SessionConfig c = shortConfig();
   c.channels = {StickChannel::kLat};
@@ -266,6 +299,9 @@ TEST(IdentifySession, BadParametersNamed) {
   EXPECT_EQ(bad([](SessionConfig& c) { c.max_tilt_deg = 90.0; }), "max_tilt_deg = 90 outside (0, 80]");
   EXPECT_EQ(bad([](SessionConfig& c) { c.max_amplitude = 1.5; }), "max_amplitude = 1.5 outside (0, 1]");
   EXPECT_EQ(bad([](SessionConfig& c) { c.settle_timeout_s = 1.0; }), "settle_timeout_s = 1 outside [settle_s = 5, 600]");
+  EXPECT_EQ(bad([](SessionConfig& c) { c.soft_tilt_fraction = 0.0; }), "soft_tilt_fraction = 0 outside (0, 1]");
+  EXPECT_EQ(bad([](SessionConfig& c) { c.min_excitation_gain = -0.1; }), "min_excitation_gain = -0.1 outside [0, 1]");
+  EXPECT_EQ(bad([](SessionConfig& c) { c.excitation_recover_s = 0.0; }), "excitation_recover_s = 0 outside (0, 600]");
   EXPECT_EQ(bad([](SessionConfig& c) { c.plan[2].sweep.f0_hz = 6.0; }).rfind("col.sweep.f0_hz = ", 0), 0u);
   EXPECT_EQ(bad([](SessionConfig& c) { c.plan[3].prbs.bit_period_s = 0.0; }).rfind("ped.prbs.bit_period_s = ", 0), 0u);
   EXPECT_EQ(bad([](SessionConfig& c) { c.plan[0].sweep.duration_s = 200.0; }),

@@ -62,6 +62,14 @@ struct SessionConfig {
   double box_vertical_m = 0.5;       // excursion box half size in z, (0, 10] [m]
   double max_tilt_deg = 25.0;        // roll/pitch tilt limit, (0, 80] [deg]
   double max_channel_s = 120.0;      // 2 settle_s + sweep + PRBS of a channel must fit, (0, 3600] [s]
+  // Tilt governor: while the tilt is above soft_tilt_fraction x max_tilt_deg the excitation is
+  // scaled down (by (soft / tilt) per 0.1 s, not below min_excitation_gain), and back up to 1
+  // with the time constant excitation_recover_s once it is below: a resonance the plan did not
+  // foresee is flown through at a smaller amplitude instead of aborting on the tilt limit. The
+  // scaled excitation is the one published (the fit's instrument). soft_tilt_fraction 1: off.
+  double soft_tilt_fraction = 0.7;   // (0, 1]
+  double min_excitation_gain = 0.2;  // [0, 1]
+  double excitation_recover_s = 5.0; // (0, 600] [s]
   /// Empty when valid, else one line naming the bad parameter (e.g. "col.sweep.amplitude"), its
   /// value and the allowed range.
   std::string check() const;
@@ -84,6 +92,7 @@ struct SessionStep {
   bool status_changed = false;  // status() differs from the one before this step
   bool saturated = false;       // the sum was clipped to [-1, 1]
   bool stick_not_finite = false;  // the stick had a NaN/inf: passed through unchanged, no excitation
+  double excitation_gain = 1.0;   // the tilt governor's scale on the excitation (sweep and PRBS; else 1)
 };
 
 enum class Phase { kHold, kSettleBefore, kSweep, kPrbs, kSettleAfter, kDone, kAborted };
@@ -108,6 +117,8 @@ class IdentifySession {
   /// The box centre (the position when the first settle began); valid once out of hold.
   const Eigen::Vector3d& start() const { return start_; }
   const SessionConfig& config() const { return c_; }
+  /// The smallest tilt-governor gain of the channel being flown (1: never scaled).
+  double minExcitationGain() const { return min_gain_; }
 
  private:
   void enter(Phase p, double t0);
@@ -126,6 +137,7 @@ class IdentifySession {
   std::unique_ptr<ExcursionBox> box_;
   std::unique_ptr<FrequencySweep> sweep_;
   std::unique_ptr<Prbs> prbs_;
+  double gain_ = 1.0, min_gain_ = 1.0;  // tilt governor: now, and the channel's smallest
 };
 
 }  // namespace ident
