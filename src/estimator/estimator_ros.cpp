@@ -126,6 +126,8 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.climb_max_speed_mps = c.climb_max_speed;
   e.climb_cruise_after_s = c.climb_cruise_after;
   e.climb_mount_sigma_rad = c.climb_mount_sigma;
+  e.climb_leak_tau_s = c.climb_leak_tau;
+  e.climb_leak_min_excitation = c.climb_leak_min_excitation;
   e.climb_max_rate_mps = c.climb_max_rate;
   e.use_floor = c.use_floor;
   e.floor_height_m = c.floor_height;
@@ -323,6 +325,8 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("zero-velocity updates", c.at_rest_updates);
   stat.add("baro offset [m]", estimator_.output().baro_offset);
   stat.add("baro offset sigma [m]", std::sqrt(std::max(0.0, estimator_.output().baro_offset_variance)));
+  stat.add("flow climb leak per m/s forward, right [m/s]", std::to_string(estimator_.output().climb_leak.x()) + ", " +
+                                                                 std::to_string(estimator_.output().climb_leak.y()));
   stat.add("heading offset [deg]", estimator_.output().heading_offset * 180.0 / M_PI);
   stat.add("flow scale (laser / flow)", estimator_.output().flow_scale);
   stat.add("rejected non-finite", c.non_finite);

@@ -1,5 +1,7 @@
 #include "uav_indoor_nav/estimator/state_estimator.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -52,6 +54,10 @@ void StateEstimator::setConfig(const EstimatorConfig& config) {
 }
 
 void StateEstimator::reset() {
+  leak_uu_.setZero();
+  leak_ur_.setZero();
+  leak_t_ = -1.0;
+  climb_leak_.setZero();
   baro_ref_ = BaroReference(static_cast<std::size_t>(std::max(1, cfg_.baro_init_samples)));
   if (cfg_.p0_pa > 0.0) baro_ref_.setP0(cfg_.p0_pa);
   history_.clear();
@@ -292,11 +298,12 @@ InputStatus StateEstimator::addFlow(const FlowSample& s) {
     // the mount's leak is smaller than the baro's errors there (doors, the rotor wash).
     const double last_height = std::max(last_scale_height_t_, last_range_ok_t_);
     const bool cruise_ok = cfg_.climb_cruise_after_s > 0.0 && s.t - last_height > cfg_.climb_cruise_after_s;
+    if (cfg_.climb_leak_tau_s > 0.0) calibrateClimbLeak(s, s.t - last_height < 1.0 && speed > cfg_.climb_max_speed_mps);
     if ((speed > cfg_.climb_max_speed_mps && !cruise_ok) || std::abs(s.climb_frd) > cfg_.climb_max_rate_mps) {
       ++counters_.climb_skipped_moving;
     } else {
       Measurement c{Kind::kClimb, s.t};
-      c.z = s.climb_frd;
+      c.z = s.climb_frd - climb_leak_.dot(s.velocity_frd);
       const double leak = cfg_.climb_mount_sigma_rad * speed;
       c.var = std::max(s.climb_var, cfg_.climb_min_sigma_mps * cfg_.climb_min_sigma_mps) + leak * leak;
       c.v = m.v;
@@ -618,6 +625,31 @@ void StateEstimator::scaleFromWindows() {
             std::pow(cfg_.scale_height_rel_sigma * k * h_used, 2);
     pending_.push_back(m);
   }
+}
+
+void StateEstimator::calibrateClimbLeak(const FlowSample& s, bool learn) {
+  // The flow's body z velocity minus the estimate's (at its stamp's attitude, the estimate now):
+  // a mount off by theta leaks theta times the speed along the tilted axis into it.
+  if (learn && initialized_) {
+    const Eigen::Vector3d v_ned = now_.bias.state().segment<3>(3);
+    const double r = s.climb_frd - (attitudeAt(s.t).transpose() * v_ned).z();
+    const double dt = leak_t_ >= 0.0 ? std::clamp(s.t - leak_t_, 0.0, 0.1) : 0.0;
+    const double lambda = std::exp(-dt / cfg_.climb_leak_tau_s);
+    leak_uu_ = lambda * leak_uu_ + dt * s.velocity_frd * s.velocity_frd.transpose();
+    leak_ur_ = lambda * leak_ur_ + dt * r * s.velocity_frd;
+    leak_t_ = s.t;
+  } else {
+    leak_t_ = -1.0;  // the next learning sample starts a new interval
+  }
+  // Along each principal axis of the speeds seen, the least-squares leak once there is enough.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(leak_uu_);
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (int i = 0; i < 2; ++i) {
+    const double ev = es.eigenvalues()(i);
+    if (ev >= cfg_.climb_leak_min_excitation)
+      c += es.eigenvectors().col(i) * (es.eigenvectors().col(i).dot(leak_ur_) / ev);
+  }
+  climb_leak_ = c;
 }
 
 InputStatus StateEstimator::addRange(const RangeSample& s) {
@@ -992,6 +1024,7 @@ void StateEstimator::makeOutput(double t) {
   out_.flow_scale = flow_scale_;
   out_.baro_offset = now_.bias.baroOffset();
   out_.baro_offset_variance = now_.bias.covariance()(9, 9);
+  out_.climb_leak = climb_leak_;
   if (laserActive() || cfg_.use_flow_climb) {
     heights_.emplace_back(t, -out_.position_ned.z());
     while (heights_.size() > 2 && heights_.front().first < t - 1.0) heights_.pop_front();

@@ -56,6 +56,11 @@ struct LaserPlan {
   // The baro climbs baro_ramp_mps over [baro_ramp_start, +baro_ramp_length), then holds that offset.
   double baro_ramp_start = -1.0, baro_ramp_length = 0.0, baro_ramp_mps = 0.0;
   double scale_height_rel_sigma = EstimatorConfig{}.scale_height_rel_sigma;
+  // The flow's climb rate (body z, 0.01 m/s noise) with a mount leaking climb_leak x the body's
+  // forward speed into it; the in-flight calibration's time constant (0: off).
+  bool climb = false;
+  double climb_leak = 0.0;
+  double climb_leak_tau_s = EstimatorConfig{}.climb_leak_tau_s;
 };
 
 struct Trace {
@@ -72,6 +77,7 @@ struct Trace {
   double table_height_error_m = 0.0;  // largest height error while the table is under the range
   EstimatorScore score;
   EstimatorCounters counters;
+  Eigen::Vector2d climb_leak = Eigen::Vector2d::Zero();  // the estimator's at the end
 };
 
 Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
@@ -83,6 +89,8 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   c.scale_skip_with_range_s = lp.scale_skip_with_range_s;
   c.scale_steady_laser_offset = lp.scale_steady_laser_offset;
   c.scale_height_rel_sigma = lp.scale_height_rel_sigma;
+  c.use_flow_climb = lp.climb;
+  c.climb_leak_tau_s = lp.climb_leak_tau_s;
   StateEstimator est(c);
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -178,6 +186,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   Eigen::Vector2d last_est = Eigen::Vector2d::Zero(), last_true = Eigen::Vector2d::Zero();
   std::size_t ri = 0;
   double truth_height = plan.height;
+  const SyntheticEvent* last_truth = nullptr;
   auto feedLaser = [&](double until) {
     while (li < laser.size() && laser[li].arrival <= until) est.addLaser(laser[li++].s);
     while (ri < ranges.size() && ranges[ri].arrival <= until) est.addRange(ranges[ri++].s);
@@ -234,14 +243,23 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         f.velocity_frd = e.flow_frd;
         if (lp.flow_scaled && est.initialized()) f.velocity_frd *= -est.output().position_ned.z() / truth_height;
         f.covariance = e.flow_covariance * lp.flow_cov_factor;
+        if (lp.climb && last_truth) {
+          const Eigen::Vector3d vb = last_truth->truth_q_ned_frd.conjugate() * last_truth->velocity_ned;
+          f.climb_frd = vb.z() + lp.climb_leak * vb.x() + 0.01 * g(rng);
+          f.climb_var = 1e-4;
+        }
         est.addFlow(f);
         break;
       }
-      case SyntheticEvent::kTruth: truth_height = -e.position_ned.z(); break;
+      case SyntheticEvent::kTruth:
+        truth_height = -e.position_ned.z();
+        last_truth = &e;
+        break;
     }
   }
   tr.heading_rejections = est.counters().heading_rejections;
   tr.counters = est.counters();
+  tr.climb_leak = est.output().climb_leak;
   return tr;
 }
 
@@ -507,6 +525,37 @@ TEST(LaserFusion, WindowsWeighedByTheChainsRelativeError) {
   EXPECT_LT(w1, 0.7 * w0);
   EXPECT_LT(std::abs(at(relative, relative.height_err, 30.0)), 0.06);
   EXPECT_GT(relative.counters.scale_heights, 25u);
+}
+
+TEST(LaserFusion, ClimbRateMountLeakCalibratedWhileTheLaserGivesHeights) {
+  // A camera mount 1.7 deg off: the climb rate reads 0.03 x the forward speed (15 mm/s at
+  // 0.5 m/s). The laser/flow heights hold the height for 30 s, then the laser is cut for 20 s
+  // (a corridor the scans slide along) and the baro steps 0.25 m at 32 s (a door): the climb
+  // rate holds the height through it, with its leak integrated into the height unless it was
+  // calibrated (office left seed 2 on the twin: the estimate 0.39 m off after 18 s of corridor;
+  // replayed with the calibration 0.089 -> 0.026 m height RMSE).
+  const SyntheticPlan p = loopPlan(60.0, 46);
+  LaserPlan lp = laserFlowHeight();
+  lp.climb = true;
+  lp.climb_leak = 0.03;
+  lp.cut_start = 30.0;
+  lp.cut_length = 20.0;
+  lp.baro_ramp_start = 32.0;
+  lp.baro_ramp_length = 1.0;
+  lp.baro_ramp_mps = 0.25;
+  lp.climb_leak_tau_s = 0.0;
+  const Trace raw = fly(p, lp, 6);
+  lp.climb_leak_tau_s = EstimatorConfig{}.climb_leak_tau_s;
+  const Trace calibrated = fly(p, lp, 6);
+  const double w_raw = worstAfter(raw, raw.height_err, 30.0), w_cal = worstAfter(calibrated, calibrated.height_err, 30.0);
+  std::printf("worst height error from 30 s: leak not calibrated %.3f m, calibrated %.3f m (leak %.4f, %.4f)\n", w_raw,
+              w_cal, calibrated.climb_leak.x(), calibrated.climb_leak.y());
+  EXPECT_NEAR(calibrated.climb_leak.x(), 0.03, 0.006);
+  // Sideways the loop moves only in its corners: that axis is weakly seen (0.012 here).
+  EXPECT_LT(std::abs(calibrated.climb_leak.y()), 0.015);
+  EXPECT_EQ(raw.climb_leak.norm(), 0.0);
+  EXPECT_LT(w_cal, 0.6 * w_raw);
+  EXPECT_GT(calibrated.counters.climb, 300u);
 }
 
 TEST(LaserFusion, CorridorTheScansSlideAlongGivesNoHeight) {

@@ -154,6 +154,14 @@ struct EstimatorConfig {
   // plain w would keep the height's relative error through a climb (3 cm off at 0.1 m: 30 %).
   double climb_max_rate_mps = 1.0;
   double climb_mount_sigma_rad = 0.0175; // [rad] (1 deg)
+  // The mount's leak calibrated in flight: while a laser/flow height or a range came within the
+  // last second and the vehicle moves faster than climb_max_speed_mps, the climb rate's
+  // difference from the estimate's (body z) is regressed on the flow's body velocity, forgetting
+  // with climb_leak_tau_s; once the regression has climb_leak_min_excitation of (speed^2 x time)
+  // along an axis, its leak along that axis is taken off every climb rate (cruise included)
+  // [s] (0: off), [(m/s)^2 s].
+  double climb_leak_tau_s = 60.0;
+  double climb_leak_min_excitation = 1.0;
   double climb_gate_chi2 = 10.83;        // chi^2 1 dof 99.9 % (<= 0: off)
   // At rest on the floor (setAtRest: the flight manager's disarmed, armed and landed states,
   // sticks idle): a zero-velocity update at every tick with this sigma per axis, so the
@@ -241,6 +249,7 @@ struct EstimatorOutput {
   double heading_variance = 0.0;    // of the corrected heading [rad^2]
   double flow_scale = 1.0;          // last laser/flow displacement ratio (1: none yet)
   double baro_offset = 0.0;         // estimated baro offset (NED z) [m]
+  Eigen::Vector2d climb_leak = Eigen::Vector2d::Zero();  // climb-rate leak per body (x, y) speed [m/s per m/s]
   double baro_offset_variance = 0.0;
 };
 
@@ -355,6 +364,7 @@ class StateEstimator {
   double rawYawFit(double t) const;
   ProcessNoise biasNoise() const;
   void enableBaroOffset();
+  void calibrateClimbLeak(const FlowSample& s, bool learn);  // climb_leak_tau_s
   void applyBiasNoise();  // biasNoise() into the filter now and in the kept history
   void anchorLaser(const LaserSample& s);
   Eigen::Vector2d laserDisplacementNed(const LaserSample& s) const;
@@ -397,6 +407,12 @@ class StateEstimator {
   std::vector<LaserSample> laser_window_;  // samples since the window start (first = start)
   std::deque<std::pair<double, double>> heights_;  // (tick, height up) as published
   double last_range_ok_t_ = -1e9;       // stamp of the last accepted or forced range [s]
+  // The climb rate's mount leak (climb_leak_tau_s): sums of u u^T dt and u r dt, u the flow's
+  // body velocity, r its climb rate minus the estimate's; the leak taken off.
+  Eigen::Matrix2d leak_uu_ = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d leak_ur_ = Eigen::Vector2d::Zero();
+  double leak_t_ = -1.0;
+  Eigen::Vector2d climb_leak_ = Eigen::Vector2d::Zero();
   double last_scale_height_t_ = -1e9;   // end of the last window that gave a laser/flow height [s]
   std::deque<double> laser_gated_t_;    // stamps of gated laser positions (recent)
   // Laser anchor: stamp, laser pose there, estimate there, corrected NED heading there.
