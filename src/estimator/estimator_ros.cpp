@@ -109,6 +109,7 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.scale_window_s = c.scale_window;
   e.scale_max_rel_sigma = c.scale_max_rel_sigma;
   e.scale_height_rel_sigma = c.scale_height_rel_sigma;
+  e.scale_laser_sigma_fraction = c.scale_laser_sigma_fraction;
   e.laser_weak_sigma_m = c.laser_weak_sigma;
   e.use_range = c.use_range;
   e.range_min_sigma_m = c.range_min_sigma;

@@ -15,6 +15,9 @@
 //   floor:=true in sim.launch, floor_height 0.1; the flights' default)
 //   --no-range: range/down (a ToF sensor or the laser mirror) not fused; --range-offset M: as the
 //   nodelet's range_offset_m
+//   --climb-leak-tau S: the climb rate's mount-leak calibration time constant (0: off);
+//   --height-rel-sigma R: the laser/flow height window's relative sigma (scale_height_rel_sigma);
+//   --laser-sigma-fraction F: the share of the laser's own sigma in it (scale_laser_sigma_fraction)
 // Messages are fed in the lockstepped simulator's order, not rosbag record's receipt order
 // (which interleaves topics at random): by stamp, and at one instant flow, IMU, baro, truth;
 // a flow message (stamped at the middle of its frame interval) at its frame end.
@@ -45,8 +48,11 @@ using namespace uav_indoor_nav;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: estimator_replay_offline BAG [--filter paper|bias] [--initial-height H] "
-                         "[--start-x X] [--start-y Y] [--start-yaw YAW] [--verbose]\n");
+    std::fprintf(stderr,
+                 "usage: estimator_replay_offline BAG [--filter paper|bias] [--initial-height H] [--start-x X] "
+                 "[--start-y Y] [--start-yaw YAW] [--verbose] [--max-gap S] [--no-laser] [--laser-velocity] "
+                 "[--no-laser-height] [--heading-smoothing-s S] [--no-rescale] [--recorded] [--floor H] [--no-range] "
+                 "[--range-offset M] [--skip-any-gated] [--climb-leak-tau S] [--height-rel-sigma R] [--laser-sigma-fraction F]\n");
     return 2;
   }
   estimator::EstimatorConfig c;
@@ -78,6 +84,9 @@ int main(int argc, char** argv) {
     else if (a == "--skip-any-gated") c.scale_steady_laser_offset = false;
     else if (a == "--range-offset" && more) range_offset = std::stod(argv[++i]);
     else if (a == "--max-gap" && more) c.max_gap_s = std::stod(argv[++i]);  // e.g. across a recorder's drop
+    else if (a == "--climb-leak-tau" && more) c.climb_leak_tau_s = std::stod(argv[++i]);
+    else if (a == "--height-rel-sigma" && more) c.scale_height_rel_sigma = std::stod(argv[++i]);
+    else if (a == "--laser-sigma-fraction" && more) c.scale_laser_sigma_fraction = std::stod(argv[++i]);
     else {
       std::fprintf(stderr, "estimator_replay_offline: unknown argument '%s'\n", a.c_str());
       return 2;
@@ -242,7 +251,8 @@ int main(int argc, char** argv) {
               (unsigned long)k.flow_forced, (unsigned long)k.non_finite, (unsigned long)k.non_positive_dt,
               (unsigned long)k.backwards, (unsigned long)k.too_old, (unsigned long)k.resets);
   std::printf("laser: samples %lu gaps %lu gated %lu forced %lu anchors %lu (weak %lu, weak positions %lu) | laser/flow heights %lu gated %lu | "
-              "heading gated %lu | range %lu out of limits %lu gated %lu forced %lu | laser/flow heights skipped: range %lu, laser gated %lu, laser weak %lu | baro offset %+.3f m, flow scale %.3f\n",
+              "heading gated %lu | range %lu out of limits %lu gated %lu forced %lu | laser/flow heights skipped: range %lu, laser gated %lu, laser weak %lu | baro offset %+.3f m, flow scale %.3f\n"
+              "laser/flow heights forced %lu | climb rates %lu, leak per m/s forward %+.4f right %+.4f\n",
               (unsigned long)k.laser, (unsigned long)k.laser_gaps, (unsigned long)k.laser_gate_rejections,
               (unsigned long)k.laser_forced, (unsigned long)k.laser_anchors, (unsigned long)k.laser_weak_reanchors,
               (unsigned long)k.laser_weak_positions, (unsigned long)k.scale_heights,
@@ -250,6 +260,7 @@ int main(int argc, char** argv) {
               (unsigned long)k.range_out_of_limits, (unsigned long)k.range_gate_rejections, (unsigned long)k.range_forced,
               (unsigned long)k.scale_skipped_range, (unsigned long)k.scale_skipped_laser_gated,
               (unsigned long)k.scale_skipped_weak, est.output().baro_offset,
-              est.output().flow_scale);
+              est.output().flow_scale, (unsigned long)k.scale_forced, (unsigned long)k.climb, est.output().climb_leak.x(),
+              est.output().climb_leak.y());
   return 0;
 }

@@ -622,7 +622,8 @@ void StateEstimator::scaleFromWindows() {
     Measurement m{Kind::kHeight, w.t1};
     m.z = -k * h_used;
     m.var = std::max(h_used * h_used * var_k, cfg_.scale_height_min_sigma_m * cfg_.scale_height_min_sigma_m) +
-            std::pow(cfg_.scale_height_rel_sigma * k * h_used, 2);
+            std::pow(cfg_.scale_height_rel_sigma * k * h_used, 2) +
+            cfg_.scale_laser_sigma_fraction * cfg_.scale_laser_sigma_fraction * h_used * h_used * var_l / n2;
     pending_.push_back(m);
   }
 }

@@ -44,6 +44,9 @@ struct LaserPlan {
   // The chain's displacements stretched by this factor over [stretch_start, +stretch_length)
   // (scans sliding along a corridor: every match a little too far, each reported as good).
   double stretch_start = -1.0, stretch_length = 0.0, stretch_factor = 1.0;
+  double stretch_cov_m2_per_s = 0.0;  // the chain's covariance growth the matches report in it
+  bool stretch_alternate = false;     // long and short (2 - factor) by turns, a second each
+  double scale_laser_sigma_fraction = EstimatorConfig{}.scale_laser_sigma_fraction;
   // Over [slide_start, +slide_length) the scans slide along a corridor: each match gives half
   // the motion along the body's x and says so (its own x variance 200 m^2, as the laser
   // odometry's capped one; the chain's covariance the keyframe's plus that match's, and from
@@ -61,6 +64,15 @@ struct LaserPlan {
   bool climb = false;
   double climb_leak = 0.0;
   double climb_leak_tau_s = EstimatorConfig{}.climb_leak_tau_s;
+
+  LaserPlan& stretch(double start, double length, double factor) {
+    stretch_start = start, stretch_length = length, stretch_factor = factor;
+    return *this;
+  }
+  LaserPlan& baroRamp(double start, double length, double mps) {
+    baro_ramp_start = start, baro_ramp_length = length, baro_ramp_mps = mps;
+    return *this;
+  }
 };
 
 struct Trace {
@@ -89,6 +101,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   c.scale_skip_with_range_s = lp.scale_skip_with_range_s;
   c.scale_steady_laser_offset = lp.scale_steady_laser_offset;
   c.scale_height_rel_sigma = lp.scale_height_rel_sigma;
+  c.scale_laser_sigma_fraction = lp.scale_laser_sigma_fraction;
   c.use_flow_climb = lp.climb;
   c.climb_leak_tau_s = lp.climb_leak_tau_s;
   StateEstimator est(c);
@@ -141,8 +154,12 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
         const bool slid = e.stamp >= lp.slide_start && e.stamp < lp.slide_start + lp.slide_length;
         chain += Eigen::Rotation2Dd(yaw_enu_prev) *
                  Eigen::Vector2d(d_flu.x() * (slid ? 0.5 : 1.0), d_flu.y() * (slid && lp.slide_both ? 0.5 : 1.0)) *
-                 (stretched ? lp.stretch_factor : 1.0);
+                 (stretched ? (lp.stretch_alternate && static_cast<int>(e.stamp - lp.stretch_start) % 2 == 1
+                                   ? 2.0 - lp.stretch_factor
+                                   : lp.stretch_factor)
+                            : 1.0);
         chain_cov += Eigen::Matrix2d::Identity() * 1e-7;  // a keyframe chain: ~1 cm after a minute
+        if (stretched) chain_cov += Eigen::Matrix2d::Identity() * lp.stretch_cov_m2_per_s * dt;
         if (lp.chain_jump_at >= 0.0 && prev->stamp < lp.chain_jump_at && e.stamp >= lp.chain_jump_at)
           chain += Eigen::Vector2d(0.3, 0.0);
         s.position = chain + 0.003 * Eigen::Vector2d(g(rng), g(rng));
@@ -491,9 +508,7 @@ TEST(LaserFusion, StretchedChainIsNotForcedIntoTheHeight) {
   // as before: 0.44 m off).
   const SyntheticPlan p = loopPlan(40.0, 46);
   LaserPlan lp = laserFlowHeight();
-  lp.stretch_start = 20.0;
-  lp.stretch_length = 3.0;
-  lp.stretch_factor = 1.3;
+  lp.stretch(20.0, 3.0, 1.3);
   const Trace tr = fly(p, lp, 6);
   EXPECT_LT(worstAfter(tr, tr.height_err, 15.0), 0.15);
   EXPECT_GE(tr.counters.scale_gate_rejections, 2u);
@@ -508,12 +523,7 @@ TEST(LaserFusion, WindowsWeighedByTheChainsRelativeError) {
   // chain's relative error (1.5 %, as measured on the twin) the long windows weigh less.
   const SyntheticPlan p = loopPlan(40.0, 46);
   LaserPlan lp = laserFlowHeight();
-  lp.stretch_start = 13.0;
-  lp.stretch_length = 2.0;
-  lp.stretch_factor = 1.1;
-  lp.baro_ramp_start = 15.0;
-  lp.baro_ramp_length = 6.0;
-  lp.baro_ramp_mps = 0.1;
+  lp.stretch(13.0, 2.0, 1.1).baroRamp(15.0, 6.0, 0.1);
   lp.scale_height_rel_sigma = 0.0;
   const Trace matches_only = fly(p, lp, 6);
   lp.scale_height_rel_sigma = EstimatorConfig{}.scale_height_rel_sigma;
@@ -525,6 +535,32 @@ TEST(LaserFusion, WindowsWeighedByTheChainsRelativeError) {
   EXPECT_LT(w1, 0.7 * w0);
   EXPECT_LT(std::abs(at(relative, relative.height_err, 30.0)), 0.06);
   EXPECT_GT(relative.counters.scale_heights, 25u);
+}
+
+TEST(LaserFusion, WindowsWeighedByTheLasersOwnSigmaWhereItGrows) {
+  // For 6 s the scans slide along a corridor: the displacements 14 % long and short by turns, a
+  // second each, the matches saying their chain grows (0.05 m^2/s: 40-50 % of a 1 s window, below
+  // scale_max_rel_sigma), and the baro climbs 0.05 m/s for 5 s from 17 s. At the window's 2 %
+  // each such window is accepted and pulls the height; the right ones after it are gated while
+  // the baro carries the state (corridor_loop left seed 8 on the twin: 0.38 m low, height RMSE
+  // 0.057 m; its bag replayed with 5 % of the laser's sigma: 0.025 m). Weighed by it they pull
+  // less and the gate is wider. (Seeds 1-6 of this plan: 0.20-0.36 m -> 0.21-0.23 m.)
+  const SyntheticPlan p = loopPlan(40.0, 46);
+  LaserPlan lp = laserFlowHeight();
+  lp.stretch(13.0, 6.0, 1.14).baroRamp(17.0, 5.0, 0.05);
+  lp.stretch_alternate = true;
+  lp.stretch_cov_m2_per_s = 0.05;
+  lp.scale_laser_sigma_fraction = 0.0;
+  const Trace unweighed = fly(p, lp, 6);
+  lp.scale_laser_sigma_fraction = EstimatorConfig{}.scale_laser_sigma_fraction;
+  const Trace weighed = fly(p, lp, 6);
+  const double w0 = worstAfter(unweighed, unweighed.height_err, 12.0);
+  const double w1 = worstAfter(weighed, weighed.height_err, 12.0);
+  std::printf("worst height error from 12 s: the laser's sigma not weighed %.3f m, 5 %% of it weighed %.3f m\n", w0, w1);
+  EXPECT_GT(w0, 0.3);
+  EXPECT_LT(w1, 0.75 * w0);
+  EXPECT_EQ(weighed.counters.scale_skipped_weak, 0u);  // weighed, not skipped
+  EXPECT_LT(std::abs(at(weighed, weighed.height_err, 30.0)), 0.06);
 }
 
 TEST(LaserFusion, ClimbRateMountLeakCalibratedWhileTheLaserGivesHeights) {
@@ -540,9 +576,7 @@ TEST(LaserFusion, ClimbRateMountLeakCalibratedWhileTheLaserGivesHeights) {
   lp.climb_leak = 0.03;
   lp.cut_start = 30.0;
   lp.cut_length = 20.0;
-  lp.baro_ramp_start = 32.0;
-  lp.baro_ramp_length = 1.0;
-  lp.baro_ramp_mps = 0.25;
+  lp.baroRamp(32.0, 1.0, 0.25);
   lp.climb_leak_tau_s = 0.0;
   const Trace raw = fly(p, lp, 6);
   lp.climb_leak_tau_s = EstimatorConfig{}.climb_leak_tau_s;

@@ -100,6 +100,10 @@ struct EstimatorConfig {
   // A window whose height ratio is more uncertain than this (relative sigma) is skipped: the
   // laser does not see the motion along the flow's (a corridor the scans slide along) [1] (0: never).
   double scale_max_rel_sigma = 1.0;
+  // That covariance overstates the error where the matches hold (50-fold along corridor_loop's
+  // corridors) but grows where they slide: this fraction of its relative sigma joins the window's
+  // (corridor_loop left seed 8: windows at 46 % of it read the height 9-14 % off, each at 2 %) [1].
+  double scale_laser_sigma_fraction = 0.05;
   // A window is skipped when a laser position in it was gated as a jump (its innovation differs
   // from the one before beyond the gate). true: a steady gated offset (the flow's scale error
   // pulling the state off the laser) does not skip it; false: any gated position skips it.
