@@ -312,6 +312,22 @@ LaserPlan laserFlowHeight() {
   return lp;
 }
 
+// The same plan flown with one knob of LaserPlan at `off` and as given: the worst height error
+// of each from `from_s` on.
+struct KnobComparison {
+  Trace off, on;
+  double worst_off = 0.0, worst_on = 0.0;
+};
+KnobComparison compareKnob(const SyntheticPlan& p, LaserPlan lp, double LaserPlan::*knob, double off, double from_s) {
+  KnobComparison c;
+  c.on = fly(p, lp, 6);
+  lp.*knob = off;
+  c.off = fly(p, lp, 6);
+  c.worst_off = worstAfter(c.off, c.off.height_err, from_s);
+  c.worst_on = worstAfter(c.on, c.on.height_err, from_s);
+  return c;
+}
+
 // ToF range, no laser, the flow scaled by the estimated height, the baro drifting up 4 mm/s; a
 // table 0.7 m high under the beam from 20 s for `length` s.
 LaserPlan rangeOverTable(double length) {
@@ -524,12 +540,9 @@ TEST(LaserFusion, WindowsWeighedByTheChainsRelativeError) {
   const SyntheticPlan p = loopPlan(40.0, 46);
   LaserPlan lp = laserFlowHeight();
   lp.stretch(13.0, 2.0, 1.1).baroRamp(15.0, 6.0, 0.1);
-  lp.scale_height_rel_sigma = 0.0;
-  const Trace matches_only = fly(p, lp, 6);
-  lp.scale_height_rel_sigma = EstimatorConfig{}.scale_height_rel_sigma;
-  const Trace relative = fly(p, lp, 6);
-  const double w0 = worstAfter(matches_only, matches_only.height_err, 12.0);
-  const double w1 = worstAfter(relative, relative.height_err, 12.0);
+  const KnobComparison c = compareKnob(p, lp, &LaserPlan::scale_height_rel_sigma, 0.0, 12.0);
+  const Trace& relative = c.on;
+  const double w0 = c.worst_off, w1 = c.worst_on;
   std::printf("worst height error from 12 s: matches' sigma only %.3f m, with the relative error %.3f m\n", w0, w1);
   EXPECT_GT(w0, 0.3);
   EXPECT_LT(w1, 0.7 * w0);
@@ -550,12 +563,9 @@ TEST(LaserFusion, WindowsWeighedByTheLasersOwnSigmaWhereItGrows) {
   lp.stretch(13.0, 6.0, 1.14).baroRamp(17.0, 5.0, 0.05);
   lp.stretch_alternate = true;
   lp.stretch_cov_m2_per_s = 0.05;
-  lp.scale_laser_sigma_fraction = 0.0;
-  const Trace unweighed = fly(p, lp, 6);
-  lp.scale_laser_sigma_fraction = EstimatorConfig{}.scale_laser_sigma_fraction;
-  const Trace weighed = fly(p, lp, 6);
-  const double w0 = worstAfter(unweighed, unweighed.height_err, 12.0);
-  const double w1 = worstAfter(weighed, weighed.height_err, 12.0);
+  const KnobComparison c = compareKnob(p, lp, &LaserPlan::scale_laser_sigma_fraction, 0.0, 12.0);
+  const Trace& weighed = c.on;
+  const double w0 = c.worst_off, w1 = c.worst_on;
   std::printf("worst height error from 12 s: the laser's sigma not weighed %.3f m, 5 %% of it weighed %.3f m\n", w0, w1);
   EXPECT_GT(w0, 0.3);
   EXPECT_LT(w1, 0.75 * w0);
@@ -577,11 +587,9 @@ TEST(LaserFusion, ClimbRateMountLeakCalibratedWhileTheLaserGivesHeights) {
   lp.cut_start = 30.0;
   lp.cut_length = 20.0;
   lp.baroRamp(32.0, 1.0, 0.25);
-  lp.climb_leak_tau_s = 0.0;
-  const Trace raw = fly(p, lp, 6);
-  lp.climb_leak_tau_s = EstimatorConfig{}.climb_leak_tau_s;
-  const Trace calibrated = fly(p, lp, 6);
-  const double w_raw = worstAfter(raw, raw.height_err, 30.0), w_cal = worstAfter(calibrated, calibrated.height_err, 30.0);
+  const KnobComparison c = compareKnob(p, lp, &LaserPlan::climb_leak_tau_s, 0.0, 30.0);
+  const Trace &raw = c.off, &calibrated = c.on;
+  const double w_raw = c.worst_off, w_cal = c.worst_on;
   std::printf("worst height error from 30 s: leak not calibrated %.3f m, calibrated %.3f m (leak %.4f, %.4f)\n", w_raw,
               w_cal, calibrated.climb_leak.x(), calibrated.climb_leak.y());
   EXPECT_NEAR(calibrated.climb_leak.x(), 0.03, 0.006);
