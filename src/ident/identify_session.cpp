@@ -252,7 +252,8 @@ SessionStep IdentifySession::step(const SessionSample& s, const Sticks& stick) {
   double e = 0.0;
   if (phase_ == Phase::kSweep && sweep_) e = sweep_->value(t - phase_t0_);
   if (phase_ == Phase::kPrbs && prbs_) e = prbs_->value(t - phase_t0_);
-  if (phase_ == Phase::kSweep || phase_ == Phase::kPrbs) {
+  const bool exciting = phase_ == Phase::kSweep || phase_ == Phase::kPrbs;
+  if (exciting) {
     const double soft = c_.soft_tilt_fraction * c_.max_tilt_deg * M_PI / 180.0;
     if (c_.soft_tilt_fraction < 1.0 && s.tilt_rad > soft)
       gain_ = std::max(c_.min_excitation_gain, gain_ * std::pow(soft / s.tilt_rad, dt / 0.1));
@@ -261,7 +262,7 @@ SessionStep IdentifySession::step(const SessionSample& s, const Sticks& stick) {
     min_gain_ = std::min(min_gain_, gain_);
     e *= gain_;
   }
-  out.excitation_gain = phase_ == Phase::kSweep || phase_ == Phase::kPrbs ? gain_ : 1.0;
+  out.excitation_gain = exciting ? gain_ : 1.0;
   e = std::clamp(e, -c_.max_amplitude, c_.max_amplitude);
   if (finite_stick && e != 0.0) {
     const int i = static_cast<int>(channel());
