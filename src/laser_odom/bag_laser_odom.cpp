@@ -7,11 +7,13 @@
 //                  [--keyframe-age-s 20] [--keyframe-min-overlap 0.4] [--no-symmetric]
 //                  [--no-level] [--no-deskew] [--truth-shift-s 0] [--csv out.csv]
 //                  [--odom /odom] [--no-floor] [--laser-above-base-m 0.1] [--profile-step-m 0.05]
-//                  [--no-prior] [--max-normal-angle-deg 45] [--out-bag OUT.bag]
+//                  [--no-prior] [--max-normal-angle-deg 45] [--out-bag OUT.bag] [--no-lever]
 // The floor a tilted scan sees is dropped as the nodelet drops it, with the height of --odom; the
 // odom's velocity is the guess along a degenerate match's weak axis, as in the nodelet
-// (--no-prior: without it). --out-bag: a copy of the bag with laser_odom/odom (and without
-// laser_odom/status) from this run, for estimator_replay_offline.
+// (--no-prior: without it). The laser --laser-above-base-m over the body is its lever arm, taken
+// out of the reported motion as the nodelet takes it (--no-lever: the laser's own). --out-bag: a
+// copy of the bag with laser_odom/odom (and without laser_odom/status) from this run, for
+// estimator_replay_offline.
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <nav_msgs/Odometry.h>
@@ -40,7 +42,7 @@ int main(int argc, char** argv) {
   std::string out_bag, laser_odom_topic = "/laser_odom/odom";
   int skip_beams = 0;
   double truth_shift = 0.0;
-  bool level = true, deskew = true, floor = true, prior = true;
+  bool level = true, deskew = true, floor = true, prior = true, lever = true;
   std::string odom_topic = "/odom";
   double laser_above_base = 0.1;
   const double height_max_age_s = 0.5;  // as LaserOdomNodelet's ~height_max_age_s default
@@ -72,6 +74,7 @@ int main(int argc, char** argv) {
     else if (a == "--odom") odom_topic = next();
     else if (a == "--no-floor") floor = false;
     else if (a == "--no-prior") prior = false;
+    else if (a == "--no-lever") lever = false;
     else if (a == "--laser-above-base-m") laser_above_base = std::atof(next().c_str());
     else if (a == "--profile-step-m") mc.profile_step_m = std::atof(next().c_str());
     else if (a == "--max-normal-angle-deg") mc.max_normal_angle_rad = std::atof(next().c_str()) * M_PI / 180.0;
@@ -85,7 +88,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: bag_laser_odom BAG [--scan T] [--imu T] [--truth T] [--skip-beams N] "
                          "[--keyframe-distance-m D] [--keyframe-angle-deg A] [--keyframe-age-s S] [--keyframe-min-overlap F] "
                          "[--no-symmetric] [--no-level] [--no-deskew] [--truth-shift-s S] [--csv out.csv] "
-                         "[--odom T] [--no-floor] [--laser-above-base-m H] [--no-prior] [--max-normal-angle-deg A] [--out-bag B]\n");
+                         "[--odom T] [--no-floor] [--laser-above-base-m H] [--no-prior] [--max-normal-angle-deg A] [--out-bag B] "
+                         "[--no-lever]\n");
     return 2;
   }
   rosbag::Bag bag;
@@ -169,6 +173,7 @@ int main(int argc, char** argv) {
     const bool odom_fresh = std::abs(s.stamp - height_t) <= height_max_age_s;
     if (floor && odom_fresh) s.floor_below_m = height + laser_above_base;
     if (prior && odom_fresh && odom_v.allFinite()) s.prior_velocity = odom_v;
+    if (lever) s.lever_arm = Eigen::Vector3d(0.0, 0.0, laser_above_base);
     const OdometryStep st = odo.addScan(s);
     if (!out_bag.empty() && st.has_increment) {
       nav_msgs::Odometry o;

@@ -47,14 +47,15 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
   pnh_.param<std::string>("frame_id", frame_id_, "laser_odom");
   pnh_.param<std::string>("base_frame", base_frame_, "base_link");
   pnh_.param("level_scan", level_scan_, true);
+  pnh_.param("lever_arm_compensation", lever_arm_compensation_, true);
   odometry_ = LaserOdometry(m, k);
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("laser_odom/odom", 20);
   status_pub_ = nh_.advertise<uav_indoor_nav::LaserOdomStatus>("laser_odom/status", 20);
   const ros::TransportHints nodelay = ros::TransportHints().tcpNoDelay();
   imu_sub_ = nh_.subscribe("imu/data", 200, &LaserOdomRos::imuCb, this, nodelay);
   scan_sub_ = nh_.subscribe("scan", 10, &LaserOdomRos::scanCb, this, nodelay);
-  if (floor_reject_) {
-    odom_sub_ = nh_.subscribe("odom", 50, &LaserOdomRos::odomCb, this, nodelay);
+  if (floor_reject_) odom_sub_ = nh_.subscribe("odom", 50, &LaserOdomRos::odomCb, this, nodelay);
+  if (floor_reject_ || lever_arm_compensation_) {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
   }
@@ -74,18 +75,22 @@ void LaserOdomRos::odomCb(const nav_msgs::OdometryConstPtr& msg) {
   odom_velocity_ = std::isfinite(v.x) && std::isfinite(v.y) ? Eigen::Vector2d(v.x, v.y) : Eigen::Vector2d::Zero();
 }
 
-// The laser's height above base_frame_ from TF (once); 0 until it is there.
-double LaserOdomRos::laserAboveBase(const std::string& laser_frame) {
+// The laser's height above base_frame_ and its lever arm from TF (once); 0 until it is there.
+double LaserOdomRos::laserAboveBase(const std::string& laser_frame, bool may_warn) {
   if (have_mount_ || !tf_buffer_) return laser_above_base_m_;
   try {
     const auto T = tf_buffer_->lookupTransform(base_frame_, laser_frame, ros::Time(0));
     laser_above_base_m_ = T.transform.translation.z;
     const auto& q = T.transform.rotation;
-    laser_yaw_in_base_ = frames::quaternionToYaw(Eigen::Quaterniond(q.w, q.x, q.y, q.z));
+    const Eigen::Quaterniond qm(q.w, q.x, q.y, q.z);
+    laser_yaw_in_base_ = frames::quaternionToYaw(qm);
+    const auto& t = T.transform.translation;
+    lever_arm_ = qm.normalized().conjugate() * Eigen::Vector3d(t.x, t.y, t.z);
     have_mount_ = true;
   } catch (const tf2::TransformException& e) {
-    if (warn_.allow("no mount"))
-      ROS_WARN("laser_odom: no transform %s <- %s yet (%s); floor rejection takes the laser at %s",
+    if (may_warn && warn_.allow("no mount"))
+      ROS_WARN("laser_odom: no transform %s <- %s yet (%s); floor rejection and the reported motion take the "
+               "laser at %s",
                base_frame_.c_str(), laser_frame.c_str(), e.what(), base_frame_.c_str());
   }
   return laser_above_base_m_;
@@ -122,8 +127,11 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
     first_scan_stamp_ = s.stamp;
   }
   const bool odom_fresh = have_height_ && std::abs(s.stamp - height_stamp_) <= height_max_age_s_;
+  // Looks the mount up once (TF may come after the first scans: no warning in the grace).
+  const double above =
+      laserAboveBase(msg->header.frame_id, odom_fresh || s.stamp - first_scan_stamp_ > height_startup_grace_s_);
+  if (lever_arm_compensation_) s.lever_arm = lever_arm_;
   if (odom_fresh) {
-    const double above = laserAboveBase(msg->header.frame_id);  // looks the mount (height, yaw) up once
     // The state's velocity, a guess where the previous match was degenerate (laser frame).
     s.prior_velocity = Eigen::Rotation2Dd(-laser_yaw_in_base_) * odom_velocity_;
     if (floor_reject_) s.floor_below_m = height_ + above;

@@ -64,8 +64,9 @@ std::string toString(MatchStatus s) {
 PreparedScan::PreparedScan(const Scan& scan, const MatcherConfig& cfg, bool line_index) : stamp_(scan.stamp) {
   if (!std::isfinite(scan.stamp) || !std::isfinite(scan.angle_min) || !std::isfinite(scan.angle_increment) ||
       scan.angle_increment == 0.0 || !std::isfinite(scan.time_increment) || !std::isfinite(scan.yaw_rate) ||
-      !scan.velocity.allFinite() || !std::isfinite(scan.roll) || !std::isfinite(scan.pitch)) {
-    problem_ = "non-finite or zero scan geometry (stamp, angles, time increment or motion)";
+      !scan.velocity.allFinite() || !std::isfinite(scan.roll) || !std::isfinite(scan.pitch) ||
+      !scan.lever_arm.allFinite()) {
+    problem_ = "non-finite or zero scan geometry (stamp, angles, time increment, motion or lever arm)";
     return;
   }
   // Levelling: the laser plane tilted by roll/pitch, points taken to the horizontal plane.
@@ -359,7 +360,35 @@ LaserOdometry::LaserOdometry(const MatcherConfig& m, const KeyframeConfig& k) : 
 
 void LaserOdometry::reset() { *this = LaserOdometry(mcfg_, kcfg_); }
 
+Eigen::Vector2d bodyFromLaser(const Eigen::Vector3d& lever_arm, double roll, double pitch) {
+  const Eigen::Vector3d l = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                            (Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()) * lever_arm);
+  return -l.head<2>();
+}
+
 OdometryStep LaserOdometry::addScan(const Scan& in) {
+  const bool out_of_order = !std::isfinite(in.stamp) || (started_ && in.stamp <= last_stamp_);
+  OdometryStep out = addLaserScan(in);
+  if (out_of_order) {
+    out.pose = last_body_pose_;  // changes nothing
+    return out;
+  }
+  // A scan without a usable lever arm or attitude (bad input, named in the step) keeps the last.
+  const Eigen::Vector2d offset = in.lever_arm.allFinite() && std::isfinite(in.roll) && std::isfinite(in.pitch)
+                                     ? bodyFromLaser(in.lever_arm, in.roll, in.pitch)
+                                     : last_body_offset_;
+  const Eigen::Vector2d p = out.pose.t() + out.pose.R() * offset;
+  const Pose2 body_pose{p.x(), p.y(), out.pose.yaw};
+  // The laser's increment is the previous pose's inverse times this one (addLaserScan), so the
+  // body's is too.
+  if (out.has_increment) out.increment = last_body_pose_.inverse() * body_pose;
+  out.pose = body_pose;
+  last_body_pose_ = body_pose;
+  last_body_offset_ = offset;
+  return out;
+}
+
+OdometryStep LaserOdometry::addLaserScan(const Scan& in) {
   OdometryStep out;
   out.stamp = in.stamp;
   if (!std::isfinite(in.stamp) || (started_ && in.stamp <= last_stamp_)) {

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Drives LaserOdomNodelet (laser_odom_floor.test): pitched corridor scans with floor returns,
-with and without the estimate's height on odom."""
+with and without the estimate's height on odom, and the body's pose reported, not the laser's."""
 import math
 import threading
 import unittest
@@ -36,9 +36,10 @@ class LaserOdomFloor(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.lock = threading.Lock()
-        cls.status, cls.log = [], []
+        cls.status, cls.log, cls.odom = [], [], []
         rospy.Subscriber("/rosout", Log, lambda m: cls._add(cls.log, m.msg))
         rospy.Subscriber("laser_odom/status", LaserOdomStatus, lambda m: cls._add(cls.status, m))
+        rospy.Subscriber("laser_odom/odom", Odometry, lambda m: cls._add(cls.odom, m))
         cls.scan_pub = rospy.Publisher("scan", LaserScan, queue_size=10)
         cls.imu_pub = rospy.Publisher("imu/data", Imu, queue_size=10)
         cls.odom_pub = rospy.Publisher("odom", Odometry, queue_size=10)
@@ -122,6 +123,18 @@ class LaserOdomFloor(unittest.TestCase):
                 low += 1
         self.assertGreater(low, 30)
         self.assertLess(abs(st.floor_points - low), 3)  # float32 ranges at the threshold
+
+    def test_4_the_body_is_reported_not_the_laser_on_its_mount(self):
+        # Pitched 8 deg nose down, the laser 0.1 m above base_link (TF) sits 0.1 sin 8 deg = 14 mm
+        # ahead of the body: the odometry's pose is the body's, that far behind the laser's.
+        for _ in range(3):
+            self.scan(odom_z=BASE_HEIGHT)
+        stamp = type(self).stamp
+        self.wait_for(lambda: any(m.header.stamp == stamp for m in self.odom), "laser_odom/odom")
+        with self.lock:
+            o = [m for m in self.odom if m.header.stamp == stamp][0]
+        self.assertAlmostEqual(o.pose.pose.position.x, -0.1 * math.sin(PITCH), delta=0.002)
+        self.assertAlmostEqual(o.pose.pose.position.y, 0.0, delta=0.002)
 
 
 if __name__ == "__main__":

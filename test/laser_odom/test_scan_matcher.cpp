@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -346,6 +347,13 @@ TEST(LaserOdometry, BadInputIsNamed) {
   r = odo.addScan(nan_scan);
   EXPECT_EQ(r.status, MatchStatus::kBadInput);
   EXPECT_NE(r.message.find("non-finite"), std::string::npos);
+  Scan nan_lever = s;
+  nan_lever.stamp = 2.5;
+  nan_lever.lever_arm.z() = std::nan("");
+  r = odo.addScan(nan_lever);
+  EXPECT_EQ(r.status, MatchStatus::kBadInput);
+  EXPECT_NE(r.message.find("lever arm"), std::string::npos);
+  EXPECT_TRUE(std::isfinite(r.pose.x) && std::isfinite(r.pose.y));
   Scan empty = s;
   empty.stamp = 3.0;
   empty.ranges.clear();
@@ -393,4 +401,64 @@ TEST(LaserOdometry, WallEndAtTheFieldOfViewIsNotSlidRoundACorner) {
       EXPECT_LT(worst, 0.03);
     }
   }
+}
+
+// A laser 0.1 m above the body, pitching with the acceleration of a 0.3 m shuttle (+-8 deg), moves
+// 14 mm less than the body each way: its own displacement is ~5 % short. With the lever arm the
+// odometry reports the body's motion.
+TEST(LaserOdometry, ShuttlingBodyIsReportedNotTheLaserOnItsMast) {
+  const double x0 = -4.0, x1 = 5.0, y0 = -3.0, y1 = 3.5;
+  const Eigen::Vector3d lever(0.0, 0.0, 0.1);
+  const SyntheticLaser laser;
+  const double kPi = 3.14159265358979323846, w = 2.0 * kPi / 2.4, dt = 0.025;
+  auto fly = [&](bool with_lever, double* worst, double* path_ratio) {
+    std::mt19937 rng(5);
+    std::normal_distribution<double> noise(0.0, laser.range_sigma);
+    LaserOdometry odo;
+    *worst = 0.0;
+    double body_path = 0.0, odo_path = 0.0, prev_body = 0.0;
+    Pose2 prev_pose;
+    for (int k = 0; k <= 480; ++k) {
+      const double t = k * dt, x = 0.3 * std::sin(w * t), pitch = -0.14 * std::sin(w * t);
+      const Eigen::Matrix3d tilt = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      const Eigen::Vector3d o = Eigen::Vector3d(x, 0.0, 0.0) + tilt * lever;  // the laser's origin
+      Scan s;
+      s.stamp = t;
+      s.angle_min = laser.angle_min;
+      s.angle_increment = laser.angle_increment;
+      s.pitch = pitch;
+      if (with_lever) s.lever_arm = lever;
+      for (int i = 0; i < laser.beams; ++i) {
+        const double a = laser.angle_min + i * laser.angle_increment;
+        const Eigen::Vector3d d = tilt * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+        double r = std::numeric_limits<double>::infinity();
+        if (d.x() > 1e-9) r = std::min(r, (x1 - o.x()) / d.x());
+        if (d.x() < -1e-9) r = std::min(r, (x0 - o.x()) / d.x());
+        if (d.y() > 1e-9) r = std::min(r, (y1 - o.y()) / d.y());
+        if (d.y() < -1e-9) r = std::min(r, (y0 - o.y()) / d.y());
+        s.ranges.push_back(static_cast<float>(r + noise(rng)));
+      }
+      const OdometryStep st = odo.addScan(s);
+      ASSERT_TRUE(st.status == MatchStatus::kOk) << "scan " << k << ": " << st.message;
+      // The body's x from the odometry (origin: the first scan's levelled laser frame, whose body
+      // offset at t = 0, pitch 0, is the lever's horizontal part: none).
+      *worst = std::max(*worst, std::abs(st.pose.x - x));
+      if (k > 0) {
+        body_path += std::abs(x - prev_body);
+        odo_path += std::abs(st.pose.x - prev_pose.x);
+      }
+      prev_body = x;
+      prev_pose = st.pose;
+    }
+    *path_ratio = odo_path / body_path;
+  };
+  double worst = 0.0, ratio = 0.0;
+  fly(false, &worst, &ratio);
+  std::printf("laser's own motion: worst x error %.4f m, path ratio %.4f\n", worst, ratio);
+  EXPECT_GT(worst, 0.010);  // the laser's own motion: 14 mm off the body's at the ends
+  EXPECT_LT(ratio, 0.97);
+  fly(true, &worst, &ratio);
+  std::printf("with the lever arm: worst x error %.4f m, path ratio %.4f\n", worst, ratio);
+  EXPECT_LT(worst, 0.005) << "body x error";  // the chain's own noise: ~3 mm over 12 s
+  EXPECT_NEAR(ratio, 1.0, 0.01);
 }

@@ -36,7 +36,7 @@ class LaserOdomRos {
   void scanCb(const sensor_msgs::LaserScanConstPtr& msg);
   void imuCb(const sensor_msgs::ImuConstPtr& msg);
   void odomCb(const nav_msgs::OdometryConstPtr& msg);
-  double laserAboveBase(const std::string& laser_frame);
+  double laserAboveBase(const std::string& laser_frame, bool may_warn);  // and lever_arm_ with it
 
   ros::NodeHandle nh_, pnh_;
   ros::Subscriber scan_sub_, imu_sub_, odom_sub_;
@@ -64,6 +64,8 @@ class LaserOdomRos {
   bool have_mount_ = false;
   double laser_above_base_m_ = 0.0;  // from TF base_frame_ <- the scan's frame
   double laser_yaw_in_base_ = 0.0;   // [rad], from the same transform
+  Eigen::Vector3d lever_arm_ = Eigen::Vector3d::Zero();  // the laser in base_frame_, laser axes [m]
+  bool lever_arm_compensation_ = true;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
 };

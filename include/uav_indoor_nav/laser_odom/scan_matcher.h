@@ -50,7 +50,15 @@ struct Scan {
   // (the match keeps its guess there, so without it a chain that stalled along a wall stays
   // stalled, and the far wall that would end the degeneracy is never associated again).
   Eigen::Vector2d prior_velocity = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  // The laser's origin in the body (base_link) frame, in the laser's own axes [m]: the odometry
+  // reports the body's motion, the laser's with this lever arm, tilted by roll/pitch, taken out
+  // (a laser 0.1 m above the body pitching +-8 deg moves +-14 mm more than the body; in a 0.3 m
+  // shuttle that made the laser's displacement 5 % short).
+  Eigen::Vector3d lever_arm = Eigen::Vector3d::Zero();
 };
+
+/// Where the body lies from the laser, horizontally in the levelled laser frame: -[R_tilt l]_xy.
+Eigen::Vector2d bodyFromLaser(const Eigen::Vector3d& lever_arm, double roll, double pitch);
 
 struct MatcherConfig {
   double range_sigma_m = 0.01;         // laser range noise, the floor of the residual sigma [m]
@@ -160,10 +168,11 @@ MatchResult matchScans(const PreparedScan& reference, const PreparedScan& scan, 
 struct OdometryStep {
   MatchStatus status = MatchStatus::kBadInput;
   double stamp = 0.0;
-  Pose2 pose;                 // laser in the odometry frame (the first scan's pose = origin)
+  // The body in the odometry frame (the first scan's levelled laser frame; Scan::lever_arm).
+  Pose2 pose;
   Eigen::Matrix3d pose_covariance = Eigen::Matrix3d::Zero();
   bool has_increment = false; // increment is the motion since the previous scan (which was matched)
-  Pose2 increment;            // this scan in the previous scan's frame
+  Pose2 increment;            // the body at this scan in its frame at the previous scan
   Eigen::Matrix3d increment_covariance = Eigen::Matrix3d::Zero();
   double dt = 0.0;            // stamp - previous scan's stamp [s]
   bool new_keyframe = false;  // this scan became the keyframe
@@ -177,7 +186,9 @@ struct OdometryStep {
 /// relative pose advanced by the last increment, along a weak axis of the previous match by
 /// Scan::prior_velocity when given), switches keyframe on distance, angle, overlap
 /// or age. After a failed scan the next usable one starts a new keyframe and the odometry pose
-/// is carried on with the last velocity, its covariance grown (no increment reported).
+/// is carried on with the last velocity, its covariance grown (no increment reported). Matches
+/// and keyframes are the laser's; the reported pose and increment are the body's (the lever arm
+/// adds |l| times the attitude error, ~1 mm at 0.1 m, to their covariance, left out).
 class LaserOdometry {
  public:
   explicit LaserOdometry(const MatcherConfig& m = {}, const KeyframeConfig& k = {});
@@ -211,6 +222,9 @@ class LaserOdometry {
   // The previous scan (matched, not the keyframe): the keyframe a failed match falls back to.
   bool has_previous_ = false;
   PreparedScan previous_;
+  OdometryStep addLaserScan(const Scan& scan);  // the step of the laser itself
+  Eigen::Vector2d last_body_offset_ = Eigen::Vector2d::Zero();  // bodyFromLaser at the previous scan
+  Pose2 last_body_pose_;
   /// scan (its line index built here) becomes the keyframe at pose, cov.
   void makeKeyframe(PreparedScan&& scan, const Pose2& pose, const Eigen::Matrix3d& cov);
 };
