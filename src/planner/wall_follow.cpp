@@ -647,7 +647,16 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     const double fwd = p_.escape_speed * std::max(0.0, std::cos(err));
     v = fwd * Eigen::Vector2d(std::cos(err), std::sin(err));
     escape_travel_ -= st.velocity.head<2>().norm() * dt;
-    if (escape_travel_ <= 0.0 || debug_.front_clearance < p_.stop_distance + 0.3) {
+    // Blocked along the escape's own way (every beam), not the heading's: stuck facing what
+    // stopped it, the recovery ended on its first step and the vehicle stayed in the trap.
+    const double c = std::cos(err), sn = std::sin(err);
+    double escape_clearance = kInf;
+    for (const auto& q : all_pts_) {
+      const double x = c * q.x() + sn * q.y(), y = -sn * q.x() + c * q.y();
+      if (x > 0.0 && std::abs(y) < front_half) escape_clearance = std::min(escape_clearance, x);
+    }
+    debug_.escape_clearance = escape_clearance;
+    if (escape_travel_ <= 0.0 || escape_clearance < p_.stop_distance + 0.3) {
       escaping_ = false;
       acquired_ = false;  // search: straight on until a wall ahead or on the side
       have_prev_line_ = false;

@@ -560,6 +560,27 @@ TEST(RealFloors, StuckDetectedAndReasonGiven) {
   EXPECT_NE(wf.debug().reason.find("stuck"), std::string::npos);
 }
 
+// Stuck facing what stopped it (a desk's end 1 m ahead, open behind): the recovery flies its
+// escape heading; it ended on its first step while it looked for clearance along the vehicle's
+// heading, where the desk is (office right: recoveries every 15 s for a minute, no escape).
+TEST(RealFloors, StuckFacingAnObstacleTheRecoveryFliesItsEscape) {
+  const std::vector<Segment> desk = {{{1.0, -0.8}, {1.0, 0.8}}, {{1.0, 0.8}, {3.0, 0.8}}, {{1.0, -0.8}, {3.0, -0.8}}};
+  SyntheticScan s(desk);
+  WallFollowParams p;
+  p.side = Side::kRight;
+  WallFollower wf(p);
+  PlannerState st;
+  const int trigger = static_cast<int>(p.stuck_window / 0.025) + 40;
+  for (int k = 0; k <= trigger; ++k) wf.update(0.025 * k, s.view, st);
+  ASSERT_EQ(wf.debug().stuck_events, 1);
+  EXPECT_LT(wf.debug().front_clearance, p.stop_distance + 0.3) << "the desk is in the way ahead";
+  for (int k = trigger + 1; k <= trigger + 80; ++k) {
+    wf.update(0.025 * k, s.view, st);
+    ASSERT_EQ(wf.debug().status_mode, PlannerStatus::kStuckRecovery) << "escape ended after " << k - trigger << " steps";
+  }
+  EXPECT_GT(wf.debug().escape_clearance, p.stop_distance + 0.3);
+}
+
 // ---- Real floors: junctions in narrow passages, the stall escape ----
 namespace {
 double segmentDistance(const Eigen::Vector2d& q, const Segment& s) {

@@ -294,6 +294,7 @@ struct PlannerDebug {
   double sidestep = 0.0;            // lateral sidestep round a short obstacle ahead [m/s]
   SideOpening side_opening, other_opening;  // junction probe (with a wall ahead), body frame
   bool stalled = false;             // the stall escape chose the command
+  double escape_clearance = 0.0;    // [m] free way along a leave / recovery's heading (inf: open)
   double free_direction = 0.0;      // ...along this body bearing [rad]
   double passage_width = 0.0;       // abeam free width [m] (+inf: open on a side)
   Eigen::Vector2d velocity_requested = Eigen::Vector2d::Zero();  // before the clearance check
