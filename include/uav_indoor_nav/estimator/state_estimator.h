@@ -183,7 +183,7 @@ struct LaserSample {
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
   double yaw_enu = 0.0;
   double dt = 0.0;  // the interval the velocity spans [s] (<= 0: the gap to the previous sample)
-  Eigen::Vector2d position = Eigen::Vector2d::Zero();  // laser in the laser odometry frame [m]
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  // base_link in the laser odometry frame [m]
   Eigen::Matrix2d position_covariance = Eigen::Matrix2d::Zero();  // accumulated over the keyframe chain [m^2]
   bool has_position = false;  // fuse the position (laser_position) or the windowed displacement
 };
