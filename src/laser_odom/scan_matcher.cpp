@@ -11,6 +11,13 @@ namespace laser_odom {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 Eigen::Vector2d perp(const Eigen::Vector2d& v) { return {-v.y(), v.x()}; }
+
+// The laser frame tilted by roll/pitch, to the level frame of the same heading.
+Eigen::Matrix3d levelling(double roll, double pitch) {
+  return (Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
 // Tilt of a normal fitted over ~0.3 m of wall per metre of range noise [rad/m] (conservative:
 // the walls of grid maps are staircases, worse than the noise alone).
 constexpr double kNormalSigmaPerRangeSigma = 1.0 / 0.15;
@@ -70,9 +77,7 @@ PreparedScan::PreparedScan(const Scan& scan, const MatcherConfig& cfg, bool line
     return;
   }
   // Levelling: the laser plane tilted by roll/pitch, points taken to the horizontal plane.
-  const Eigen::Matrix3d tilt = (Eigen::AngleAxisd(scan.pitch, Eigen::Vector3d::UnitY()) *
-                                Eigen::AngleAxisd(scan.roll, Eigen::Vector3d::UnitX()))
-                                   .toRotationMatrix();
+  const Eigen::Matrix3d tilt = levelling(scan.roll, scan.pitch);
   // Floor hits lie floor_below_m under the laser; only above twice the margin (on the ground the
   // whole scan is near the floor), and not when the height is unknown (NaN).
   const double floor_z = scan.floor_below_m >= 2.0 * cfg.floor_margin_m ? cfg.floor_margin_m - scan.floor_below_m
@@ -361,9 +366,7 @@ LaserOdometry::LaserOdometry(const MatcherConfig& m, const KeyframeConfig& k) : 
 void LaserOdometry::reset() { *this = LaserOdometry(mcfg_, kcfg_); }
 
 Eigen::Vector2d bodyFromLaser(const Eigen::Vector3d& lever_arm, double roll, double pitch) {
-  const Eigen::Vector3d l = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                            (Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()) * lever_arm);
-  return -l.head<2>();
+  return -(levelling(roll, pitch) * lever_arm).head<2>();
 }
 
 OdometryStep LaserOdometry::addScan(const Scan& in) {

@@ -412,10 +412,13 @@ PlannerReference WallFollower::hover(double t, const Eigen::Vector2d& hold_posit
   return r;
 }
 
-double WallFollower::frontClearance(const std::vector<Eigen::Vector2d>& pts, double half) const {
+double WallFollower::frontClearance(const std::vector<Eigen::Vector2d>& pts, double half, double bearing) const {
+  const double cb = std::cos(bearing), sb = std::sin(bearing);
   double c = kInf;
-  for (const auto& q : pts)
-    if (q.x() > 0.0 && std::abs(q.y()) < half) c = std::min(c, q.x());
+  for (const auto& q : pts) {
+    const double x = cb * q.x() + sb * q.y(), y = -sb * q.x() + cb * q.y();
+    if (x > 0.0 && std::abs(y) < half) c = std::min(c, x);
+  }
   return c;
 }
 
@@ -649,14 +652,8 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     escape_travel_ -= st.velocity.head<2>().norm() * dt;
     // Blocked along the escape's own way (every beam), not the heading's: stuck facing what
     // stopped it, the recovery ended on its first step and the vehicle stayed in the trap.
-    const double c = std::cos(err), sn = std::sin(err);
-    double escape_clearance = kInf;
-    for (const auto& q : all_pts_) {
-      const double x = c * q.x() + sn * q.y(), y = -sn * q.x() + c * q.y();
-      if (x > 0.0 && std::abs(y) < front_half) escape_clearance = std::min(escape_clearance, x);
-    }
-    debug_.escape_clearance = escape_clearance;
-    if (escape_travel_ <= 0.0 || escape_clearance < p_.stop_distance + 0.3) {
+    debug_.escape_clearance = frontClearance(all_pts_, front_half, err);
+    if (escape_travel_ <= 0.0 || debug_.escape_clearance < p_.stop_distance + 0.3) {
       escaping_ = false;
       acquired_ = false;  // search: straight on until a wall ahead or on the side
       have_prev_line_ = false;

@@ -333,7 +333,8 @@ class WallFollower {
   void trackProgress(double t, const PlannerState& st, double dt);
   double openDirection(const ScanView& scan) const;
   void initialise(double t, const PlannerState& state);
-  double frontClearance(const std::vector<Eigen::Vector2d>& pts, double half_width) const;
+  /// Nearest point ahead along `bearing` (body frame) within half_width of that line [m].
+  double frontClearance(const std::vector<Eigen::Vector2d>& pts, double half_width, double bearing = 0.0) const;
 
   WallFollowParams p_;  // effective
   LaserMount mount_;
