@@ -11,11 +11,16 @@ add_dependencies(uav_planner_nodelet ${UAV_GENERATED_DEPS})
 add_executable(bench_planner src/planner/bench_planner.cpp)
 target_link_libraries(bench_planner uav_planner)
 
+# The planner offline on a recorded flight's scans and states (docs/planner_floors.md).
+add_executable(planner_replay src/planner/planner_replay.cpp)
+target_link_libraries(planner_replay uav_planner ${catkin_LIBRARIES})
+add_dependencies(planner_replay ${UAV_GENERATED_DEPS})
+
 install(TARGETS uav_planner uav_planner_nodelet
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS bench_planner RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS bench_planner planner_replay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_wall_follow test/planner/test_wall_follow.cpp LIBS uav_planner)

@@ -220,24 +220,37 @@ double longestRun(const WallLine& l, const std::vector<Eigen::Vector2d>& points,
 }
 
 namespace {
-// Closest approach of the points to the straight path from 0 along unit dir over length L:
-// false if a point outside r comes inside it, or one already inside gets closer by > 0.03 m.
-bool pathClear(const Eigen::Vector2d& dir, double L, const std::vector<Eigen::Vector2d>& points, double r) {
-  const double r2 = r * r;
+// The radius kept by a path: r, or, already inside r of a point (clearance c0 < r), c0 - 0.03 m
+// (moving along a wall at the clearance one has is allowed; getting closer to anything is not).
+double keptRadius(const std::vector<Eigen::Vector2d>& points, double r) {
+  double c02 = r * r;
+  for (const auto& q : points) c02 = std::min(c02, q.squaredNorm());
+  return c02 < r * r ? std::max(0.0, std::sqrt(c02) - 0.03) : r;
+}
+
+// The nearest point that comes inside keptRadius of the straight path from 0 along unit dir
+// over length L (the path's threat); false if there is none (the path is clear).
+bool pathThreat(const Eigen::Vector2d& dir, double L, const std::vector<Eigen::Vector2d>& points, double r,
+                Eigen::Vector2d* nearest) {
+  const double keep = keptRadius(points, r), keep2 = keep * keep;
+  bool blocked = false;
+  double best = kInf;
   for (const auto& q : points) {
     const double along = q.dot(dir);
     if (along <= 0.0) continue;  // behind: the path moves away
     const double t = std::min(along, L);
-    const double d2 = (q - t * dir).squaredNorm();
-    const double q2 = q.squaredNorm();
-    if (q2 >= r2) {
-      if (d2 < r2) return false;
-    } else {
-      const double keep = std::max(0.0, std::sqrt(q2) - 0.03);
-      if (d2 < keep * keep) return false;
-    }
+    if ((q - t * dir).squaredNorm() >= keep2) continue;
+    if (!nearest) return true;
+    blocked = true;
+    if (q.squaredNorm() < best) best = q.squaredNorm(), *nearest = q;
   }
-  return true;
+  return blocked;
+}
+
+// Closest approach of the points to the straight path from 0 along unit dir over length L:
+// false if it comes inside keptRadius of a point.
+bool pathClear(const Eigen::Vector2d& dir, double L, const std::vector<Eigen::Vector2d>& points, double r) {
+  return !pathThreat(dir, L, points, r, nullptr);
 }
 }  // namespace
 
@@ -289,12 +302,17 @@ double freeDirection(const std::vector<Eigen::Vector2d>& points, double preferre
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+bool velocityThreat(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points, const ClearanceParams& c,
+                    Eigen::Vector2d* nearest) {
+  const double v = u.norm();
+  if (!(v > 1e-6)) return false;
+  const double L = v * c.reaction_time + v * v / (2.0 * std::max(1e-3, c.max_decel));
+  return pathThreat(u / v, L, points, c.radius, nearest);
+}
+
 bool velocityAdmissible(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
                         const ClearanceParams& c) {
-  const double v = u.norm();
-  if (!(v > 1e-6)) return true;
-  const double L = v * c.reaction_time + v * v / (2.0 * std::max(1e-3, c.max_decel));
-  return pathClear(u / v, L, points, c.radius);
+  return !velocityThreat(u, points, c, nullptr);
 }
 
 Eigen::Vector2d admissibleVelocity(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
@@ -762,14 +780,21 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
       debug_.clearance_limited = true;
     }
     // The vehicle's own motion too: if its velocity (the filter and the vehicle lag a reversed
-    // command) leads inside the radius within its stopping distance, the reference brakes it:
-    // no velocity or lead along that motion.
+    // command) leads inside the radius within its stopping distance, the reference brakes it
+    // toward that threat: no velocity, acceleration or lead toward the nearest point it would
+    // come too close to (along a wall: the lateral part only; the way on is kept).
     const Eigen::Vector2d va = toBody(st.velocity.head<2>());
-    if (va.norm() > 0.05 && !velocityAdmissible(va, near_pts_, cp)) {
-      const Eigen::Vector2d m = st.velocity.head<2>().normalized();
-      v_f_ -= std::max(0.0, v_f_.dot(m)) * m;
-      lead -= std::max(0.0, lead.dot(m)) * m;
-      a_f_.setZero();
+    Eigen::Vector2d threat;
+    if (va.norm() > 0.05 && velocityThreat(va, near_pts_, cp, &threat) && threat.norm() > 1e-6) {
+      // Toward the threatening object's nearest point (within 0.5 m of the threat): a wall's
+      // normal, not the bearing of the point ahead on it that the path would graze.
+      Eigen::Vector2d q_near = threat;
+      for (const auto& q : near_pts_)
+        if ((q - threat).squaredNorm() < 0.25 && q.squaredNorm() < q_near.squaredNorm()) q_near = q;
+      const Eigen::Vector2d n = toWorld(q_near.normalized());
+      v_f_ -= std::max(0.0, v_f_.dot(n)) * n;
+      a_f_ -= std::max(0.0, a_f_.dot(n)) * n;
+      lead -= std::max(0.0, lead.dot(n)) * n;
       debug_.clearance_limited = true;
     }
     const Eigen::Vector2d lb = toBody(lead);

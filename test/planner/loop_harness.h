@@ -24,6 +24,8 @@
 #include "uav_indoor_nav/simulator/sensors.h"
 #include "uav_indoor_nav/simulator/world.h"
 #include "uav_indoor_nav/model/quadrotor_model.h"
+#include "uav_indoor_nav/model/vehicle.h"
+#include "uav_indoor_nav/simulator/realism.h"
 #include "uav_indoor_nav/planner/wall_follow.h"
 
 namespace uav_indoor_nav {
@@ -148,8 +150,19 @@ struct Result {
 /// definitions of metrics_node.py (contact and loop closure, config/metrics.yaml).
 inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool stop_at_loop = true,
                   std::vector<Eigen::Vector2d>* path = nullptr) {
-  model::ModelParams mp;
-  model::QuadrotorModel m(mp, 0.001);
+  // Optional realistic plant (VEHICLE=<name>: config/vehicles/<name>.yaml, its actuator delay plus
+  // CONTROL_DELAY [s] (default 0.02), and a draft of DRAFT m/s RMS (default 0.3, tau 20 s,
+  // seeded by EST_SEED), as the realistic twin flies it); else the controller's design model.
+  const char* vehicle_name = std::getenv("VEHICLE");
+  model::VehicleParams vp;
+  if (vehicle_name) vp = model::readVehicle(std::string(UAV_CONFIG_DIR "/vehicles/") + vehicle_name + ".yaml");
+  const double delay_s = vehicle_name ? vp.actuator_delay_s + (std::getenv("CONTROL_DELAY") ? std::atof(std::getenv("CONTROL_DELAY")) : 0.02) : 0.0;
+  const double draft_rms = vehicle_name ? (std::getenv("DRAFT") ? std::atof(std::getenv("DRAFT")) : 0.3) : 0.0;
+  std::mt19937 draft_rng(std::getenv("EST_SEED") ? 1000 + std::atoi(std::getenv("EST_SEED")) : 1011);
+  simulator::GaussMarkov draft_x(draft_rms, 20.0, draft_rng), draft_y(draft_rms, 20.0, draft_rng);
+  model::QuadrotorModel m(vp.model, 0.001);
+  std::vector<model::StickInput> delay_line(static_cast<std::size_t>(std::lround(delay_s / 0.001)) + 1);
+  std::size_t delay_head = 0;
   const double syaw = g.syaw + (g.flip_for_right && wp.side == Side::kRight ? M_PI : 0.0);
   const double yaw0_ned = frames::yawEnuToNed(syaw);
   m.reset(frames::enuToNed(Eigen::Vector3d(g.sx, g.sy, wp.height)), yaw0_ned);
@@ -213,6 +226,9 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
                     d.other_opening.found() ? 1 : 0, d.front_line.valid ? 1 : 0, d.front_line.first.x(),
                     d.front_line.first.y(), d.front_line.last.x(), d.front_line.last.y(), d.side_line.first.x(),
                     d.side_line.first.y(), d.side_line.last.x(), d.side_line.last.y());
+        std::printf("   ref_v (%5.2f %5.2f) lead (%5.2f %5.2f) v_true (%5.2f %5.2f) limited %d\n", ref.velocity.x(),
+                    ref.velocity.y(), ref.position.x() - p.x(), ref.position.y() - p.y(), v_true.x(), v_true.y(),
+                    d.clearance_limited ? 1 : 0);
       }
       const Eigen::Vector2d pr = ref.position.head<2>();
       if (k > 0) res.max_ref_jump = std::max(res.max_ref_jump, (pr - prev_ref - 0.025 * prev_vref).norm());
@@ -242,7 +258,18 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
       rs.yaw_rate = ref.yaw_rate;
       u = ctl.compute(vs, rs).u;
     }
-    m.step(u);
+    if (vehicle_name) {
+      // The draft through the linear drag, and the quadratic drag of the air speed (simulation.cpp).
+      const Eigen::Vector3d w_ned = frames::enuToNed(Eigen::Vector3d(draft_x.step(m.dt(), draft_rng), draft_y.step(m.dt(), draft_rng), 0.0));
+      Eigen::Vector3d v_air = m.velocityNed() - w_ned;
+      v_air.z() = 0.0;
+      Eigen::Vector3d a = vp.model.h2_pole * w_ned - vp.drag_quadratic_per_m * v_air.norm() * v_air;
+      a.z() = 0.0;
+      m.setExternalAccelerationNed(a);
+    }
+    delay_line[delay_head] = u;  // the stick applied delay_s after it was computed
+    delay_head = (delay_head + 1) % delay_line.size();
+    m.step(delay_line[delay_head]);
     if (k % 10 == 0) {  // metrics at 100 Hz
       const double c = world.clearance(p_true.x(), p_true.y());
       res.min_clearance = std::min(res.min_clearance, c);

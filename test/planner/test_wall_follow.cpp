@@ -775,3 +775,42 @@ TEST(RealFloors, OwnMotionBrakedBeforeContact) {
   wf2.update(0.0, s.view, st);
   EXPECT_FALSE(wf2.debug().clearance_limited);
 }
+
+TEST(RealFloors, OwnMotionBrakedTowardTheThreatTheWayOnKept) {
+  // A 1.36 m passage (0.2 m of slack each side of the 0.48 m radius), the vehicle moving on at
+  // 0.7 m/s and drifting toward the left wall at 0.3 m/s: the reference brakes the drift (no
+  // velocity or lead toward the wall) and keeps the way on. (Braking along the motion instead
+  // took the forward reference away with the drift and gave it a kick toward the other wall:
+  // the vehicle wove from wall to wall in passages.)
+  SyntheticScan s(corridor(0.68, 0.68));
+  WallFollower wf;
+  PlannerState st;
+  st.velocity = {0.7, 0.3, 0.0};
+  PlannerReference r;
+  for (int k = 0; k < 40; ++k) {
+    st.position.x() = 0.0;  // the scan stays the same: the vehicle stays where the walls are
+    r = wf.update(0.025 * k, s.view, st);
+  }
+  EXPECT_TRUE(wf.debug().clearance_limited);
+  EXPECT_LE(r.velocity.y(), 1e-9);
+  EXPECT_LE(r.position.y(), 1e-9);
+  EXPECT_GT(r.velocity.x(), 0.3);
+  EXPECT_NEAR(r.velocity.y(), 0.0, 0.05);  // no kick toward the right wall either
+}
+
+TEST(RealFloors, InsideTheRadiusAlongIsAdmissibleCloserIsNot) {
+  // 0.45 m from a wall (inside the 0.48 m radius): moving along it keeps the clearance one has
+  // and is admissible; any approach, and toward it, is not; away is.
+  SyntheticScan s({{{-10.0, 0.45}, {10.0, 0.45}}});
+  const auto pts = points(s);
+  ClearanceParams c;
+  c.radius = 0.48;
+  EXPECT_TRUE(velocityAdmissible({0.6, 0.0}, pts, c));
+  EXPECT_FALSE(velocityAdmissible({0.6, 0.1}, pts, c));
+  EXPECT_FALSE(velocityAdmissible({0.0, 0.2}, pts, c));
+  EXPECT_TRUE(velocityAdmissible({0.3, -0.2}, pts, c));
+  Eigen::Vector2d threat;
+  ASSERT_TRUE(velocityThreat({0.6, 0.1}, pts, c, &threat));
+  EXPECT_NEAR(threat.y(), 0.45, 0.01);  // the nearest point it would come closer to: abeam
+  EXPECT_LT(std::abs(threat.x()), 0.2);
+}

@@ -159,7 +159,12 @@ struct ClearanceParams {
   double reaction_time = 0.4;   // [s]
   double max_decel = 1.0;       // [m/s^2]
 };
-/// True if body velocity u is admissible against the body-frame points.
+/// True if the stopping path of body velocity u comes too close to a point (inside radius, or,
+/// already inside it, closer than the clearance one has less 0.03 m); *nearest (if given) is then
+/// the nearest such point (body frame).
+bool velocityThreat(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points, const ClearanceParams& c,
+                    Eigen::Vector2d* nearest);
+/// True if body velocity u is admissible against the body-frame points (no threat).
 bool velocityAdmissible(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
                         const ClearanceParams& c);
 /// The admissible velocity closest to u: u itself, else speeds 0.75, 0.5, 0.25 of |u| (and
