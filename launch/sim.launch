@@ -219,7 +219,7 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="path" value="$(arg results_dir)/flight.bag"/>
     <arg name="topics" value="/tf /tf_static /imu/data /baro/pressure /scan /camera/camera_info /ground_truth/odom
-         /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers /planner/reference /controller/input /flight/state /laser_odom/odom /laser_odom/status /range/down
+         /ground_truth/clearance /odom /flow/twist /flow/status /reference /control/input /planner/markers /planner/reference /planner/status /controller/input /flight/state /laser_odom/odom /laser_odom/status /range/down
          $(arg record_ident_topics) $(arg record_image_topic)"/>
     <arg name="latched" value="$(eval '/tf_static /map /ident/status' if mode == 'identify' else '/tf_static /map')"/>
   </include>

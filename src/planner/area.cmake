@@ -24,6 +24,11 @@ install(TARGETS bench_planner planner_replay RUNTIME DESTINATION ${CATKIN_PACKAG
 
 if(CATKIN_ENABLE_TESTING)
   uav_add_gtest(test_wall_follow test/planner/test_wall_follow.cpp LIBS uav_planner)
+  uav_add_gtest(test_planner_replay test/planner/test_planner_replay.cpp LIBS uav_planner ${catkin_LIBRARIES})
+  if(TARGET test_planner_replay)
+    target_compile_definitions(test_planner_replay PRIVATE UAV_REPLAY_TOOL="$<TARGET_FILE:planner_replay>")
+    add_dependencies(test_planner_replay planner_replay ${UAV_GENERATED_DEPS})
+  endif()
   uav_add_gtest(test_wall_follow_loop test/planner/test_wall_follow_loop.cpp
     LIBS uav_planner uav_model uav_controller uav_sim_sensors ${OpenCV_LIBRARIES} yaml-cpp)
   if(TARGET test_wall_follow_loop)
