@@ -27,6 +27,7 @@
 #include <string>
 
 #include "uav_indoor_nav/common/frames.h"
+#include "uav_indoor_nav/planner/scan_view_msg.h"
 #include "uav_indoor_nav/planner/wall_follow.h"
 
 namespace pl = uav_indoor_nav::planner;
@@ -169,15 +170,7 @@ int main(int argc, char** argv) {
     const auto& tw = odom->twist.twist.linear;
     const double c = std::cos(st.yaw), s = std::sin(st.yaw);
     st.velocity = Eigen::Vector3d(c * tw.x - s * tw.y, s * tw.x + c * tw.y, tw.z);
-    pl::ScanView v;
-    v.ranges = scan->ranges.data();
-    v.count = scan->ranges.size();
-    v.angle_min = scan->angle_min;
-    v.angle_max = scan->angle_max;
-    v.angle_increment = scan->angle_increment;
-    v.range_min = scan->range_min;
-    v.range_max = scan->range_max;
-    const pl::PlannerReference r = planner.update(t, v, st);
+    const pl::PlannerReference r = planner.update(t, pl::scanView(*scan), st);
     if (t < from || t > to) continue;
     const auto& d = planner.debug();
     std::string status = pl::toString(d.status_mode);

@@ -24,6 +24,7 @@
 #include "uav_indoor_nav/common/log_throttle.h"
 #include "uav_indoor_nav/common/reference_msg.h"
 #include "uav_indoor_nav/common/zero_copy_ledger.h"
+#include "uav_indoor_nav/planner/scan_view_msg.h"
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -206,15 +207,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
                            hover_init_ ? hover_yaw_ : 0.0);
       } else {
         updateMount(scan->header.frame_id);
-        planner::ScanView v;
-        v.ranges = scan->ranges.data();  // borrowed from the shared message, not copied
-        v.count = scan->ranges.size();
-        v.angle_min = scan->angle_min;
-        v.angle_max = scan->angle_max;
-        v.angle_increment = scan->angle_increment;
-        v.range_min = scan->range_min;
-        v.range_max = scan->range_max;
-        r = planner_.update(t, v, st);
+        r = planner_.update(t, planner::scanView(*scan), st);  // ranges borrowed from the shared message
         const auto& dbg = planner_.debug();
         if (dbg.status != planner::ScanStatus::kOk && warn_.allow(std::string("bad scan ") + planner::toString(dbg.status)))
           NODELET_WARN("bad scan (%s; %zu beams, increment %.6f rad over [%.4f, %.4f]): hover reference",

@@ -9,33 +9,22 @@
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/LaserScan.h>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <random>
 #include <string>
 
+#include "../common/tool_run.h"
 #include "uav_indoor_nav/laser_odom/synthetic_scans.h"
 
 using namespace uav_indoor_nav::laser_odom;
 
 namespace {
 
-struct ToolRun {
-  int rc;
-  std::string out;
-};
+using uav_indoor_nav::test::ToolRun;
 
-ToolRun run(const std::string& args) {
-  ToolRun r{-1, ""};
-  FILE* p = popen((std::string(UAV_BAG_TOOL) + " " + args + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 512> buf;
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  r.rc = pclose(p);
-  return r;
-}
+ToolRun run(const std::string& args) { return uav_indoor_nav::test::runTool(UAV_BAG_TOOL, args); }
 
 geometry_msgs::Quaternion yawQuaternion(double yaw) {
   geometry_msgs::Quaternion q;

@@ -11,32 +11,22 @@
 #include <tf2_msgs/TFMessage.h>
 #include <uav_indoor_nav/Reference.h>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
 
+#include "../common/tool_run.h"
+#include "uav_indoor_nav/planner/scan_view_msg.h"
 #include "uav_indoor_nav/planner/wall_follow.h"
 
 using namespace uav_indoor_nav::planner;
 
 namespace {
 
-struct ToolRun {
-  int rc;
-  std::string out;
-};
+using uav_indoor_nav::test::ToolRun;
 
-ToolRun run(const std::string& args) {
-  ToolRun r{-1, ""};
-  FILE* p = popen((std::string(UAV_REPLAY_TOOL) + " " + args + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 512> buf;
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  r.rc = pclose(p);
-  return r;
-}
+ToolRun run(const std::string& args) { return uav_indoor_nav::test::runTool(UAV_REPLAY_TOOL, args); }
 
 constexpr double kHalfWidth = 0.7;  // walls at y = +-0.7 m (odom frame)
 constexpr double kLaserX = 0.05;    // base_link -> laser [m]
@@ -106,15 +96,7 @@ void writeBag(const std::string& path, bool with_odom) {
       const auto scan = scanAt(x + kLaserX, y, ts);
       bag.write("/scan", ros::Time(ts), scan);
       if (!have_odom) continue;
-      ScanView v;
-      v.ranges = scan.ranges.data();
-      v.count = scan.ranges.size();
-      v.angle_min = scan.angle_min;
-      v.angle_max = scan.angle_max;
-      v.angle_increment = scan.angle_increment;
-      v.range_min = scan.range_min;
-      v.range_max = scan.range_max;
-      const PlannerReference r = wf.update(ts, v, st);
+      const PlannerReference r = wf.update(ts, scanView(scan), st);
       uav_indoor_nav::Reference ref;
       ref.header.stamp = scan.header.stamp;
       ref.header.frame_id = "odom";
