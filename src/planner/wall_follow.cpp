@@ -360,6 +360,7 @@ WallFollowParams WallFollowParams::effective() const {
     e.stuck_recovery = false;
     e.junction_turns = false;
     e.stall_escape = false;
+    e.blind_memory_s = 0.0;
     e.max_yaw_rate = 0.0;
   }
   return e;
@@ -390,6 +391,8 @@ void WallFollower::initialise(double t, const PlannerState& state) {
   junction_left_ = -1.0;
   travel_.clear();
   timeline_.clear();
+  seen_.clear();
+  seen_last_ = -1e18;
   travel_total_ = heading_unwrapped_ = last_heading_ = 0.0;
   debug_.island_orbits = debug_.stuck_events = 0;
   debug_.reason.clear();
@@ -731,6 +734,37 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   near_pts_.clear();
   for (const auto& q : all_pts_)
     if (q.squaredNorm() < reach * reach) near_pts_.push_back(q);
+  // Blind-sector memory (real floors): what was seen within blind_memory_s and now lies behind
+  // the scan's angular range (the rear 90 deg of a 270 deg laser) stays in the guarantee, so a
+  // backing or sideways command is not checked against nothing. World frame of the state: its
+  // drift over two seconds is millimetres.
+  debug_.remembered = 0;
+  if (p_.blind_memory_s > 0.0) {
+    const double cy = std::cos(st.yaw), sy = std::sin(st.yaw);
+    const Eigen::Vector2d pos = st.position.head<2>();
+    std::size_t keep = 0;
+    for (const auto& s : seen_)
+      if (t - s.t <= p_.blind_memory_s && t >= s.t) seen_[keep++] = s;
+    seen_.resize(keep);
+    const Eigen::Vector2d lo(mount_.x, mount_.y);
+    for (const auto& s : seen_) {
+      const Eigen::Vector2d d = s.p - pos;
+      const Eigen::Vector2d q(cy * d.x() + sy * d.y(), -sy * d.x() + cy * d.y());
+      if (q.squaredNorm() >= reach * reach) continue;
+      const Eigen::Vector2d ql = q - lo;
+      const double b = frames::wrapAngle(std::atan2(ql.y(), ql.x()) - mount_.yaw);
+      if (b >= scan.angle_min && b <= scan.angle_max) continue;  // in view: the scan has it now
+      near_pts_.push_back(q);
+      ++debug_.remembered;
+    }
+    if (t - seen_last_ >= 0.1) {  // remember at 10 Hz, every second near point
+      seen_last_ = t;
+      for (std::size_t i = 0; i < scan_points_.points.size(); i += 2) {
+        const Eigen::Vector2d& q = scan_points_.points[i];
+        if (q.squaredNorm() < reach * reach) seen_.push_back({t, pos + Eigen::Vector2d(cy * q.x() - sy * q.y(), sy * q.x() + cy * q.y())});
+      }
+    }
+  }
   // Stall escape (real floors): blocked ahead and (nearly) stopped in the field's local minimum:
   // the free direction (1.2 m of path) nearest the heading target, at 0.3 m/s.
   debug_.stalled = false;

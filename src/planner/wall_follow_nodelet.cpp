@@ -134,6 +134,7 @@ class WallFollowNodelet : public nodelet::Nodelet {
     p.junction_side_length = c.junction_side_length;
     p.stall_escape = c.stall_escape;
     p.max_yaw_rate = c.max_yaw_rate;
+    p.blind_memory_s = c.blind_memory_s;
     std::lock_guard<std::mutex> lock(mutex_);
     planner_.setParams(p);
     const bool hover = c.mode == "hover";

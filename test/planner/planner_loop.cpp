@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
     else if (k == "junction") p.junction_turns = v != 0.0;
     else if (k == "stall") p.stall_escape = v != 0.0;
     else if (k == "cg") p.centring_gain = v;
+    else if (k == "blind") p.blind_memory_s = v;
     else if (k == "sx") g.sx = v;
     else if (k == "sy") g.sy = v;
     else if (k == "syaw") g.syaw = v;

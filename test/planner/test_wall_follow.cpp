@@ -798,6 +798,50 @@ TEST(RealFloors, OwnMotionBrakedTowardTheThreatTheWayOnKept) {
   EXPECT_NEAR(r.velocity.y(), 0.0, 0.05);  // no kick toward the right wall either
 }
 
+TEST(RealFloors, BlindSectorRemembersWhatWasSeen) {
+  // A post 0.9 m ahead is seen; the vehicle turns round (180 deg), so the post is behind it, in
+  // the 270 deg laser's blind rear sector, and backs toward it at 0.8 m/s. With the memory the
+  // command is braked before it (nothing of the post is in the scan); without it, not.
+  auto post = [](double cx) {
+    std::vector<Segment> segs;
+    for (int k = 0; k < 8; ++k) {
+      const double a = k * M_PI / 4.0, b = (k + 1) * M_PI / 4.0;
+      segs.push_back({{cx + 0.05 * std::cos(a), 0.05 * std::sin(a)}, {cx + 0.05 * std::cos(b), 0.05 * std::sin(b)}});
+    }
+    return segs;
+  };
+  auto walls = corridor(3.0, 3.0);  // far side walls: the scan is never empty
+  auto ahead = walls, none = walls;
+  for (const auto& sg : post(0.9)) ahead.push_back(sg);
+  SyntheticScan seen(ahead), behind(none);
+  for (double memory : {2.0, 0.0}) {
+    WallFollowParams p;
+    p.blind_memory_s = memory;
+    WallFollower wf(p);
+    PlannerState st;
+    wf.update(0.0, seen.view, st);  // the post at (0.9, 0) in the world
+    st.yaw = M_PI;                  // turned round: the post is now at the body's (-0.9, 0)
+    st.velocity = {0.8, 0.0, 0.0};  // world +x: backing toward it
+    wf.update(0.2, behind.view, st);
+    if (memory > 0.0) {
+      EXPECT_GT(wf.debug().remembered, 0u);
+      EXPECT_TRUE(wf.debug().clearance_limited);
+    } else {
+      EXPECT_EQ(wf.debug().remembered, 0u);
+      EXPECT_FALSE(wf.debug().clearance_limited);  // blind: nothing in the way as far as it knows
+    }
+    // A remembered point in view again is not added twice: facing it, the scan has it.
+    if (memory > 0.0) {
+      st.yaw = 0.0;
+      st.velocity.setZero();
+      wf.update(0.4, seen.view, st);
+      EXPECT_EQ(wf.debug().remembered, 0u);
+      wf.update(2.7, behind.view, st);  // older than the memory: forgotten
+      EXPECT_EQ(wf.debug().remembered, 0u);
+    }
+  }
+}
+
 TEST(RealFloors, InsideTheRadiusAlongIsAdmissibleCloserIsNot) {
   // 0.45 m from a wall (inside the 0.48 m radius): moving along it keeps the clearance one has
   // and is admissible; any approach, and toward it, is not; away is.

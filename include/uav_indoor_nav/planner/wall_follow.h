@@ -257,6 +257,9 @@ struct WallFollowParams {
   bool junction_turns = true;    // turn at a junction where the opening is, followed side first
   double junction_side_length = 1.5;  // [m] of free path toward a side = an opening there
   bool stall_escape = true;      // blocked ahead and stalled: move along the free direction nearest the heading
+  double blind_memory_s = 0.0;   // points seen within this long that are now in the laser's blind
+                                 // sector (the rear 90 deg) stay in the clearance guarantee [s]; 0 = off
+                                 // (harness A/B better, not flown on the twin yet: docs/planner_floors.md)
   double max_yaw_rate = 1.0;     // heading reference rate limit [rad/s] (0 = off; clutter made
                                  // the corner target jump and the vehicle spin)
   /// The literal law of the paper: target bearing 45 deg, all beams (n1..n2 = the full scan),
@@ -300,6 +303,7 @@ struct PlannerDebug {
   SideOpening side_opening, other_opening;  // junction probe (with a wall ahead), body frame
   bool stalled = false;             // the stall escape chose the command
   double escape_clearance = 0.0;    // [m] free way along a leave / recovery's heading (inf: open)
+  std::size_t remembered = 0;       // points of the blind sector from the memory in the guarantee
   double free_direction = 0.0;      // ...along this body bearing [rad]
   double passage_width = 0.0;       // abeam free width [m] (+inf: open on a side)
   Eigen::Vector2d velocity_requested = Eigen::Vector2d::Zero();  // before the clearance check
@@ -361,6 +365,10 @@ class WallFollower {
   double prev_line_angle_ = 0.0;  // ...with this world direction [rad]
   std::vector<Eigen::Vector2d> all_pts_, win_pts_, near_pts_;  // full scan (+ virtual), window, near
   std::vector<double> win_bearings_;
+  // Blind-sector memory: near points in the state's world frame and when they were seen.
+  struct SeenPoint { double t; Eigen::Vector2d p; };
+  std::vector<SeenPoint> seen_;
+  double seen_last_ = -1e18;
   // Orbit / stuck detection: travel samples every 0.25 m (s, unwrapped heading, x, y) and
   // time samples every 0.5 s (t, x, y).
   struct TravelSample { double s, heading; Eigen::Vector2d p; };
