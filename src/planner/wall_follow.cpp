@@ -228,11 +228,12 @@ double keptRadius(const std::vector<Eigen::Vector2d>& points, double r) {
   return c02 < r * r ? std::max(0.0, std::sqrt(c02) - 0.03) : r;
 }
 
-// The nearest point that comes inside keptRadius of the straight path from 0 along unit dir
-// over length L (the path's threat); false if there is none (the path is clear).
-bool pathThreat(const Eigen::Vector2d& dir, double L, const std::vector<Eigen::Vector2d>& points, double r,
+// The nearest point that comes inside `keep` (keptRadius of the points, computed once by the
+// caller for all its paths) of the straight path from 0 along unit dir over length L (the
+// path's threat); false if there is none (the path is clear).
+bool pathThreat(const Eigen::Vector2d& dir, double L, const std::vector<Eigen::Vector2d>& points, double keep,
                 Eigen::Vector2d* nearest) {
-  const double keep = keptRadius(points, r), keep2 = keep * keep;
+  const double keep2 = keep * keep;
   bool blocked = false;
   double best = kInf;
   for (const auto& q : points) {
@@ -247,10 +248,13 @@ bool pathThreat(const Eigen::Vector2d& dir, double L, const std::vector<Eigen::V
   return blocked;
 }
 
-// Closest approach of the points to the straight path from 0 along unit dir over length L:
-// false if it comes inside keptRadius of a point.
-bool pathClear(const Eigen::Vector2d& dir, double L, const std::vector<Eigen::Vector2d>& points, double r) {
-  return !pathThreat(dir, L, points, r, nullptr);
+// The threat of velocity u's stopping path (|u| reaction_time + |u|^2 / 2 max_decel), `keep` as above.
+bool stoppingThreat(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points, const ClearanceParams& c,
+                    double keep, Eigen::Vector2d* nearest) {
+  const double v = u.norm();
+  if (!(v > 1e-6)) return false;
+  const double L = v * c.reaction_time + v * v / (2.0 * std::max(1e-3, c.max_decel));
+  return pathThreat(u / v, L, points, keep, nearest);
 }
 }  // namespace
 
@@ -292,22 +296,19 @@ SideOpening sideOpening(const std::vector<Eigen::Vector2d>& points, double sign,
 
 double freeDirection(const std::vector<Eigen::Vector2d>& points, double preferred, double sign, double radius,
                      double length, double max_dev) {
-  const double step = 5.0 * M_PI / 180.0;
+  const double step = 5.0 * M_PI / 180.0, keep = keptRadius(points, radius);
   for (int k = 0; k * step <= max_dev + 1e-9; ++k)
     for (double sg : {sign, -sign}) {
       if (k == 0 && sg != sign) continue;
       const double a = frames::wrapAngle(preferred + sg * k * step);
-      if (pathClear(Eigen::Vector2d(std::cos(a), std::sin(a)), length, points, radius)) return a;
+      if (!pathThreat(Eigen::Vector2d(std::cos(a), std::sin(a)), length, points, keep, nullptr)) return a;
     }
   return std::numeric_limits<double>::quiet_NaN();
 }
 
 bool velocityThreat(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points, const ClearanceParams& c,
                     Eigen::Vector2d* nearest) {
-  const double v = u.norm();
-  if (!(v > 1e-6)) return false;
-  const double L = v * c.reaction_time + v * v / (2.0 * std::max(1e-3, c.max_decel));
-  return pathThreat(u / v, L, points, c.radius, nearest);
+  return stoppingThreat(u, points, c, keptRadius(points, c.radius), nearest);
 }
 
 bool velocityAdmissible(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
@@ -317,14 +318,16 @@ bool velocityAdmissible(const Eigen::Vector2d& u, const std::vector<Eigen::Vecto
 
 Eigen::Vector2d admissibleVelocity(const Eigen::Vector2d& u, const std::vector<Eigen::Vector2d>& points,
                                    const ClearanceParams& c, double max_speed) {
-  if (velocityAdmissible(u, points, c)) return u;
+  const double keep = keptRadius(points, c.radius);
+  auto admissible = [&](const Eigen::Vector2d& cand) { return !stoppingThreat(cand, points, c, keep, nullptr); };
+  if (admissible(u)) return u;
   const double v = u.norm();
   const double th = std::atan2(u.y(), u.x());
   Eigen::Vector2d best = Eigen::Vector2d::Zero();
   double best_cost = u.squaredNorm();
   auto consider = [&](const Eigen::Vector2d& cand) {
     const double cost = (cand - u).squaredNorm();
-    if (cost < best_cost && velocityAdmissible(cand, points, c)) best = cand, best_cost = cost;
+    if (cost < best_cost && admissible(cand)) best = cand, best_cost = cost;
   };
   const double speeds[] = {v, 0.75 * v, 0.5 * v, 0.25 * v, std::min(0.3, max_speed)};
   for (double sp : speeds)
@@ -339,7 +342,7 @@ Eigen::Vector2d admissibleVelocity(const Eigen::Vector2d& u, const std::vector<E
     if (q.squaredNorm() < nearest) nearest = q.squaredNorm(), qn = q;
   if (nearest < c.radius * c.radius && nearest > 1e-12) {
     const Eigen::Vector2d out = -qn / std::sqrt(nearest) * std::min(0.3, max_speed);
-    if (best.squaredNorm() < 1e-12 && velocityAdmissible(out, points, c)) best = out;
+    if (best.squaredNorm() < 1e-12 && admissible(out)) best = out;
   }
   return best;
 }
@@ -734,22 +737,24 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   near_pts_.clear();
   for (const auto& q : all_pts_)
     if (q.squaredNorm() < reach * reach) near_pts_.push_back(q);
+  // Body <-> world (the state's frame) by the state's yaw.
+  const double cy = std::cos(st.yaw), sy = std::sin(st.yaw);
+  auto toWorld = [&](const Eigen::Vector2d& b) { return Eigen::Vector2d(cy * b.x() - sy * b.y(), sy * b.x() + cy * b.y()); };
+  auto toBody = [&](const Eigen::Vector2d& w) { return Eigen::Vector2d(cy * w.x() + sy * w.y(), -sy * w.x() + cy * w.y()); };
   // Blind-sector memory (real floors): what was seen within blind_memory_s and now lies behind
   // the scan's angular range (the rear 90 deg of a 270 deg laser) stays in the guarantee, so a
   // backing or sideways command is not checked against nothing. World frame of the state: its
   // drift over two seconds is millimetres.
   debug_.remembered = 0;
   if (p_.blind_memory_s > 0.0) {
-    const double cy = std::cos(st.yaw), sy = std::sin(st.yaw);
     const Eigen::Vector2d pos = st.position.head<2>();
-    std::size_t keep = 0;
-    for (const auto& s : seen_)
-      if (t - s.t <= p_.blind_memory_s && t >= s.t) seen_[keep++] = s;
-    seen_.resize(keep);
+    std::size_t recent = 0;
+    for (const auto& seen : seen_)
+      if (t - seen.t <= p_.blind_memory_s && t >= seen.t) seen_[recent++] = seen;
+    seen_.resize(recent);
     const Eigen::Vector2d lo(mount_.x, mount_.y);
-    for (const auto& s : seen_) {
-      const Eigen::Vector2d d = s.p - pos;
-      const Eigen::Vector2d q(cy * d.x() + sy * d.y(), -sy * d.x() + cy * d.y());
+    for (const auto& seen : seen_) {
+      const Eigen::Vector2d q = toBody(seen.p - pos);
       if (q.squaredNorm() >= reach * reach) continue;
       const Eigen::Vector2d ql = q - lo;
       const double b = frames::wrapAngle(std::atan2(ql.y(), ql.x()) - mount_.yaw);
@@ -761,7 +766,7 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
       seen_last_ = t;
       for (std::size_t i = 0; i < scan_points_.points.size(); i += 2) {
         const Eigen::Vector2d& q = scan_points_.points[i];
-        if (q.squaredNorm() < reach * reach) seen_.push_back({t, pos + Eigen::Vector2d(cy * q.x() - sy * q.y(), sy * q.x() + cy * q.y())});
+        if (q.squaredNorm() < reach * reach) seen_.push_back({t, pos + toWorld(q)});
       }
     }
   }
@@ -787,9 +792,6 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
   debug_.velocity_body = v;
 
   // World velocity command, critically damped filter (continuous acceleration), integration.
-  const double cy = std::cos(st.yaw), sy = std::sin(st.yaw);
-  auto toWorld = [&](const Eigen::Vector2d& b) { return Eigen::Vector2d(cy * b.x() - sy * b.y(), sy * b.x() + cy * b.y()); };
-  auto toBody = [&](const Eigen::Vector2d& w) { return Eigen::Vector2d(cy * w.x() + sy * w.y(), -sy * w.x() + cy * w.y()); };
   const Eigen::Vector2d v_cmd = toWorld(v);
   const double wn = p_.velocity_bandwidth;
   if (dt > 0.0) {
@@ -835,7 +837,8 @@ PlannerReference WallFollower::update(double t, const ScanView& scan, const Plan
     const double ll = lb.norm();
     if (ll > 1e-6) {
       double f = 1.0;
-      while (f > 0.05 && !pathClear(lb / ll, f * ll, near_pts_, cp.radius)) f *= 0.5;
+      const double keep = keptRadius(near_pts_, cp.radius);
+      while (f > 0.05 && pathThreat(lb / ll, f * ll, near_pts_, keep, nullptr)) f *= 0.5;
       if (f <= 0.05) f = 0.0;
       lead *= f;
     }
