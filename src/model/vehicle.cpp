@@ -10,6 +10,15 @@
 namespace uav_indoor_nav {
 namespace model {
 
+Eigen::Vector3d airAccelerationNed(const VehicleParams& vehicle, const Eigen::Vector3d& velocity_ned,
+                                   const Eigen::Vector3d& draft_ned) {
+  Eigen::Vector3d v_air = velocity_ned - draft_ned;
+  v_air.z() = 0.0;
+  Eigen::Vector3d a = vehicle.model.h2_pole * draft_ned - vehicle.drag_quadratic_per_m * v_air.norm() * v_air;
+  a.z() = 0.0;
+  return a;
+}
+
 VehicleParams readVehicle(const std::string& path) {
   auto fail = [&](const std::string& what) -> void { throw std::runtime_error("vehicle " + path + ": " + what); };
   YAML::Node root = loadYamlFile(path, fail);

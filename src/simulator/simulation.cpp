@@ -131,15 +131,11 @@ Due Simulation::step(const model::StickInput& u) {
   const RealismConfig& r = cfg_.realism;
   if (r.draft.enabled || cfg_.vehicle.drag_quadratic_per_m > 0.0) {
     // Draft through the linear drag the model already has, and the quadratic drag of the air
-    // speed: a = p2 w - c |v - w| (v - w), horizontal.
+    // speed (model::airAccelerationNed).
     Eigen::Vector2d w_enu = Eigen::Vector2d::Zero();
     if (r.draft.enabled) w_enu = Eigen::Vector2d(draft_x_.step(cfg_.dt, draft_rng_), draft_y_.step(cfg_.dt, draft_rng_));
     const Eigen::Vector3d w_ned = frames::enuToNed(Eigen::Vector3d(w_enu.x(), w_enu.y(), 0.0));
-    Eigen::Vector3d v_air = model_.velocityNed() - w_ned;
-    v_air.z() = 0.0;
-    Eigen::Vector3d a = cfg_.vehicle.model.h2_pole * w_ned - cfg_.vehicle.drag_quadratic_per_m * v_air.norm() * v_air;
-    a.z() = 0.0;
-    model_.setExternalAccelerationNed(a);
+    model_.setExternalAccelerationNed(model::airAccelerationNed(cfg_.vehicle, model_.velocityNed(), w_ned));
   }
   model_.step(u);
   applyGroundContact();

@@ -259,13 +259,9 @@ inline Result fly(const Grid& g, const WallFollowParams& wp, double t_max, bool 
       u = ctl.compute(vs, rs).u;
     }
     if (vehicle_name) {
-      // The draft through the linear drag, and the quadratic drag of the air speed (simulation.cpp).
+      // The draft and the air speed's drag, as the simulator applies them.
       const Eigen::Vector3d w_ned = frames::enuToNed(Eigen::Vector3d(draft_x.step(m.dt(), draft_rng), draft_y.step(m.dt(), draft_rng), 0.0));
-      Eigen::Vector3d v_air = m.velocityNed() - w_ned;
-      v_air.z() = 0.0;
-      Eigen::Vector3d a = vp.model.h2_pole * w_ned - vp.drag_quadratic_per_m * v_air.norm() * v_air;
-      a.z() = 0.0;
-      m.setExternalAccelerationNed(a);
+      m.setExternalAccelerationNed(model::airAccelerationNed(vp, m.velocityNed(), w_ned));
     }
     delay_line[delay_head] = u;  // the stick applied delay_s after it was computed
     delay_head = (delay_head + 1) % delay_line.size();

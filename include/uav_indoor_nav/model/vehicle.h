@@ -23,6 +23,11 @@ struct VehicleParams {
 /// h5_gain, h5_pole_per_s, actuator_delay_s, drag_quadratic_per_m (missing keys keep the
 /// paper's values). Throws std::runtime_error with one line naming the file and the bad key.
 VehicleParams readVehicle(const std::string& yaml_path);
+/// Horizontal acceleration of the air on the airframe, NED [m/s^2] (z = 0): a draft of air
+/// velocity w through the model's linear drag (H2's pole) and the quadratic drag of the air
+/// speed, a = p2 w - c |v - w| (v - w); v the vehicle's velocity (NED), w the draft (NED).
+Eigen::Vector3d airAccelerationNed(const VehicleParams& vehicle, const Eigen::Vector3d& velocity_ned,
+                                   const Eigen::Vector3d& draft_ned);
 
 }  // namespace model
 }  // namespace uav_indoor_nav
