@@ -108,12 +108,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   pl::WallFollower planner(p);
-  rosbag::View view(bag, rosbag::TopicQuery({"/scan", "/odom", "/tf_static", "/planner/reference"}));
-  std::size_t scans = 0, odoms = 0;
-  for (const auto& m : view) {
-    if (m.getTopic() == "/scan") ++scans;
-    else if (m.getTopic() == "/odom") ++odoms;
-  }
+  // Counts from the bag's index (no message is read).
+  const std::size_t scans = rosbag::View(bag, rosbag::TopicQuery("/scan")).size();
+  const std::size_t odoms = rosbag::View(bag, rosbag::TopicQuery("/odom")).size();
   if (scans == 0 || odoms == 0) {
     std::fprintf(stderr, "planner_replay: %s has %zu messages on /scan and %zu on /odom; it needs both\n",
                  bag_path.c_str(), scans, odoms);
@@ -125,10 +122,9 @@ int main(int argc, char** argv) {
   std::string mount_frame;
   // Recorded references by stamp (the nodelet stamps each with its scan's stamp).
   std::map<double, Eigen::Vector2d> recorded;
-  for (const auto& m : view)
-    if (m.getTopic() == "/planner/reference")
-      if (auto r = m.instantiate<uav_indoor_nav::Reference>())
-        recorded[r->header.stamp.toSec()] = Eigen::Vector2d(r->velocity.x, r->velocity.y);
+  for (const auto& m : rosbag::View(bag, rosbag::TopicQuery("/planner/reference")))
+    if (auto r = m.instantiate<uav_indoor_nav::Reference>())
+      recorded[r->header.stamp.toSec()] = Eigen::Vector2d(r->velocity.x, r->velocity.y);
   if (!summary)
     std::printf("t,x,y,yaw,status,passage_width,front_clearance,nearest,clearance_limited,stalled,"
                 "req_vx,req_vy,cmd_vx,cmd_vy,ref_vx,ref_vy,rec_vx,rec_vy\n");
@@ -136,7 +132,7 @@ int main(int argc, char** argv) {
   std::size_t compared = 0, differ = 0, limited = 0;
   double max_diff = 0.0;
   std::string last_status;
-  for (const auto& m : view) {
+  for (const auto& m : rosbag::View(bag, rosbag::TopicQuery({"/scan", "/odom", "/tf_static"}))) {
     if (m.getTopic() == "/tf_static") {
       if (auto tf = m.instantiate<tf2_msgs::TFMessage>())
         for (const auto& t : tf->transforms)
