@@ -111,6 +111,8 @@ void EstimatorRos::reconfigure(uav_indoor_nav::EstimatorConfig& c, uint32_t /*le
   e.scale_height_rel_sigma = c.scale_height_rel_sigma;
   e.scale_laser_sigma_fraction = c.scale_laser_sigma_fraction;
   e.laser_weak_sigma_m = c.laser_weak_sigma;
+  e.laser_jump_window_s = c.laser_jump_window;
+  e.laser_jump_reanchor_rejections = c.laser_jump_reanchor_rejections;
   e.use_range = c.use_range;
   e.range_min_sigma_m = c.range_min_sigma;
   e.range_step_m = c.range_step;
@@ -322,6 +324,8 @@ void EstimatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("laser/flow heights skipped (laser weak along the motion)", c.scale_skipped_weak);
   stat.add("laser positions with a weak axis (fused along the strong one)", c.laser_weak_positions);
   stat.add("laser re-anchors after a weak stretch", c.laser_weak_reanchors);
+  stat.add("laser positions forced (a steady offset)", c.laser_position_forced);
+  stat.add("laser re-anchors after a jump of the chain", c.laser_jump_reanchors);
   stat.add("at rest (flight state)", estimator_.atRest());
   stat.add("zero-velocity updates", c.at_rest_updates);
   stat.add("baro offset [m]", estimator_.output().baro_offset);

@@ -18,6 +18,7 @@
 //   --climb-leak-tau S: the climb rate's mount-leak calibration time constant (0: off);
 //   --height-rel-sigma R: the laser/flow height window's relative sigma (scale_height_rel_sigma);
 //   --laser-sigma-fraction F: the share of the laser's own sigma in it (scale_laser_sigma_fraction)
+//   --laser-jump-window S, --laser-jump-reanchor N: laser_jump_window_s, laser_jump_reanchor_rejections
 // Messages are fed in the lockstepped simulator's order, not rosbag record's receipt order
 // (which interleaves topics at random): by stamp, and at one instant flow, IMU, baro, truth;
 // a flow message (stamped at the middle of its frame interval) at its frame end.
@@ -82,6 +83,8 @@ int main(int argc, char** argv) {
       c.floor_height_m = std::stod(argv[++i]);
     }
     else if (a == "--skip-any-gated") c.scale_steady_laser_offset = false;
+    else if (a == "--laser-jump-window" && more) c.laser_jump_window_s = std::stod(argv[++i]);
+    else if (a == "--laser-jump-reanchor" && more) c.laser_jump_reanchor_rejections = std::stoi(argv[++i]);
     else if (a == "--range-offset" && more) range_offset = std::stod(argv[++i]);
     else if (a == "--max-gap" && more) c.max_gap_s = std::stod(argv[++i]);  // e.g. across a recorder's drop
     else if (a == "--climb-leak-tau" && more) c.climb_leak_tau_s = std::stod(argv[++i]);
@@ -252,7 +255,7 @@ int main(int argc, char** argv) {
               (unsigned long)k.backwards, (unsigned long)k.too_old, (unsigned long)k.resets);
   std::printf("laser: samples %lu gaps %lu gated %lu forced %lu anchors %lu (weak %lu, weak positions %lu) | laser/flow heights %lu gated %lu | "
               "heading gated %lu | range %lu out of limits %lu gated %lu forced %lu | laser/flow heights skipped: range %lu, laser gated %lu, laser weak %lu | baro offset %+.3f m, flow scale %.3f\n"
-              "laser/flow heights forced %lu | climb rates %lu, leak per m/s forward %+.4f right %+.4f\n",
+              "laser/flow heights forced %lu | laser positions forced %lu, re-anchors after a jump %lu | climb rates %lu, leak per m/s forward %+.4f right %+.4f\n",
               (unsigned long)k.laser, (unsigned long)k.laser_gaps, (unsigned long)k.laser_gate_rejections,
               (unsigned long)k.laser_forced, (unsigned long)k.laser_anchors, (unsigned long)k.laser_weak_reanchors,
               (unsigned long)k.laser_weak_positions, (unsigned long)k.scale_heights,
@@ -260,7 +263,7 @@ int main(int argc, char** argv) {
               (unsigned long)k.range_out_of_limits, (unsigned long)k.range_gate_rejections, (unsigned long)k.range_forced,
               (unsigned long)k.scale_skipped_range, (unsigned long)k.scale_skipped_laser_gated,
               (unsigned long)k.scale_skipped_weak, est.output().baro_offset,
-              est.output().flow_scale, (unsigned long)k.scale_forced, (unsigned long)k.climb, est.output().climb_leak.x(),
+              est.output().flow_scale, (unsigned long)k.scale_forced, (unsigned long)k.laser_position_forced, (unsigned long)k.laser_jump_reanchors, (unsigned long)k.climb, est.output().climb_leak.x(),
               est.output().climb_leak.y());
   return 0;
 }

@@ -476,6 +476,7 @@ InputStatus StateEstimator::addLaser(const LaserSample& s) {
       const double f = cfg_.laser_position_min_sigma_m;
       m.cov = T * es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose() * T.transpose() +
               Eigen::Matrix2d::Identity() * f * f;
+      m.step_cov = 2.0 * (T * match_cov * T.transpose() + Eigen::Matrix2d::Identity() * f * f);
       pending_.push_back(m);
     }
     if (cfg_.laser_flow_height && have_scale_start_ && s.t - scale_start_.t >= cfg_.scale_window_s) {
@@ -547,6 +548,7 @@ void StateEstimator::anchorLaser(const LaserSample& s) {
   scale_start_ = s;
   have_scale_start_ = true;
   anchor_match_cov_ = scale_start_match_cov_ = Eigen::Matrix2d::Zero();  // the first scan: not known
+  now_.laser_nu_count = 0;  // innovations against the old anchor
   ++counters_.laser_anchors;
 }
 
@@ -808,6 +810,18 @@ void StateEstimator::fuse(Measurement& m) {
       nu = m.v - p_est.head<2>();
       const Eigen::Vector2d d = nu - now_.laser_position_nu;
       laser_jump = !now_.have_laser_position_nu || d.dot((2.0 * m.cov).ldlt().solve(d)) > gate;
+      // A slide over a few scans: beyond the gate from any recent innovation, on two matches and
+      // the floor (the flow's scale moves the state off the laser by centimetres per second).
+      const auto step = m.step_cov.ldlt();
+      auto& ring = now_.laser_nu_ring;
+      for (int k = 1; k <= now_.laser_nu_count && !laser_jump; ++k) {
+        const auto& e = ring[(now_.laser_nu_head - k + int(ring.size())) % int(ring.size())];
+        if (m.t - e.first > cfg_.laser_jump_window_s) break;
+        laser_jump = (nu - e.second).dot(step.solve(nu - e.second)) > gate;
+      }
+      ring[now_.laser_nu_head] = {m.t, nu};
+      now_.laser_nu_head = (now_.laser_nu_head + 1) % int(ring.size());
+      now_.laser_nu_count = std::min(now_.laser_nu_count + 1, int(ring.size()));
       now_.laser_position_nu = nu;
       now_.have_laser_position_nu = true;
     }
@@ -820,12 +834,22 @@ void StateEstimator::fuse(Measurement& m) {
       // A jump: the laser's displacement about here is suspect, no scale from it. A steady
       // offset is the flow's scale pulling the state off the laser: what the scale corrects.
       if (laser_jump || !cfg_.scale_steady_laser_offset) laser_gated_t_.push_back(m.t);
-      if (agrees && nu.norm() <= cfg_.laser_force_max_m) {
+      if (now_.laser_position_rejections == 0) now_.laser_streak_jumped = false;
+      if (laser_jump && cfg_.laser_jump_window_s > 0.0) now_.laser_streak_jumped = true;
+      // A streak that began with a jump is the chain's step (a match that slid), not the state's
+      // drift: not forced; the chain starts again from the estimate once it holds the step.
+      if (agrees && !now_.laser_streak_jumped && nu.norm() <= cfg_.laser_force_max_m) {
         st = now_.bias.updatePosition(m.v, m.cov, gate, true);
         now_.laser_position_rejections = 0;
+        ++counters_.laser_position_forced;
       } else if (++now_.laser_position_rejections >= cfg_.laser_reanchor_rejections && cfg_.laser_reanchor_rejections > 0) {
         reanchor_ = true;
         now_.laser_position_rejections = 0;
+      } else if (now_.laser_streak_jumped && agrees && cfg_.laser_jump_reanchor_rejections > 0 &&
+                 now_.laser_position_rejections >= cfg_.laser_jump_reanchor_rejections) {
+        reanchor_ = true;
+        now_.laser_position_rejections = 0;
+        ++counters_.laser_jump_reanchors;
       }
     } else if (m.kind == Kind::kLaserPosition) {
       now_.laser_position_rejections = 0;

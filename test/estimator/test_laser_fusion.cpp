@@ -30,6 +30,9 @@ struct LaserPlan {
   // covariance) instead of velocities; a wrong match shifting the chain by 0.3 m at chain_jump_at.
   bool positions = false;
   double chain_jump_at = -1.0;
+  double chain_jump_m = 0.3;    // along the chain's x, spread over chain_jump_scans scans
+  int chain_jump_scans = 1;
+  double laser_jump_window_s = EstimatorConfig{}.laser_jump_window_s;
   double yaw_noise = 2e-4;  // laser heading random walk per scan [rad] (positions: 2e-5, ~0.1 deg a minute)
   // The flow scaled by the estimated height (as the flow nodelet's is), the baro drifting up by
   // baro_drift_mps, the laser/flow height on.
@@ -104,6 +107,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   c.scale_laser_sigma_fraction = lp.scale_laser_sigma_fraction;
   c.use_flow_climb = lp.climb;
   c.climb_leak_tau_s = lp.climb_leak_tau_s;
+  c.laser_jump_window_s = lp.laser_jump_window_s;
   StateEstimator est(c);
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -118,6 +122,7 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
   double yaw_enu = 0.0;
   Eigen::Vector2d chain = Eigen::Vector2d::Zero();  // the laser in its odometry frame
   Eigen::Matrix2d chain_cov = Eigen::Matrix2d::Zero();
+  int jump_scans_done = 0;
   struct R {
     double arrival;
     RangeSample s;
@@ -160,8 +165,10 @@ Trace fly(const SyntheticPlan& plan, const LaserPlan& lp, std::uint32_t seed) {
                             : 1.0);
         chain_cov += Eigen::Matrix2d::Identity() * 1e-7;  // a keyframe chain: ~1 cm after a minute
         if (stretched) chain_cov += Eigen::Matrix2d::Identity() * lp.stretch_cov_m2_per_s * dt;
-        if (lp.chain_jump_at >= 0.0 && prev->stamp < lp.chain_jump_at && e.stamp >= lp.chain_jump_at)
-          chain += Eigen::Vector2d(0.3, 0.0);
+        if (lp.chain_jump_at >= 0.0 && e.stamp >= lp.chain_jump_at && jump_scans_done < lp.chain_jump_scans) {
+          chain += Eigen::Vector2d(lp.chain_jump_m / lp.chain_jump_scans, 0.0);
+          ++jump_scans_done;
+        }
         s.position = chain + 0.003 * Eigen::Vector2d(g(rng), g(rng));
         s.position_covariance = chain_cov;
         s.has_position = true;
@@ -463,6 +470,32 @@ TEST(LaserFusion, ChainJumpOfAWrongMatchIsNotFollowed) {
   EXPECT_GE(tr.counters.laser_gate_rejections, 10u);
   EXPECT_LT(tr.max_step_m, 0.01);
   EXPECT_LT(tr.score.driftPercent(), 0.5);
+}
+
+TEST(LaserFusion, ChainSlideOfAFewCentimetresIsNotForced) {
+  // A match sliding 7 cm along a corridor over three scans (uni_corridor left seed 7, entering
+  // its 1.6 m section: 6-8 cm steps the matches call 2-5 mm): within laser_force_max_m, so the
+  // gated streak that follows was forced into the state on its second position. Now a streak
+  // that began with a jump starts the chain again from the estimate.
+  const SyntheticPlan p = loopPlan(50.0, 47);
+  LaserPlan lp;
+  lp.positions = true;
+  lp.yaw_noise = 2e-5;
+  lp.chain_jump_at = 25.0;
+  lp.chain_jump_m = 0.07;
+  lp.chain_jump_scans = 3;
+  const Trace with = fly(p, lp, 7);
+  lp.laser_jump_window_s = 0.0;  // the previous rule: a jump from the previous position only
+  const Trace without = fly(p, lp, 7);
+  std::printf("7 cm slide over 3 scans: error 5 s after it %.4f m (previous rule %.4f m); forced %lu (%lu), "
+              "re-anchors after a jump %lu\n",
+              at(with, with.err, 30.0), at(without, without.err, 30.0), (unsigned long)with.counters.laser_position_forced,
+              (unsigned long)without.counters.laser_position_forced, (unsigned long)with.counters.laser_jump_reanchors);
+  EXPECT_GT(at(without, without.err, 30.0), 0.04);
+  EXPECT_LT(at(with, with.err, 30.0), 0.02);
+  EXPECT_GE(with.counters.laser_jump_reanchors, 1u);
+  EXPECT_EQ(with.counters.laser_anchors, 2u);
+  EXPECT_EQ(without.counters.laser_jump_reanchors, 0u);
 }
 
 TEST(LaserFusion, LaserPositionsCutFiveSecondsReanchorWithoutJump) {

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <vector>
@@ -82,6 +83,13 @@ struct EstimatorConfig {
   // forced into the state) [count].
   int laser_reanchor_rejections = 20;
   double laser_force_max_m = 0.15;  // gated positions further off than this are never forced [m]
+  // A gated streak with a jump of the chain in it (the innovation moved beyond the gate from any
+  // within the last laser_jump_window_s, on two matches' covariance and the floor: a match that slid over a few scans, not the
+  // flow's scale pulling the state off) is never forced; after laser_jump_reanchor_rejections of
+  // them that agree, the chain starts again from the estimate [s], [count] (window 0: the
+  // previous position only, and the streak forced as before).
+  double laser_jump_window_s = 0.25;
+  int laser_jump_reanchor_rejections = 4;
   // A laser position's axis whose sigma since the anchor exceeds this carries no information
   // (the flow carries it); the first well matched scan after such a stretch re-anchors [m] (0: off).
   double laser_weak_sigma_m = 3.0;
@@ -233,6 +241,8 @@ struct EstimatorCounters {
   std::uint64_t scale_skipped_weak = 0;  // the laser's displacement too uncertain along the flow's
   std::uint64_t laser_weak_positions = 0;  // laser positions fused along their strong axis only
   std::uint64_t laser_weak_reanchors = 0;  // re-anchored at a good match after a weak stretch
+  std::uint64_t laser_position_forced = 0;  // gated laser positions fused, widened (a steady offset)
+  std::uint64_t laser_jump_reanchors = 0;   // re-anchored after a jump of the chain
   std::uint64_t at_rest_updates = 0;  // zero-velocity updates (ticks at rest)
   std::uint64_t climb = 0, climb_gate_rejections = 0;  // flow climb rates (never forced)
   std::uint64_t climb_skipped_moving = 0;
@@ -308,6 +318,9 @@ class StateEstimator {
     double h_used = 0.0;            // climb: the height the flow scaled it by [m] (0: unknown)
     Eigen::Vector2d v = Eigen::Vector2d::Zero();  // flow: FRD body (x, y) [m/s]
     Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    // Laser position: the covariance of its change from a position a few scans before (two
+    // matches and the floor, not the chain's covariance since the anchor, which they share).
+    Eigen::Matrix2d step_cov = Eigen::Matrix2d::Zero();
     Eigen::Matrix3d r_ned_frd = Eigen::Matrix3d::Identity();  // attitude at the stamp
     Decision decision = Decision::kNone;
     double nll = 0.0;  // this measurement's share of nll_
@@ -341,6 +354,11 @@ class StateEstimator {
     int laser_position_rejections = 0;  // consecutive
     Eigen::Vector2d laser_position_nu = Eigen::Vector2d::Zero();  // the last laser position's innovation
     bool have_laser_position_nu = false;
+    // The laser positions' recent innovations (a ring, the newest at laser_nu_head - 1), and
+    // whether the current gated streak began with (or met) a jump of the chain.
+    std::array<std::pair<double, Eigen::Vector2d>, 32> laser_nu_ring{};  // 0.8 s at 40 Hz
+    int laser_nu_count = 0, laser_nu_head = 0;
+    bool laser_streak_jumped = false;
     GatedStreak height, range;  // laser/flow heights, ranges
     bool have_range = false, range_chain = false;  // range_chain: no step since the last accepted range
     double range_z = 0.0, range_t = 0.0;           // the previous range (NED z) and its stamp
