@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   c.initial_height = 1.5;
   double sx = 0.0, sy = 0.0, syaw = 0.0;
   bool verbose = false, recorded = false, rescale_flow = true;
+  double laser_yaw = 0.0;
   double range_offset = 0.0;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
@@ -83,6 +84,7 @@ int main(int argc, char** argv) {
       c.floor_height_m = std::stod(argv[++i]);
     }
     else if (a == "--skip-any-gated") c.scale_steady_laser_offset = false;
+    else if (a == "--laser-mount-yaw-deg" && more) laser_yaw = std::stod(argv[++i]) * M_PI / 180.0;
     else if (a == "--laser-jump-window" && more) c.laser_jump_window_s = std::stod(argv[++i]);
     else if (a == "--laser-jump-reanchor" && more) c.laser_jump_reanchor_rejections = std::stoi(argv[++i]);
     else if (a == "--range-offset" && more) range_offset = std::stod(argv[++i]);
@@ -212,7 +214,15 @@ int main(int argc, char** argv) {
       est.addFlow(fs);
     } else if (auto o = m.instantiate<nav_msgs::Odometry>()) {
       if (o->header.frame_id != "map" && o->header.frame_id != "odom") {  // laser odometry
-        est.addLaser(estimator::laserSampleFromOdometry(*o));
+        estimator::LaserSample ls = estimator::laserSampleFromOdometry(*o);
+        if (laser_yaw != 0.0) {  // the laser's axes turned by the mount's yaw, into the body's
+          const Eigen::Matrix2d Ry = Eigen::Rotation2Dd(laser_yaw).toRotationMatrix();
+          ls.velocity_flu = Ry * ls.velocity_flu;
+          ls.covariance = Ry * ls.covariance * Ry.transpose();
+          ls.position = Ry * ls.position;
+          ls.position_covariance = Ry * ls.position_covariance * Ry.transpose();
+        }
+        est.addLaser(ls);
         continue;
       }
       if (o->header.frame_id != "map") continue;  // ground truth only
