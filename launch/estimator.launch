@@ -15,6 +15,7 @@
   <arg name="baro_offset_tau" default="8.0" doc="[s] the baro offset's correlation time (Gauss-Markov); 0: a random walk"/>
   <arg name="history" default="0.3" doc="[s of stamp time] how late a measurement may arrive; a bag played at rate R
        delivers one late by the same wall time R times older"/>
+  <arg name="laser_jump_window" default="0.25" doc="[s] a gated laser position beyond the gate from any innovation within this time is a jump of the chain: its streak is never forced (0: the previous position only)"/>
   <node pkg="nodelet" type="nodelet" name="estimator" args="load uav_indoor_nav/EstimatorNodelet $(arg manager) --no-bond" output="screen">
     <param name="filter" value="$(arg filter)"/>
     <param name="initial_height" value="$(arg initial_height)"/>
@@ -27,6 +28,7 @@
     <param name="climb_max_rate" value="$(arg climb_max_rate)"/>
     <param name="use_floor" value="$(arg use_floor)"/>
     <param name="floor_height" value="$(arg floor_height)"/>
+    <param name="laser_jump_window" value="$(arg laser_jump_window)"/>
     <param name="odom_frame" value="odom"/>
     <param name="base_frame" value="base_link"/>
   </node>

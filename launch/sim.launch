@@ -45,6 +45,7 @@
   <arg name="floor" default="true" doc="estimator: the estimate never reads below the body's height standing on the floor (the twin's 0.1 m)"/>
   <arg name="climb_max_rate" default="1.0" doc="[m/s] estimator: the flow climb rate is not used beyond this climb or descent rate"/>
   <arg name="baro_offset_tau" default="8.0" doc="[s] estimator: the baro offset's correlation time (Gauss-Markov); 0: a random walk"/>
+  <arg name="laser_jump_window" default="0.25" doc="[s] estimator: a laser chain's slide within this time is a jump, never forced (0: the previous position only; docs/laser_odometry.md)"/>
   <arg name="filter" default="bias" doc="estimator: bias (with the laser when laser_odom) | paper (the paper's KF, eq. 14)"/>
   <arg name="controller_gains" default="" doc="controller gains YAML (f1..f5, from the identify tool); empty: the paper's Table I"/>
   <!-- mode:=identify (launch/identify.launch, config/identify.yaml); empty: the config's value. -->
@@ -125,6 +126,7 @@
     <arg name="climb_max_rate" value="$(arg climb_max_rate)"/>
     <arg name="use_floor" value="$(arg floor)"/>
     <arg name="floor_height" value="0.1"/>
+    <arg name="laser_jump_window" value="$(arg laser_jump_window)"/>
   </include>
   <include if="$(eval laser_height == 'mirror')" file="$(find uav_indoor_nav)/launch/mirror_height.launch">
     <arg name="manager" value="$(arg manager)"/>
