@@ -8,15 +8,18 @@
 //                  [--no-level] [--no-deskew] [--truth-shift-s 0] [--csv out.csv]
 //                  [--odom /odom] [--no-floor] [--laser-above-base-m 0.1] [--profile-step-m 0.05]
 //                  [--no-prior] [--max-normal-angle-deg 45] [--out-bag OUT.bag] [--no-lever]
+//                  [--use-mount-rotation]
 // The floor a tilted scan sees is dropped as the nodelet drops it, with the height of --odom; the
 // odom's velocity is the guess along a degenerate match's weak axis, as in the nodelet
 // (--no-prior: without it). The laser --laser-above-base-m over the body is its lever arm, taken
 // out of the reported motion as the nodelet takes it (--no-lever: the laser's own). --out-bag: a
 // copy of the bag with laser_odom/odom (and without laser_odom/status) from this run, for
-// estimator_replay_offline.
+// estimator_replay_offline. --use-mount-rotation: the laser's mount rotation from the bag's
+// /tf_static (base_link <- the scan's frame) turns the points, as the nodelet's use_mount_rotation.
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <nav_msgs/Odometry.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <algorithm>
 #include <cmath>
@@ -42,7 +45,7 @@ int main(int argc, char** argv) {
   std::string out_bag, laser_odom_topic = "/laser_odom/odom";
   int skip_beams = 0;
   double truth_shift = 0.0;
-  bool level = true, deskew = true, floor = true, prior = true, lever = true;
+  bool level = true, deskew = true, floor = true, prior = true, lever = true, mount_rotation = false;
   std::string odom_topic = "/odom";
   double laser_above_base = 0.1;
   const double height_max_age_s = 0.5;  // as LaserOdomNodelet's ~height_max_age_s default
@@ -75,6 +78,7 @@ int main(int argc, char** argv) {
     else if (a == "--no-floor") floor = false;
     else if (a == "--no-prior") prior = false;
     else if (a == "--no-lever") lever = false;
+    else if (a == "--use-mount-rotation") mount_rotation = true;
     else if (a == "--laser-above-base-m") laser_above_base = std::atof(next().c_str());
     else if (a == "--profile-step-m") mc.profile_step_m = std::atof(next().c_str());
     else if (a == "--max-normal-angle-deg") mc.max_normal_angle_rad = std::atof(next().c_str()) * M_PI / 180.0;
@@ -89,7 +93,7 @@ int main(int argc, char** argv) {
                          "[--keyframe-distance-m D] [--keyframe-angle-deg A] [--keyframe-age-s S] [--keyframe-min-overlap F] "
                          "[--no-symmetric] [--no-level] [--no-deskew] [--truth-shift-s S] [--csv out.csv] "
                          "[--odom T] [--no-floor] [--laser-above-base-m H] [--no-prior] [--max-normal-angle-deg A] [--out-bag B] "
-                         "[--no-lever]\n");
+                         "[--no-lever] [--use-mount-rotation]\n");
     return 2;
   }
   rosbag::Bag bag;
@@ -127,6 +131,28 @@ int main(int argc, char** argv) {
     const Stamped& b = *it;
     return a.v + (b.v - a.v) * (t - a.t) / (b.t - a.t);
   };
+  Eigen::Matrix3d mount = Eigen::Matrix3d::Identity();
+  if (mount_rotation) {
+    bool found = false;
+    rosbag::View tv(bag, rosbag::TopicQuery("/tf_static"));
+    for (const rosbag::MessageInstance& m : tv) {
+      auto tf = m.instantiate<tf2_msgs::TFMessage>();
+      if (!tf) continue;
+      for (const auto& t : tf->transforms) {
+        if (found || t.header.frame_id != "base_link" || t.child_frame_id != "laser") continue;
+        const auto& q = t.transform.rotation;
+        mount = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
+        found = true;
+      }
+    }
+    if (!found) {
+      std::fprintf(stderr, "bag_laser_odom: --use-mount-rotation: %s has no /tf_static base_link <- laser\n",
+                   bag_path.c_str());
+      return 1;
+    }
+    std::printf("bag_laser_odom: mount rotation from /tf_static, %.3f deg\n",
+                Eigen::AngleAxisd(mount).angle() * 180.0 / M_PI);
+  }
   LaserOdometry odo(mc, kc);
   ImuLevelling imu;
   bool have_imu = false;
@@ -173,7 +199,8 @@ int main(int argc, char** argv) {
     const bool odom_fresh = std::abs(s.stamp - height_t) <= height_max_age_s;
     if (floor && odom_fresh) s.floor_below_m = height + laser_above_base;
     if (prior && odom_fresh && odom_v.allFinite()) s.prior_velocity = odom_v;
-    if (lever) s.lever_arm = Eigen::Vector3d(0.0, 0.0, laser_above_base);
+    if (lever) s.lever_arm = mount.transpose() * Eigen::Vector3d(0.0, 0.0, laser_above_base);
+    s.mount_rotation = mount;
     const OdometryStep st = odo.addScan(s);
     if (!out_bag.empty() && st.has_increment) {
       nav_msgs::Odometry o;

@@ -48,6 +48,7 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
   pnh_.param<std::string>("base_frame", base_frame_, "base_link");
   pnh_.param("level_scan", level_scan_, true);
   pnh_.param("lever_arm_compensation", lever_arm_compensation_, true);
+  pnh_.param("use_mount_rotation", use_mount_rotation_, false);
   odometry_ = LaserOdometry(m, k);
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("laser_odom/odom", 20);
   status_pub_ = nh_.advertise<uav_indoor_nav::LaserOdomStatus>("laser_odom/status", 20);
@@ -55,7 +56,7 @@ LaserOdomRos::LaserOdomRos(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
   imu_sub_ = nh_.subscribe("imu/data", 200, &LaserOdomRos::imuCb, this, nodelay);
   scan_sub_ = nh_.subscribe("scan", 10, &LaserOdomRos::scanCb, this, nodelay);
   if (floor_reject_) odom_sub_ = nh_.subscribe("odom", 50, &LaserOdomRos::odomCb, this, nodelay);
-  if (floor_reject_ || lever_arm_compensation_) {
+  if (floor_reject_ || lever_arm_compensation_ || use_mount_rotation_) {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
   }
@@ -86,7 +87,13 @@ double LaserOdomRos::laserAboveBase(const std::string& laser_frame, bool may_war
     laser_yaw_in_base_ = frames::quaternionToYaw(qm);
     const auto& t = T.transform.translation;
     lever_arm_ = qm.normalized().conjugate() * Eigen::Vector3d(t.x, t.y, t.z);
+    mount_rotation_ = qm.normalized().toRotationMatrix();
     have_mount_ = true;
+    const double angle_deg = Eigen::AngleAxisd(mount_rotation_).angle() * 180.0 / M_PI;
+    if (!use_mount_rotation_ && angle_deg > 0.2)
+      ROS_WARN("laser_odom: the laser's mount in TF (%s <- %s) is turned by %.2f deg; it is not applied "
+               "(use_mount_rotation false): the points are taken as level and yaw-aligned with %s",
+               base_frame_.c_str(), laser_frame.c_str(), angle_deg, base_frame_.c_str());
   } catch (const tf2::TransformException& e) {
     if (may_warn && warn_.allow("no mount"))
       ROS_WARN("laser_odom: no transform %s <- %s yet (%s); floor rejection and the reported motion take the "
@@ -131,9 +138,11 @@ void LaserOdomRos::scanCb(const sensor_msgs::LaserScanConstPtr& msg) {
   const double above =
       laserAboveBase(msg->header.frame_id, odom_fresh || s.stamp - first_scan_stamp_ > height_startup_grace_s_);
   if (lever_arm_compensation_) s.lever_arm = lever_arm_;
+  if (use_mount_rotation_) s.mount_rotation = mount_rotation_;
   if (odom_fresh) {
-    // The state's velocity, a guess where the previous match was degenerate (laser frame).
-    s.prior_velocity = Eigen::Rotation2Dd(-laser_yaw_in_base_) * odom_velocity_;
+    // The state's velocity, a guess where the previous match was degenerate (the frame the points
+    // are matched in: the body's when the mount turns them, else the laser's).
+    s.prior_velocity = use_mount_rotation_ ? odom_velocity_ : Eigen::Rotation2Dd(-laser_yaw_in_base_) * odom_velocity_;
     if (floor_reject_) s.floor_below_m = height_ + above;
   }
   if (floor_reject_ && !odom_fresh) {

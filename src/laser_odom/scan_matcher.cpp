@@ -72,12 +72,13 @@ PreparedScan::PreparedScan(const Scan& scan, const MatcherConfig& cfg, bool line
   if (!std::isfinite(scan.stamp) || !std::isfinite(scan.angle_min) || !std::isfinite(scan.angle_increment) ||
       scan.angle_increment == 0.0 || !std::isfinite(scan.time_increment) || !std::isfinite(scan.yaw_rate) ||
       !scan.velocity.allFinite() || !std::isfinite(scan.roll) || !std::isfinite(scan.pitch) ||
-      !scan.lever_arm.allFinite()) {
-    problem_ = "non-finite or zero scan geometry (stamp, angles, time increment, motion or lever arm)";
+      !scan.lever_arm.allFinite() || !scan.mount_rotation.allFinite()) {
+    problem_ = "non-finite or zero scan geometry (stamp, angles, time increment, motion, lever arm or mount)";
     return;
   }
-  // Levelling: the laser plane tilted by roll/pitch, points taken to the horizontal plane.
-  const Eigen::Matrix3d tilt = levelling(scan.roll, scan.pitch);
+  // Levelling: the laser plane turned into the body's axes by the mount, tilted by the body's
+  // roll/pitch, points taken to the horizontal plane.
+  const Eigen::Matrix3d tilt = levelling(scan.roll, scan.pitch) * scan.mount_rotation;
   // Floor hits lie floor_below_m under the laser; only above twice the margin (on the ground the
   // whole scan is near the floor), and not when the height is unknown (NaN).
   const double floor_z = scan.floor_below_m >= 2.0 * cfg.floor_margin_m ? cfg.floor_margin_m - scan.floor_below_m
@@ -377,9 +378,11 @@ OdometryStep LaserOdometry::addScan(const Scan& in) {
     return out;
   }
   // A scan without a usable lever arm or attitude (bad input, named in the step) keeps the last.
-  const Eigen::Vector2d offset = in.lever_arm.allFinite() && std::isfinite(in.roll) && std::isfinite(in.pitch)
-                                     ? bodyFromLaser(in.lever_arm, in.roll, in.pitch)
-                                     : last_body_offset_;
+  // The lever arm in the axes the points are levelled in (the body's when the mount turns them).
+  const Eigen::Vector2d offset =
+      in.lever_arm.allFinite() && in.mount_rotation.allFinite() && std::isfinite(in.roll) && std::isfinite(in.pitch)
+          ? bodyFromLaser(in.mount_rotation * in.lever_arm, in.roll, in.pitch)
+          : last_body_offset_;
   const Eigen::Vector2d p = out.pose.t() + out.pose.R() * offset;
   const Pose2 body_pose{p.x(), p.y(), out.pose.yaw};
   // The laser's increment is the previous pose's inverse times this one (addLaserScan), so the

@@ -462,3 +462,59 @@ TEST(LaserOdometry, ShuttlingBodyIsReportedNotTheLaserOnItsMast) {
   EXPECT_LT(worst, 0.005) << "body x error";  // the chain's own noise: ~3 mm over 12 s
   EXPECT_NEAR(ratio, 1.0, 0.01);
 }
+
+TEST(LaserOdometry, TurnedMountReportedInTheBodysAxes) {
+  // A laser mounted yawed 90 deg and rolled 4 deg on its bracket, 0.1 m above the body; the
+  // level body flies 1.5 m along its x in a box room. With the mount's rotation (TF) the points
+  // are matched in the body's levelled axes: the chain reports +x. Without it, the laser's axes.
+  const double x0 = -4.0, x1 = 6.0, y0 = -3.0, y1 = 3.5;
+  const Eigen::Matrix3d mount = (Eigen::AngleAxisd(90.0 * kDeg, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(4.0 * kDeg, Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+  const Eigen::Vector3d t_base(0.0, 0.0, 0.1);  // the laser's origin in the body
+  const SyntheticLaser laser;
+  auto fly = [&](bool use_mount) {
+    std::mt19937 rng(3);
+    std::normal_distribution<double> noise(0.0, laser.range_sigma);
+    LaserOdometry odo;
+    OdometryStep st;
+    for (int k = 0; k <= 60; ++k) {
+      const double t = k * 0.025, x = t;  // 1 m/s
+      const Eigen::Vector3d o = Eigen::Vector3d(x, 0.0, 0.0) + t_base;
+      Scan s;
+      s.stamp = t;
+      s.angle_min = laser.angle_min;
+      s.angle_increment = laser.angle_increment;
+      s.lever_arm = mount.transpose() * t_base;  // in the laser's axes, as from TF
+      if (use_mount) s.mount_rotation = mount;
+      for (int i = 0; i < laser.beams; ++i) {
+        const double a = laser.angle_min + i * laser.angle_increment;
+        const Eigen::Vector3d d = mount * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
+        double r = std::numeric_limits<double>::infinity();
+        if (d.x() > 1e-9) r = std::min(r, (x1 - o.x()) / d.x());
+        if (d.x() < -1e-9) r = std::min(r, (x0 - o.x()) / d.x());
+        if (d.y() > 1e-9) r = std::min(r, (y1 - o.y()) / d.y());
+        if (d.y() < -1e-9) r = std::min(r, (y0 - o.y()) / d.y());
+        s.ranges.push_back(static_cast<float>(r + noise(rng)));
+      }
+      st = odo.addScan(s);
+      EXPECT_TRUE(st.status == MatchStatus::kOk) << "scan " << k << ": " << st.message;
+    }
+    return st.pose;
+  };
+  const Pose2 with = fly(true), without = fly(false);
+  std::printf("1.5 m along the body's x: with the mount (%.4f, %.4f) m, without (%.4f, %.4f) m\n", with.x, with.y,
+              without.x, without.y);
+  EXPECT_NEAR(with.x, 1.5, 0.01);
+  EXPECT_NEAR(with.y, 0.0, 0.01);
+  EXPECT_NEAR(without.y, -1.5, 0.05);  // the laser's axes: the body's x is the laser's -y
+  // A mount with a non-finite rotation is named, not matched.
+  Scan bad;
+  bad.angle_increment = laser.angle_increment;
+  bad.ranges.assign(laser.beams, 2.0f);
+  bad.mount_rotation(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  LaserOdometry odo;
+  const OdometryStep st = odo.addScan(bad);
+  EXPECT_TRUE(st.status == MatchStatus::kBadInput);
+  EXPECT_NE(st.message.find("mount"), std::string::npos) << st.message;
+}

@@ -65,6 +65,8 @@ class LaserOdomRos {
   double laser_above_base_m_ = 0.0;  // from TF base_frame_ <- the scan's frame
   double laser_yaw_in_base_ = 0.0;   // [rad], from the same transform
   Eigen::Vector3d lever_arm_ = Eigen::Vector3d::Zero();  // the laser in base_frame_, laser axes [m]
+  Eigen::Matrix3d mount_rotation_ = Eigen::Matrix3d::Identity();  // R_base_laser from the same transform
+  bool use_mount_rotation_ = false;  // turn the points by it (else: the laser taken as level, yaw-aligned)
   bool lever_arm_compensation_ = true;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;

@@ -55,6 +55,11 @@ struct Scan {
   // (a laser 0.1 m above the body pitching +-8 deg moves +-14 mm more than the body; in a 0.3 m
   // shuttle that made the laser's displacement 5 % short).
   Eigen::Vector3d lever_arm = Eigen::Vector3d::Zero();
+  // The laser's axes in the body's (R_base_laser, from TF): the points are turned by it before
+  // the levelling, so that matches, poses and velocities are in the body's levelled axes (a laser
+  // mounted upside down, yawed or tilted on its bracket). Identity: a level, yaw-aligned mount
+  // (the points stay in the laser's own axes).
+  Eigen::Matrix3d mount_rotation = Eigen::Matrix3d::Identity();
 };
 
 /// Where the body lies from the laser, horizontally in the levelled laser frame: -[R_tilt l]_xy.
