@@ -13,6 +13,7 @@
   <arg name="max_normal_angle_deg" default="45" doc="a scan point is associated only with keyframe points whose line normal is within this of its own [deg] (180: any)"/>
   <arg name="level_scan" default="true" doc="level the scan with the IMU roll/pitch (false: the scanner is kept level, or the scans are planar as today's simulator makes them)"/>
   <arg name="lever_arm_compensation" default="true" doc="report base_link's motion: the laser's mount offset (TF base_frame &lt;- the scan's frame), tilted by the IMU roll/pitch, taken out (false: the laser's own motion)"/>
+  <arg name="use_mount_rotation" default="false" doc="turn the points by TF's mount rotation (base_frame &lt;- the scan's frame) before the levelling: a laser mounted yawed, tilted or upside down (false: taken as level and yaw-aligned; a turned mount gets one warning)"/>
   <node pkg="nodelet" type="nodelet" name="laser_odom" args="load uav_indoor_nav/LaserOdomNodelet $(arg manager) --no-bond" output="screen">
     <param name="keyframe_distance_m" value="$(arg keyframe_distance_m)"/>
     <param name="keyframe_angle_deg" value="$(arg keyframe_angle_deg)"/>
@@ -20,6 +21,7 @@
     <param name="keyframe_symmetric" value="$(arg keyframe_symmetric)"/>
     <param name="level_scan" value="$(arg level_scan)"/>
     <param name="lever_arm_compensation" value="$(arg lever_arm_compensation)"/>
+    <param name="use_mount_rotation" value="$(arg use_mount_rotation)"/>
     <param name="profile_step_m" value="$(arg profile_step_m)"/>
     <param name="max_normal_angle_deg" value="$(arg max_normal_angle_deg)"/>
     <remap from="scan" to="$(arg scan_topic)"/>

@@ -38,6 +38,7 @@
   <arg name="floor_height" default="$(arg initial_height)" doc="[m] the body's height standing on the floor"/>
   <arg name="flow_climb" default="true" doc="the estimator fuses the flow's climb rate (docs/height.md)"/>
   <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (docs/laser_odometry.md). Where no wall is in range it falls back to flow and baro (docs/laser_odometry.md, fallbacks); false: flow and baro alone"/>
+  <arg name="laser_mount_rotation" default="false" doc="laser odometry: turn the points by TF's mount rotation (base_link &lt;- laser): set true when the laser is mounted yawed, tilted or upside down (docs/laser_odometry.md)"/>
   <arg name="laser_height" default="none" doc="none | mirror: your laser has a height mirror (config/laser_mirror.yaml: measure its beams, angle and distance): range/down from it, the planner and the laser odometry on scan_planar"/>
   <arg name="mirror_file" default="$(find uav_indoor_nav)/config/laser_mirror.yaml"/>
   <arg name="mount_sensors" default="true" doc="publish base_link -> laser / camera_optical (set false if your URDF does)"/>
@@ -82,6 +83,7 @@
     <include if="$(arg laser_odom)" file="$(find uav_indoor_nav)/launch/laser_odom.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="scan_topic" value="$(eval 'scan_planar' if laser_height == 'mirror' else 'scan')"/>
+      <arg name="use_mount_rotation" value="$(arg laser_mount_rotation)"/>
     </include>
     <!-- Planner and controller talk through the flight manager: it owns arming, take-off,
          landing and failsafes (call flight/arm, flight/takeoff, flight/mission_start,

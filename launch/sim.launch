@@ -37,6 +37,7 @@
   <arg name="realism" default="real" doc="config/realism/NAME.yaml: real | ideal (the ideal twin of the first rounds)"/>
   <arg name="vehicle" default="$(eval 'paper' if realism == 'ideal' else 'airframe_a')" doc="config/vehicles/NAME.yaml (default airframe_a; paper with realism:=ideal)"/>
   <arg name="laser_odom" default="true" doc="run the laser scan-matching odometry and fuse it (bias filter: position, heading, laser/flow height, baro offset; docs/laser_odometry.md). false: flow and baro alone, the paper's sensors (on the realistic twin the velocity scale then rides on the barometer: drift about 10 %)"/>
+  <arg name="laser_mount_rotation" default="false" doc="laser odometry: turn the points by TF's mount rotation (the twin's TF carries its calibration error, which then acts; docs/laser_odometry.md)"/>
   <arg name="laser_profile_step_m" default="0" doc="laser odometry: the cost-profile step that widens a match's covariance where its points slide (0: the Hessian alone; docs/laser_odometry.md)"/>
   <arg name="laser_max_normal_angle_deg" default="45" doc="laser odometry: associate a scan point only with keyframe points whose line normal is within this of its own (180: any; docs/laser_odometry.md) [deg]"/>
   <arg name="laser_height" default="none" doc="none | mirror: a mirror deflects the first 12 beams of the scan to the floor; MirrorHeightNodelet gives range/down (a height, fused by the bias filter) and scan_planar for the planner and the laser odometry (config/laser_mirror.yaml, docs/laser_odometry.md)"/>
@@ -136,6 +137,7 @@
          it with the IMU and drop the floor it sees; the ideal twin's scans are planar. -->
     <arg name="level_scan" value="$(eval realism != 'ideal')"/>
     <arg name="profile_step_m" value="$(arg laser_profile_step_m)"/>
+    <arg name="use_mount_rotation" value="$(arg laser_mount_rotation)"/>
     <arg name="max_normal_angle_deg" value="$(arg laser_max_normal_angle_deg)"/>
   </include>
   <!-- Planner and controller talk through the flight manager (planner/reference -> reference,
