@@ -308,12 +308,17 @@ SyntheticPlan loopPlan(double duration, std::uint32_t seed) {
   return p;
 }
 
-// Laser positions (a chain of 0.1 deg a minute), the flow scaled by the estimated height, the
-// laser/flow height on.
-LaserPlan laserFlowHeight() {
+// Laser positions: the chain, its heading walking 0.1 deg a minute.
+LaserPlan chainPositions() {
   LaserPlan lp;
   lp.positions = true;
   lp.yaw_noise = 2e-5;
+  return lp;
+}
+
+// The chain, the flow scaled by the estimated height, the laser/flow height on.
+LaserPlan laserFlowHeight() {
+  LaserPlan lp = chainPositions();
   lp.flow_scaled = true;
   lp.flow_height = true;
   return lp;
@@ -460,9 +465,7 @@ TEST(LaserFusion, ChainJumpOfAWrongMatchIsNotFollowed) {
   // A wrong match shifts the laser's chain by 0.3 m: the estimate starts again from itself
   // (a new anchor) instead of jumping with it.
   const SyntheticPlan p = loopPlan(50.0, 47);
-  LaserPlan lp;
-  lp.positions = true;
-  lp.yaw_noise = 2e-5;
+  LaserPlan lp = chainPositions();
   lp.chain_jump_at = 25.0;
   lp.cut_start = 25.0;  // watch the steps around the jump (no cut: length 0)
   const Trace tr = fly(p, lp, 7);
@@ -478,9 +481,7 @@ TEST(LaserFusion, ChainSlideOfAFewCentimetresIsNotForced) {
   // gated streak that follows was forced into the state on its second position. Now a streak
   // that began with a jump starts the chain again from the estimate.
   const SyntheticPlan p = loopPlan(50.0, 47);
-  LaserPlan lp;
-  lp.positions = true;
-  lp.yaw_noise = 2e-5;
+  LaserPlan lp = chainPositions();
   lp.chain_jump_at = 25.0;
   lp.chain_jump_m = 0.07;
   lp.chain_jump_scans = 3;
@@ -500,9 +501,7 @@ TEST(LaserFusion, ChainSlideOfAFewCentimetresIsNotForced) {
 
 TEST(LaserFusion, LaserPositionsCutFiveSecondsReanchorWithoutJump) {
   const SyntheticPlan p = loopPlan(50.0, 42);
-  LaserPlan lp;
-  lp.positions = true;
-  lp.yaw_noise = 2e-5;
+  LaserPlan lp = chainPositions();
   lp.cut_start = 25.0;
   lp.cut_length = 5.0;
   const Trace tr = fly(p, lp, 2);

@@ -25,6 +25,16 @@ MatchResult matchPair(const std::vector<Segment>& world, const Pose2& a, const P
   const PreparedScan cur(simulateScan(world, b, laser, &rng), cfg);
   return matchScans(ref, cur, guess, cfg);
 }
+// Range from o along the unit direction d to the walls of the box [x0, x1] x [y0, y1] (vertical
+// walls: a tilted beam reaches them further along).
+double boxRange(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double x0, double x1, double y0, double y1) {
+  double r = std::numeric_limits<double>::infinity();
+  if (d.x() > 1e-9) r = std::min(r, (x1 - o.x()) / d.x());
+  if (d.x() < -1e-9) r = std::min(r, (x0 - o.x()) / d.x());
+  if (d.y() > 1e-9) r = std::min(r, (y1 - o.y()) / d.y());
+  if (d.y() < -1e-9) r = std::min(r, (y0 - o.y()) / d.y());
+  return r;
+}
 }  // namespace
 
 TEST(Pose2, ComposeInverse) {
@@ -431,12 +441,7 @@ TEST(LaserOdometry, ShuttlingBodyIsReportedNotTheLaserOnItsMast) {
       for (int i = 0; i < laser.beams; ++i) {
         const double a = laser.angle_min + i * laser.angle_increment;
         const Eigen::Vector3d d = tilt * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
-        double r = std::numeric_limits<double>::infinity();
-        if (d.x() > 1e-9) r = std::min(r, (x1 - o.x()) / d.x());
-        if (d.x() < -1e-9) r = std::min(r, (x0 - o.x()) / d.x());
-        if (d.y() > 1e-9) r = std::min(r, (y1 - o.y()) / d.y());
-        if (d.y() < -1e-9) r = std::min(r, (y0 - o.y()) / d.y());
-        s.ranges.push_back(static_cast<float>(r + noise(rng)));
+        s.ranges.push_back(static_cast<float>(boxRange(o, d, x0, x1, y0, y1) + noise(rng)));
       }
       const OdometryStep st = odo.addScan(s);
       ASSERT_TRUE(st.status == MatchStatus::kOk) << "scan " << k << ": " << st.message;
@@ -490,12 +495,7 @@ TEST(LaserOdometry, TurnedMountReportedInTheBodysAxes) {
       for (int i = 0; i < laser.beams; ++i) {
         const double a = laser.angle_min + i * laser.angle_increment;
         const Eigen::Vector3d d = mount * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
-        double r = std::numeric_limits<double>::infinity();
-        if (d.x() > 1e-9) r = std::min(r, (x1 - o.x()) / d.x());
-        if (d.x() < -1e-9) r = std::min(r, (x0 - o.x()) / d.x());
-        if (d.y() > 1e-9) r = std::min(r, (y1 - o.y()) / d.y());
-        if (d.y() < -1e-9) r = std::min(r, (y0 - o.y()) / d.y());
-        s.ranges.push_back(static_cast<float>(r + noise(rng)));
+        s.ranges.push_back(static_cast<float>(boxRange(o, d, x0, x1, y0, y1) + noise(rng)));
       }
       st = odo.addScan(s);
       EXPECT_TRUE(st.status == MatchStatus::kOk) << "scan " << k << ": " << st.message;
