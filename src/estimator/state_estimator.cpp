@@ -836,7 +836,7 @@ void StateEstimator::fuse(Measurement& m) {
       if (laser_jump || !cfg_.scale_steady_laser_offset) laser_gated_t_.push_back(m.t);
       if (now_.laser_position_rejections == 0) now_.laser_streak_jumped = false;
       if (laser_jump && cfg_.laser_jump_window_s > 0.0) now_.laser_streak_jumped = true;
-      // A streak that began with a jump is the chain's step (a match that slid), not the state's
+      // A streak with a jump in it is the chain's step (a match that slid), not the state's
       // drift: not forced; the chain starts again from the estimate once it holds the step.
       if (agrees && !now_.laser_streak_jumped && nu.norm() <= cfg_.laser_force_max_m) {
         st = now_.bias.updatePosition(m.v, m.cov, gate, true);

@@ -133,21 +133,27 @@ int main(int argc, char** argv) {
   };
   Eigen::Matrix3d mount = Eigen::Matrix3d::Identity();
   if (mount_rotation) {
+    // The scan's own frame, as the nodelet looks it up (base_link <- header.frame_id).
+    std::string laser_frame;
+    for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(scan_topic))) {
+      if (auto msg = m.instantiate<sensor_msgs::LaserScan>()) laser_frame = msg->header.frame_id;
+      break;
+    }
     bool found = false;
     rosbag::View tv(bag, rosbag::TopicQuery("/tf_static"));
     for (const rosbag::MessageInstance& m : tv) {
       auto tf = m.instantiate<tf2_msgs::TFMessage>();
       if (!tf) continue;
       for (const auto& t : tf->transforms) {
-        if (found || t.header.frame_id != "base_link" || t.child_frame_id != "laser") continue;
+        if (found || t.header.frame_id != "base_link" || t.child_frame_id != laser_frame) continue;
         const auto& q = t.transform.rotation;
         mount = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
         found = true;
       }
     }
     if (!found) {
-      std::fprintf(stderr, "bag_laser_odom: --use-mount-rotation: %s has no /tf_static base_link <- laser\n",
-                   bag_path.c_str());
+      std::fprintf(stderr, "bag_laser_odom: --use-mount-rotation: %s has no /tf_static base_link <- '%s' (the frame of %s)\n",
+                   bag_path.c_str(), laser_frame.c_str(), scan_topic.c_str());
       return 1;
     }
     std::printf("bag_laser_odom: mount rotation from /tf_static, %.3f deg\n",

@@ -83,11 +83,11 @@ struct EstimatorConfig {
   // forced into the state) [count].
   int laser_reanchor_rejections = 20;
   double laser_force_max_m = 0.15;  // gated positions further off than this are never forced [m]
-  // A gated streak with a jump of the chain in it (the innovation moved beyond the gate from any
-  // within the last laser_jump_window_s, on two matches' covariance and the floor: a match that slid over a few scans, not the
-  // flow's scale pulling the state off) is never forced; after laser_jump_reanchor_rejections of
-  // them that agree, the chain starts again from the estimate [s], [count] (window 0: the
-  // previous position only, and the streak forced as before).
+  // A gated streak with a jump of the chain in it (the innovation moved beyond the gate, on two
+  // matches' covariance and the floor, from any within the last laser_jump_window_s: a match
+  // that slid over a few scans, not the flow's scale pulling the state off) is never forced;
+  // after laser_jump_reanchor_rejections of them that agree, the chain starts again from the
+  // estimate [s], [count] (window 0: the previous position only, and the streak forced as before).
   double laser_jump_window_s = 0.25;
   int laser_jump_reanchor_rejections = 4;
   // A laser position's axis whose sigma since the anchor exceeds this carries no information
